@@ -1,0 +1,175 @@
+"""Affine time-varying (ATV) LQ tracking controller, thesis Ch. 4.
+
+The motor-side model is discretized by forward Euler (4.5)-(4.6) and linearized at
+every servo tick of the reference (4.12). The reference's infeasibility under the
+discrete model, ``(v_k, w_k)``, enters the augmented LTV system (4.16), whose LQ
+solution (4.20) gives ``K1(k)``, ``K2(k)`` and the compensation ``alpha_k`` (4.21):
+
+.. math::
+    u_k = u_k^* - \\alpha_k + K_1(k)(\\theta_k^* - \\theta_k) + K_2(k)(\\dot\\theta_k^* - \\dot\\theta_k)
+    \\quad (4.22)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.base import K_P, K_V, check_reference, diag_gain, feedforward, velocity_reference
+from controllers.linearize import continuous_along, euler_discrete
+from testbed.errors import ConfigError
+from testbed.robot import Robot
+from testbed.trajectory import Reference
+from testbed.util import check_psd
+
+R_BRYSON = tuple(1.0 / v**2 for v in (5.06, 4.63, 0.93, 1.55, 0.06, 0.21))
+
+
+@dataclass(frozen=True)
+class ATVConfig:
+    """ATV weights and options (thesis Sec. 4.3 defaults).
+
+    Attributes
+    ----------
+    Q1, Q2 : tuple or None
+        Diagonals of the position / speed weights (default ``I``, ``0.01 I``).
+    R : tuple
+        Diagonal of the torque weight (Bryson values of the thesis).
+    Qf1_scale, Qf2_scale : float
+        ``Qf1 = 100 Q1``, ``Qf2 = 6 Q2``.
+    eta : float
+        ``satur`` parameter (thesis: 5; 25 gives spiky gains, Fig. 4.4).
+    drop_alpha : tuple of int
+        1-based joints whose ``alpha`` is not applied. Default ``(1,)``: the thesis's
+        experiments (Table 4.1) dropped ``alpha_1`` as too large for the robot.
+    feedforward, velocity : see :class:`controllers.pid.PIDConfig`.
+    """
+
+    Q1: tuple[float, ...] | None = None
+    Q2: tuple[float, ...] | None = None
+    R: tuple[float, ...] = R_BRYSON
+    Qf1_scale: float = 100.0
+    Qf2_scale: float = 6.0
+    eta: float = 5.0
+    drop_alpha: tuple[int, ...] = (1,)
+    feedforward: str = "hold"
+    velocity: str = "difference"
+    K_P: tuple[float, ...] = K_P
+    K_V: tuple[float, ...] = K_V
+
+
+def affine_lq(
+    Ad: np.ndarray, Bd: np.ndarray, vw: np.ndarray, Q: np.ndarray, R: np.ndarray, Qf: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Backward recursion (4.20) of the augmented problem (4.18).
+
+    Parameters
+    ----------
+    Ad : (H, nx, nx), Bd : (H, nx, nu), vw : (H, nx)
+        ATV dynamics ``x_{k+1} = Ad_k x_k + Bd_k u_k + vw_k``.
+    Q, Qf : (nx, nx)
+        Stage and final state weights (PSD).
+    R : (nu, nu)
+        Torque weight (PD).
+
+    Returns
+    -------
+    Kbar : (H, nu, nx + 1)
+        ``[K1 K2 alpha]`` per step; the optimal input is ``-Kbar_k [x_k; 1]``.
+    P0 : (nx + 1, nx + 1)
+        Cost-to-go at k = 0: the optimal cost is ``[x_0; 1]^T P0 [x_0; 1]``.
+    """
+    H, nx, nu = Bd.shape
+    Qb = np.zeros((nx + 1, nx + 1))
+    Qb[:nx, :nx] = Q
+    P = np.zeros((nx + 1, nx + 1))
+    P[:nx, :nx] = Qf
+    Kbar = np.empty((H, nu, nx + 1))
+    Ab = np.eye(nx + 1)
+    Bb = np.zeros((nx + 1, nu))
+    for k in range(H - 1, -1, -1):
+        Ab[:nx, :nx] = Ad[k]
+        Ab[:nx, nx] = vw[k]
+        Bb[:nx] = Bd[k]
+        PB = P @ Bb
+        K = np.linalg.solve(R + Bb.T @ PB, PB.T @ Ab)
+        Acl = Ab - Bb @ K
+        P = Qb + K.T @ R @ K + Acl.T @ P @ Acl
+        P = 0.5 * (P + P.T)
+        Kbar[k] = K
+    return Kbar, P
+
+
+class ATV:
+    """ATV LQ tracker; synthesis (linearization and Riccati) in the constructor."""
+
+    name = "atv"
+
+    def __init__(self, robot: Robot, reference: Reference, config: ATVConfig | None = None) -> None:
+        cfg = config or ATVConfig()
+        check_reference(reference, "atv")
+        n = len(robot.G)
+        if not (np.isfinite(cfg.eta) and cfg.eta > 0):
+            raise ConfigError(f"eta must be positive, got {cfg.eta!r}")
+        Q1 = np.diag(cfg.Q1) if cfg.Q1 is not None else np.eye(n)
+        Q2 = np.diag(cfg.Q2) if cfg.Q2 is not None else 0.01 * np.eye(n)
+        R = np.diag(np.asarray(cfg.R, float)) if len(cfg.R) == n else None
+        if R is None:
+            raise ConfigError(f"R must have {n} entries, got {len(cfg.R)}")
+        Q = np.block([[Q1, np.zeros((n, n))], [np.zeros((n, n)), Q2]])
+        check_psd("Q", Q)
+        check_psd("R", R, strict=True)
+        for name in ("Qf1_scale", "Qf2_scale"):
+            v = getattr(cfg, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise ConfigError(f"{name} must be a finite non-negative number, got {v!r}")
+        bad = [j for j in cfg.drop_alpha if not 1 <= j <= n]
+        if bad:
+            raise ConfigError(f"drop_alpha names joints outside 1..{n}: {bad}")
+        Qf = np.block([[cfg.Qf1_scale * Q1, np.zeros((n, n))], [np.zeros((n, n)), cfg.Qf2_scale * Q2]])
+        self.config, self.ref, self.n = cfg, reference, n
+        self.K_P, self.K_V = diag_gain("K_P", cfg.K_P, n), diag_gain("K_V", cfg.K_V, n)
+        self.u_ff = feedforward(reference, cfg.feedforward)
+        self.velocity = cfg.velocity
+        self.dtheta_ref = velocity_reference(reference, cfg.velocity)
+        H = reference.H
+        if H < 2:
+            raise ConfigError(f"atv: reference trajectory shorter than 2 ticks ({H})")
+        x = reference.x_d[:H]
+        F, A, B = continuous_along(robot.rigid, x, self.u_ff[:H], cfg.eta)
+        Ad, Bd, vw = euler_discrete(F, A, B, x, reference.Ts)
+        Kbar, _ = affine_lq(Ad, Bd, vw, Q, R, Qf)
+        self.H = H - 1  # gains exist for k = 0 .. H-2
+        self.K1 = Kbar[:, :, :n].copy()
+        self.K2 = Kbar[:, :, n : 2 * n].copy()
+        self.alpha = Kbar[:, :, 2 * n].copy()
+        self.alpha_applied = self.alpha.copy()
+        for j in cfg.drop_alpha:
+            self.alpha_applied[:, j - 1] = 0.0
+        self.vw = vw
+        s1 = np.linalg.svd(self.K1, compute_uv=False)
+        s2 = np.linalg.svd(self.K2, compute_uv=False)
+        K = len(reference)
+        pad = lambda a: np.concatenate([a, np.full((K - len(a),) + a.shape[1:], np.nan)])  # noqa: E731
+        self.synthesis = {
+            "sigma_max_K1": s1[:, 0], "sigma_min_K1": s1[:, -1],
+            "sigma_max_K2": s2[:, 0], "sigma_min_K2": s2[:, -1],
+            "alpha": self.alpha, "v": vw[:, :n], "w": vw[:, n:],
+            "K1_0": self.K1[0], "K2_0": self.K2[0],
+            "sigma_KP": (self.K_P.max(), self.K_P.min()), "sigma_KV": (self.K_V.max(), self.K_V.min()),
+            "gain_matrices": 2 * self.H,
+        }
+        self.diagnostics = {
+            "sigma_max_K1": pad(s1[:, 0]), "sigma_max_K2": pad(s2[:, 0]),
+            "sigma_min_K1": pad(s1[:, -1]), "sigma_min_K2": pad(s2[:, -1]),
+            "alpha": pad(self.alpha), "v": pad(vw[:, :n]), "w": pad(vw[:, n:]),
+        }
+
+    def __call__(self, k: int, theta: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
+        r = self.ref
+        e = r.theta_d[k] - theta
+        de = self.dtheta_ref[k] - dtheta
+        if k < self.H:
+            return self.u_ff[k] - self.alpha_applied[k] + self.K1[k] @ e + self.K2[k] @ de
+        return self.u_ff[k] + self.K_P * e + self.K_V * de

@@ -1,0 +1,80 @@
+"""Linearizations of the motor-side model along a reference (thesis Sec. 4.3.1, 5.1.1)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from testbed.robot import RigidModel
+
+
+def continuous_along(
+    rm: RigidModel, x: np.ndarray, u: np.ndarray, eta: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``f``, ``A = df/dx``, ``B = df/du`` at each row, exact (pinocchio ABA derivatives).
+
+    Parameters
+    ----------
+    x : ndarray, shape (H, 2n)
+        Motor-side states ``(theta, dtheta)``.
+    u : ndarray, shape (H, n)
+        Motor torques, Nm.
+    eta : float
+        ``satur`` parameter of eq. (4.24).
+
+    Returns
+    -------
+    f : (H, 2n), A : (H, 2n, 2n), B : (H, 2n, n)
+    """
+    H, nx = x.shape
+    n = nx // 2
+    F, A, B = np.empty((H, nx)), np.empty((H, nx, nx)), np.empty((H, nx, n))
+    for k in range(H):
+        F[k], A[k], B[k] = rm.jacobians(x[k], u[k], eta)
+    return F, A, B
+
+
+def euler_discrete(
+    F: np.ndarray, A: np.ndarray, B: np.ndarray, x: np.ndarray, Ts: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Forward-Euler discrete model, eqs. (4.5)-(4.6) and (4.12).
+
+    Returns
+    -------
+    Ad : (H-1, 2n, 2n)
+        ``I + Ts A_k``.
+    Bd : (H-1, 2n, n)
+        ``Ts B_k``.
+    vw : (H-1, 2n)
+        ``[v_k; w_k] = x_k + Ts f(x_k, u_k) - x_{k+1}``: the reference's infeasibility
+        under the discrete model.
+    """
+    nx = x.shape[1]
+    Ad = np.eye(nx)[None] + Ts * A[:-1]
+    Bd = Ts * B[:-1]
+    vw = x[:-1] + Ts * F[:-1] - x[1:]
+    return Ad, Bd, vw
+
+
+def finite_difference(
+    rm: RigidModel, x: np.ndarray, u: np.ndarray, eta: float, Ts: float, eps: float = 1e-4
+) -> tuple[np.ndarray, np.ndarray]:
+    """Central differences of ``f_d`` (eq. 4.26), the thesis's way; for cross-checks only.
+
+    Returns ``A_d`` (2n, 2n) and ``B_d`` (2n, n) at one point.
+    """
+    n = len(u)
+
+    def fd(xx: np.ndarray, uu: np.ndarray) -> np.ndarray:
+        return xx + Ts * rm.f(xx, uu, eta)
+
+    Ad = np.empty((2 * n, 2 * n))
+    Bd = np.empty((2 * n, n))
+    for i in range(2 * n):
+        e = np.zeros(2 * n)
+        e[i] = eps
+        Ad[:, i] = (fd(x + e, u) - fd(x - e, u)) / (2 * eps)
+    for i in range(n):
+        e = np.zeros(n)
+        e[i] = eps
+        Bd[:, i] = (fd(x, u + e) - fd(x, u - e)) / (2 * eps)
+    return Ad, Bd

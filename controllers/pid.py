@@ -1,0 +1,83 @@
+"""PID plus feedforward, thesis eq. (2.25), motor side."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.base import K_P, K_V, check_reference, diag_gain, feedforward, velocity_reference
+from testbed.robot import Robot
+from testbed.trajectory import Reference
+
+
+@dataclass(frozen=True)
+class PIDConfig:
+    """PID gains (diagonal, motor side).
+
+    Attributes
+    ----------
+    K_P : Nm/rad, thesis values.
+    K_V : Nm s/rad, thesis values.
+    K_I : Nm/(rad s). The thesis does not give its K_I; the default ``K_I = 2 K_P``
+        puts the integral corner at 2 rad/s, well below the PD corner
+        ``K_P / K_V`` (10-23 rad/s), so it removes static friction and gravity
+        offsets without changing the transient.
+    anti_windup : bool
+        Conditional integration: the integrator holds while the command is saturated
+        in the direction the error would push it.
+    feedforward : {"hold", "sample"}
+        ``u_d`` term: the mid-tick torque held over the period (default) or the
+        torque at the sample instant (half a tick late under a zero-order hold).
+    velocity : {"difference", "exact"}
+        How the servo's speed signal is formed; must match the plant's
+        ``PlantConfig.velocity``. Selects the reference speed it is compared with.
+    """
+
+    K_P: tuple[float, ...] = K_P
+    K_V: tuple[float, ...] = K_V
+    K_I: tuple[float, ...] = tuple(2.0 * k for k in K_P)
+    anti_windup: bool = True
+    feedforward: str = "hold"
+    velocity: str = "difference"
+
+
+class PID:
+    """``u = u_d + K_P e + K_V de + K_I int(e)``, ``e = theta_d - theta``."""
+
+    name = "pid"
+
+    def __init__(self, robot: Robot, reference: Reference, config: PIDConfig | None = None) -> None:
+        cfg = config or PIDConfig()
+        check_reference(reference, "pid")
+        self.config = cfg
+        self.K_P = diag_gain("K_P", cfg.K_P)
+        self.K_V = diag_gain("K_V", cfg.K_V)
+        self.K_I = diag_gain("K_I", cfg.K_I)
+        self.ref = reference
+        self.u_ff = feedforward(reference, cfg.feedforward)
+        self.velocity = cfg.velocity
+        self.dtheta_ref = velocity_reference(reference, cfg.velocity)
+        self.u_max = robot.u_max
+        self.Ts = reference.Ts
+        self.reset()
+
+    def reset(self) -> None:
+        """Clear the integrator and diagnostics."""
+        self.integral = np.zeros(6)
+        self.diagnostics = {"integral": np.zeros((len(self.ref), 6))}
+
+    def __call__(self, k: int, theta: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
+        r = self.ref
+        e = r.theta_d[k] - theta
+        de = self.dtheta_ref[k] - dtheta
+        u_pd = self.u_ff[k] + self.K_P * e + self.K_V * de
+        u = u_pd + self.K_I * self.integral
+        if self.config.anti_windup:
+            push = self.K_I * e
+            hold = ((u > self.u_max) & (push > 0)) | ((u < -self.u_max) & (push < 0))
+            self.integral += np.where(hold, 0.0, e * self.Ts)
+        else:
+            self.integral += e * self.Ts
+        self.diagnostics["integral"][k] = self.integral
+        return u

@@ -1,0 +1,248 @@
+"""Piecewise-affine (PWA) gain-scheduled LQR, thesis Ch. 5.
+
+Synthesis (constructor):
+
+1. continuous linearization ``A(t), B(t)`` of the motor-side model along the
+   reference (5.5), Coulomb friction smoothed by ``satur`` (``eta``);
+2. operating points where ``[A B]`` has changed by the relative spectral-norm
+   criterion (5.10) since the last one;
+3. ellipsoids (5.11)-(5.13): first semi-axis along ``x_c(i+1) - x_c(i)`` scaled by
+   ``beta``, the others ``max_i sqrt(lambda_1^(i)) / gamma``, directions by modified
+   Gram-Schmidt, stored as ``||S_i x + s_i|| <= 1`` (5.8);
+4. one continuous LQR per operating point (ARE, scipy).
+
+Control (5.26) with the switching strategy of Sec. 5.4.3: search a window of
+``+/- window`` regions around the current one, take the highest index that
+contains the state, fall back to PD outside every region and after t_f.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import solve_continuous_are
+
+from controllers.base import K_P, K_V, check_reference, diag_gain, feedforward, velocity_reference
+from controllers.linearize import continuous_along
+from testbed.errors import ConfigError
+from testbed.robot import Robot
+from testbed.trajectory import Reference
+from testbed.util import check_psd
+
+V_BRYSON = tuple(1.0 / v**2 for v in (4.51, 4.22, 0.86, 1.51, 0.05, 0.15))
+
+
+@dataclass(frozen=True)
+class PWAConfig:
+    """PWA options (thesis Sec. 5.2 and 5.5 defaults).
+
+    Attributes
+    ----------
+    criterion : float
+        Relative change of ``[A B]`` that starts a new operating point (5.10): 1 %.
+    beta : float
+        First semi-axis scale, in (0.5, 1] (5.11).
+    gamma : float
+        Ratio of the largest first semi-axis to the other semi-axes (5.12). The thesis
+        uses 5..10; the default 5 gives the widest regions of that range, so a plant
+        with model mismatch stays inside them (the thesis reports it never left).
+    Q_pos, Q_vel : float
+        ``Q = diag(Q_pos I, Q_vel I)``: 1 and 0.008.
+    V : tuple
+        Diagonal of the torque weight (Bryson values of the thesis).
+    eta : float
+        ``satur`` parameter of the linearization (5).
+    window : int
+        Regions searched on each side of the current one (10).
+    feedforward, velocity : see :class:`controllers.pid.PIDConfig`.
+    """
+
+    criterion: float = 0.01
+    beta: float = 1.0
+    gamma: float = 5.0
+    Q_pos: float = 1.0
+    Q_vel: float = 0.008
+    V: tuple[float, ...] = V_BRYSON
+    eta: float = 5.0
+    window: int = 10
+    feedforward: str = "hold"
+    velocity: str = "difference"
+    K_P: tuple[float, ...] = K_P
+    K_V: tuple[float, ...] = K_V
+
+
+def select_operating_points(A: np.ndarray, B: np.ndarray, criterion: float) -> np.ndarray:
+    """Indices of the operating points along the reference (Sec. 5.2 procedure).
+
+    Parameters
+    ----------
+    A : (H, nx, nx), B : (H, nx, nu)
+    criterion : float
+        ``||Abar_cur - Abar_cand||_2 / ||Abar_cur||_2 >= criterion`` starts a new point.
+    """
+    AB = np.concatenate([A, B], axis=2)
+    idx = [0]
+    cur = AB[0]
+    ncur = np.linalg.norm(cur, 2)
+    for j in range(1, len(AB)):
+        if np.linalg.norm(cur - AB[j], 2) / ncur >= criterion:
+            idx.append(j)
+            cur = AB[j]
+            ncur = np.linalg.norm(cur, 2)
+    return np.array(idx)
+
+
+def modified_gram_schmidt(first: np.ndarray) -> np.ndarray:
+    """Orthonormal basis (columns) whose first vector is along ``first``.
+
+    Modified Gram-Schmidt on ``{first, e_1, ..., e_m}``, dropping dependent vectors.
+    """
+    m = len(first)
+    basis: list[np.ndarray] = []
+    for v in [first] + list(np.eye(m)):
+        w = np.array(v, float)
+        for b in basis:
+            w -= (b @ w) * b
+        nw = np.linalg.norm(w)
+        if nw > 1e-10 * max(1.0, np.linalg.norm(v)):
+            basis.append(w / nw)
+        if len(basis) == m:
+            break
+    return np.column_stack(basis)
+
+
+def ellipsoids(xc: np.ndarray, x_end: np.ndarray, beta: float, gamma: float) -> tuple[np.ndarray, ...]:
+    """Ellipsoid parameters (5.11)-(5.13) around the operating points.
+
+    Parameters
+    ----------
+    xc : (L, nx)
+        Operating points.
+    x_end : (nx,)
+        End of the reference (gives the last region's first direction).
+
+    Returns
+    -------
+    R : (L, nx, nx)
+        ``E_i = {x : (x - xc_i)^T R_i^{-1} (x - xc_i) <= 1}``.
+    S : (L, nx, nx), s : (L, nx)
+        The same set as ``||S_i x + s_i||_2 <= 1``, ``S_i = R_i^{-1/2}``.
+    """
+    L, nx = xc.shape
+    nxt = np.vstack([xc[1:], x_end[None]])
+    delta = nxt - xc
+    for i in range(L - 1, -1, -1):  # a zero step (end reached) borrows its neighbour's
+        if np.linalg.norm(delta[i]) == 0:
+            delta[i] = delta[i - 1] if i > 0 else np.eye(nx)[0]
+    r1 = beta * np.linalg.norm(delta, axis=1)
+    r_other = r1.max() / gamma
+    R = np.empty((L, nx, nx))
+    S = np.empty((L, nx, nx))
+    for i in range(L):
+        U = modified_gram_schmidt(delta[i])
+        lam = np.full(nx, r_other**2)
+        lam[0] = r1[i] ** 2
+        R[i] = (U * lam) @ U.T
+        S[i] = (U / np.sqrt(lam)) @ U.T
+    s = -np.einsum("lij,lj->li", S, xc)
+    return R, S, s
+
+
+def lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, V: np.ndarray, label: str) -> np.ndarray:
+    """Continuous LQR gain ``K = V^{-1} B^T P`` (ARE); raises naming ``label`` if impossible."""
+    n = A.shape[0]
+    scale = max(np.linalg.norm(A, 2), np.linalg.norm(B, 2))
+    for lam in np.linalg.eigvals(A):  # PBH test: rank [A - lam I, B] = n for every eigenvalue
+        sv = np.linalg.svd(np.hstack([A - lam * np.eye(n), B]), compute_uv=False)
+        if sv[-1] <= 1e-10 * scale:
+            raise ConfigError(f"linearization at {label} is not controllable (mode {lam:.4g})")
+    try:
+        P = solve_continuous_are(A, B, Q, V)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise ConfigError(f"no LQR solution at {label}: {exc}") from None
+    return np.linalg.solve(V, B.T @ P)
+
+
+class PWA:
+    """PWA gain-scheduled LQR; synthesis in the constructor, switching per tick."""
+
+    name = "pwa"
+
+    def __init__(self, robot: Robot, reference: Reference, config: PWAConfig | None = None) -> None:
+        cfg = config or PWAConfig()
+        check_reference(reference, "pwa")
+        n = len(robot.G)
+        if not (0.5 < cfg.beta <= 1.0):
+            raise ConfigError(f"beta must lie in (0.5, 1], got {cfg.beta!r}")
+        if not (np.isfinite(cfg.gamma) and cfg.gamma > 0):
+            raise ConfigError(f"gamma must be positive, got {cfg.gamma!r}")
+        if not (np.isfinite(cfg.criterion) and cfg.criterion > 0):
+            raise ConfigError(f"criterion must be positive, got {cfg.criterion!r}")
+        if not (np.isfinite(cfg.eta) and cfg.eta > 0):
+            raise ConfigError(f"eta must be positive, got {cfg.eta!r}")
+        if int(cfg.window) < 0:
+            raise ConfigError(f"window must be >= 0, got {cfg.window!r}")
+        if len(cfg.V) != n:
+            raise ConfigError(f"V must have {n} entries, got {len(cfg.V)}")
+        Q = np.diag(np.r_[np.full(n, cfg.Q_pos), np.full(n, cfg.Q_vel)])
+        V = np.diag(np.asarray(cfg.V, float))
+        check_psd("Q", Q)
+        check_psd("V", V, strict=True)
+        self.config, self.ref, self.n = cfg, reference, n
+        self.K_P, self.K_V = diag_gain("K_P", cfg.K_P, n), diag_gain("K_V", cfg.K_V, n)
+        self.u_ff = feedforward(reference, cfg.feedforward)
+        self.velocity = cfg.velocity
+        self.dtheta_ref = velocity_reference(reference, cfg.velocity)
+        H = reference.H
+        x = reference.x_d[:H]
+        _, A, B = continuous_along(robot.rigid, x, reference.u_d[:H], cfg.eta)
+        self.op_index = select_operating_points(A, B, cfg.criterion)
+        self.A, self.B = A[self.op_index], B[self.op_index]
+        self.xc = x[self.op_index]
+        self.R, self.S, self.s = ellipsoids(self.xc, x[-1], cfg.beta, cfg.gamma)
+        L = len(self.op_index)
+        self.L = L
+        self.K = np.empty((L, n, 2 * n))
+        for i in range(L):
+            label = f"operating point {i + 1} (tick {self.op_index[i]}, t = {reference.t[self.op_index[i]]:.3f} s)"
+            self.K[i] = lqr(self.A[i], self.B[i], Q, V, label)
+        self.Kpos, self.Kvel = self.K[:, :, :n].copy(), self.K[:, :, n:].copy()
+        sp_ = np.linalg.svd(self.Kpos, compute_uv=False)
+        sv_ = np.linalg.svd(self.Kvel, compute_uv=False)
+        self.synthesis = {
+            "L": L, "op_index": self.op_index, "xc": self.xc,
+            "sigma_max_Kpos": sp_[:, 0], "sigma_min_Kpos": sp_[:, -1],
+            "sigma_max_Kvel": sv_[:, 0], "sigma_min_Kvel": sv_[:, -1],
+            "Kpos_1": self.Kpos[0], "Kvel_1": self.Kvel[0],
+            "sigma_KP": (self.K_P.max(), self.K_P.min()), "sigma_KV": (self.K_V.max(), self.K_V.min()),
+            "gain_matrices": 2 * L,
+        }
+        self.reset()
+
+    def reset(self) -> None:
+        """Start in region 1 with fresh diagnostics."""
+        K = len(self.ref)
+        self.region = 0
+        self.diagnostics = {"region": np.full(K, -1, dtype=int), "fallback": np.zeros(K, dtype=bool)}
+
+    def find_region(self, x: np.ndarray) -> int:
+        """Highest region index within the search window containing ``x``; -1 if none."""
+        w = int(self.config.window)
+        lo, hi = max(0, self.region - w), min(self.L, self.region + w + 1)
+        r = np.einsum("lij,j->li", self.S[lo:hi], x) + self.s[lo:hi]
+        inside = np.flatnonzero(np.einsum("li,li->l", r, r) <= 1.0)
+        return lo + int(inside[-1]) if inside.size else -1
+
+    def __call__(self, k: int, theta: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
+        r = self.ref
+        e = r.theta_d[k] - theta
+        de = self.dtheta_ref[k] - dtheta
+        if k < r.H:
+            i = self.find_region(np.concatenate([theta, dtheta]))
+            if i >= 0:
+                self.region = i
+                self.diagnostics["region"][k] = i
+                return self.u_ff[k] + self.Kpos[i] @ e + self.Kvel[i] @ de
+            self.diagnostics["fallback"][k] = True
+        return self.u_ff[k] + self.K_P * e + self.K_V * de

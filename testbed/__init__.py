@@ -1,0 +1,9 @@
+"""m16ib-testbed: time-optimal planning and tracking control of a FANUC M-16iB/20."""
+
+from __future__ import annotations
+
+from testbed.errors import TestbedError
+from testbed.path import JointPath
+from testbed.robot import Robot
+
+__all__ = ["JointPath", "Robot", "TestbedError"]

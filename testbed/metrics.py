@@ -1,0 +1,83 @@
+"""Tracking metrics (thesis Tables 4.1 / 5.1) and accelerometer measures."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+
+if TYPE_CHECKING:
+    from testbed.robot import Robot
+    from testbed.sim import Run
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+
+def rms(run: Run) -> dict[str, np.ndarray]:
+    """RMS tracking errors over the trajectory ticks ``0..H-1``.
+
+    Returns
+    -------
+    dict
+        ``rms_theta`` (6,): motor side ``theta_d - theta``, rad;
+        ``rms_xyz`` (3,): TCP minus reference TCP, m.
+    """
+    H = run.H
+    e = run.reference.theta_d[:H] - run.theta[:H]
+    ex = run.tcp[:H] - run.tcp_ref[:H]
+    return {"rms_theta": np.sqrt(np.mean(e**2, axis=0)), "rms_xyz": np.sqrt(np.mean(ex**2, axis=0))}
+
+
+def u_peak_ratio(run: Run) -> np.ndarray:
+    """Peak commanded motor torque over the whole run as a ratio of the limit, (6,)."""
+    return np.max(np.abs(run.u_cmd), axis=0) / run.u_max
+
+
+def reference_accelerometer(robot: Robot, run: Run) -> np.ndarray:
+    """What the IMU would read on the reference motion (rigid model), (K, 3), m/s^2."""
+    ref = run.reference
+    rm = robot.rigid
+    model, data = rm.model, rm.new_data()
+    q, dq, ddq = ref.q_d, robot.to_link(ref.dtheta_d), robot.to_link(ref.ddtheta_d)
+    out = np.empty((len(q), 3))
+    for k in range(len(q)):
+        pin.forwardKinematics(model, data, q[k], dq[k], ddq[k])
+        pin.updateFramePlacements(model, data)
+        a = pin.getFrameClassicalAcceleration(model, data, rm.imu_frame, pin.LOCAL).linear
+        out[k] = a - data.oMf[rm.imu_frame].rotation.T @ GRAVITY
+    return out
+
+
+def accelerometer_metrics(robot: Robot, run: Run) -> dict[str, float]:
+    """Accelerometer overshoot and peak jerk over the run.
+
+    ``acc_overshoot``: largest deviation of the measured acceleration from what the
+    reference motion would produce, m/s^2 (the thesis's "peaks (overshoots)").
+    ``acc_overshoot_ratio``: the same over the reference's peak magnitude.
+    ``peak_jerk``: largest rate of change of the measured acceleration, m/s^3.
+    """
+    a_ref = reference_accelerometer(robot, run)
+    dev = np.linalg.norm(run.acc - a_ref, axis=1)
+    jerk = np.linalg.norm(np.diff(run.acc, axis=0), axis=1) / run.reference.Ts
+    peak_ref = float(np.max(np.linalg.norm(a_ref - a_ref[0], axis=1))) or 1.0
+    return {
+        "acc_overshoot": float(dev.max()),
+        "acc_overshoot_ratio": float(dev.max() / peak_ref),
+        "peak_jerk": float(jerk.max()),
+    }
+
+
+def summary(robot: Robot, run: Run) -> dict[str, object]:
+    """The per-run numbers the CLI reports (JSON-ready lists and floats)."""
+    r = rms(run)
+    out: dict[str, object] = {
+        "rms_theta": r["rms_theta"].tolist(),
+        "rms_xyz": r["rms_xyz"].tolist(),
+        "u_peak_ratio": u_peak_ratio(run).tolist(),
+        "saturated_ticks": run.sat.sum(axis=0).astype(int).tolist(),
+        "wall_s": run.wall_s,
+        "controller_us_median": float(np.median(run.controller_s) * 1e6),
+    }
+    out.update(accelerometer_metrics(robot, run))
+    return out

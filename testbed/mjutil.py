@@ -1,0 +1,23 @@
+"""Small MuJoCo helpers (4.x API) used by the robot, the plant and the tests."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+
+def full_inertia(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
+    """Dense joint-space inertia matrix, shape (nv, nv); call after ``mj_forward``."""
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    return M
+
+
+def warning_count(d: mujoco.MjData) -> int:
+    """Total number of MuJoCo warnings raised on ``d`` so far."""
+    return int(sum(w.number for w in d.warning))
+
+
+def warning_names(d: mujoco.MjData) -> list[str]:
+    """Names of the MuJoCo warnings raised on ``d``."""
+    return [mujoco.mjtWarning(i).name for i, w in enumerate(d.warning) if w.number > 0]

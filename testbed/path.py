@@ -1,0 +1,242 @@
+"""Geometric paths: the Cartesian TCP path, inverse kinematics, and joint paths h(s).
+
+Thesis Sec. 2.5 / Fig. 2.1: 33 control points (positions and Euler angles of the
+end effector) interpolated with cubic splines, then inverse kinematics at the grid
+points gives the joint path ``h(s)``, with ``h'(s)`` and ``h''(s)`` from a cubic
+spline through the joint samples.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from scipy.interpolate import CubicSpline
+from scipy.spatial.transform import Rotation
+
+from testbed.errors import PathError
+
+if TYPE_CHECKING:
+    from testbed.robot import Robot
+
+N_CONTROL = 33  # control points of the default path (thesis Fig. 2.1)
+MIN_SAMPLES = 4
+
+
+def _check_s(s: np.ndarray) -> np.ndarray:
+    s = np.asarray(s, dtype=float)
+    if s.ndim != 1 or s.size < MIN_SAMPLES:
+        raise PathError(f"a path needs at least {MIN_SAMPLES} samples of s, got shape {s.shape}")
+    if not np.all(np.isfinite(s)):
+        raise PathError(f"s contains a non-finite value at index {int(np.argmax(~np.isfinite(s)))}")
+    ds = np.diff(s)
+    if np.any(ds <= 0):
+        j = int(np.argmax(ds <= 0))
+        raise PathError(f"s must increase strictly: s[{j}] = {s[j]!r} >= s[{j + 1}] = {s[j + 1]!r}")
+    if abs(s[0]) > 1e-12 or abs(s[-1] - 1.0) > 1e-12:
+        raise PathError(f"s must run from 0 to 1, got [{s[0]!r}, {s[-1]!r}]")
+    return s
+
+
+@dataclass(frozen=True)
+class JointPath:
+    """A joint-space path ``q = h(s)``, ``s`` in [0, 1], as a C2 cubic spline.
+
+    Attributes
+    ----------
+    spline : scipy.interpolate.CubicSpline
+        ``h`` with values of shape (6,).
+    """
+
+    spline: CubicSpline
+
+    @classmethod
+    def from_samples(cls, s: np.ndarray, q: np.ndarray) -> JointPath:
+        """Cubic spline through joint samples.
+
+        Parameters
+        ----------
+        s : ndarray, shape (m,)
+            Strictly increasing, from 0 to 1.
+        q : ndarray, shape (m, 6)
+            Link-side joint angles, rad.
+        """
+        s = _check_s(s)
+        q = np.asarray(q, dtype=float)
+        if q.ndim != 2 or q.shape[0] != s.size:
+            raise PathError(f"q must have shape ({s.size}, n), got {q.shape}")
+        if not np.all(np.isfinite(q)):
+            k = int(np.argwhere(~np.isfinite(q))[0][0])
+            raise PathError(f"q contains a non-finite value at s = {s[k]:.6g} (sample {k})")
+        return cls(CubicSpline(s, q, axis=0))
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints."""
+        return int(self.spline.c.shape[-1])
+
+    def h(self, s: np.ndarray) -> np.ndarray:
+        """``h(s)``, shape (..., 6), rad."""
+        return self.spline(s)
+
+    def dh(self, s: np.ndarray) -> np.ndarray:
+        """``h'(s)``, shape (..., 6), rad."""
+        return self.spline(s, 1)
+
+    def ddh(self, s: np.ndarray) -> np.ndarray:
+        """``h''(s)``, shape (..., 6), rad."""
+        return self.spline(s, 2)
+
+    def dddh(self, s: np.ndarray) -> np.ndarray:
+        """``h'''(s)`` (piecewise constant), shape (..., 6), rad."""
+        return self.spline(s, 3)
+
+
+@dataclass(frozen=True)
+class CartesianPath:
+    """A TCP path: positions and ZYX Euler angles (relative to a base orientation).
+
+    The orientation at ``s`` is ``R_base @ Rz(psi) @ Ry(theta) @ Rx(phi)``.
+
+    Attributes
+    ----------
+    s_ctrl : ndarray, shape (m,)
+    p_ctrl : ndarray, shape (m, 3)
+        Control positions, m (world frame).
+    euler_ctrl : ndarray, shape (m, 3)
+        Control angles (psi, theta, phi), rad.
+    R_base : ndarray, shape (3, 3)
+    """
+
+    s_ctrl: np.ndarray
+    p_ctrl: np.ndarray
+    euler_ctrl: np.ndarray
+    R_base: np.ndarray
+
+    def __post_init__(self) -> None:
+        _check_s(self.s_ctrl)
+        for name in ("p_ctrl", "euler_ctrl"):
+            v = np.asarray(getattr(self, name))
+            if v.shape != (len(self.s_ctrl), 3) or not np.all(np.isfinite(v)):
+                raise PathError(f"{name} must be finite with shape ({len(self.s_ctrl)}, 3)")
+
+    def pose(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (m, 3) and rotations (m, 3, 3) at ``s``, cubic splines through the controls."""
+        s = np.atleast_1d(np.asarray(s, float))
+        p = CubicSpline(self.s_ctrl, self.p_ctrl, axis=0)(s)
+        e = CubicSpline(self.s_ctrl, self.euler_ctrl, axis=0)(s)
+        R = self.R_base[None] @ Rotation.from_euler("ZYX", e).as_matrix()
+        return p, R
+
+
+def default_cartesian_path(robot: Robot) -> CartesianPath:
+    """The default non-trivial path: 33 control points, starting and ending at home.
+
+    Position: a 3-D loop of about 0.5 m amplitude in front of the robot (joint 1
+    swings, joints 2/3 reach and lift). Orientation: yaw, pitch and roll of up to
+    0.6 rad about the home tool frame, so the wrist joints 4-6 move substantially,
+    while joint 5 stays far (about 1 rad) from the wrist singularity ``q5 = 0``.
+    """
+    s = np.linspace(0.0, 1.0, N_CONTROL)
+    p0, R0 = robot.rigid.frame_pose(robot.home_q, "tcp")
+    env = np.sin(np.pi * s) ** 2  # zero with zero slope at both ends
+    dp = np.stack(
+        [
+            -0.35 * env + 0.20 * np.sin(6 * np.pi * s) * np.sin(np.pi * s),
+            0.80 * np.sin(2 * np.pi * s),
+            -0.45 * env + 0.30 * np.sin(4 * np.pi * s) * np.sin(np.pi * s),
+        ],
+        axis=1,
+    )
+    euler = np.stack(
+        [
+            0.90 * np.sin(2 * np.pi * s),  # yaw about tool z: joint 6
+            0.35 * env + 0.25 * np.sin(6 * np.pi * s) * np.sin(np.pi * s),  # pitch: joint 5
+            0.50 * np.sin(4 * np.pi * s) * np.sin(np.pi * s),  # roll: joint 4
+        ],
+        axis=1,
+    )
+    return CartesianPath(s, p0 + dp, euler, R0)
+
+
+def solve_ik(
+    robot: Robot,
+    p: np.ndarray,
+    R: np.ndarray,
+    q_start: np.ndarray,
+    s: np.ndarray | None = None,
+    tol: float = 1e-11,
+    max_iter: int = 100,
+) -> np.ndarray:
+    """Damped least-squares IK of the TCP frame along a sequence of poses.
+
+    Each solution warm-starts the next, which keeps one IK branch (continuity).
+
+    Parameters
+    ----------
+    p : ndarray, shape (m, 3)
+    R : ndarray, shape (m, 3, 3)
+    q_start : ndarray, shape (6,)
+        Initial guess for the first pose (sets the branch).
+    s : ndarray, shape (m,), optional
+        Path parameters, for error messages.
+
+    Returns
+    -------
+    ndarray, shape (m, 6)
+
+    Raises
+    ------
+    PathError
+        A pose that cannot be reached (no convergence, or outside the joint ranges).
+    """
+    rm = robot.rigid
+    model, data = rm.model, rm.new_data()
+    fid = rm.tcp_frame
+    q = np.array(q_start, float)
+    out = np.empty((len(p), model.nq))
+    lo, hi = robot.q_range[:, 0], robot.q_range[:, 1]
+    for k in range(len(p)):
+        target = pin.SE3(R[k], p[k])
+        ok = False
+        for _ in range(max_iter):
+            pin.framesForwardKinematics(model, data, q)
+            err = pin.log6(data.oMf[fid].actInv(target)).vector  # local frame error
+            if np.linalg.norm(err) < tol:
+                ok = True
+                break
+            J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
+            Jl = pin.Jlog6(data.oMf[fid].actInv(target)) @ J
+            lam = 1e-10 + 1e-3 * float(np.linalg.norm(err))
+            q = q + np.linalg.solve(Jl.T @ Jl + lam * np.eye(6), Jl.T @ err)
+        where = f"s = {s[k]:.4f}, " if s is not None else ""
+        if not ok:
+            raise PathError(
+                f"unreachable Cartesian point at {where}TCP ({p[k][0]:.3f}, {p[k][1]:.3f}, "
+                f"{p[k][2]:.3f}) m: IK did not converge"
+            )
+        if np.any(q < lo) or np.any(q > hi):
+            j = int(np.argmax((q < lo) | (q > hi)))
+            raise PathError(
+                f"unreachable Cartesian point at {where}TCP ({p[k][0]:.3f}, {p[k][1]:.3f}, "
+                f"{p[k][2]:.3f}) m: joint {j + 1} = {q[j]:.3f} rad outside [{lo[j]:.3f}, {hi[j]:.3f}]"
+            )
+        out[k] = q
+    return out
+
+
+def joint_path_from_cartesian(robot: Robot, path: CartesianPath, n: int = 1200) -> JointPath:
+    """IK of ``path`` at ``n`` uniform values of s, then a cubic joint spline."""
+    if n < MIN_SAMPLES:
+        raise PathError(f"need at least {MIN_SAMPLES} IK samples, got n = {n}")
+    s = np.linspace(0.0, 1.0, n)
+    p, R = path.pose(s)
+    q0 = robot.home_q if np.allclose(p[0], robot.rigid.tcp(robot.home_q)) else robot.home_q
+    return JointPath.from_samples(s, solve_ik(robot, p, R, q0, s))
+
+
+def thesis_path(robot: Robot, n: int = 1200) -> JointPath:
+    """The default joint path: :func:`default_cartesian_path` through IK at ``n`` points."""
+    return joint_path_from_cartesian(robot, default_cartesian_path(robot), n)

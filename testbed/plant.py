@@ -1,0 +1,245 @@
+"""The simulated plant: MuJoCo flexible-joint M-16iB with model mismatch and encoders.
+
+The default plant differs from the controllers' rigid model by
+
+- joint compliance (the tendon springs of ``models/m16ib.xml``),
+- a seeded parameter perturbation (link and payload mass and inertia, friction,
+  stiffness), and
+- encoder quantization, with velocity from encoder differences.
+
+``PlantConfig(rigid=True, perturb=False, encoder_bits=None, velocity="exact")`` is the
+rigid, exactly-modelled variant: rotors removed, rotor inertia as link armature
+``G^2 J_m``, friction reflected, the motor acting through gear ``G``; it is
+MuJoCo's version of the controllers' own model.
+"""
+
+from __future__ import annotations
+
+import copy
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, replace
+
+import mujoco
+import numpy as np
+
+from testbed.errors import ConfigError, ModelError
+from testbed.robot import Robot, check_required
+
+
+@dataclass(frozen=True)
+class PlantConfig:
+    """Plant options.
+
+    Attributes
+    ----------
+    rigid : bool
+        Use the rigid, exactly-modelled variant instead of the flexible joints.
+    perturb : bool
+        Apply the seeded parameter perturbation.
+    seed : int
+        Seed of the perturbation.
+    mass_rel, friction_rel, stiffness_rel : float
+        Half-widths of the uniform relative perturbations: link and payload mass and
+        inertia (scaled together), link/motor friction, joint stiffness and damping.
+    encoder_bits : int or None
+        Encoder resolution in bits per motor revolution (``None``: exact angle).
+        Default 20 (about 1e6 counts/rev, like FANUC's alpha-i encoders).
+    velocity : {"difference", "exact"}
+        Controller speed from encoder differences over one tick, or the true speed.
+    delay : int
+        Ticks between computing a torque and applying it (0 or 1).
+    """
+
+    rigid: bool = False
+    perturb: bool = True
+    seed: int = 0
+    mass_rel: float = 0.05
+    friction_rel: float = 0.20
+    stiffness_rel: float = 0.10
+    encoder_bits: int | None = 20
+    velocity: str = "difference"
+    delay: int = 0
+
+    def __post_init__(self) -> None:
+        if self.velocity not in ("difference", "exact"):
+            raise ConfigError(f"velocity must be 'difference' or 'exact', got {self.velocity!r}")
+        if self.delay not in (0, 1):
+            raise ConfigError(f"delay must be 0 or 1 tick, got {self.delay!r}")
+        if self.encoder_bits is not None and not 8 <= int(self.encoder_bits) <= 40:
+            raise ConfigError(f"encoder_bits must lie in 8..40, got {self.encoder_bits!r}")
+        for name in ("mass_rel", "friction_rel", "stiffness_rel"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and 0 <= v < 1):
+                raise ConfigError(f"{name} must lie in [0, 1), got {v!r}")
+
+
+EXACT = PlantConfig(rigid=True, perturb=False, encoder_bits=None, velocity="exact")
+
+
+def rigid_variant_xml(robot: Robot) -> str:
+    """MJCF text of the rigid variant derived from the flexible model file."""
+    try:
+        root = ET.parse(robot.path).getroot()
+    except ET.ParseError as exc:  # pragma: no cover - load() already compiled it
+        raise ModelError(f"cannot parse {robot.path}: {exc}") from None
+    dr = robot.drive
+    parents = {c: p for p in root.iter() for c in p}
+    for body in list(root.iter("body")):
+        if body.get("name", "").startswith("rotor"):
+            parents[body].remove(body)
+    for i in range(6):
+        j = next(e for e in root.iter("joint") if e.get("name") == f"q{i + 1}")
+        j.set("armature", repr(float(dr.G[i] ** 2 * dr.J_m[i])))
+        j.set("damping", repr(float(dr.D_v[i])))
+        j.set("frictionloss", repr(float(dr.F_C[i])))
+    for t in root.findall("tendon"):
+        root.remove(t)
+    for mot in root.iter("motor"):
+        i = int(mot.get("name", "u0")[1:]) - 1
+        mot.set("joint", f"q{i + 1}")
+        mot.set("gear", repr(float(dr.G[i])))
+    for tag in ("jointpos", "jointvel"):
+        for sen in root.iter(tag):
+            sen.set("joint", sen.get("joint", "").replace("theta", "q"))
+    for key in root.iter("key"):
+        key.set("qpos", " ".join(repr(float(v)) for v in robot.home_q))
+    return ET.tostring(root, encoding="unicode")
+
+
+class Plant:
+    """A MuJoCo plant with motor-side torque input and encoder output.
+
+    Parameters
+    ----------
+    robot : Robot
+    config : PlantConfig, optional
+    **overrides
+        Fields of :class:`PlantConfig` to change.
+    """
+
+    def __init__(self, robot: Robot, config: PlantConfig | None = None, **overrides: object) -> None:
+        cfg = replace(config or PlantConfig(), **overrides)  # type: ignore[arg-type]
+        self.robot = robot
+        self.config = cfg
+        if cfg.rigid:
+            self.model = mujoco.MjModel.from_xml_string(rigid_variant_xml(robot))
+        else:
+            self.model = copy.deepcopy(robot.mj_model)
+        check_required(self.model, robot.path) if not cfg.rigid else None
+        m = self.model
+        self.q_adr = np.array([m.jnt_qposadr[m.joint(f"q{i}").id] for i in range(1, 7)])
+        self.q_dof = np.array([m.jnt_dofadr[m.joint(f"q{i}").id] for i in range(1, 7)])
+        if not cfg.rigid:
+            self.theta_adr = np.array([m.jnt_qposadr[m.joint(f"theta{i}").id] for i in range(1, 7)])
+            self.theta_dof = np.array([m.jnt_dofadr[m.joint(f"theta{i}").id] for i in range(1, 7)])
+        self.perturbation: dict[str, np.ndarray] = {}
+        if cfg.perturb:
+            self._perturb(np.random.default_rng(cfg.seed))
+        self.data = mujoco.MjData(m)
+        self._acc = m.sensor_adr[m.sensor("imu_acc").id]
+        self._tcp = m.sensor_adr[m.sensor("tcp_pos").id]
+        self.bodies = np.array([m.body(f"link{i}").id for i in range(1, 7)] + [m.body("payload").id])
+        self.G = robot.G
+        self.quantum = None if cfg.encoder_bits is None else 2 * np.pi / 2 ** int(cfg.encoder_bits)
+        self._theta_prev: np.ndarray | None = None
+        self.Ts: float | None = None
+        self.substeps = 0
+
+    # ---- set-up -------------------------------------------------------------------
+    def _perturb(self, rng: np.random.Generator) -> None:
+        """Seeded relative perturbation of inertial, friction and stiffness parameters."""
+        m, cfg = self.model, self.config
+        bodies = [m.body(f"link{i}").id for i in range(1, 7)] + [m.body("payload").id]
+        f_mass = 1 + rng.uniform(-cfg.mass_rel, cfg.mass_rel, len(bodies))
+        m.body_mass[bodies] *= f_mass
+        m.body_inertia[bodies] *= f_mass[:, None]
+        dofs = list(self.q_dof) + (list(self.theta_dof) if not cfg.rigid else [])
+        f_visc = 1 + rng.uniform(-cfg.friction_rel, cfg.friction_rel, len(dofs))
+        f_coul = 1 + rng.uniform(-cfg.friction_rel, cfg.friction_rel, len(dofs))
+        m.dof_damping[dofs] *= f_visc
+        m.dof_frictionloss[dofs] *= f_coul
+        self.perturbation = {"mass": f_mass, "viscous": f_visc, "coulomb": f_coul}
+        if not cfg.rigid:
+            f_k = 1 + rng.uniform(-cfg.stiffness_rel, cfg.stiffness_rel, m.ntendon)
+            m.tendon_stiffness[:] *= f_k
+            m.tendon_damping[:] *= f_k
+            self.perturbation["stiffness"] = f_k
+
+    def set_period(self, Ts: float) -> None:
+        """Fix the servo period; it must be an integer multiple of the physics step."""
+        h = float(self.model.opt.timestep)
+        n = Ts / h
+        if not (np.isfinite(Ts) and Ts > 0) or abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
+            raise ConfigError(
+                f"servo period {Ts!r} s is not an integer multiple of the physics step {h!r} s"
+            )
+        self.Ts = float(Ts)
+        self.substeps = int(round(n))
+
+    def reset(self, theta0: np.ndarray) -> None:
+        """Start at rest with rotors at ``theta0`` and links in static equilibrium.
+
+        The links sag on their springs under gravity: ``q = theta0/G - g(q)/K``
+        (fixed-point iteration on the plant's own gravity).
+        """
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        q = theta0 / self.G
+        d.qpos[self.q_adr] = q
+        if not self.config.rigid:
+            d.qpos[self.theta_adr] = theta0
+            K = m.tendon_stiffness[:6]
+            for _ in range(20):
+                d.qpos[self.q_adr] = q
+                mujoco.mj_forward(m, d)
+                q_new = theta0 / self.G - d.qfrc_bias[self.q_dof] / K
+                if np.max(np.abs(q_new - q)) < 1e-14:
+                    break
+                q = q_new
+            d.qpos[self.q_adr] = q
+        mujoco.mj_forward(m, d)
+        self._theta_prev = None
+
+    # ---- per tick -------------------------------------------------------------------
+    def theta_true(self) -> np.ndarray:
+        """True motor angles, rad."""
+        if self.config.rigid:
+            return self.G * self.data.qpos[self.q_adr]
+        return self.data.qpos[self.theta_adr].copy()
+
+    def dtheta_true(self) -> np.ndarray:
+        """True motor speeds, rad/s."""
+        if self.config.rigid:
+            return self.G * self.data.qvel[self.q_dof]
+        return self.data.qvel[self.theta_dof].copy()
+
+    def measure(self) -> tuple[np.ndarray, np.ndarray]:
+        """Encoder angle and speed as the servo sees them (quantized, differenced)."""
+        th = self.theta_true()
+        if self.quantum is not None:
+            th = np.round(th / self.quantum) * self.quantum
+        if self.config.velocity == "exact" or self.Ts is None:
+            dth = self.dtheta_true()
+        elif self._theta_prev is None:
+            dth = np.zeros(6)
+        else:
+            dth = (th - self._theta_prev) / self.Ts
+        self._theta_prev = th
+        return th, dth
+
+    def apply(self, u: np.ndarray) -> None:
+        """Set the motor torques (already saturated) and refresh sensors and kinematics."""
+        self.data.ctrl[:] = u
+        mujoco.mj_forward(self.model, self.data)
+
+    def step(self) -> None:
+        """Advance one servo period with the torque held."""
+        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+
+    def accelerometer(self) -> np.ndarray:
+        """Proper acceleration of the IMU site in its frame, m/s^2 (valid after :meth:`apply`)."""
+        return self.data.sensordata[self._acc : self._acc + 3].copy()
+
+    def tcp(self) -> np.ndarray:
+        """TCP world position, m (valid after :meth:`apply`)."""
+        return self.data.sensordata[self._tcp : self._tcp + 3].copy()

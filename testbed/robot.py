@@ -1,0 +1,368 @@
+"""The robot: MJCF plant data, drive data, and the rigid link-side twin (pinocchio).
+
+One source of truth: every physical number is read from ``models/m16ib.xml``.
+The rigid controller model is thesis eq. (2.5) with rotor inertia and motor
+friction reflected through the gears (eq. 1.6 and the note after it):
+
+.. math::
+    (M(q) + G^2 J_m)\\ddot q + C(q,\\dot q)\\dot q + g(q) + D_v \\dot q + F_C\\,\\mathrm{sign}(\\dot q) = \\tau
+
+with :math:`D_v = D_{link} + G^2 D_m` and :math:`F_C = F_{link} + G F_m`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from scipy.linalg import eigh
+
+from testbed.errors import ModelError
+from testbed.mjutil import full_inertia
+from testbed.urdf import N_JOINTS, urdf_from_mjcf
+from testbed.util import dsatur, satur
+
+DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "models" / "m16ib.xml"
+
+_REQUIRED = {
+    "joint": [f"q{i}" for i in range(1, 7)] + [f"theta{i}" for i in range(1, 7)],
+    "tendon": [f"spring{i}" for i in range(1, 7)],
+    "actuator": [f"u{i}" for i in range(1, 7)],
+    "sensor": [f"enc_pos{i}" for i in range(1, 7)]
+    + [f"enc_vel{i}" for i in range(1, 7)]
+    + ["imu_acc", "tcp_pos", "tcp_quat"],
+    "site": ["tcp", "imu", "flange"],
+    "body": [f"link{i}" for i in range(1, 7)] + ["payload"],
+    "key": ["home"],
+}
+
+
+def _names(m: mujoco.MjModel, kind: str) -> set[str]:
+    count = {
+        "joint": m.njnt,
+        "tendon": m.ntendon,
+        "actuator": m.nu,
+        "sensor": m.nsensor,
+        "site": m.nsite,
+        "body": m.nbody,
+        "key": m.nkey,
+    }[kind]
+    obj = mujoco.mju_str2Type(kind)
+    return {mujoco.mj_id2name(m, obj, i) for i in range(count)}
+
+
+def compile_model(path: str | Path) -> mujoco.MjModel:
+    """Compile an MJCF file, turning every failure into a one-line :class:`ModelError`."""
+    p = Path(path)
+    if not p.is_file():
+        raise ModelError(f"model file not found: {p}")
+    try:
+        return mujoco.MjModel.from_xml_path(str(p))
+    except Exception as exc:  # mujoco raises ValueError with a multi-line message
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ModelError(f"cannot load model {p}: {first}") from None
+
+
+def check_required(m: mujoco.MjModel, path: str | Path) -> None:
+    """Raise :class:`ModelError` listing every required element the model lacks."""
+    missing = []
+    for kind, names in _REQUIRED.items():
+        have = _names(m, kind)
+        missing += [f"{kind} '{n}'" for n in names if n not in have]
+    if missing:
+        raise ModelError(f"model {path} lacks required elements: {', '.join(missing)}")
+
+
+@dataclass(frozen=True)
+class DriveData:
+    """Per-joint drive parameters read from the MJCF, each shape (6,).
+
+    Attributes
+    ----------
+    G : gear ratios (theta = G q, tau = G u), dimensionless
+    u_max : motor-side torque limits, Nm
+    J_m : rotor inertia, kg m^2 (motor side)
+    D_m, F_m : motor viscous (Nm s/rad) and Coulomb (Nm) friction, motor side
+    D_l, F_l : link viscous (Nm s/rad) and Coulomb (Nm) friction, link side
+    K, D_k : joint stiffness (Nm/rad) and damping (Nm s/rad), link side
+    max_speed : link speed limits, rad/s
+    """
+
+    G: np.ndarray
+    u_max: np.ndarray
+    J_m: np.ndarray
+    D_m: np.ndarray
+    F_m: np.ndarray
+    D_l: np.ndarray
+    F_l: np.ndarray
+    K: np.ndarray
+    D_k: np.ndarray
+    max_speed: np.ndarray
+
+    @property
+    def tau_max(self) -> np.ndarray:
+        """Link-side torque limits ``G u_max``, Nm."""
+        return self.G * self.u_max
+
+    @property
+    def D_v(self) -> np.ndarray:
+        """Viscous friction reflected to the link side, ``D_l + G^2 D_m``."""
+        return self.D_l + self.G**2 * self.D_m
+
+    @property
+    def F_C(self) -> np.ndarray:
+        """Coulomb friction reflected to the link side, ``F_l + G F_m``."""
+        return self.F_l + self.G * self.F_m
+
+
+def drive_data(m: mujoco.MjModel) -> DriveData:
+    """Read the drive parameters of joints 1..6 from a compiled flexible plant."""
+    G, K, D_k = np.zeros(6), np.zeros(6), np.zeros(6)
+    for i in range(N_JOINTS):
+        t = m.tendon(f"spring{i + 1}").id
+        adr, num = m.tendon_adr[t], m.tendon_num[t]
+        coef = {}
+        for w in range(adr, adr + num):
+            coef[mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, m.wrap_objid[w])] = m.wrap_prm[w]
+        cq, ct = coef.get(f"q{i + 1}"), coef.get(f"theta{i + 1}")
+        if cq is None or ct is None or cq != 1.0 or ct >= 0.0:
+            raise ModelError(
+                f"tendon 'spring{i + 1}' must couple q{i + 1} (coef 1) and theta{i + 1} (coef -1/G < 0)"
+            )
+        G[i] = -1.0 / ct
+        K[i] = m.tendon_stiffness[t]
+        D_k[i] = m.tendon_damping[t]
+    dof_t = np.array([m.jnt_dofadr[m.joint(f"theta{i + 1}").id] for i in range(6)])
+    dof_q = np.array([m.jnt_dofadr[m.joint(f"q{i + 1}").id] for i in range(6)])
+    u_max = np.array([m.actuator_ctrlrange[m.actuator(f"u{i + 1}").id][1] for i in range(6)])
+    try:
+        speed = np.array(m.numeric("max_speed").data, dtype=float)
+    except KeyError:
+        speed = np.full(6, 10.0)
+    return DriveData(
+        G=G,
+        u_max=u_max,
+        J_m=m.dof_armature[dof_t].copy(),
+        D_m=m.dof_damping[dof_t].copy(),
+        F_m=m.dof_frictionloss[dof_t].copy(),
+        D_l=m.dof_damping[dof_q].copy(),
+        F_l=m.dof_frictionloss[dof_q].copy(),
+        K=K,
+        D_k=D_k,
+        max_speed=speed,
+    )
+
+
+class RigidModel:
+    """Rigid link-side model in pinocchio: eq. (2.5) with reflected rotor inertia.
+
+    Built once per :class:`Robot`; holds one ``pinocchio.Data`` for its own calls
+    (not thread-safe; processes each load their own robot).
+
+    Parameters
+    ----------
+    urdf : str
+        Link-side URDF text.
+    drive : DriveData
+    """
+
+    def __init__(self, urdf: str, drive: DriveData) -> None:
+        self.model = pin.buildModelFromXML(urdf)
+        self.model.armature[:] = drive.G**2 * drive.J_m
+        self.drive = drive
+        self.D_v = drive.D_v
+        self.F_C = drive.F_C
+        self.G = drive.G
+        self.data = self.model.createData()
+        self.tcp_frame = self.model.getFrameId("tcp")
+        self.flange_frame = self.model.getFrameId("flange")
+        self.imu_frame = self.model.getFrameId("imu")
+
+    def new_data(self) -> pin.Data:
+        """A fresh ``pinocchio.Data`` for independent use."""
+        return self.model.createData()
+
+    # ---- link-side dynamics -------------------------------------------------
+    def M(self, q: np.ndarray) -> np.ndarray:
+        """Inertia matrix ``M(q) + G^2 J_m``, shape (6, 6), kg m^2."""
+        Mu = pin.crba(self.model, self.data, np.asarray(q, float))
+        return np.triu(Mu) + np.triu(Mu, 1).T
+
+    def Cdq(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """Coriolis/centrifugal torques ``C(q, dq) dq``, shape (6,), Nm."""
+        return pin.rnea(self.model, self.data, q, dq, np.zeros(6)) - self.g(q)
+
+    def g(self, q: np.ndarray) -> np.ndarray:
+        """Gravity torques ``g(q)``, shape (6,), Nm."""
+        return pin.computeGeneralizedGravity(self.model, self.data, np.asarray(q, float)).copy()
+
+    def friction(self, dq: np.ndarray, eta: float | None = None) -> np.ndarray:
+        """Friction ``D_v dq + F_C sign(dq)`` (``satur`` of eq. 4.24 when ``eta`` is given).
+
+        ``eta`` acts on the motor-side speed ``G dq``, as in eq. (4.25).
+        """
+        dq = np.asarray(dq, float)
+        s = np.sign(dq) if eta is None else satur(self.G * dq, eta)
+        return self.D_v * dq + self.F_C * s
+
+    def rnea(
+        self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, friction: bool = True
+    ) -> np.ndarray:
+        """Inverse dynamics ``tau(q, dq, ddq)``, shape (6,), Nm.
+
+        Parameters
+        ----------
+        q, dq, ddq : ndarray, shape (6,)
+            Link-side position (rad), velocity (rad/s), acceleration (rad/s^2).
+        friction : bool
+            Include viscous and Coulomb friction; ``False`` gives rigid-body terms only.
+        """
+        tau = pin.rnea(self.model, self.data, np.asarray(q, float), np.asarray(dq, float),
+                       np.asarray(ddq, float)).copy()
+        return tau + self.friction(dq) if friction else tau
+
+    def aba(self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray, eta: float | None = None) -> np.ndarray:
+        """Forward dynamics ``ddq`` under link torque ``tau`` with friction, shape (6,)."""
+        return pin.aba(self.model, self.data, q, dq, tau - self.friction(dq, eta)).copy()
+
+    # ---- motor-side state space (eq. 4.4 / 5.4) ----------------------------
+    def f(self, x: np.ndarray, u: np.ndarray, eta: float | None = 5.0) -> np.ndarray:
+        """Motor-side vector field ``dx/dt = f(x, u)``, ``x = (theta, dtheta)``, shape (12,).
+
+        Coulomb friction uses ``satur`` with ``eta`` (``None``: exact sign).
+        """
+        G = self.G
+        q, dq = x[:6] / G, x[6:] / G
+        ddq = self.aba(q, dq, G * u, eta)
+        return np.concatenate([x[6:], G * ddq])
+
+    def jacobians(
+        self, x: np.ndarray, u: np.ndarray, eta: float = 5.0
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Exact Jacobians of :meth:`f` from pinocchio's ABA derivatives.
+
+        Returns
+        -------
+        f : ndarray, shape (12,)
+        A : ndarray, shape (12, 12)
+            ``df/dx``.
+        B : ndarray, shape (12, 6)
+            ``df/du``.
+        """
+        G = self.G
+        q, dq = x[:6] / G, x[6:] / G
+        tau = G * u - self.friction(dq, eta)
+        ddq_dq, ddq_dv, Minv = pin.computeABADerivatives(self.model, self.data, q, dq, tau)
+        Minv = np.triu(Minv) + np.triu(Minv, 1).T
+        ddq = self.data.ddq.copy()
+        dfric = self.D_v + self.F_C * dsatur(G * dq, eta) * G
+        ddq_dv_tot = ddq_dv - Minv * dfric[None, :]
+        A = np.zeros((12, 12))
+        A[:6, 6:] = np.eye(6)
+        A[6:, :6] = G[:, None] * ddq_dq / G[None, :]
+        A[6:, 6:] = G[:, None] * ddq_dv_tot / G[None, :]
+        B = np.zeros((12, 6))
+        B[6:, :] = G[:, None] * Minv * G[None, :]
+        return np.concatenate([x[6:], G * ddq]), A, B
+
+    # ---- kinematics -----------------------------------------------------------
+    def frame_pose(self, q: np.ndarray, frame: str = "tcp") -> tuple[np.ndarray, np.ndarray]:
+        """World position (3,) and rotation (3, 3) of a frame (``tcp``, ``flange``, ``imu``)."""
+        fid = self.model.getFrameId(frame)
+        pin.framesForwardKinematics(self.model, self.data, np.asarray(q, float))
+        T = self.data.oMf[fid]
+        return T.translation.copy(), T.rotation.copy()
+
+    def tcp(self, q: np.ndarray) -> np.ndarray:
+        """TCP world position, shape (3,), m."""
+        return self.frame_pose(q, "tcp")[0]
+
+
+class Robot:
+    """The M-16iB: compiled MuJoCo plant, drive data and rigid twin.
+
+    Use :meth:`load`. Attributes ``G``, ``u_max``, ``tau_max`` (6,), ``home_q`` (6,),
+    ``rigid`` (:class:`RigidModel`), ``mj_model``, ``urdf`` (str).
+    """
+
+    def __init__(self, mj_model: mujoco.MjModel, path: Path) -> None:
+        self.path = path
+        self.mj_model = mj_model
+        self.drive = drive_data(mj_model)
+        self.G = self.drive.G
+        self.u_max = self.drive.u_max
+        self.tau_max = self.drive.tau_max
+        self.J_m = self.drive.J_m
+        self.q_adr = np.array([mj_model.jnt_qposadr[mj_model.joint(f"q{i}").id] for i in range(1, 7)])
+        self.theta_adr = np.array(
+            [mj_model.jnt_qposadr[mj_model.joint(f"theta{i}").id] for i in range(1, 7)]
+        )
+        self.q_dof = np.array([mj_model.jnt_dofadr[mj_model.joint(f"q{i}").id] for i in range(1, 7)])
+        self.theta_dof = np.array(
+            [mj_model.jnt_dofadr[mj_model.joint(f"theta{i}").id] for i in range(1, 7)]
+        )
+        key = mj_model.key("home").id
+        self.home_q = mj_model.key_qpos[key][self.q_adr].copy()
+        self.q_range = np.array([mj_model.jnt_range[mj_model.joint(f"q{i}").id] for i in range(1, 7)])
+        self.urdf = urdf_from_mjcf(mj_model, self.tau_max, self.drive.max_speed)
+        try:
+            self.rigid = RigidModel(self.urdf, self.drive)
+        except Exception as exc:  # pragma: no cover - pinocchio message
+            raise ModelError(f"cannot build rigid model from {path}: {exc}") from None
+
+    @classmethod
+    def load(cls, path: str | Path | None = None) -> Robot:
+        """Load the MJCF (default ``models/m16ib.xml``) and derive the rigid twin."""
+        p = Path(path) if path is not None else DEFAULT_MODEL
+        m = compile_model(p)
+        check_required(m, p)
+        return cls(m, p)
+
+    # ---- the one place for motor/link conversions -----------------------------
+    def to_motor(self, q: np.ndarray) -> np.ndarray:
+        """Link angle (rad) to motor angle: ``theta = G q``. Works on (..., 6)."""
+        return np.asarray(q) * self.G
+
+    def to_link(self, theta: np.ndarray) -> np.ndarray:
+        """Motor angle to link angle: ``q = theta / G``."""
+        return np.asarray(theta) / self.G
+
+    def tau_to_u(self, tau: np.ndarray) -> np.ndarray:
+        """Link torque to motor torque: ``u = tau / G``."""
+        return np.asarray(tau) / self.G
+
+    def u_to_tau(self, u: np.ndarray) -> np.ndarray:
+        """Motor torque to link torque: ``tau = G u``."""
+        return np.asarray(u) * self.G
+
+    # ---- facts ------------------------------------------------------------------
+    @property
+    def payload_mass(self) -> float:
+        """Payload mass, kg."""
+        return float(self.mj_model.body_mass[self.mj_model.body("payload").id])
+
+    @property
+    def arm_mass(self) -> float:
+        """Moving arm mass (links 1-6, rotors included, payload excluded), kg."""
+        m = self.mj_model
+        return float(m.body_mass[1:].sum() - self.payload_mass)
+
+    def locked_rotor_modes(self, q: np.ndarray | None = None) -> np.ndarray:
+        """Vibration frequencies (Hz) of the links on their joint springs with rotors locked.
+
+        Undamped generalized eigenproblem ``K v = w^2 M_link(q) v`` with the plant's
+        link-side inertia (MuJoCo, no rotor armature) at ``q`` (default home).
+        """
+        m = self.mj_model
+        d = mujoco.MjData(m)
+        qq = self.home_q if q is None else np.asarray(q)
+        d.qpos[self.q_adr] = qq
+        d.qpos[self.theta_adr] = self.G * qq
+        mujoco.mj_forward(m, d)
+        Ml = full_inertia(m, d)[np.ix_(self.q_dof, self.q_dof)]
+        w2 = eigh(np.diag(self.drive.K), Ml, eigvals_only=True)
+        return np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi)

@@ -1,0 +1,66 @@
+"""The default study set-up shared by the CLI, the scenarios and the tests.
+
+One place builds the default path, plan, reference and plant so that
+``testbed simulate`` and ``testbed compare`` run on the same default plant.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import planners
+from testbed.path import JointPath, thesis_path
+from testbed.plant import Plant, PlantConfig
+from testbed.robot import Robot
+from testbed.trajectory import Plan, Reference
+
+DEFAULT_VARIANT = "jerk"
+DEFAULT_LAM = 0.02
+DEFAULT_N = 1200
+DEFAULT_SEED = 0
+
+
+def log(msg: str) -> None:
+    """Progress line on stderr (stdout stays machine-readable)."""
+    print(msg, file=sys.stderr, flush=True)
+
+
+@lru_cache(maxsize=4)
+def _robot(path: str | None) -> Robot:
+    return Robot.load(path)
+
+
+@lru_cache(maxsize=4)
+def _path(path: str | None, n: int) -> JointPath:
+    return thesis_path(_robot(path), n)
+
+
+@dataclass
+class Setup:
+    """Robot, default path, plan and 1 kHz reference."""
+
+    robot: Robot
+    path: JointPath
+    plan: Plan
+    reference: Reference
+
+
+def setup(model: str | Path | None = None, variant: str = DEFAULT_VARIANT, lam: float = DEFAULT_LAM,
+          n: int = DEFAULT_N, viscous: bool = True) -> Setup:
+    """Plan the default path with ``variant`` and sample it at 1 kHz (cached robot/path)."""
+    key = None if model is None else str(model)
+    robot = _robot(key)
+    path = _path(key, DEFAULT_N)
+    kw: dict[str, object] = {"n": n, "viscous": viscous}
+    if variant == "jerk":
+        kw["lam"] = lam
+    plan = planners.make(variant, **kw).plan(path, robot)
+    return Setup(robot, path, plan, plan.sample(robot))
+
+
+def default_plant(robot: Robot, seed: int = DEFAULT_SEED, **overrides: object) -> Plant:
+    """The default plant: flexible joints, seeded mismatch, 20-bit encoders."""
+    return Plant(robot, PlantConfig(seed=seed), **overrides)

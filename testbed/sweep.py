@@ -1,0 +1,67 @@
+"""t_f against the jerk weight lambda (thesis Table 3.1 / Fig. 3.5)."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+import planners
+from testbed.errors import TestbedError
+from testbed.scenario import _path, _robot, log
+
+LAMBDAS = (0.0, 0.004, 0.008, 0.01, 0.02, 0.06, 0.1, 0.4, 0.8, 1.0)
+THESIS_T_F = (3.987, 4.034, 4.085, 4.110, 4.238, 4.887, 5.633, 8.478, 10.545, 11.331)
+
+
+def sweep_lambda(model: str | None, n: int, png: str | None) -> tuple[dict, str]:
+    """Solve the jerk variant for each lambda of Table 3.1; write a Fig. 3.5 style PNG."""
+    if png:
+        out = Path(png)
+        if not out.parent.is_dir() or not os.access(out.parent, os.W_OK):
+            raise TestbedError(f"cannot write plot {out}: directory {out.parent} missing or not writable")
+    robot, path = _robot(model), _path(model, 1200)
+    rows = []
+    for i, lam in enumerate(LAMBDAS):
+        plan = planners.make("jerk", lam=lam, n=n).plan(path, robot)
+        log(f"  lambda = {lam:<6g} t_f = {plan.t_f:.3f} s ({i + 1}/{len(LAMBDAS)})")
+        rows.append({"lam": lam, "t_f": plan.t_f, "solve_s": plan.solve_s, "gap_c_sqrt_b": plan.gap_c_sqrt_b,
+                     "thesis_t_f": THESIS_T_F[i]})
+    data: dict = {"n": n, "rows": rows}
+    if png:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        lam = np.array([r["lam"] for r in rows])
+        tf = np.array([r["t_f"] for r in rows])
+        fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+        for a, log_x in zip(ax, (False, True)):
+            m = lam > 0 if log_x else np.ones_like(lam, bool)
+            a.plot(lam[m], tf[m], "o-", label="this testbed")
+            a.plot(lam[m], np.array(THESIS_T_F)[m], "s--", label="thesis Table 3.1 (its robot and path)")
+            a.set_xlabel("lambda")
+            a.set_ylabel("t_f (s)")
+            a.grid(True, which="both", alpha=0.3)
+            if log_x:
+                a.set_xscale("log")
+            a.legend()
+        fig.suptitle("Travel time against the jerk weight (cf. thesis Fig. 3.5)")
+        fig.tight_layout()
+        fd, tmp = tempfile.mkstemp(suffix=".png", dir=out.parent)
+        os.close(fd)
+        try:
+            fig.savefig(tmp, dpi=110)
+            os.replace(tmp, out)
+        finally:
+            Path(tmp).unlink(missing_ok=True)
+            plt.close(fig)
+        data["png"] = str(out)
+    lines = ["lambda    t_f (s)   thesis t_f (s)"]
+    lines += [f"{r['lam']:<8g}  {r['t_f']:7.3f}   {r['thesis_t_f']:7.3f}" for r in rows]
+    if png:
+        lines.append(f"plot: {png}")
+    return data, "\n".join(lines)

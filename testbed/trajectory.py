@@ -1,0 +1,284 @@
+"""Plan (the s-grid solution) and Reference (the 1 kHz motor-side samples)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from testbed.errors import ReferenceError_
+
+if TYPE_CHECKING:
+    from testbed.path import JointPath
+    from testbed.robot import Robot
+
+TS_DEFAULT = 1e-3  # servo period, s (thesis: 1 kHz)
+HOLD_S = 0.5  # hold after t_f, s (thesis experiments: brakes engage 0.5 s later)
+
+
+@dataclass(frozen=True)
+class Reference:
+    """A reference uniformly sampled at ``Ts``, motor side.
+
+    Attributes
+    ----------
+    Ts : float
+        Servo period, s.
+    t : ndarray, shape (K,)
+        Sample times, s.
+    theta_d, dtheta_d, ddtheta_d : ndarray, shape (K, 6)
+        Motor angle (rad), speed (rad/s), acceleration (rad/s^2).
+    u_d : ndarray, shape (K, 6)
+        Motor torque at the sample times, Nm: the rigid model's inverse dynamics of
+        ``(theta_d, dtheta_d, ddtheta_d)`` (friction included), exactly feasible.
+    u_hold : ndarray, shape (K, 6)
+        Feedforward to hold over tick k, Nm: the same inverse dynamics at mid-tick
+        ``t_k + Ts/2``. A servo holds its torque for the whole period, so commanding
+        ``u_d(t_k)`` lags the plan by half a tick; the mid-tick value is the
+        period's torque to second order. On the exact rigid plant it cuts the PID
+        tracking error about 40-fold (tests/test_sim.py).
+    q_d : ndarray, shape (K, 6)
+        Link-side reference, rad.
+    H : int
+        Number of samples that belong to the moving trajectory (``t < t_f``);
+        samples ``H..K-1`` hold the final pose.
+    """
+
+    Ts: float
+    t: np.ndarray
+    theta_d: np.ndarray
+    dtheta_d: np.ndarray
+    ddtheta_d: np.ndarray
+    u_d: np.ndarray
+    u_hold: np.ndarray
+    q_d: np.ndarray
+    H: int
+
+    def __post_init__(self) -> None:
+        K = len(self.t)
+        if K < 2:
+            raise ReferenceError_(f"a reference needs at least 2 ticks, got {K}")
+        if not (np.isfinite(self.Ts) and self.Ts > 0):
+            raise ReferenceError_(f"servo period must be positive, got {self.Ts!r}")
+        for name in ("theta_d", "dtheta_d", "ddtheta_d", "u_d", "u_hold", "q_d"):
+            v = np.asarray(getattr(self, name))
+            if v.ndim != 2 or v.shape[0] != K:
+                raise ReferenceError_(f"reference {name} must have shape ({K}, n), got {v.shape}")
+            if not np.all(np.isfinite(v)):
+                k = int(np.argwhere(~np.isfinite(v))[0][0])
+                raise ReferenceError_(f"reference {name} contains NaN/inf at tick {k}")
+        if not 0 < self.H <= K:
+            raise ReferenceError_(f"H = {self.H} must lie in 1..{K}")
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    @property
+    def dtheta_diff(self) -> np.ndarray:
+        """Reference speed as the servo forms it: ``(theta_d[k] - theta_d[k-1]) / Ts``, (K, 6).
+
+        The encoder speed of a real servo is a backward difference, which estimates the
+        speed half a tick earlier; comparing it with this difference of position
+        commands (the usual velocity feed-forward of industrial drives) removes the
+        half-tick bias ``Ts/2 * ddtheta_d`` that ``dtheta_d`` would leave in the error.
+        """
+        out = np.zeros_like(self.theta_d)
+        out[1:] = np.diff(self.theta_d, axis=0) / self.Ts
+        return out
+
+    @property
+    def x_d(self) -> np.ndarray:
+        """State reference ``(theta_d, dtheta_d)``, shape (K, 12)."""
+        return np.hstack([self.theta_d, self.dtheta_d])
+
+
+@dataclass
+class Plan:
+    """The s-grid solution of a convex TOPP problem.
+
+    Attributes
+    ----------
+    path : JointPath
+    s, a, b, c, d : ndarray, shape (N,)
+        Grid, pseudo-acceleration, squared pseudo-speed, pseudo-speed, slack ``d >= 1/c``.
+    tau : ndarray, shape (N, 6)
+        Link torques with the real pseudo-speed ``sqrt(b)``, Nm (the plan's model).
+    t : ndarray, shape (N,)
+        Time at the grid points, s.
+    t_f : float
+        Travel time, s, from the segment times.
+    status, solve_s, compile_s, iterations, restorations, gap_c_sqrt_b, feas_residual, torque_ratio
+        Solver status and timings (s), Clarabel iterations, tightness restorations,
+        ``max |c - sqrt(b)|``, ``max |tau - RNEA(q, dq, ddq)|`` (Nm), ``max |tau / tau_max|``.
+    """
+
+    path: JointPath
+    variant: str
+    config: Any
+    s: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    tau: np.ndarray
+    t: np.ndarray
+    t_f: float
+    status: str
+    solve_s: float
+    compile_s: float
+    iterations: int
+    restorations: int
+    gap_c_sqrt_b: float
+    feas_residual: float
+    torque_ratio: float
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        """Grid size N."""
+        return len(self.s)
+
+    @property
+    def q(self) -> np.ndarray:
+        """``h(s_k)``, shape (N, 6)."""
+        return self.path.h(self.s)
+
+    @property
+    def dq(self) -> np.ndarray:
+        """``h'(s) sqrt(b)``, shape (N, 6)."""
+        return self.path.dh(self.s) * np.sqrt(self.b)[:, None]
+
+    @property
+    def ddq(self) -> np.ndarray:
+        """``h''(s) b + h'(s) a``, shape (N, 6)."""
+        return self.path.ddh(self.s) * self.b[:, None] + self.path.dh(self.s) * self.a[:, None]
+
+    def _b_quad(self, j: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """``b`` on segment j at ``tau`` in [0, 1]: quadratic, eqs. (2.19)-(2.21)."""
+        ds = self.s[j + 1] - self.s[j]
+        return self.b[j] + 2 * ds * self.a[j] * tau + ds * (self.a[j + 1] - self.a[j]) * tau**2
+
+    def _linear_segments(self) -> np.ndarray:
+        """Segments read with linear ``b`` (constant pseudo-acceleration), shape (N-1,) bool.
+
+        Where a segment touches rest (``b = 0`` at one end) and ``a = 0`` there, as the
+        acceleration-limited variants force at s = 0 and 1, the quadratic ``b`` vanishes
+        like ``tau^2`` and would take infinite time to leave rest; there the segment is
+        read with constant pseudo-acceleration ``(b_{j+1} - b_j) / (2 ds_j)``, the mean of
+        ``a_j`` and ``a_{j+1}`` by eq. (2.21). Segments whose quadratic ``b`` dips below
+        zero are read the same way.
+        """
+        b0, b1 = self.b[:-1], self.b[1:]
+        small = np.minimum(b0, b1) <= 1e-9 * max(1.0, float(self.b.max()))
+        tau = np.linspace(0.0, 1.0, 9)
+        j = np.arange(self.n - 1)
+        neg = (self._b_quad(j[:, None], tau[None, :]) <= 0.0).any(axis=1)
+        return small | neg
+
+    def _t_within(self, j: np.ndarray, tau: np.ndarray, lin: np.ndarray) -> np.ndarray:
+        """Time from the start of segment j to ``tau`` (fraction), s."""
+        ds = self.s[j + 1] - self.s[j]
+        # linear b: exact for constant pseudo-acceleration
+        b0, b1 = np.maximum(self.b[j], 0.0), np.maximum(self.b[j + 1], 0.0)
+        bt = b0 + (b1 - b0) * tau
+        t_lin = 2 * ds * tau / np.maximum(np.sqrt(b0) + np.sqrt(np.maximum(bt, 0.0)), 1e-300)
+        # quadratic b: 8-point Gauss-Legendre of 1/sqrt(b) on [0, tau]
+        xg, wg = np.polynomial.legendre.leggauss(8)
+        x = 0.5 * tau[..., None] * (xg + 1.0)
+        bq = np.maximum(self._b_quad(j[..., None], x), 1e-300)
+        t_q = ds * 0.5 * tau * np.sum(wg / np.sqrt(bq), axis=-1)
+        return np.where(lin, t_lin, t_q)
+
+    def segment_times(self) -> np.ndarray:
+        """Grid times ``t_k``, shape (N,), s, integrating ``dt = ds / sqrt(b(s))`` per segment."""
+        j = np.arange(self.n - 1)
+        dt = self._t_within(j, np.ones(self.n - 1), self._linear_segments())
+        return np.concatenate([[0.0], np.cumsum(dt)])
+
+    def s_of_t(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Path parameter, pseudo-speed and pseudo-acceleration at times ``t``, each (m,).
+
+        Inverts the per-segment time map by Newton's method (``dt/dtau = ds / sqrt(b)``),
+        so ``s_dot = sqrt(b(s))`` and ``s_ddot = a(s)``: the s-grid solution itself
+        (linear ``a``, quadratic ``b``), except on the segments of
+        :meth:`_linear_segments`.
+        """
+        t = np.asarray(t, float)
+        tg = self.segment_times()
+        lin_all = self._linear_segments()
+        j = np.clip(np.searchsorted(tg, t, side="right") - 1, 0, self.n - 2)
+        lin = lin_all[j]
+        T = tg[j + 1] - tg[j]
+        target = np.clip(t - tg[j], 0.0, T)
+        ds = self.s[j + 1] - self.s[j]
+        b0, b1 = np.maximum(self.b[j], 0.0), np.maximum(self.b[j + 1], 0.0)
+        abar = (b1 - b0) / (2 * ds)
+        # constant-acceleration guess, exact on linear segments
+        sig = np.sqrt(b0) * target + 0.5 * abar * target**2
+        tau = np.clip(sig / ds, 0.0, 1.0)
+        for _ in range(6):
+            q = ~lin
+            if not q.any():
+                break
+            f = self._t_within(j[q], tau[q], lin[q]) - target[q]
+            bq = np.maximum(self._b_quad(j[q], tau[q]), 1e-300)
+            tau[q] = np.clip(tau[q] - f * np.sqrt(bq) / ds[q], 0.0, 1.0)
+        s = self.s[j] + ds * tau
+        b_lin = b0 + (b1 - b0) * tau
+        sd = np.sqrt(np.maximum(np.where(lin, b_lin, self._b_quad(j, tau)), 0.0))
+        sdd = np.where(lin, abar, self.a[j] + (self.a[j + 1] - self.a[j]) * tau)
+        return s, sd, sdd
+
+    def sample(self, robot: Robot, Ts: float = TS_DEFAULT, hold: float = HOLD_S) -> Reference:
+        """Sample the plan at the servo period, motor side, then hold the end pose.
+
+        ``u_d`` is the rigid model's inverse dynamics (full friction, whatever the
+        plan modelled) at each sample, so the reference is exactly dynamically
+        feasible with respect to the controllers' model. Coulomb friction follows
+        the plan's convention ``sign(h'(s))`` (at rest, static friction is set-valued).
+
+        Parameters
+        ----------
+        Ts : float
+            Servo period, s.
+        hold : float
+            Extra time holding the final pose, s.
+        """
+        if not (np.isfinite(Ts) and Ts > 0):
+            raise ReferenceError_(f"servo period must be positive, got {Ts!r}")
+        H = int(np.floor(self.t_f / Ts)) + 1
+        q, dq, ddq, tau = self._inverse_dynamics(robot, Ts * np.arange(H))
+        t_mid = np.minimum(Ts * (np.arange(H) + 0.5), self.t_f)
+        tau_mid = self._inverse_dynamics(robot, t_mid)[3]
+        n_hold = int(round(hold / Ts))
+        q_end = self.path.h(1.0)
+        tau_end = robot.rigid.g(q_end)
+        rest = lambda v: np.repeat(v[None], n_hold, 0)  # noqa: E731
+        zeros = np.zeros((n_hold, 6))
+        qa = np.vstack([q, rest(q_end)])
+        K = H + n_hold
+        return Reference(
+            Ts=Ts,
+            t=Ts * np.arange(K),
+            theta_d=robot.to_motor(qa),
+            dtheta_d=robot.to_motor(np.vstack([dq, zeros])),
+            ddtheta_d=robot.to_motor(np.vstack([ddq, zeros])),
+            u_d=robot.tau_to_u(np.vstack([tau, rest(tau_end)])),
+            u_hold=robot.tau_to_u(np.vstack([tau_mid, rest(tau_end)])),
+            q_d=qa,
+            H=H,
+        )
+
+    def _inverse_dynamics(
+        self, robot: Robot, t: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``q, dq, ddq`` (rad, rad/s, rad/s^2) and rigid-model ``tau`` (Nm) at times ``t``."""
+        s_k, sd_k, sdd_k = self.s_of_t(t)
+        h, dh, ddh = self.path.h(s_k), self.path.dh(s_k), self.path.ddh(s_k)
+        dq = dh * sd_k[:, None]
+        ddq = ddh * (sd_k**2)[:, None] + dh * sdd_k[:, None]
+        rm = robot.rigid
+        tau = np.array([rm.rnea(h[k], dq[k], ddq[k], friction=False) for k in range(len(t))])
+        tau += rm.D_v * dq + rm.F_C * np.sign(dh)
+        return h, dq, ddq, tau

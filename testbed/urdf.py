@@ -1,0 +1,106 @@
+"""Derive the link-side URDF (the rigid twin) from the compiled MJCF plant.
+
+Pinocchio's MJCF reader drops tendons and visual-only masses and reads only the
+first body tree (ANCHORS.md), so the rigid model is built from a URDF that is
+generated here from the compiled :class:`mujoco.MjModel`: link bodies, their
+explicit inertials, the payload (fixed), and the flange / TCP / IMU frames.
+Rotor bodies (mass 1e-9 kg) are left out; their inertia is the joint armature,
+which the rigid model reflects through the gear as ``G**2 J_m``.
+"""
+
+from __future__ import annotations
+
+import warnings
+from xml.sax.saxutils import quoteattr
+
+import mujoco
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+N_JOINTS = 6
+
+
+def _origin(pos: np.ndarray, quat_wxyz: np.ndarray) -> str:
+    rot = Rotation.from_quat([quat_wxyz[1], quat_wxyz[2], quat_wxyz[3], quat_wxyz[0]])
+    with warnings.catch_warnings():  # gimbal lock still yields a valid rpy
+        warnings.simplefilter("ignore", UserWarning)
+        rpy = rot.as_euler("xyz")  # URDF rpy: fixed-axis x, y, z
+    xyz = " ".join(repr(float(v)) for v in pos)
+    return f'<origin xyz="{xyz}" rpy="{" ".join(repr(float(v)) for v in rpy)}"/>'
+
+
+def _inertial(m: mujoco.MjModel, body: int) -> str:
+    I = m.body_inertia[body]
+    return (
+        "<inertial>"
+        + _origin(m.body_ipos[body], m.body_iquat[body])
+        + f'<mass value="{float(m.body_mass[body])!r}"/>'
+        + f'<inertia ixx="{float(I[0])!r}" ixy="0" ixz="0" iyy="{float(I[1])!r}" iyz="0" '
+        f'izz="{float(I[2])!r}"/></inertial>'
+    )
+
+
+def _visuals(m: mujoco.MjModel, body: int) -> str:
+    out = []
+    for g in range(m.ngeom):
+        if m.geom_bodyid[g] != body:
+            continue
+        size = m.geom_size[g]
+        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+            shape = '<box size="' + " ".join(repr(2 * float(v)) for v in size) + '"/>'
+        elif m.geom_type[g] in (mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER):
+            shape = f'<cylinder radius="{float(size[0])!r}" length="{2 * float(size[1])!r}"/>'
+        else:
+            continue
+        out.append(f"<visual>{_origin(m.geom_pos[g], m.geom_quat[g])}<geometry>{shape}</geometry></visual>")
+    return "".join(out)
+
+
+def urdf_from_mjcf(
+    m: mujoco.MjModel, tau_max: np.ndarray, max_speed: np.ndarray, name: str = "m16ib"
+) -> str:
+    """Return the link-side URDF of the plant as a string.
+
+    Parameters
+    ----------
+    m : mujoco.MjModel
+        The compiled flexible-joint plant.
+    tau_max : ndarray, shape (6,)
+        Link-side torque limits, Nm (URDF ``effort``).
+    max_speed : ndarray, shape (6,)
+        Link-side speed limits, rad/s (URDF ``velocity``).
+    """
+    parts = [f"<?xml version='1.0'?>\n<robot name={quoteattr(name)}>", '<link name="base_link"/>']
+    parent = "base_link"
+    for i in range(N_JOINTS):
+        b = m.body(f"link{i + 1}").id
+        j = m.joint(f"q{i + 1}").id
+        lo, hi = m.jnt_range[j]
+        link = f"link{i + 1}"
+        parts.append(f'<link name="{link}">{_inertial(m, b)}{_visuals(m, b)}</link>')
+        parts.append(
+            f'<joint name="q{i + 1}" type="revolute"><parent link="{parent}"/><child link="{link}"/>'
+            + _origin(m.body_pos[b], m.body_quat[b])
+            + '<axis xyz="0 0 1"/>'
+            + f'<limit lower="{float(lo)!r}" upper="{float(hi)!r}" effort="{float(tau_max[i])!r}" '
+            f'velocity="{float(max_speed[i])!r}"/></joint>'
+        )
+        parent = link
+    pb = m.body("payload").id
+    parts.append(f'<link name="payload">{_inertial(m, pb)}{_visuals(m, pb)}</link>')
+    parts.append(
+        '<joint name="payload_mount" type="fixed"><parent link="link6"/><child link="payload"/>'
+        + _origin(m.body_pos[pb], m.body_quat[pb])
+        + "</joint>"
+    )
+    for site in ("flange", "tcp", "imu"):
+        s = m.site(site).id
+        owner = "link6" if m.site_bodyid[s] == m.body("link6").id else "payload"
+        parts.append(f'<link name="{site}"/>')
+        parts.append(
+            f'<joint name="{site}_frame" type="fixed"><parent link="{owner}"/><child link="{site}"/>'
+            + _origin(m.site_pos[s], m.site_quat[s])
+            + "</joint>"
+        )
+    parts.append("</robot>\n")
+    return "\n".join(parts)

@@ -1,0 +1,54 @@
+"""Small numeric helpers shared by planners, controllers and the plant."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from testbed.errors import ConfigError
+
+
+def satur(x: np.ndarray, eta: float) -> np.ndarray:
+    r"""Smooth sign, thesis eq. (4.24).
+
+    .. math:: \mathrm{satur}(x) = (\tan^{-1}(\eta x) - \tan^{-1}(-\eta x)) / \pi
+    """
+    return 2.0 / np.pi * np.arctan(eta * np.asarray(x))
+
+
+def dsatur(x: np.ndarray, eta: float) -> np.ndarray:
+    """Derivative of :func:`satur` with respect to ``x``."""
+    x = np.asarray(x)
+    return 2.0 / np.pi * eta / (1.0 + (eta * x) ** 2)
+
+
+def check_finite(name: str, value: np.ndarray) -> np.ndarray:
+    """Return ``value`` as a float array, or raise naming the first NaN/inf."""
+    arr = np.asarray(value, dtype=float)
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise ConfigError(f"{name} contains a non-finite value {arr[idx]!r} at index {idx}")
+    return arr
+
+
+def check_psd(name: str, W: np.ndarray, strict: bool = False) -> np.ndarray:
+    """Check that ``W`` is a symmetric positive (semi)definite matrix.
+
+    Parameters
+    ----------
+    name : str
+        Used in the error message.
+    W : ndarray, shape (n, n)
+    strict : bool
+        Require positive definite instead of semidefinite.
+    """
+    W = check_finite(name, W)
+    if W.ndim != 2 or W.shape[0] != W.shape[1]:
+        raise ConfigError(f"{name} must be a square matrix, got shape {W.shape}")
+    if not np.allclose(W, W.T, atol=1e-12 * max(1.0, np.abs(W).max())):
+        raise ConfigError(f"{name} is not symmetric")
+    lam = np.linalg.eigvalsh(W).min()
+    if (strict and lam <= 0.0) or (not strict and lam < -1e-12 * max(1.0, np.abs(W).max())):
+        kind = "positive definite" if strict else "positive semidefinite"
+        raise ConfigError(f"{name} is not {kind}: smallest eigenvalue {lam:.3g}")
+    return W
