@@ -108,8 +108,8 @@ class ATV:
 
     def __init__(self, robot: Robot, reference: Reference, config: ATVConfig | None = None) -> None:
         cfg = config or ATVConfig()
-        check_reference(reference, "atv")
-        n = len(robot.G)
+        n = robot.n
+        check_reference(reference, "atv", n)
         if not (np.isfinite(cfg.eta) and cfg.eta > 0):
             raise ConfigError(f"eta must be positive, got {cfg.eta!r}")
         Q1 = np.diag(cfg.Q1) if cfg.Q1 is not None else np.eye(n)

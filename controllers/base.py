@@ -12,12 +12,12 @@ K_P = (4.4717, 4.0786, 0.8297, 1.4449, 0.0399, 0.1415)  # Nm/rad
 K_V = (0.4255, 0.3910, 0.0810, 0.0622, 0.0025, 0.0069)  # Nm s/rad
 
 
-def check_reference(ref: Reference, name: str) -> None:
-    """A controller needs at least two ticks of a 6-joint reference."""
+def check_reference(ref: Reference, name: str, n: int) -> None:
+    """A controller needs at least two ticks of an n-joint reference."""
     if len(ref) < 2:
         raise ConfigError(f"{name}: reference shorter than 2 ticks ({len(ref)})")
-    if ref.theta_d.shape[1] != 6:
-        raise ConfigError(f"{name}: reference must have 6 joints, got {ref.theta_d.shape[1]}")
+    if ref.theta_d.shape[1] != n:
+        raise ConfigError(f"{name}: reference has {ref.theta_d.shape[1]} joints, the robot {n}")
 
 
 def diag_gain(name: str, value: tuple[float, ...], n: int = 6) -> np.ndarray:

@@ -49,11 +49,12 @@ class PID:
 
     def __init__(self, robot: Robot, reference: Reference, config: PIDConfig | None = None) -> None:
         cfg = config or PIDConfig()
-        check_reference(reference, "pid")
+        n = robot.n
+        check_reference(reference, "pid", n)
         self.config = cfg
-        self.K_P = diag_gain("K_P", cfg.K_P)
-        self.K_V = diag_gain("K_V", cfg.K_V)
-        self.K_I = diag_gain("K_I", cfg.K_I)
+        self.K_P = diag_gain("K_P", cfg.K_P, n)
+        self.K_V = diag_gain("K_V", cfg.K_V, n)
+        self.K_I = diag_gain("K_I", cfg.K_I, n)
         self.ref = reference
         self.u_ff = feedforward(reference, cfg.feedforward)
         self.velocity = cfg.velocity
@@ -64,8 +65,9 @@ class PID:
 
     def reset(self) -> None:
         """Clear the integrator and diagnostics."""
-        self.integral = np.zeros(6)
-        self.diagnostics = {"integral": np.zeros((len(self.ref), 6))}
+        n = len(self.K_P)
+        self.integral = np.zeros(n)
+        self.diagnostics = {"integral": np.zeros((len(self.ref), n))}
 
     def __call__(self, k: int, theta: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
         r = self.ref

@@ -171,8 +171,8 @@ class PWA:
 
     def __init__(self, robot: Robot, reference: Reference, config: PWAConfig | None = None) -> None:
         cfg = config or PWAConfig()
-        check_reference(reference, "pwa")
-        n = len(robot.G)
+        n = robot.n
+        check_reference(reference, "pwa", n)
         if not (0.5 < cfg.beta <= 1.0):
             raise ConfigError(f"beta must lie in (0.5, 1], got {cfg.beta!r}")
         if not (np.isfinite(cfg.gamma) and cfg.gamma > 0):

@@ -10,7 +10,6 @@
   </option>
   <default>
     <geom contype="0" conaffinity="0" rgba="0.95 0.8 0.1 1"/>
-    <joint limited="false"/>
     <site size="0.01"/>
   </default>
   <worldbody>

@@ -191,23 +191,22 @@ def _objective_weights(s: np.ndarray, alpha: float) -> tuple[np.ndarray, sp.csr_
 
 def _diagnose_infeasible(s: np.ndarray, A1: np.ndarray, A4: np.ndarray, tm: np.ndarray, at_rest_a_zero: bool) -> str:
     """Name the joint and s where even the slowest motion breaks a torque limit."""
+    ratio = np.abs(A4) / tm  # gravity and Coulomb friction: what creeping along the path needs
+    bad = np.argwhere(ratio > 1)
+    if bad.size:
+        k = int(bad[0][0])
+        i = int(np.argmax(ratio[k]))
+        return (f"joint {i + 1} needs |tau| = {abs(A4[k, i]):.1f} Nm at s = {s[k]:.4f} to hold against gravity "
+                f"and friction, above tau_max = {tm[i]:.1f} Nm")
     for k in (0, len(s) - 1):
         lo, hi = -np.inf, np.inf
         for i in range(A1.shape[1]):
             if at_rest_a_zero or abs(A1[k, i]) < 1e-12:
-                if abs(A4[k, i]) > tm[i]:
-                    return (f"joint {i + 1} needs |tau| = {abs(A4[k, i]):.1f} Nm at s = {s[k]:.4f} "
-                            f"(gravity and friction at rest), above tau_max = {tm[i]:.1f} Nm")
                 continue
             r = sorted(((-tm[i] - A4[k, i]) / A1[k, i], (tm[i] - A4[k, i]) / A1[k, i]))
             lo, hi = max(lo, r[0]), min(hi, r[1])
         if lo > hi:
             return f"no pseudo-acceleration leaves rest within the torque limits at s = {s[k]:.4f}"
-    ratio = np.abs(A4) / tm
-    k, i = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-    if ratio[k, i] > 1:
-        return (f"joint {i + 1} needs |tau| = {abs(A4[k, i]):.1f} Nm at s = {s[k]:.4f} to hold "
-                f"against gravity and friction, above tau_max = {tm[i]:.1f} Nm")
     return "the torque (and acceleration) limits admit no motion along this path"
 
 

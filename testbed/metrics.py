@@ -20,7 +20,7 @@ def rms(run: Run) -> dict[str, np.ndarray]:
     Returns
     -------
     dict
-        ``rms_theta`` (6,): motor side ``theta_d - theta``, rad;
+        ``rms_theta`` (n,): motor side ``theta_d - theta``, rad;
         ``rms_xyz`` (3,): TCP minus reference TCP, m.
     """
     H = run.H
@@ -30,14 +30,19 @@ def rms(run: Run) -> dict[str, np.ndarray]:
 
 
 def u_peak_ratio(run: Run) -> np.ndarray:
-    """Peak commanded motor torque over the whole run as a ratio of the limit, (6,)."""
+    """Peak commanded motor torque over the whole run as a ratio of the limit, (n,)."""
     return np.max(np.abs(run.u_cmd), axis=0) / run.u_max
 
 
 def reference_accelerometer(robot: Robot, run: Run) -> np.ndarray:
-    """What the IMU would read on the reference motion (rigid model), (K, 3), m/s^2."""
+    """What the IMU would read on the reference motion (rigid model), (K, 3), m/s^2.
+
+    Zeros for a robot without an ``imu`` frame.
+    """
     ref = run.reference
     rm = robot.rigid
+    if rm.imu_frame is None:
+        return np.zeros((len(ref), 3))
     model, data = rm.model, rm.new_data()
     q, dq, ddq = ref.q_d, robot.to_link(ref.dtheta_d), robot.to_link(ref.ddtheta_d)
     out = np.empty((len(q), 3))

@@ -48,6 +48,10 @@ class PlantConfig:
         Controller speed from encoder differences over one tick, or the true speed.
     delay : int
         Ticks between computing a torque and applying it (0 or 1).
+    coulomb : {"frictionloss", "sign"}
+        Coulomb friction as MuJoCo's friction-loss constraint (stiction at rest, a soft
+        transition through zero speed) or as the applied torque ``-F sign(speed)`` of
+        the controllers' model, refreshed every physics step.
     """
 
     rigid: bool = False
@@ -59,8 +63,11 @@ class PlantConfig:
     encoder_bits: int | None = 20
     velocity: str = "difference"
     delay: int = 0
+    coulomb: str = "frictionloss"
 
     def __post_init__(self) -> None:
+        if self.coulomb not in ("frictionloss", "sign"):
+            raise ConfigError(f"coulomb must be 'frictionloss' or 'sign', got {self.coulomb!r}")
         if self.velocity not in ("difference", "exact"):
             raise ConfigError(f"velocity must be 'difference' or 'exact', got {self.velocity!r}")
         if self.delay not in (0, 1):
@@ -73,7 +80,13 @@ class PlantConfig:
                 raise ConfigError(f"{name} must lie in [0, 1), got {v!r}")
 
 
-EXACT = PlantConfig(rigid=True, perturb=False, encoder_bits=None, velocity="exact")
+def body_names(m: mujoco.MjModel, n: int) -> list[str]:
+    """Moving bodies that are recorded: ``link1..n`` and, if present, ``payload``."""
+    names = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(m.nbody)}
+    return [f"link{i}" for i in range(1, n + 1)] + (["payload"] if "payload" in names else [])
+
+
+EXACT = PlantConfig(rigid=True, perturb=False, encoder_bits=None, velocity="exact", coulomb="sign")
 
 
 def rigid_variant_xml(robot: Robot) -> str:
@@ -87,7 +100,7 @@ def rigid_variant_xml(robot: Robot) -> str:
     for body in list(root.iter("body")):
         if body.get("name", "").startswith("rotor"):
             parents[body].remove(body)
-    for i in range(6):
+    for i in range(robot.n):
         j = next(e for e in root.iter("joint") if e.get("name") == f"q{i + 1}")
         j.set("armature", repr(float(dr.G[i] ** 2 * dr.J_m[i])))
         j.set("damping", repr(float(dr.D_v[i])))
@@ -127,18 +140,25 @@ class Plant:
             self.model = copy.deepcopy(robot.mj_model)
         check_required(self.model, robot.path) if not cfg.rigid else None
         m = self.model
-        self.q_adr = np.array([m.jnt_qposadr[m.joint(f"q{i}").id] for i in range(1, 7)])
-        self.q_dof = np.array([m.jnt_dofadr[m.joint(f"q{i}").id] for i in range(1, 7)])
+        self.n = n = robot.n
+        jq = [m.joint(f"q{i}").id for i in range(1, n + 1)]
+        self.q_adr, self.q_dof = m.jnt_qposadr[jq].copy(), m.jnt_dofadr[jq].copy()
         if not cfg.rigid:
-            self.theta_adr = np.array([m.jnt_qposadr[m.joint(f"theta{i}").id] for i in range(1, 7)])
-            self.theta_dof = np.array([m.jnt_dofadr[m.joint(f"theta{i}").id] for i in range(1, 7)])
+            jt = [m.joint(f"theta{i}").id for i in range(1, n + 1)]
+            self.theta_adr, self.theta_dof = m.jnt_qposadr[jt].copy(), m.jnt_dofadr[jt].copy()
         self.perturbation: dict[str, np.ndarray] = {}
         if cfg.perturb:
             self._perturb(np.random.default_rng(cfg.seed))
+        self._coulomb = None
+        if cfg.coulomb == "sign":
+            self._coulomb = m.dof_frictionloss.copy()
+            m.dof_frictionloss[:] = 0.0
         self.data = mujoco.MjData(m)
-        self._acc = m.sensor_adr[m.sensor("imu_acc").id]
+        sensors = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SENSOR, i) for i in range(m.nsensor)}
+        self._acc = m.sensor_adr[m.sensor("imu_acc").id] if "imu_acc" in sensors else None
         self._tcp = m.sensor_adr[m.sensor("tcp_pos").id]
-        self.bodies = np.array([m.body(f"link{i}").id for i in range(1, 7)] + [m.body("payload").id])
+        self.body_names = body_names(m, n)
+        self.bodies = np.array([m.body(b).id for b in self.body_names])
         self.G = robot.G
         self.quantum = None if cfg.encoder_bits is None else 2 * np.pi / 2 ** int(cfg.encoder_bits)
         self._theta_prev: np.ndarray | None = None
@@ -149,7 +169,7 @@ class Plant:
     def _perturb(self, rng: np.random.Generator) -> None:
         """Seeded relative perturbation of inertial, friction and stiffness parameters."""
         m, cfg = self.model, self.config
-        bodies = [m.body(f"link{i}").id for i in range(1, 7)] + [m.body("payload").id]
+        bodies = [m.body(b).id for b in body_names(m, self.n)]
         f_mass = 1 + rng.uniform(-cfg.mass_rel, cfg.mass_rel, len(bodies))
         m.body_mass[bodies] *= f_mass
         m.body_inertia[bodies] *= f_mass[:, None]
@@ -188,7 +208,7 @@ class Plant:
         d.qpos[self.q_adr] = q
         if not self.config.rigid:
             d.qpos[self.theta_adr] = theta0
-            K = m.tendon_stiffness[:6]
+            K = m.tendon_stiffness[: self.n]
             for _ in range(20):
                 d.qpos[self.q_adr] = q
                 mujoco.mj_forward(m, d)
@@ -221,7 +241,7 @@ class Plant:
         if self.config.velocity == "exact" or self.Ts is None:
             dth = self.dtheta_true()
         elif self._theta_prev is None:
-            dth = np.zeros(6)
+            dth = np.zeros(self.n)
         else:
             dth = (th - self._theta_prev) / self.Ts
         self._theta_prev = th
@@ -234,10 +254,21 @@ class Plant:
 
     def step(self) -> None:
         """Advance one servo period with the torque held."""
-        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+        if self._coulomb is None:
+            mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+            return
+        d = self.data
+        for _ in range(self.substeps):
+            d.qfrc_applied[:] = -self._coulomb * np.sign(d.qvel)
+            mujoco.mj_step(self.model, d)
 
     def accelerometer(self) -> np.ndarray:
-        """Proper acceleration of the IMU site in its frame, m/s^2 (valid after :meth:`apply`)."""
+        """Proper acceleration of the IMU site in its frame, m/s^2 (valid after :meth:`apply`).
+
+        Zeros for a model without an ``imu_acc`` sensor.
+        """
+        if self._acc is None:
+            return np.zeros(3)
         return self.data.sensordata[self._acc : self._acc + 3].copy()
 
     def tcp(self) -> np.ndarray:

@@ -26,7 +26,6 @@ if TYPE_CHECKING:
     from testbed.sim import Run
 
 APP_ID = "m16ib-testbed"
-JOINTS = [f"j{i}" for i in range(1, 7)]
 
 
 def check_writable(path: str | Path) -> Path:
@@ -80,8 +79,12 @@ def _log_run(rec: rr.RecordingStream, run: Run, mj_model: mujoco.MjModel, label:
     t, k = run.t, np.arange(n)
     base = f"runs/{label}"
     idx = [rr.TimeColumn("sim_time", duration=t), rr.TimeColumn("servo_tick", sequence=k)]
-    bodies = [mj_model.body(f"link{i}").id for i in range(1, 7)] + [mj_model.body("payload").id]
-    names = [f"link{i}" for i in range(1, 7)] + ["payload"]
+    from testbed.plant import body_names
+
+    nj = run.theta.shape[1]
+    joints = [f"j{i}" for i in range(1, nj + 1)]
+    names = body_names(mj_model, nj)
+    bodies = [mj_model.body(b).id for b in names]
     for b, (bid, name) in enumerate(zip(bodies, names)):
         ent = f"{base}/world/{name}"
         quat = run.body_quat[:, b][:, [1, 2, 3, 0]]
@@ -94,13 +97,13 @@ def _log_run(rec: rr.RecordingStream, run: Run, mj_model: mujoco.MjModel, label:
     rec.send_columns(f"{base}/world/tcp", indexes=idx,
                      columns=rr.Points3D.columns(positions=run.tcp).partition([1] * n))
     e_theta = run.reference.theta_d[:n] - run.theta
-    _series(rec, f"{base}/error/theta", t, k, e_theta, JOINTS)
+    _series(rec, f"{base}/error/theta", t, k, e_theta, joints)
     _series(rec, f"{base}/error/tcp_mm", t, k, 1e3 * (run.tcp - run.tcp_ref), ["x", "y", "z"])
     _series(rec, f"{base}/accelerometer", t, k, run.acc, ["x", "y", "z"])
-    for j in range(6):
+    for j in range(nj):
         vals = np.column_stack([run.u[:, j], run.u_ff[:, j], run.u_fb[:, j],
                                 np.full(n, run.u_max[j]), np.full(n, -run.u_max[j])])
-        _series(rec, f"{base}/torque/{JOINTS[j]}", t, k, vals, ["applied", "feedforward", "feedback", "+limit", "-limit"])
+        _series(rec, f"{base}/torque/{joints[j]}", t, k, vals, ["applied", "feedforward", "feedback", "+limit", "-limit"])
     for key, val in run.diagnostics.items():
         v = np.asarray(val)
         if v.ndim >= 1 and len(v) == n and v.dtype.kind in "fiub":

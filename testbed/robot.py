@@ -23,22 +23,32 @@ from scipy.linalg import eigh
 
 from testbed.errors import ModelError
 from testbed.mjutil import full_inertia
-from testbed.urdf import N_JOINTS, urdf_from_mjcf
+from testbed.urdf import urdf_from_mjcf
 from testbed.util import dsatur, satur
 
 DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "models" / "m16ib.xml"
 
-_REQUIRED = {
-    "joint": [f"q{i}" for i in range(1, 7)] + [f"theta{i}" for i in range(1, 7)],
-    "tendon": [f"spring{i}" for i in range(1, 7)],
-    "actuator": [f"u{i}" for i in range(1, 7)],
-    "sensor": [f"enc_pos{i}" for i in range(1, 7)]
-    + [f"enc_vel{i}" for i in range(1, 7)]
-    + ["imu_acc", "tcp_pos", "tcp_quat"],
-    "site": ["tcp", "imu", "flange"],
-    "body": [f"link{i}" for i in range(1, 7)] + ["payload"],
-    "key": ["home"],
-}
+def joint_count(m: mujoco.MjModel) -> int:
+    """Number of link joints ``q1..qn`` in a model (0 if ``q1`` is missing)."""
+    names = _names(m, "joint")
+    n = 0
+    while f"q{n + 1}" in names:
+        n += 1
+    return n
+
+
+def _required(n: int) -> dict[str, list[str]]:
+    """Elements every plant must have; the M-16iB adds a payload body, an IMU and a flange."""
+    r = range(1, n + 1)
+    return {
+        "joint": [f"q{i}" for i in r] + [f"theta{i}" for i in r],
+        "tendon": [f"spring{i}" for i in r],
+        "actuator": [f"u{i}" for i in r],
+        "sensor": [f"enc_pos{i}" for i in r] + [f"enc_vel{i}" for i in r] + ["tcp_pos"],
+        "site": ["tcp"],
+        "body": [f"link{i}" for i in r],
+        "key": ["home"],
+    }
 
 
 def _names(m: mujoco.MjModel, kind: str) -> set[str]:
@@ -69,8 +79,11 @@ def compile_model(path: str | Path) -> mujoco.MjModel:
 
 def check_required(m: mujoco.MjModel, path: str | Path) -> None:
     """Raise :class:`ModelError` listing every required element the model lacks."""
+    n = joint_count(m)
+    if n == 0:
+        raise ModelError(f"model {path} lacks required elements: joint 'q1' (link joints q1..qn)")
     missing = []
-    for kind, names in _REQUIRED.items():
+    for kind, names in _required(n).items():
         have = _names(m, kind)
         missing += [f"{kind} '{n}'" for n in names if n not in have]
     if missing:
@@ -79,7 +92,7 @@ def check_required(m: mujoco.MjModel, path: str | Path) -> None:
 
 @dataclass(frozen=True)
 class DriveData:
-    """Per-joint drive parameters read from the MJCF, each shape (6,).
+    """Per-joint drive parameters read from the MJCF, each shape (n,).
 
     Attributes
     ----------
@@ -120,9 +133,10 @@ class DriveData:
 
 
 def drive_data(m: mujoco.MjModel) -> DriveData:
-    """Read the drive parameters of joints 1..6 from a compiled flexible plant."""
-    G, K, D_k = np.zeros(6), np.zeros(6), np.zeros(6)
-    for i in range(N_JOINTS):
+    """Read the drive parameters of joints 1..n from a compiled flexible plant."""
+    n = joint_count(m)
+    G, K, D_k = np.zeros(n), np.zeros(n), np.zeros(n)
+    for i in range(n):
         t = m.tendon(f"spring{i + 1}").id
         adr, num = m.tendon_adr[t], m.tendon_num[t]
         coef = {}
@@ -136,13 +150,13 @@ def drive_data(m: mujoco.MjModel) -> DriveData:
         G[i] = -1.0 / ct
         K[i] = m.tendon_stiffness[t]
         D_k[i] = m.tendon_damping[t]
-    dof_t = np.array([m.jnt_dofadr[m.joint(f"theta{i + 1}").id] for i in range(6)])
-    dof_q = np.array([m.jnt_dofadr[m.joint(f"q{i + 1}").id] for i in range(6)])
-    u_max = np.array([m.actuator_ctrlrange[m.actuator(f"u{i + 1}").id][1] for i in range(6)])
+    dof_t = np.array([m.jnt_dofadr[m.joint(f"theta{i + 1}").id] for i in range(n)])
+    dof_q = np.array([m.jnt_dofadr[m.joint(f"q{i + 1}").id] for i in range(n)])
+    u_max = np.array([m.actuator_ctrlrange[m.actuator(f"u{i + 1}").id][1] for i in range(n)])
     try:
         speed = np.array(m.numeric("max_speed").data, dtype=float)
     except KeyError:
-        speed = np.full(6, 10.0)
+        speed = np.full(n, 10.0)
     return DriveData(
         G=G,
         u_max=u_max,
@@ -178,9 +192,9 @@ class RigidModel:
         self.F_C = drive.F_C
         self.G = drive.G
         self.data = self.model.createData()
+        self.n = self.model.nv
         self.tcp_frame = self.model.getFrameId("tcp")
-        self.flange_frame = self.model.getFrameId("flange")
-        self.imu_frame = self.model.getFrameId("imu")
+        self.imu_frame = self.model.getFrameId("imu") if self.model.existFrame("imu") else None
 
     def new_data(self) -> pin.Data:
         """A fresh ``pinocchio.Data`` for independent use."""
@@ -194,7 +208,7 @@ class RigidModel:
 
     def Cdq(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Coriolis/centrifugal torques ``C(q, dq) dq``, shape (6,), Nm."""
-        return pin.rnea(self.model, self.data, q, dq, np.zeros(6)) - self.g(q)
+        return pin.rnea(self.model, self.data, q, dq, np.zeros(self.n)) - self.g(q)
 
     def g(self, q: np.ndarray) -> np.ndarray:
         """Gravity torques ``g(q)``, shape (6,), Nm."""
@@ -235,10 +249,10 @@ class RigidModel:
 
         Coulomb friction uses ``satur`` with ``eta`` (``None``: exact sign).
         """
-        G = self.G
-        q, dq = x[:6] / G, x[6:] / G
+        G, n = self.G, self.n
+        q, dq = x[:n] / G, x[n:] / G
         ddq = self.aba(q, dq, G * u, eta)
-        return np.concatenate([x[6:], G * ddq])
+        return np.concatenate([x[n:], G * ddq])
 
     def jacobians(
         self, x: np.ndarray, u: np.ndarray, eta: float = 5.0
@@ -253,21 +267,21 @@ class RigidModel:
         B : ndarray, shape (12, 6)
             ``df/du``.
         """
-        G = self.G
-        q, dq = x[:6] / G, x[6:] / G
+        G, n = self.G, self.n
+        q, dq = x[:n] / G, x[n:] / G
         tau = G * u - self.friction(dq, eta)
         ddq_dq, ddq_dv, Minv = pin.computeABADerivatives(self.model, self.data, q, dq, tau)
         Minv = np.triu(Minv) + np.triu(Minv, 1).T
         ddq = self.data.ddq.copy()
         dfric = self.D_v + self.F_C * dsatur(G * dq, eta) * G
         ddq_dv_tot = ddq_dv - Minv * dfric[None, :]
-        A = np.zeros((12, 12))
-        A[:6, 6:] = np.eye(6)
-        A[6:, :6] = G[:, None] * ddq_dq / G[None, :]
-        A[6:, 6:] = G[:, None] * ddq_dv_tot / G[None, :]
-        B = np.zeros((12, 6))
-        B[6:, :] = G[:, None] * Minv * G[None, :]
-        return np.concatenate([x[6:], G * ddq]), A, B
+        A = np.zeros((2 * n, 2 * n))
+        A[:n, n:] = np.eye(n)
+        A[n:, :n] = G[:, None] * ddq_dq / G[None, :]
+        A[n:, n:] = G[:, None] * ddq_dv_tot / G[None, :]
+        B = np.zeros((2 * n, n))
+        B[n:, :] = G[:, None] * Minv * G[None, :]
+        return np.concatenate([x[n:], G * ddq]), A, B
 
     # ---- kinematics -----------------------------------------------------------
     def frame_pose(self, q: np.ndarray, frame: str = "tcp") -> tuple[np.ndarray, np.ndarray]:
@@ -297,17 +311,14 @@ class Robot:
         self.u_max = self.drive.u_max
         self.tau_max = self.drive.tau_max
         self.J_m = self.drive.J_m
-        self.q_adr = np.array([mj_model.jnt_qposadr[mj_model.joint(f"q{i}").id] for i in range(1, 7)])
-        self.theta_adr = np.array(
-            [mj_model.jnt_qposadr[mj_model.joint(f"theta{i}").id] for i in range(1, 7)]
-        )
-        self.q_dof = np.array([mj_model.jnt_dofadr[mj_model.joint(f"q{i}").id] for i in range(1, 7)])
-        self.theta_dof = np.array(
-            [mj_model.jnt_dofadr[mj_model.joint(f"theta{i}").id] for i in range(1, 7)]
-        )
+        self.n = n = len(self.G)
+        jq = [mj_model.joint(f"q{i}").id for i in range(1, n + 1)]
+        jt = [mj_model.joint(f"theta{i}").id for i in range(1, n + 1)]
+        self.q_adr, self.q_dof = mj_model.jnt_qposadr[jq].copy(), mj_model.jnt_dofadr[jq].copy()
+        self.theta_adr, self.theta_dof = mj_model.jnt_qposadr[jt].copy(), mj_model.jnt_dofadr[jt].copy()
         key = mj_model.key("home").id
         self.home_q = mj_model.key_qpos[key][self.q_adr].copy()
-        self.q_range = np.array([mj_model.jnt_range[mj_model.joint(f"q{i}").id] for i in range(1, 7)])
+        self.q_range = np.where(mj_model.jnt_limited[jq, None] > 0, mj_model.jnt_range[jq], [-np.inf, np.inf])
         self.urdf = urdf_from_mjcf(mj_model, self.tau_max, self.drive.max_speed)
         try:
             self.rigid = RigidModel(self.urdf, self.drive)
@@ -324,7 +335,7 @@ class Robot:
 
     # ---- the one place for motor/link conversions -----------------------------
     def to_motor(self, q: np.ndarray) -> np.ndarray:
-        """Link angle (rad) to motor angle: ``theta = G q``. Works on (..., 6)."""
+        """Link angle (rad) to motor angle: ``theta = G q``. Works on (..., n)."""
         return np.asarray(q) * self.G
 
     def to_link(self, theta: np.ndarray) -> np.ndarray:
@@ -343,11 +354,13 @@ class Robot:
     @property
     def payload_mass(self) -> float:
         """Payload mass, kg."""
-        return float(self.mj_model.body_mass[self.mj_model.body("payload").id])
+        m = self.mj_model
+        names = _names(m, "body")
+        return float(m.body_mass[m.body("payload").id]) if "payload" in names else 0.0
 
     @property
     def arm_mass(self) -> float:
-        """Moving arm mass (links 1-6, rotors included, payload excluded), kg."""
+        """Moving arm mass (links and rotors, payload excluded), kg."""
         m = self.mj_model
         return float(m.body_mass[1:].sum() - self.payload_mass)
 

@@ -35,17 +35,17 @@ class Run:
     Attributes
     ----------
     t : (K,) s
-    theta, dtheta : (K, 6) true motor angle (rad) and speed (rad/s)
-    theta_meas, dtheta_meas : (K, 6) what the servo saw (encoder)
-    q, dq : (K, 6) link angle (rad) and speed (rad/s)
-    u : (K, 6) applied motor torque, Nm (saturated)
-    u_cmd : (K, 6) commanded torque, Nm
-    u_ff : (K, 6) the controller's feedforward (``u_hold`` or ``u_d``), Nm
-    u_fb : (K, 6) ``u_cmd - u_ff``, Nm
-    sat : (K, 6) bool, torque saturated
+    theta, dtheta : (K, n) true motor angle (rad) and speed (rad/s)
+    theta_meas, dtheta_meas : (K, n) what the servo saw (encoder)
+    q, dq : (K, n) link angle (rad) and speed (rad/s)
+    u : (K, n) applied motor torque, Nm (saturated)
+    u_cmd : (K, n) commanded torque, Nm
+    u_ff : (K, n) the controller's feedforward (``u_hold`` or ``u_d``), Nm
+    u_fb : (K, n) ``u_cmd - u_ff``, Nm
+    sat : (K, n) bool, torque saturated
     acc : (K, 3) accelerometer, m/s^2, sensor frame
     tcp, tcp_ref : (K, 3) TCP actual and reference, m
-    body_pos, body_quat : (K, 7, 3), (K, 7, 4) link and payload poses (world)
+    body_pos, body_quat : (K, nb, 3), (K, nb, 4) link and payload poses (world)
     controller_s : (K,) controller wall time per tick, s
     diagnostics : dict of per-tick arrays from the controller
     """
@@ -107,8 +107,9 @@ def run(plant: Plant, controller: Controller, reference: Reference, progress: bo
     SimulationDiverged
         NaN, runaway speed or a MuJoCo warning; ``err.run`` keeps the ticks so far.
     """
-    if reference.theta_d.shape[1] != 6:
-        raise ReferenceError_(f"reference must have 6 joints, got {reference.theta_d.shape[1]}")
+    n = plant.n
+    if reference.theta_d.shape[1] != n:
+        raise ReferenceError_(f"reference has {reference.theta_d.shape[1]} joints, the plant {n}")
     plant.set_period(reference.Ts)
     expects = getattr(controller, "velocity", None)
     if expects is not None and expects != plant.config.velocity:
@@ -117,14 +118,14 @@ def run(plant: Plant, controller: Controller, reference: Reference, progress: bo
             f"measures {plant.config.velocity!r} speed; set the controller's velocity option to match"
         )
     K = len(reference)
-    z6 = lambda: np.zeros((K, 6))  # noqa: E731
+    z6 = lambda: np.zeros((K, n))  # noqa: E731
     rec = Run(
         controller=getattr(controller, "name", type(controller).__name__),
         reference=reference, t=reference.t.copy(), theta=z6(), dtheta=z6(), theta_meas=z6(),
         dtheta_meas=z6(), q=z6(), dq=z6(), u=z6(), u_cmd=z6(), u_ff=np.array(getattr(controller, "u_ff", reference.u_d), dtype=float), u_fb=z6(),
-        sat=np.zeros((K, 6), bool), acc=np.zeros((K, 3)), tcp=np.zeros((K, 3)),
-        tcp_ref=reference_tcp(plant, reference), body_pos=np.zeros((K, 7, 3)),
-        body_quat=np.zeros((K, 7, 4)), controller_s=np.zeros(K), u_max=plant.robot.u_max.copy(),
+        sat=np.zeros((K, n), bool), acc=np.zeros((K, 3)), tcp=np.zeros((K, 3)),
+        tcp_ref=reference_tcp(plant, reference), body_pos=np.zeros((K, len(plant.bodies), 3)),
+        body_quat=np.zeros((K, len(plant.bodies), 4)), controller_s=np.zeros(K), u_max=plant.robot.u_max.copy(),
     )
     plant.reset(reference.theta_d[0])
     d = plant.data

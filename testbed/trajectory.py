@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -245,40 +246,63 @@ class Plan:
         hold : float
             Extra time holding the final pose, s.
         """
-        if not (np.isfinite(Ts) and Ts > 0):
-            raise ReferenceError_(f"servo period must be positive, got {Ts!r}")
-        H = int(np.floor(self.t_f / Ts)) + 1
-        q, dq, ddq, tau = self._inverse_dynamics(robot, Ts * np.arange(H))
-        t_mid = np.minimum(Ts * (np.arange(H) + 0.5), self.t_f)
-        tau_mid = self._inverse_dynamics(robot, t_mid)[3]
-        n_hold = int(round(hold / Ts))
-        q_end = self.path.h(1.0)
-        tau_end = robot.rigid.g(q_end)
-        rest = lambda v: np.repeat(v[None], n_hold, 0)  # noqa: E731
-        zeros = np.zeros((n_hold, 6))
-        qa = np.vstack([q, rest(q_end)])
-        K = H + n_hold
-        return Reference(
-            Ts=Ts,
-            t=Ts * np.arange(K),
-            theta_d=robot.to_motor(qa),
-            dtheta_d=robot.to_motor(np.vstack([dq, zeros])),
-            ddtheta_d=robot.to_motor(np.vstack([ddq, zeros])),
-            u_d=robot.tau_to_u(np.vstack([tau, rest(tau_end)])),
-            u_hold=robot.tau_to_u(np.vstack([tau_mid, rest(tau_end)])),
-            q_d=qa,
-            H=H,
-        )
+        return reference_from_trajectory(robot, self.motion, self.t_f, Ts, hold)
 
-    def _inverse_dynamics(
-        self, robot: Robot, t: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``q, dq, ddq`` (rad, rad/s, rad/s^2) and rigid-model ``tau`` (Nm) at times ``t``."""
+    def motion(self, t: np.ndarray) -> tuple[np.ndarray, ...]:
+        """``q, dq, ddq`` (rad, rad/s, rad/s^2) at times ``t`` and the Coulomb sign ``sign(h'(s))``."""
         s_k, sd_k, sdd_k = self.s_of_t(t)
         h, dh, ddh = self.path.h(s_k), self.path.dh(s_k), self.path.ddh(s_k)
-        dq = dh * sd_k[:, None]
-        ddq = ddh * (sd_k**2)[:, None] + dh * sdd_k[:, None]
-        rm = robot.rigid
-        tau = np.array([rm.rnea(h[k], dq[k], ddq[k], friction=False) for k in range(len(t))])
-        tau += rm.D_v * dq + rm.F_C * np.sign(dh)
-        return h, dq, ddq, tau
+        return h, dh * sd_k[:, None], ddh * (sd_k**2)[:, None] + dh * sdd_k[:, None], np.sign(dh)
+
+
+def reference_from_trajectory(
+    robot: Robot,
+    motion: Callable[[np.ndarray], tuple[np.ndarray, ...]],
+    t_f: float,
+    Ts: float = TS_DEFAULT,
+    hold: float = HOLD_S,
+) -> Reference:
+    """Sample a link-side motion at ``Ts`` into a motor-side :class:`Reference`.
+
+    Parameters
+    ----------
+    motion : callable
+        ``motion(t) -> (q, dq, ddq, coulomb_sign)``, each (m, n), for times ``t`` (m,)
+        in ``[0, t_f]``. ``coulomb_sign`` is the direction used for Coulomb friction
+        (``sign(dq)``, or the path direction ``sign(h'(s))`` for a plan, which also
+        covers the instants at rest).
+    t_f : float
+        Duration of the motion, s; the final pose is then held for ``hold`` s.
+    """
+    if not (np.isfinite(Ts) and Ts > 0):
+        raise ReferenceError_(f"servo period must be positive, got {Ts!r}")
+    if not (np.isfinite(t_f) and t_f > 0):
+        raise ReferenceError_(f"motion duration must be positive, got {t_f!r}")
+    rm = robot.rigid
+
+    def inverse_dynamics(t: np.ndarray) -> tuple[np.ndarray, ...]:
+        q, dq, ddq, sgn = motion(t)
+        tau = np.array([rm.rnea(q[k], dq[k], ddq[k], friction=False) for k in range(len(t))])
+        return q, dq, ddq, tau + rm.D_v * dq + rm.F_C * sgn
+
+    H = int(np.floor(t_f / Ts + 1e-9)) + 1
+    q, dq, ddq, tau = inverse_dynamics(Ts * np.arange(H))
+    tau_mid = inverse_dynamics(np.minimum(Ts * (np.arange(H) + 0.5), t_f))[3]
+    n_hold = int(round(hold / Ts))
+    n = q.shape[1]
+    q_end = motion(np.array([t_f]))[0][0]
+    tau_end = rm.g(q_end)
+    rest = lambda v: np.repeat(v[None], n_hold, 0)  # noqa: E731
+    zeros = np.zeros((n_hold, n))
+    qa = np.vstack([q, rest(q_end)])
+    return Reference(
+        Ts=Ts,
+        t=Ts * np.arange(H + n_hold),
+        theta_d=robot.to_motor(qa),
+        dtheta_d=robot.to_motor(np.vstack([dq, zeros])),
+        ddtheta_d=robot.to_motor(np.vstack([ddq, zeros])),
+        u_d=robot.tau_to_u(np.vstack([tau, rest(tau_end)])),
+        u_hold=robot.tau_to_u(np.vstack([tau_mid, rest(tau_end)])),
+        q_d=qa,
+        H=H,
+    )

@@ -17,7 +17,8 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-N_JOINTS = 6
+
+UNLIMITED = 1e4  # rad: URDF range written for a joint without limits
 
 
 def _origin(pos: np.ndarray, quat_wxyz: np.ndarray) -> str:
@@ -65,37 +66,47 @@ def urdf_from_mjcf(
     ----------
     m : mujoco.MjModel
         The compiled flexible-joint plant.
-    tau_max : ndarray, shape (6,)
+    tau_max : ndarray, shape (n,)
         Link-side torque limits, Nm (URDF ``effort``).
-    max_speed : ndarray, shape (6,)
+    max_speed : ndarray, shape (n,)
         Link-side speed limits, rad/s (URDF ``velocity``).
     """
     parts = [f"<?xml version='1.0'?>\n<robot name={quoteattr(name)}>", '<link name="base_link"/>']
     parent = "base_link"
-    for i in range(N_JOINTS):
+    n = len(tau_max)
+    for i in range(n):
         b = m.body(f"link{i + 1}").id
         j = m.joint(f"q{i + 1}").id
         lo, hi = m.jnt_range[j]
         link = f"link{i + 1}"
         parts.append(f'<link name="{link}">{_inertial(m, b)}{_visuals(m, b)}</link>')
+        axis = " ".join(repr(float(v)) for v in m.jnt_axis[j])
+        limited = bool(m.jnt_limited[j])
+        if not limited:  # a "continuous" joint would take two coordinates in pinocchio
+            lo, hi = -UNLIMITED, UNLIMITED
         parts.append(
-            f'<joint name="q{i + 1}" type="revolute"><parent link="{parent}"/><child link="{link}"/>'
+            f'<joint name="q{i + 1}" type="revolute">'
+            f'<parent link="{parent}"/><child link="{link}"/>'
             + _origin(m.body_pos[b], m.body_quat[b])
-            + '<axis xyz="0 0 1"/>'
+            + f'<axis xyz="{axis}"/>'
             + f'<limit lower="{float(lo)!r}" upper="{float(hi)!r}" effort="{float(tau_max[i])!r}" '
             f'velocity="{float(max_speed[i])!r}"/></joint>'
         )
         parent = link
-    pb = m.body("payload").id
-    parts.append(f'<link name="payload">{_inertial(m, pb)}{_visuals(m, pb)}</link>')
-    parts.append(
-        '<joint name="payload_mount" type="fixed"><parent link="link6"/><child link="payload"/>'
-        + _origin(m.body_pos[pb], m.body_quat[pb])
-        + "</joint>"
-    )
-    for site in ("flange", "tcp", "imu"):
+    last = f"link{n}"
+    bodies = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(m.nbody)}
+    if "payload" in bodies:
+        pb = m.body("payload").id
+        parts.append(f'<link name="payload">{_inertial(m, pb)}{_visuals(m, pb)}</link>')
+        parts.append(
+            f'<joint name="payload_mount" type="fixed"><parent link="{last}"/><child link="payload"/>'
+            + _origin(m.body_pos[pb], m.body_quat[pb])
+            + "</joint>"
+        )
+    sites = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SITE, s) for s in range(m.nsite)}
+    for site in [s for s in ("flange", "tcp", "imu") if s in sites]:
         s = m.site(site).id
-        owner = "link6" if m.site_bodyid[s] == m.body("link6").id else "payload"
+        owner = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, m.site_bodyid[s])
         parts.append(f'<link name="{site}"/>')
         parts.append(
             f'<joint name="{site}_frame" type="fixed"><parent link="{owner}"/><child link="{site}"/>'

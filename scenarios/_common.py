@@ -1,0 +1,93 @@
+"""Shared helpers of the scenario scripts: argument parsing, output folder, PNG figures."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def parser(description: str) -> argparse.ArgumentParser:
+    """Common options: ``--out DIR`` (default ``out/``), ``--json``, ``--seed``."""
+    p = argparse.ArgumentParser(description=description)
+    p.add_argument("--out", default="out", help="folder for the recording and the PNG (default %(default)s)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--seed", type=int, default=0, help="plant mismatch seed")
+    return p
+
+
+def out_dir(path: str) -> Path:
+    """Create the output folder, or exit 2 with a one-line message."""
+    p = Path(path)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        print(f"error: cannot create output folder {p}: {exc.strerror}", file=sys.stderr)
+        raise SystemExit(2) from None
+    if not os.access(p, os.W_OK):
+        print(f"error: output folder {p} is not writable", file=sys.stderr)
+        raise SystemExit(2)
+    return p
+
+
+def emit(data: dict, human: str, as_json: bool) -> None:
+    """Print the JSON object or the human summary."""
+    from testbed.cli import _jsonable
+
+    print(json.dumps(_jsonable(data)) if as_json else human)
+
+
+def save_png(fig: Any, path: Path) -> Path:
+    """Save a matplotlib figure atomically."""
+    import matplotlib.pyplot as plt
+
+    fd, tmp = tempfile.mkstemp(suffix=".png", dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=100)
+        os.replace(tmp, path)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+        plt.close(fig)
+    return path
+
+
+def run_figure(run: Any, title: str, path: Path) -> Path:
+    """Thesis-style summary: applied torques and accelerometer, errors, feedback torques."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = run.t
+    fig, ax = plt.subplots(2, 2, figsize=(13, 8), sharex=True)
+    ax[0, 0].plot(t, run.u / run.u_max)
+    ax[0, 0].axhline(1, color="k", ls="--", lw=0.8)
+    ax[0, 0].axhline(-1, color="k", ls="--", lw=0.8)
+    ax[0, 0].set_title("applied torque / limit")
+    ax[0, 1].plot(t, run.acc)
+    ax[0, 1].set_title("accelerometer (m/s^2, sensor frame)")
+    ax[1, 0].plot(t, run.reference.theta_d[: len(t)] - run.theta)
+    ax[1, 0].set_title("motor-side error (rad)")
+    ax[1, 1].plot(t, 1e3 * (run.tcp - run.tcp_ref))
+    ax[1, 1].set_title("TCP error (mm)")
+    for a in ax.ravel():
+        a.axvline(run.reference.t[run.H - 1], color="gray", lw=0.6)
+        a.grid(alpha=0.3)
+    for a in ax[1]:
+        a.set_xlabel("t (s)")
+    ax[1, 0].legend([f"j{i + 1}" for i in range(run.theta.shape[1])], fontsize=7, ncol=3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return save_png(fig, path)
+
+
+def finite(v: Any) -> Any:
+    """Round floats for printing."""
+    return np.round(np.asarray(v, float), 5).tolist()

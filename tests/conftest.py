@@ -1,0 +1,70 @@
+"""Shared, session-cached objects: robot, default path, plans, references, runs."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import controllers
+import planners
+from testbed import sim
+from testbed.path import thesis_path
+from testbed.plant import Plant, PlantConfig
+from testbed.robot import Robot
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="session")
+def robot() -> Robot:
+    return Robot.load()
+
+
+@pytest.fixture(scope="session")
+def path(robot):
+    return thesis_path(robot)
+
+
+@lru_cache(maxsize=16)
+def _plan(variant: str, n: int = 1200, viscous: bool = True, lam: float | None = None, tau_scale: float = 1.0):
+    r = Robot.load()
+    kw: dict = {"n": n, "viscous": viscous}
+    if lam is not None:
+        kw["lam"] = lam
+    if tau_scale != 1.0:
+        kw["tau_max"] = tuple(tau_scale * r.tau_max)
+    return planners.make(variant, **kw).plan(thesis_path(r), r)
+
+
+@pytest.fixture(scope="session")
+def plan_of():
+    return _plan
+
+
+@lru_cache(maxsize=16)
+def _run(variant: str, controller: str, seed: int = 0, **plant: object):
+    r = Robot.load()
+    ref = _plan(variant).sample(r)
+    cfg = PlantConfig(seed=seed, **plant)
+    ctl = controllers.make(controller, r, ref, velocity=cfg.velocity)
+    return sim.run(Plant(r, cfg), ctl, ref)
+
+
+@pytest.fixture(scope="session")
+def run_of():
+    return _run
+
+
+def cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    """Run ``testbed`` as a user would (same interpreter), capturing output."""
+    return subprocess.run([sys.executable, "-m", "testbed.cli", *args], capture_output=True, text=True,
+                          cwd=cwd or ROOT, timeout=600)
+
+
+def rel_err(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))

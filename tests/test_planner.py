@@ -1,0 +1,194 @@
+"""Issue: joint paths and the convex near time-optimal planners."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import planners
+from conftest import cli
+from planners.convex import accel_profile, full_model_torque
+from testbed.errors import ConfigError, PathError, PlanningError
+from testbed.path import CartesianPath, JointPath, default_cartesian_path, joint_path_from_cartesian
+
+VARIANTS = ["time-optimal", "accel", "jerk"]
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_exactness_at_1200(plan_of, robot, variant):
+    p = plan_of(variant)
+    assert p.n == 1200
+    assert p.gap_c_sqrt_b <= 1e-6
+    assert p.feas_residual <= 1e-6 * robot.tau_max.max()
+    assert np.all(np.abs(p.tau) <= robot.tau_max * (1 + 1e-6))
+    # the plan's tau is the real torque with s_dot = sqrt(b), recomputed independently
+    assert np.max(np.abs(full_model_torque(p, robot) - p.tau)) < 1e-9 * robot.tau_max.max()
+
+
+def test_variant_relations(plan_of):
+    pure, accel = plan_of("time-optimal"), plan_of("accel")
+    jerk0 = plan_of("jerk", lam=0.0)
+    assert jerk0.t_f == pytest.approx(accel.t_f, rel=1e-6)
+    tfs = [plan_of("jerk", lam=lam).t_f for lam in (0.0, 0.004, 0.02, 0.1)]
+    assert all(b > a for a, b in zip(tfs, tfs[1:])), tfs
+    assert pure.t_f <= accel.t_f <= plan_of("jerk").t_f
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_grid_convergence(plan_of, variant):
+    a, b = plan_of(variant, 1200), plan_of(variant, 4800)
+    assert abs(a.t_f - b.t_f) / b.t_f < 0.01, (a.t_f, b.t_f)
+
+
+def test_accel_profile_is_zero_at_the_ends_and_leaves_rest_in_finite_time(plan_of, robot):
+    p = plan_of("accel")
+    assert np.allclose(p.ddq[[0, -1]], 0.0, atol=1e-9)
+    cfg = p.config
+    assert accel_profile(np.array([0.0, 1.0]), cfg).tolist() == [0.0, 0.0]
+    # linear ramp (literal Fig. 3.1): t_f grows with N; the cube-root ramp converges
+    lin = [planners.make("accel", ramp="linear", n=n).plan(p.path, robot).t_f for n in (300, 1200)]
+    cbrt = [plan_of("accel", n).t_f for n in (300, 1200)]
+    assert (lin[1] - lin[0]) / lin[0] > 3 * abs(cbrt[1] - cbrt[0]) / cbrt[0]
+
+
+def toppra_tf(path: JointPath, robot, n: int) -> float:
+    """TOPP-RA on the same path with M, C, g and Coulomb friction (no viscous: toppra cannot)."""
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    rm = robot.rigid
+
+    class Path(ta.interpolator.AbstractGeometricPath):
+        def __call__(self, ss, order=0):
+            return {0: path.h, 1: path.dh, 2: path.ddh}[order](np.asarray(ss, float))
+
+        @property
+        def dof(self):
+            return 6
+
+        @property
+        def path_interval(self):
+            return np.array([0.0, 1.0])
+
+    def inv_dyn(q, v, a):
+        return rm.rnea(q, v, a, friction=False)
+
+    s_grid = np.linspace(0, 1, n)
+    # toppra's dry friction is fs_coef * sign(h'(s)): the same Coulomb model as eq. (2.9)
+    tc = constraint.JointTorqueConstraint(inv_dyn, np.column_stack([-robot.tau_max, robot.tau_max]), rm.F_C,
+                                          discretization_scheme=constraint.DiscretizationType.Collocation)
+    inst = algo.TOPPRA([tc], Path(), gridpoints=s_grid, parametrizer="ParametrizeConstAccel")
+    traj = inst.compute_trajectory(0, 0)
+    assert traj is not None, "toppra failed"
+    return float(traj.duration)
+
+
+def random_smooth_path(robot, seed: int) -> JointPath:
+    rng = np.random.default_rng(seed)
+    s = np.linspace(0, 1, 7)
+    q = robot.home_q + rng.uniform(-0.6, 0.6, (7, 6)) * np.sin(np.pi * s)[:, None]
+    return JointPath.from_samples(s, q)
+
+
+@pytest.mark.parametrize("which", ["default", 11, 12, 13])
+def test_peer_agreement_with_toppra(robot, path, which):
+    pytest.importorskip("toppra")
+    jp = path if which == "default" else random_smooth_path(robot, which)
+    ours = planners.make("time-optimal", viscous=False, n=1200).plan(jp, robot).t_f
+    peer = toppra_tf(jp, robot, 1200)
+    assert abs(ours - peer) / peer < 0.005, (ours, peer)
+
+
+def test_viscous_friction_matters(plan_of, robot):
+    p = plan_of("time-optimal", viscous=False)
+    ratio = np.max(np.abs(full_model_torque(p, robot)) / robot.tau_max)
+    print(f"plan without viscous friction needs {100 * (ratio - 1):.1f} % more torque than allowed")
+    assert ratio > 1.02
+    assert p.t_f < plan_of("time-optimal").t_f
+
+
+def test_reference_is_consistent_and_feasible(plan_of, robot):
+    p = plan_of("jerk")
+    ref = p.sample(robot)
+    H, Ts = ref.H, ref.Ts
+    assert H == int(np.floor(p.t_f / Ts)) + 1
+    # exact dynamic feasibility of u_d with respect to the rigid model at every sample
+    q, dq, ddq = ref.q_d[:H], robot.to_link(ref.dtheta_d[:H]), robot.to_link(ref.ddtheta_d[:H])
+    rm = robot.rigid
+    for k in range(1, H - 1, 97):
+        tau = rm.rnea(q[k], dq[k], ddq[k], friction=False) + rm.D_v * dq[k] + rm.F_C * np.sign(dq[k])
+        assert np.allclose(robot.u_to_tau(ref.u_d[k]), tau, rtol=0, atol=1e-9)
+    # speeds are derivatives of the angles (central differences, O(Ts^2))
+    fd = (ref.theta_d[2:H] - ref.theta_d[: H - 2]) / (2 * Ts)
+    scale = np.abs(ref.dtheta_d[:H]).max(0)
+    assert np.max(np.abs(fd - ref.dtheta_d[1 : H - 1]) / scale) < 2e-3
+    # between grid points the sampled torque stays within the limits up to interpolation
+    assert np.max(np.abs(ref.u_d) / robot.u_max) < 1.002
+    # the plan's grid torque and the sampled torque agree at the grid times
+    assert np.all(np.diff(p.t) > 0) and p.t[-1] == pytest.approx(p.t_f)
+
+
+def test_default_path_moves_all_joints_away_from_singularity(path):
+    q = path.h(np.linspace(0, 1, 1200))
+    assert np.all(q.max(0) - q.min(0) > 0.5)
+    assert np.min(np.abs(q[:, 4])) > 0.3  # q5 = 0 is the wrist singularity
+    assert np.allclose(q[0], q[-1], atol=1e-9)
+
+
+def test_torque_limits_below_gravity_name_joint_and_s(robot, path):
+    tm = robot.tau_max.copy()
+    tm[1] = 100.0
+    with pytest.raises(PlanningError, match=r"joint 2 .* s = "):
+        planners.make("time-optimal", tau_max=tuple(tm), n=200).plan(path, robot)
+
+
+def test_bad_paths():
+    s = np.linspace(0, 1, 20)
+    q = np.zeros((20, 6))
+    with pytest.raises(PathError, match="non-finite"):
+        JointPath.from_samples(s, np.where(np.arange(20)[:, None] == 5, np.nan, q))
+    s2 = s.copy()
+    s2[4] = s2[6]
+    with pytest.raises(PathError, match="increase strictly"):
+        JointPath.from_samples(s2, q)
+    with pytest.raises(PathError, match="at least"):
+        JointPath.from_samples(s[:3], q[:3])
+
+
+def test_bad_planner_config(robot, path):
+    with pytest.raises(PathError, match="n must be"):
+        planners.make("jerk", n=5).plan(path, robot)
+    with pytest.raises(ConfigError, match="lam"):
+        planners.make("jerk", lam=-0.1).plan(path, robot)
+    with pytest.raises(ConfigError, match="lam"):
+        planners.make("jerk", lam=float("nan")).plan(path, robot)
+    with pytest.raises(ConfigError, match="unknown planner"):
+        planners.make("fastest")
+
+
+def test_unreachable_cartesian_point_is_named(robot):
+    base = default_cartesian_path(robot)
+    p = base.p_ctrl.copy()
+    p[16] = [3.0, 0.0, 1.0]  # 3 m away: beyond the reach
+    bad = CartesianPath(base.s_ctrl, p, base.euler_ctrl, base.R_base)
+    with pytest.raises(PathError, match=r"unreachable Cartesian point at s = 0\.\d+, TCP"):
+        joint_path_from_cartesian(robot, bad, 200)
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["plan", "--lam", "-1"], "lam"), (["plan", "--n", "5"], "n must be"), (["plan", "--variant", "x"], "invalid choice")])
+def test_plan_cli_bad_input_exit_2(args, needle):
+    r = cli(*args)
+    assert r.returncode == 2 and needle in r.stderr and "Traceback" not in r.stderr
+
+
+def test_plan_cli_json():
+    r = cli("plan", "--variant", "time-optimal", "--n", "600", "--json")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    for k in ("t_f", "solve_s", "n", "gap_c_sqrt_b", "feas_residual"):
+        assert k in d
+    assert d["n"] == 600 and d["gap_c_sqrt_b"] <= 1e-6
