@@ -5,7 +5,7 @@
     <!-- joint speed limits, link side, rad/s (165 165 175 350 340 520 deg/s) -->
     <numeric name="max_speed" data="2.879793265791 2.879793265791 3.05432619099 6.10865238198 5.934119456781 9.075712110371"/>
   </custom>
-  <option timestep="0.0002" integrator="RK4" gravity="0 0 -9.81">
+  <option timestep="0.0005" integrator="RK4" gravity="0 0 -9.81">
     <flag contact="disable"/>
   </option>
   <default>

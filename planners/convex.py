@@ -14,10 +14,9 @@ Torque rows are scaled by ``tau_max`` (ANCHORS.md, fact 1).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
-
-import warnings
 
 import cvxpy as cp
 import numpy as np

@@ -1,4 +1,7 @@
-"""Thesis Fig. 2.5: PID + feedforward on the time-optimal plan, flexible plant. Run: python -m scenarios.fig_2_5_time_optimal"""
+"""Thesis Fig. 2.5: PID + feedforward on the time-optimal plan, flexible plant.
+
+Run: python -m scenarios.fig_2_5_time_optimal
+"""
 
 from scenarios.pid_study import main
 

@@ -1,4 +1,7 @@
-"""Thesis Fig. 3.3: PID + feedforward on the accel plan, flexible plant. Run: python -m scenarios.fig_3_3_accel"""
+"""Thesis Fig. 3.3: PID + feedforward on the accel plan, flexible plant.
+
+Run: python -m scenarios.fig_3_3_accel
+"""
 
 from scenarios.pid_study import main
 

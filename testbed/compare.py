@@ -71,7 +71,8 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
         if name == "pwa":
             H = run.H
             res["fallback_fraction"] = float(run.diagnostics["fallback"][:H].mean())
-            res["regions_visited"] = int(len(np.unique(run.diagnostics["region"][:H][run.diagnostics["region"][:H] >= 0])))
+            region = run.diagnostics["region"][:H]
+            res["regions_visited"] = int(len(np.unique(region[region >= 0])))
         results[name] = res
         runs.append(run)
     data: dict[str, Any] = {"seed": seed, "t_f": st.plan.t_f, "variant": "jerk", "lam": 0.02,
@@ -80,9 +81,9 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
     lines.append("")
     lines.append("          peak|u|/u_max (max joint)  acc overshoot m/s^2  gains stored  sigma_max pos / vel")
     for name, r in results.items():
+        sp, sv = r["sigma_max_pos"], r["sigma_max_vel"]
         lines.append(f"{name.upper():8s}  {max(r['u_peak_ratio']):10.3f}                {r['acc_overshoot']:10.3f}"
-                     f"          {r['gain_matrices']:6d}      [{r['sigma_max_pos'][0]:.3g}, {r['sigma_max_pos'][1]:.3g}]"
-                     f" / [{r['sigma_max_vel'][0]:.3g}, {r['sigma_max_vel'][1]:.3g}]")
+                     f"          {r['gain_matrices']:6d}      [{sp[0]:.3g}, {sp[1]:.3g}] / [{sv[0]:.3g}, {sv[1]:.3g}]")
     if "pwa" in results:
         lines.append(f"PWA: L = {results['pwa']['L']} regions, fallback to PD on "
                      f"{100 * results['pwa']['fallback_fraction']:.1f} % of the trajectory ticks")

@@ -15,9 +15,9 @@ def full_inertia(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
 
 def warning_count(d: mujoco.MjData) -> int:
     """Total number of MuJoCo warnings raised on ``d`` so far."""
-    return int(sum(w.number for w in d.warning))
+    return int(d.warning.number.sum())
 
 
 def warning_names(d: mujoco.MjData) -> list[str]:
     """Names of the MuJoCo warnings raised on ``d``."""
-    return [mujoco.mjtWarning(i).name for i, w in enumerate(d.warning) if w.number > 0]
+    return [mujoco.mjtWarning(i).name for i, n in enumerate(d.warning.number) if n > 0]

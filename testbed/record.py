@@ -103,7 +103,8 @@ def _log_run(rec: rr.RecordingStream, run: Run, mj_model: mujoco.MjModel, label:
     for j in range(nj):
         vals = np.column_stack([run.u[:, j], run.u_ff[:, j], run.u_fb[:, j],
                                 np.full(n, run.u_max[j]), np.full(n, -run.u_max[j])])
-        _series(rec, f"{base}/torque/{joints[j]}", t, k, vals, ["applied", "feedforward", "feedback", "+limit", "-limit"])
+        _series(rec, f"{base}/torque/{joints[j]}", t, k, vals,
+                ["applied", "feedforward", "feedback", "+limit", "-limit"])
     for key, val in run.diagnostics.items():
         v = np.asarray(val)
         if v.ndim >= 1 and len(v) == n and v.dtype.kind in "fiub":

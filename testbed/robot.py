@@ -18,7 +18,6 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pinocchio as pin
-
 from scipy.linalg import eigh
 
 from testbed.errors import ModelError

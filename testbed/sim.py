@@ -122,7 +122,8 @@ def run(plant: Plant, controller: Controller, reference: Reference, progress: bo
     rec = Run(
         controller=getattr(controller, "name", type(controller).__name__),
         reference=reference, t=reference.t.copy(), theta=z6(), dtheta=z6(), theta_meas=z6(),
-        dtheta_meas=z6(), q=z6(), dq=z6(), u=z6(), u_cmd=z6(), u_ff=np.array(getattr(controller, "u_ff", reference.u_d), dtype=float), u_fb=z6(),
+        dtheta_meas=z6(), q=z6(), dq=z6(), u=z6(), u_cmd=z6(), u_fb=z6(),
+        u_ff=np.array(getattr(controller, "u_ff", reference.u_d), dtype=float),
         sat=np.zeros((K, n), bool), acc=np.zeros((K, 3)), tcp=np.zeros((K, 3)),
         tcp_ref=reference_tcp(plant, reference), body_pos=np.zeros((K, len(plant.bodies), 3)),
         body_quat=np.zeros((K, len(plant.bodies), 4)), controller_s=np.zeros(K), u_max=plant.robot.u_max.copy(),

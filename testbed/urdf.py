@@ -17,7 +17,6 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-
 UNLIMITED = 1e4  # rad: URDF range written for a joint without limits
 
 

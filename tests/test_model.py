@@ -99,7 +99,9 @@ def test_flexible_model_link_block_matches_rigid_twin(robot):
 
 
 def test_coulomb_friction_while_sliding(robot):
-    m, d = _rigid_mj(robot)
+    """MuJoCo's friction-loss constraint, once sliding, is exactly the model's F_C sign(dq)."""
+    p = Plant(robot, rigid=True, perturb=False)
+    m, d = p.model, mujoco.MjData(p.model)
     d.qpos[:] = robot.home_q
     d.qvel[:] = np.array([0.5, -0.4, 0.3, -0.2, 0.6, -0.7])
     mujoco.mj_forward(m, d)

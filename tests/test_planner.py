@@ -179,7 +179,8 @@ def test_unreachable_cartesian_point_is_named(robot):
 
 
 @pytest.mark.parametrize("args, needle", [
-    (["plan", "--lam", "-1"], "lam"), (["plan", "--n", "5"], "n must be"), (["plan", "--variant", "x"], "invalid choice")])
+    (["plan", "--lam", "-1"], "lam"), (["plan", "--n", "5"], "n must be"),
+    (["plan", "--variant", "x"], "invalid choice")])
 def test_plan_cli_bad_input_exit_2(args, needle):
     r = cli(*args)
     assert r.returncode == 2 and needle in r.stderr and "Traceback" not in r.stderr

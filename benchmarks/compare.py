@@ -1,0 +1,43 @@
+"""The main job end to end in fresh processes: ``testbed compare --json`` and ``--seeds 20``.
+
+Run: python -m benchmarks.compare
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from benchmarks._util import save
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def timed(args: list[str]) -> tuple[float, dict]:
+    t0 = time.perf_counter()
+    r = subprocess.run([sys.executable, "-m", "testbed.cli", *args], capture_output=True, text=True, cwd=ROOT,
+                       check=True)
+    return time.perf_counter() - t0, json.loads(r.stdout)
+
+
+def main() -> None:
+    with tempfile.TemporaryDirectory() as d:
+        walls = []
+        data = {}
+        for _ in range(3):
+            w, data = timed(["compare", "--json", "--rrd", str(Path(d) / "c.rrd")])
+            walls.append(w)
+            print(f"compare: {w:.1f} s", flush=True)
+    walls.sort()
+    w20, rob = timed(["compare", "--seeds", "20", "--json"])
+    print(f"compare --seeds 20: {w20:.1f} s", flush=True)
+    print("wrote", save("compare", {"compare_wall_s_median": walls[1], "compare_walls": walls,
+                                    "robustness_20_wall_s": w20, "compare": data, "robustness": rob}))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,44 @@
+"""Closed-loop speed: whole runs against real time, controller cost per tick, synthesis times.
+
+Run: python -m benchmarks.sim
+"""
+
+from __future__ import annotations
+
+import statistics
+import warnings
+
+import numpy as np
+
+import controllers
+from benchmarks._util import median_time, save
+from testbed import sim
+from testbed.scenario import default_plant, setup
+
+
+def main() -> None:
+    warnings.simplefilter("ignore")
+    st = setup()
+    ref, robot = st.reference, st.robot
+    sim_time = float(ref.t[-1] + ref.Ts)
+    out: dict = {"sim_time_s": sim_time, "ticks": len(ref), "H": ref.H}
+    for name in ("pid", "atv", "pwa"):
+        syn_t, ctl = median_time(lambda n=name: controllers.make(n, robot, ref), 3)
+        walls, per_tick = [], []
+        for _ in range(3):
+            if hasattr(ctl, "reset"):
+                ctl.reset()
+            run = sim.run(default_plant(robot), ctl, ref)
+            walls.append(run.wall_s)
+            per_tick.append(float(np.median(run.controller_s)))
+        wall = statistics.median(walls)
+        out[name] = {"synthesis_s": syn_t, "run_wall_s": wall, "real_time_factor": sim_time / wall,
+                     "controller_us_per_tick_median": 1e6 * statistics.median(per_tick)}
+        print(f"{name}: synthesis {syn_t:.3f} s, run {wall:.2f} s for {sim_time:.2f} s simulated "
+              f"({sim_time / wall:.1f}x real time), controller {1e6 * statistics.median(per_tick):.1f} us/tick",
+              flush=True)
+    print("wrote", save("sim", out))
+
+
+if __name__ == "__main__":
+    main()

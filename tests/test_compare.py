@@ -1,0 +1,88 @@
+"""Issue: the main job, PID vs ATV vs PWA on the flexible-joint plant (thesis Tables 4.1 / 5.1).
+
+Assertions follow the thesis's qualitative findings where the simulated physics supports them;
+see README "Findings" for the axes where it does not (joint 4 and 6 motor-side RMS).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import cli
+from controllers.base import K_P, K_V
+from testbed import compare, record
+
+
+@pytest.fixture(scope="module")
+def result(tmp_path_factory):
+    rrd = tmp_path_factory.mktemp("cmp") / "compare.rrd"
+    data, human = compare.compare(None, 0, str(rrd), ["pid", "atv", "pwa"])
+    print(human)
+    return data
+
+
+def _wrist(r):
+    return float(np.mean(r["rms_theta"][3:]))
+
+
+def test_atv_and_pwa_beat_pid_on_wrist_and_cartesian(result):
+    c = result["controllers"]
+    for name in ("atv", "pwa"):
+        assert _wrist(c[name]) < _wrist(c["pid"]), (name, _wrist(c[name]), _wrist(c["pid"]))
+        assert c[name]["rms_theta"][4] < c["pid"]["rms_theta"][4]  # joint 5, the thesis's largest gain
+        assert np.linalg.norm(c[name]["rms_xyz"]) < np.linalg.norm(c["pid"]["rms_xyz"])
+
+
+def test_pwa_stores_far_fewer_gains_than_atv(result):
+    c = result["controllers"]
+    assert c["pwa"]["L"] < 0.2 * c["atv"]["H"]
+    assert c["pwa"]["gain_matrices"] < 0.2 * c["atv"]["gain_matrices"]
+
+
+def test_gain_magnitudes_comparable(result):
+    """Eq. (5.27): sigma_max of the scheduled gains near sigma_max(K_P), sigma_max(K_V)."""
+    c = result["controllers"]
+    lo, hi = c["pwa"]["sigma_max_pos"]
+    assert 0.8 * max(K_P) < lo <= hi < 1.25 * max(K_P)
+    assert c["pwa"]["sigma_max_vel"][1] < 1.25 * max(K_V)
+    # ATV: comparable in the bulk, with the drop to ~0 at the horizon the thesis describes (Fig. 4.5)
+    assert c["atv"]["sigma_max_pos"][1] < 3 * max(K_P)
+
+
+def test_json_fields_and_recording(result):
+    for name in ("pid", "atv", "pwa"):
+        r = result["controllers"][name]
+        assert len(r["rms_theta"]) == 6 and len(r["rms_xyz"]) == 3 and len(r["u_peak_ratio"]) == 6
+    ents = record.read_entities(result["rrd"])
+    assert all(f"/runs/{n}/error/theta" in ents for n in ("pid", "atv", "pwa"))
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["compare", "--controllers", "pid,lqg"], "unknown controller"),
+    (["compare", "--seeds", "0"], "positive integer"),
+    (["compare", "--seeds", "-3"], "positive integer"),
+    (["compare", "--rrd", "/nonexistent-dir/x.rrd"], "does not exist"),
+])
+def test_compare_bad_input_exit_2(args, needle):
+    r = cli(*args)
+    assert r.returncode == 2 and needle in r.stderr and "Traceback" not in r.stderr
+
+
+@pytest.mark.slow
+def test_compare_cli_json_fresh_process(tmp_path):
+    r = cli("compare", "--json", "--rrd", str(tmp_path / "c.rrd"))
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert set(d["controllers"]) == {"pid", "atv", "pwa"}
+    assert (tmp_path / "c.rrd").stat().st_size > 0
+
+
+@pytest.mark.slow
+def test_robustness_study_small():
+    data, human = compare.robustness(None, 3, 2, ["pid", "atv", "pwa"])
+    print(human)
+    assert data["seeds"] == 3
+    assert sum(data["wins"]["wrist"].values()) == 3
