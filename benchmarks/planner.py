@@ -61,7 +61,7 @@ def main() -> None:
             plan = None
             for _ in range(reps):
                 try:
-                    wall, plan = median_time(lambda v=variant: planners.make(v, n=n).plan(path, robot), 1)
+                    wall, plan = median_time(lambda v=variant, n=n: planners.make(v, n=n).plan(path, robot), 1)
                 except Exception as exc:  # noqa: BLE001 - a failure is a result here
                     failures += 1
                     print(f"  {variant} N={n} FAILED: {exc}")

@@ -38,17 +38,17 @@ def gain_info(ctl: Any) -> dict[str, Any]:
 
 def table(results: dict[str, dict], title: str) -> str:
     """Thesis Table 5.1 layout: rows controllers, columns theta_1..6 (rad), x y z (mm)."""
-    head = "          " + " ".join(f"{'th' + str(i):>7s}" for i in range(1, 7)) + "   " + " ".join(
+    head = "            " + " ".join(f"{'th' + str(i):>7s}" for i in range(1, 7)) + "   " + " ".join(
         f"{c + ' mm':>7s}" for c in "xyz")
     lines = [title, head]
     for name, r in results.items():
         th = " ".join(f"{v:7.4f}" for v in r["rms_theta"])
         xyz = " ".join(f"{1e3 * v:7.3f}" for v in r["rms_xyz"])
-        lines.append(f"{name.upper():8s}  {th}   {xyz}")
+        lines.append(f"{name.upper():10s}  {th}   {xyz}")
     for name in results:
         if name in THESIS_TABLE_5_1:
             t = THESIS_TABLE_5_1[name]
-            lines.append(f"{'thesis ' + name.upper():8s}  " + " ".join(f"{v:7.4f}" for v in t[:6]) + "   "
+            lines.append(f"{'thesis ' + name.upper():10s}  " + " ".join(f"{v:7.4f}" for v in t[:6]) + "   "
                          + " ".join(f"{1e3 * v:7.3f}" for v in t[6:]))
     return "\n".join(lines)
 

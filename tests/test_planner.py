@@ -193,3 +193,18 @@ def test_plan_cli_json():
     for k in ("t_f", "solve_s", "n", "gap_c_sqrt_b", "feas_residual"):
         assert k in d
     assert d["n"] == 600 and d["gap_c_sqrt_b"] <= 1e-6
+
+
+@pytest.mark.slow
+def test_sweep_lambda_cli(tmp_path):
+    """Thesis Table 3.1: t_f rises with lambda; relative to lambda = 0 it follows the thesis's curve."""
+    png = tmp_path / "sweep.png"
+    r = cli("sweep", "lambda", "--json", "--png", str(png))
+    assert r.returncode == 0, r.stderr
+    rows = json.loads(r.stdout)["rows"]
+    tf = np.array([row["t_f"] for row in rows])
+    thesis = np.array([row["thesis_t_f"] for row in rows])
+    assert np.all(np.diff(tf) > 0)
+    print("t_f / t_f(0):", (tf / tf[0]).round(3), "thesis:", (thesis / thesis[0]).round(3))
+    assert np.allclose(tf / tf[0], thesis / thesis[0], rtol=0.1)
+    assert png.stat().st_size > 0

@@ -1,0 +1,96 @@
+"""Regenerate the generated sections of README.md from the code's own output.
+
+Run: python -m benchmarks.readme   (after the benchmarks; it runs ``testbed compare`` itself)
+Sections between ``<!-- BEGIN name -->`` and ``<!-- END name -->`` are replaced.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+from benchmarks._util import RESULTS
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _replace(text: str, name: str, body: str) -> str:
+    pat = re.compile(rf"(<!-- BEGIN {name} -->\n).*?(<!-- END {name} -->)", re.S)
+    if not pat.search(text):
+        raise SystemExit(f"README has no section {name}")
+    return pat.sub(lambda m: m.group(1) + body.rstrip() + "\n" + m.group(2), text)
+
+
+def compare_section() -> str:
+    out = subprocess.run([sys.executable, "-m", "testbed.cli", "compare", "--rrd", "compare.rrd"], cwd=ROOT,
+                         capture_output=True, text=True, check=True).stdout
+    return "```\n$ testbed compare\n" + out.rstrip() + "\n```"
+
+
+def planner_section() -> str:
+    d = json.loads((RESULTS / "planner.json").read_text())
+    lines = ["| N | time-optimal wall (compile / solve) | accel wall | jerk wall | t_f pure / accel / jerk (s) |",
+             "|---|---|---|---|---|"]
+    by = {(r["variant"], r["n"]): r for r in d["rows"]}
+    for n in sorted({r["n"] for r in d["rows"]}):
+        p, a, j = by[("time-optimal", n)], by[("accel", n)], by[("jerk", n)]
+        lines.append(f"| {n} | {p['wall_s']:.3f} s ({p['compile_s']:.3f} / {p['solve_s']:.3f}) | "
+                     f"{a['wall_s']:.3f} s | {j['wall_s']:.3f} s | {p['t_f']:.4f} / {a['t_f']:.4f} / {j['t_f']:.4f} |")
+    fails = sum(r["failures"] for r in d["rows"])
+    lines.append(f"\nSolver failures over all sizes and repeats: {fails}. Peer on the same path, viscous friction off "
+                 "in both (toppra cannot model it), same run:\n")
+    lines += ["| N | ours t_f | toppra t_f | difference | ours wall | toppra wall | ratio |",
+              "|---|---|---|---|---|---|---|"]
+    for r in d["peer"]:
+        lines.append(f"| {r['n']} | {r['ours_t_f']:.4f} s | {r['toppra_t_f']:.4f} s | "
+                     f"{100 * r['t_f_rel_diff']:.2f} % | {r['ours_wall_s']:.3f} s | {r['toppra_wall_s']:.3f} s | "
+                     f"{r['time_ratio_ours_over_toppra']:.1f}x |")
+    return "\n".join(lines)
+
+
+def sim_section() -> str:
+    d = json.loads((RESULTS / "sim.json").read_text())
+    c = json.loads((RESULTS / "compare.json").read_text()) if (RESULTS / "compare.json").exists() else None
+    lines = ["| controller | synthesis | whole run | real-time factor | controller per tick (median) |",
+             "|---|---|---|---|---|"]
+    for n in ("pid", "atv", "pwa"):
+        r = d[n]
+        lines.append(f"| {n.upper()} | {r['synthesis_s']:.3f} s | {r['run_wall_s']:.2f} s for {d['sim_time_s']:.2f} s "
+                     f"simulated | {r['real_time_factor']:.1f}x | {r['controller_us_per_tick_median']:.1f} us |")
+    if c:
+        lines.append(f"\n`testbed compare --json` in a fresh process: {c['compare_wall_s_median']:.1f} s "
+                     f"(median of 3); `testbed compare --seeds 20`: {c['robustness_20_wall_s']:.1f} s on "
+                     f"{d['machine']['cpu_count']} cores.")
+    return "\n".join(lines)
+
+
+def robustness_section() -> str:
+    c = json.loads((RESULTS / "compare.json").read_text())
+    rob = c["robustness"]
+    lines = ["| controller | mean RMS theta_1..6 (rad) | mean RMS x, y, z (mm) | "
+             "wins: wrist / Cartesian / all joints |", "|---|---|---|---|"]
+    for n, s in rob["stats"].items():
+        th = " ".join(f"{m:.4f}±{sd:.4f}" for m, sd in zip(s["rms_theta_mean"], s["rms_theta_std"]))
+        xyz = " ".join(f"{1e3 * m:.2f}±{1e3 * sd:.2f}" for m, sd in zip(s["rms_xyz_mean"], s["rms_xyz_std"]))
+        w = rob["wins"]
+        lines.append(f"| {n.upper()} | {th} | {xyz} | {w['wrist'][n]} / {w['cartesian'][n]} / {w['all_joints'][n]} |")
+    return f"Over {rob['seeds']} perturbed plants (seeds 1..{rob['seeds']}), mean ± std:\n\n" + "\n".join(lines)
+
+
+def main() -> None:
+    readme = ROOT / "README.md"
+    text = readme.read_text()
+    text = _replace(text, "compare", compare_section())
+    text = _replace(text, "planner", planner_section())
+    text = _replace(text, "sim", sim_section())
+    if (RESULTS / "compare.json").exists():
+        text = _replace(text, "robustness", robustness_section())
+    readme.write_text(text)
+    print("README.md updated")
+
+
+if __name__ == "__main__":
+    main()
