@@ -246,3 +246,17 @@ def test_info_json():
         assert key in data
     assert data["payload_mass"] == pytest.approx(18.37)
     assert np.allclose(data["flange_home"], dh_flange(np.array(data["home_q"]))[:3, 3], atol=1e-9)
+
+
+def test_export_urdf_cli(tmp_path, robot):
+    out = tmp_path / "m.urdf"
+    r = cli("export-urdf", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    model = pin.buildModelFromUrdf(str(out))
+    assert model.nq == 6
+    data = model.createData()
+    q = np.array([0.1, 0.2, -0.3, 0.4, -1.2, 0.5])
+    pin.framesForwardKinematics(model, data, q)
+    assert np.allclose(data.oMf[model.getFrameId("tcp")].translation, robot.rigid.tcp(q), atol=1e-12)
+    bad = cli("export-urdf", "--out", str(tmp_path / "no" / "m.urdf"))
+    assert bad.returncode == 2 and "does not exist" in bad.stderr

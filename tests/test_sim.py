@@ -156,3 +156,30 @@ def test_simulate_cli_json(tmp_path):
     d = json.loads(r.stdout)
     assert len(d["rms_theta"]) == 6 and len(d["rms_xyz"]) == 3 and len(d["u_peak_ratio"]) == 6
     assert d["rrd"] == str(out) and out.stat().st_size > 0
+
+
+def test_one_tick_delay_option(robot, plan_of):
+    ref = plan_of("jerk").sample(robot)
+    short = replace(ref, t=ref.t[:300], theta_d=ref.theta_d[:300], dtheta_d=ref.dtheta_d[:300],
+                    ddtheta_d=ref.ddtheta_d[:300], u_d=ref.u_d[:300], u_hold=ref.u_hold[:300],
+                    q_d=ref.q_d[:300], H=300)
+    now = sim.run(Plant(robot), controllers.make("pid", robot, short), short)
+    late = sim.run(Plant(robot, delay=1), controllers.make("pid", robot, short), short)
+    assert np.allclose(late.u[1:], np.clip(late.u_cmd[:-1], -robot.u_max, robot.u_max))
+    assert not np.array_equal(now.theta, late.theta)
+
+
+@pytest.mark.slow
+def test_pid_scenario_script(tmp_path):
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    r = subprocess.run([sys.executable, "-m", "scenarios.fig_2_5_time_optimal", "--json", "--out", str(tmp_path)],
+                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert max(d["u_peak_ratio"]) > 1.2  # the pure time-optimal plan overruns the limits (thesis Fig. 2.5)
+    assert (tmp_path / "pid_time-optimal.png").stat().st_size > 0
+    assert (tmp_path / "pid_time-optimal.rrd").stat().st_size > 0
