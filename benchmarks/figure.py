@@ -7,18 +7,15 @@ from pathlib import Path
 import numpy as np
 
 import controllers
-from scenarios._common import save_png
 from testbed import sim
+from testbed.plots import pyplot, save_png
 from testbed.scenario import default_plant, setup
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
 def main() -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     st = setup()
     runs = {n: sim.run(default_plant(st.robot), controllers.make(n, st.robot, st.reference), st.reference)

@@ -11,38 +11,11 @@ import argparse
 import statistics
 import warnings
 
-import numpy as np
-
 import planners
 from benchmarks._util import median_time, save
+from planners.peers import toppra_time
 from testbed.path import thesis_path
 from testbed.robot import Robot
-
-
-def toppra_plan(path, robot, n):
-    import toppra as ta
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
-
-    rm = robot.rigid
-
-    class P(ta.interpolator.AbstractGeometricPath):
-        def __call__(self, ss, order=0):
-            return {0: path.h, 1: path.dh, 2: path.ddh}[order](np.asarray(ss, float))
-
-        @property
-        def dof(self):
-            return 6
-
-        @property
-        def path_interval(self):
-            return np.array([0.0, 1.0])
-
-    tc = constraint.JointTorqueConstraint(lambda q, v, a: rm.rnea(q, v, a, friction=False),
-                                          np.column_stack([-robot.tau_max, robot.tau_max]), rm.F_C,
-                                          discretization_scheme=constraint.DiscretizationType.Collocation)
-    inst = algo.TOPPRA([tc], P(), gridpoints=np.linspace(0, 1, n), parametrizer="ParametrizeConstAccel")
-    return inst.compute_trajectory(0, 0).duration
 
 
 def main() -> None:
@@ -80,7 +53,7 @@ def main() -> None:
     peer = []
     for n in [n for n in sizes if n <= 2400]:
         ours_t, ours = median_time(lambda n=n: planners.make("time-optimal", viscous=False, n=n).plan(path, robot), 3)
-        top_t, top_tf = median_time(lambda n=n: toppra_plan(path, robot, n), 3)
+        top_t, top_tf = median_time(lambda n=n: toppra_time(path, robot, n), 3)
         peer.append({"n": n, "ours_wall_s": ours_t, "toppra_wall_s": top_t, "ours_t_f": ours.t_f,
                      "toppra_t_f": float(top_tf), "t_f_rel_diff": abs(ours.t_f - top_tf) / top_tf,
                      "time_ratio_ours_over_toppra": ours_t / top_t})

@@ -16,51 +16,51 @@
     <geom name="base" type="cylinder" size="0.22 0.15" pos="0 0 0.15" rgba="0.3 0.3 0.3 1"/>
     <body name="rotor1" pos="0 0 0" quat="1.0 0 0 0">
       <inertial pos="0 0 0" mass="1e-9" diaginertia="1e-12 1e-12 1e-12"/>
-      <joint name="theta1" type="hinge" axis="0 0 1" armature="0.001" damping="0.001" frictionloss="0.15"/>
+      <joint name="theta1" type="hinge" axis="0 0 1" armature="0.001" damping="0.001" frictionloss="0.045"/>
     </body>
     <body name="link1" pos="0 0 0" quat="1.0 0 0 0">
       <inertial pos="0.05 0 0.45" mass="80.0" diaginertia="2.2 2.4 2.0"/>
-      <joint name="q1" type="hinge" axis="0 0 1" range="-2.9670597283903604 2.9670597283903604" damping="30" frictionloss="15"/>
+      <joint name="q1" type="hinge" axis="0 0 1" range="-2.9670597283903604 2.9670597283903604" damping="30" frictionloss="4.5"/>
       <geom name="link1_geom" type="capsule" fromto="0 0 0.3 0 0 0.65" size="0.16"/>
       <body name="rotor2" pos="0.15 0 0.65" quat="0.5 0.5 -0.5 0.5">
         <inertial pos="0 0 0" mass="1e-9" diaginertia="1e-12 1e-12 1e-12"/>
-        <joint name="theta2" type="hinge" axis="0 0 1" armature="0.001" damping="0.001" frictionloss="0.15"/>
+        <joint name="theta2" type="hinge" axis="0 0 1" armature="0.001" damping="0.001" frictionloss="0.045"/>
       </body>
       <body name="link2" pos="0.15 0 0.65" quat="0.5 0.5 -0.5 0.5">
         <inertial pos="0.35 0 0.05" mass="52.0" diaginertia="0.45 3.6 3.6"/>
-        <joint name="q2" type="hinge" axis="0 0 1" range="-1.5707963267948966 2.792526803190927" damping="30" frictionloss="15"/>
+        <joint name="q2" type="hinge" axis="0 0 1" range="-1.5707963267948966 2.792526803190927" damping="30" frictionloss="4.5"/>
         <geom name="link2_geom" type="capsule" fromto="0 0 0 0.77 0 0" size="0.09"/>
         <body name="rotor3" pos="0.77 0 0" quat="1.0 0 0 0">
           <inertial pos="0 0 0" mass="1e-9" diaginertia="1e-12 1e-12 1e-12"/>
-          <joint name="theta3" type="hinge" axis="0 0 1" armature="0.0008" damping="0.0008" frictionloss="0.12"/>
+          <joint name="theta3" type="hinge" axis="0 0 1" armature="0.0008" damping="0.0008" frictionloss="0.036"/>
         </body>
         <body name="link3" pos="0.77 0 0" quat="1.0 0 0 0">
           <inertial pos="0.1 0.03 0" mass="36.0" diaginertia="0.65 0.5 0.65"/>
-          <joint name="q3" type="hinge" axis="0 0 1" range="-2.9670597283903604 5.061454830783556" damping="20" frictionloss="10"/>
+          <joint name="q3" type="hinge" axis="0 0 1" range="-2.9670597283903604 5.061454830783556" damping="20" frictionloss="3.0"/>
           <geom name="link3_geom" type="capsule" fromto="0 0.12 0 0.1 -0.1 0" size="0.1"/>
           <body name="rotor4" pos="0.1 0 0" quat="0.707106781186548 0.707106781186548 0 0">
             <inertial pos="0 0 0" mass="1e-9" diaginertia="1e-12 1e-12 1e-12"/>
-            <joint name="theta4" type="hinge" axis="0 0 1" armature="0.00025" damping="0.004" frictionloss="0.08"/>
+            <joint name="theta4" type="hinge" axis="0 0 1" armature="0.00025" damping="0.002" frictionloss="0.024"/>
           </body>
           <body name="link4" pos="0.1 0 0" quat="0.707106781186548 0.707106781186548 0 0">
             <inertial pos="0 0 0.35" mass="20.0" diaginertia="0.95 0.95 0.07"/>
-            <joint name="q4" type="hinge" axis="0 0 1" range="-3.490658503988659 3.490658503988659" damping="2" frictionloss="1"/>
+            <joint name="q4" type="hinge" axis="0 0 1" range="-3.490658503988659 3.490658503988659" damping="1.0" frictionloss="0.3"/>
             <geom name="link4_geom" type="capsule" fromto="0 0 0.1 0 0 0.74" size="0.06"/>
             <body name="rotor5" pos="0 0 0.74" quat="0.707106781186548 -0.707106781186548 0 0">
               <inertial pos="0 0 0" mass="1e-9" diaginertia="1e-12 1e-12 1e-12"/>
-              <joint name="theta5" type="hinge" axis="0 0 1" armature="0.00015" damping="0.0004" frictionloss="0.03"/>
+              <joint name="theta5" type="hinge" axis="0 0 1" armature="0.00015" damping="0.0002" frictionloss="0.009"/>
             </body>
             <body name="link5" pos="0 0 0.74" quat="0.707106781186548 -0.707106781186548 0 0">
               <inertial pos="0 -0.03 0" mass="7.0" diaginertia="0.035 0.025 0.035"/>
-              <joint name="q5" type="hinge" axis="0 0 1" range="-2.443460952792061 2.443460952792061" damping="2" frictionloss="1"/>
+              <joint name="q5" type="hinge" axis="0 0 1" range="-2.443460952792061 2.443460952792061" damping="1.0" frictionloss="0.3"/>
               <geom name="link5_geom" type="capsule" fromto="0 0 -0.06 0 0 0.06" size="0.06"/>
               <body name="rotor6" pos="0 0 0" quat="0.707106781186548 0.707106781186548 0 0">
                 <inertial pos="0 0 0" mass="1e-9" diaginertia="1e-12 1e-12 1e-12"/>
-                <joint name="theta6" type="hinge" axis="0 0 1" armature="0.00012" damping="0.0004" frictionloss="0.03"/>
+                <joint name="theta6" type="hinge" axis="0 0 1" armature="0.00012" damping="0.0002" frictionloss="0.009"/>
               </body>
               <body name="link6" pos="0 0 0" quat="0.707106781186548 0.707106781186548 0 0">
                 <inertial pos="0 0 0.085" mass="2.0" diaginertia="0.003 0.003 0.004"/>
-                <joint name="q6" type="hinge" axis="0 0 1" range="-7.853981633974483 7.853981633974483" damping="1" frictionloss="0.5"/>
+                <joint name="q6" type="hinge" axis="0 0 1" range="-7.853981633974483 7.853981633974483" damping="0.5" frictionloss="0.15"/>
                 <geom name="link6_geom" type="capsule" fromto="0 0 0.06 0 0 0.1" size="0.05"/>
                 <site name="flange" pos="0 0 0.1" quat="1.0 0 0 0"/>
                 <body name="payload" pos="0 0 0.1" quat="1.0 0 0 0">

@@ -6,11 +6,14 @@ import argparse
 import json
 import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from testbed.plots import pyplot, save_png
+
+__all__ = ["emit", "finite", "out_dir", "parser", "run_figure", "save_png"]
 
 
 def parser(description: str) -> argparse.ArgumentParser:
@@ -43,28 +46,9 @@ def emit(data: dict, human: str, as_json: bool) -> None:
     print(json.dumps(_jsonable(data)) if as_json else human)
 
 
-def save_png(fig: Any, path: Path) -> Path:
-    """Save a matplotlib figure atomically."""
-    import matplotlib.pyplot as plt
-
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=100)
-        os.replace(tmp, path)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
-        plt.close(fig)
-    return path
-
-
 def run_figure(run: Any, title: str, path: Path) -> Path:
     """Thesis-style summary: applied torques and accelerometer, errors, feedback torques."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     t = run.t
     fig, ax = plt.subplots(2, 2, figsize=(13, 8), sharex=True)
     ax[0, 0].plot(t, run.u / run.u_max)

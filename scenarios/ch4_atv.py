@@ -10,8 +10,9 @@ from __future__ import annotations
 import numpy as np
 
 import controllers
-from scenarios._common import emit, out_dir, parser, save_png
+from scenarios._common import emit, out_dir, parser
 from testbed import metrics, record, sim
+from testbed.plots import pyplot, save_png
 from testbed.scenario import default_plant, setup
 
 
@@ -25,10 +26,7 @@ def main(argv: list[str] | None = None) -> int:
     runs = [sim.run(default_plant(st.robot, args.seed), c, st.reference, progress=True) for c in (pid, atv5)]
     rrd = record.record(runs, st.robot.mj_model, out / "ch4_atv.rrd", labels=["pid", "atv"])
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     t = st.reference.t[: atv5.H]
     fig, ax = plt.subplots(2, 3, figsize=(16, 8), sharex=True)

@@ -11,8 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 import controllers
-from scenarios._common import emit, out_dir, parser, save_png
+from scenarios._common import emit, out_dir, parser
 from testbed import metrics, record, sim
+from testbed.plots import pyplot, save_png
 from testbed.scenario import default_plant, setup
 
 
@@ -26,10 +27,7 @@ def main(argv: list[str] | None = None) -> int:
     pwa, run = ctls["pwa"], runs["pwa"]
     ref, H = st.reference, st.reference.H
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(3, 3, figsize=(16, 12))
     for j in range(6):

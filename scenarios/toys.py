@@ -14,9 +14,10 @@ from typing import Any
 import numpy as np
 
 import controllers
-from scenarios._common import emit, out_dir, parser, save_png
+from scenarios._common import emit, out_dir, parser
 from testbed import record, sim
 from testbed.plant import Plant, PlantConfig
+from testbed.plots import pyplot, save_png
 from testbed.primitives import primitive
 from testbed.robot import DEFAULT_MODEL, Robot
 from testbed.trajectory import reference_from_trajectory
@@ -61,10 +62,7 @@ def study(name: str, seed: int = 0, gamma: float = 8.0) -> dict[str, Any]:
 
 def figure(res: dict[str, Any], title: str, path: Path) -> Path:
     """Figs. 5.3 / 5.6 / 5.7: phase planes with operating points (and ellipses in 1-DOF), regions."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     ref, ctl, run = res["reference"], res["controller"], res["run"]
     n, H = ref.theta_d.shape[1], ref.H

@@ -233,8 +233,7 @@ def joint_path_from_cartesian(robot: Robot, path: CartesianPath, n: int = 1200) 
         raise PathError(f"need at least {MIN_SAMPLES} IK samples, got n = {n}")
     s = np.linspace(0.0, 1.0, n)
     p, R = path.pose(s)
-    q0 = robot.home_q if np.allclose(p[0], robot.rigid.tcp(robot.home_q)) else robot.home_q
-    return JointPath.from_samples(s, solve_ik(robot, p, R, q0, s))
+    return JointPath.from_samples(s, solve_ik(robot, p, R, robot.home_q, s))
 
 
 def thesis_path(robot: Robot, n: int = 1200) -> JointPath:

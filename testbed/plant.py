@@ -23,7 +23,7 @@ import mujoco
 import numpy as np
 
 from testbed.errors import ConfigError, ModelError
-from testbed.robot import Robot, check_required
+from testbed.robot import Robot
 
 
 @dataclass(frozen=True)
@@ -138,7 +138,6 @@ class Plant:
             self.model = mujoco.MjModel.from_xml_string(rigid_variant_xml(robot))
         else:
             self.model = copy.deepcopy(robot.mj_model)
-        check_required(self.model, robot.path) if not cfg.rigid else None
         m = self.model
         self.n = n = robot.n
         jq = [m.joint(f"q{i}").id for i in range(1, n + 1)]

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 import planners
 from testbed.errors import TestbedError
+from testbed.plots import pyplot, save_png
 from testbed.scenario import _path, _robot, log
 
 LAMBDAS = (0.0, 0.004, 0.008, 0.01, 0.02, 0.06, 0.1, 0.4, 0.8, 1.0)
@@ -31,11 +31,7 @@ def sweep_lambda(model: str | None, n: int, png: str | None) -> tuple[dict, str]
                      "thesis_t_f": THESIS_T_F[i]})
     data: dict = {"n": n, "rows": rows}
     if png:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
+        plt = pyplot()
         lam = np.array([r["lam"] for r in rows])
         tf = np.array([r["t_f"] for r in rows])
         fig, ax = plt.subplots(1, 2, figsize=(10, 4))
@@ -51,15 +47,7 @@ def sweep_lambda(model: str | None, n: int, png: str | None) -> tuple[dict, str]
             a.legend()
         fig.suptitle("Travel time against the jerk weight (cf. thesis Fig. 3.5)")
         fig.tight_layout()
-        fd, tmp = tempfile.mkstemp(suffix=".png", dir=out.parent)
-        os.close(fd)
-        try:
-            fig.savefig(tmp, dpi=110)
-            os.replace(tmp, out)
-        finally:
-            Path(tmp).unlink(missing_ok=True)
-            plt.close(fig)
-        data["png"] = str(out)
+        data["png"] = str(save_png(fig, out, dpi=110))
     lines = ["lambda    t_f (s)   thesis t_f (s)"]
     lines += [f"{r['lam']:<8g}  {r['t_f']:7.3f}   {r['thesis_t_f']:7.3f}" for r in rows]
     if png:

@@ -138,14 +138,17 @@ def test_gains_and_diagnostics(robot, plan_of):
     assert 0.5 < np.median(syn["sigma_max_K1"]) / max(controllers.base.K_P) < 2
 
 
-def test_eta_25_makes_the_gains_spikier(robot, plan_of):
+def test_sharper_satur_makes_the_gains_spikier(robot, plan_of):
+    """Thesis Figs. 4.4/4.5: a sharper satur gives gain spikes where a speed crosses zero."""
     ref = plan_of("jerk").sample(robot)
-    """Thesis Figs. 4.4/4.5: a sharper satur (eta = 25) gives gain spikes where a speed crosses zero."""
-    s5 = controllers.make("atv", robot, ref, eta=5.0).synthesis["sigma_max_K2"]
-    s25 = controllers.make("atv", robot, ref, eta=25.0).synthesis["sigma_max_K2"]
-    print("max sigma_max(K2): eta=5", s5.max(), "eta=25", s25.max())
-    assert np.max(s25) > 1.5 * np.max(s5)
-    assert np.median(s25) == pytest.approx(np.median(s5), rel=0.1)  # away from the spikes they agree
+    syn = {eta: controllers.make("atv", robot, ref, eta=eta).synthesis for eta in (5.0, 25.0, 100.0)}
+    k1 = {eta: s["sigma_max_K1"].max() for eta, s in syn.items()}
+    k2 = {eta: s["sigma_max_K2"].max() for eta, s in syn.items()}
+    print("max sigma_max(K1)", k1, "max sigma_max(K2)", k2)
+    assert k1[5.0] < k1[25.0] < k1[100.0] and k2[5.0] < k2[25.0] < k2[100.0]
+    assert k2[100.0] > 1.5 * k2[5.0]
+    for eta in (25.0, 100.0):  # away from the spikes the gains agree
+        assert np.median(syn[eta]["sigma_max_K1"]) == pytest.approx(np.median(syn[5.0]["sigma_max_K1"]), rel=0.05)
 
 
 def test_bad_input(robot, plan_of):

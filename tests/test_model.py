@@ -167,13 +167,11 @@ def test_flexible_joint_matches_spong_ode():
 def test_clean_pd_hold_two_seconds(robot):
     import controllers
     from testbed import sim
-    from testbed.primitives import primitive
     from testbed.trajectory import reference_from_trajectory
 
     hold = reference_from_trajectory(robot, lambda t: (np.repeat(robot.home_q[None], len(t), 0),
                                                        np.zeros((len(t), 6)), np.zeros((len(t), 6)),
                                                        np.zeros((len(t), 6))), 1.0, hold=1.0)
-    del primitive
     plant = Plant(robot)
     run = sim.run(plant, controllers.make("pid", robot, hold), hold)
     assert len(run.t) == 2001

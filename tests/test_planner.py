@@ -10,6 +10,7 @@ import pytest
 import planners
 from conftest import cli
 from planners.convex import accel_profile, full_model_torque
+from planners.peers import toppra_time
 from testbed.errors import ConfigError, PathError, PlanningError
 from testbed.path import CartesianPath, JointPath, default_cartesian_path, joint_path_from_cartesian
 
@@ -53,39 +54,6 @@ def test_accel_profile_is_zero_at_the_ends_and_leaves_rest_in_finite_time(plan_o
     assert (lin[1] - lin[0]) / lin[0] > 3 * abs(cbrt[1] - cbrt[0]) / cbrt[0]
 
 
-def toppra_tf(path: JointPath, robot, n: int) -> float:
-    """TOPP-RA on the same path with M, C, g and Coulomb friction (no viscous: toppra cannot)."""
-    import toppra as ta
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
-
-    rm = robot.rigid
-
-    class Path(ta.interpolator.AbstractGeometricPath):
-        def __call__(self, ss, order=0):
-            return {0: path.h, 1: path.dh, 2: path.ddh}[order](np.asarray(ss, float))
-
-        @property
-        def dof(self):
-            return 6
-
-        @property
-        def path_interval(self):
-            return np.array([0.0, 1.0])
-
-    def inv_dyn(q, v, a):
-        return rm.rnea(q, v, a, friction=False)
-
-    s_grid = np.linspace(0, 1, n)
-    # toppra's dry friction is fs_coef * sign(h'(s)): the same Coulomb model as eq. (2.9)
-    tc = constraint.JointTorqueConstraint(inv_dyn, np.column_stack([-robot.tau_max, robot.tau_max]), rm.F_C,
-                                          discretization_scheme=constraint.DiscretizationType.Collocation)
-    inst = algo.TOPPRA([tc], Path(), gridpoints=s_grid, parametrizer="ParametrizeConstAccel")
-    traj = inst.compute_trajectory(0, 0)
-    assert traj is not None, "toppra failed"
-    return float(traj.duration)
-
-
 def random_smooth_path(robot, seed: int) -> JointPath:
     rng = np.random.default_rng(seed)
     s = np.linspace(0, 1, 7)
@@ -98,7 +66,7 @@ def test_peer_agreement_with_toppra(robot, path, which):
     pytest.importorskip("toppra")
     jp = path if which == "default" else random_smooth_path(robot, which)
     ours = planners.make("time-optimal", viscous=False, n=1200).plan(jp, robot).t_f
-    peer = toppra_tf(jp, robot, 1200)
+    peer = toppra_time(jp, robot, 1200)
     assert abs(ours - peer) / peer < 0.005, (ours, peer)
 
 
