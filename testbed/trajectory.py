@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -133,7 +133,6 @@ class Plan:
     gap_c_sqrt_b: float
     feas_residual: float
     torque_ratio: float
-    extra: dict = field(default_factory=dict)
 
     @property
     def n(self) -> int:
