@@ -250,6 +250,9 @@ class ConvexTopp:
             total_compile += float(prob.compilation_time or 0.0)
             total_solve += float(prob.solver_stats.solve_time or 0.0)
             iters += int(prob.solver_stats.num_iters or 0)
+            sm = prob.size_metrics
+            sizes = {"variables": int(sm.num_scalar_variables), "equalities": int(sm.num_scalar_eq_constr),
+                     "inequalities": int(sm.num_scalar_leq_constr), "cones": 2 * N}
             if prob.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
                 why = _diagnose_infeasible(s, A1, A4, tm, accel)
                 raise PlanningError(f"{self.variant} plan infeasible: {why}")
@@ -282,7 +285,7 @@ class ConvexTopp:
         plan = Plan(path=path, variant=self.variant, config=cfg, s=s, a=a, b=b, c=c, d=d, tau=tau,
                     t=np.zeros(N), t_f=0.0, status=str(prob.status), solve_s=total_solve,
                     compile_s=total_compile, iterations=iters, restorations=restorations,
-                    gap_c_sqrt_b=gap_max, feas_residual=0.0, torque_ratio=ratio)
+                    gap_c_sqrt_b=gap_max, feas_residual=0.0, torque_ratio=ratio, sizes=sizes)
         plan.t = plan.segment_times()
         plan.t_f = float(plan.t[-1])
         plan.feas_residual = feasibility_residual(plan, robot)

@@ -89,7 +89,7 @@ def _plan_data(plan: Any, robot: Any) -> dict:
         "variant": plan.variant, "t_f": plan.t_f, "solve_s": plan.solve_s, "compile_s": plan.compile_s,
         "n": plan.n, "gap_c_sqrt_b": plan.gap_c_sqrt_b, "feas_residual": plan.feas_residual,
         "torque_ratio": plan.torque_ratio, "status": plan.status, "iterations": plan.iterations,
-        "restorations": plan.restorations, "viscous": plan.config.viscous,
+        "restorations": plan.restorations, "viscous": plan.config.viscous, "sizes": plan.sizes,
         "full_model_torque_ratio": float(np.max(np.abs(full_model_torque(plan, robot)) / robot.tau_max)),
     }
     if hasattr(plan.config, "lam"):
@@ -115,7 +115,8 @@ def cmd_plan(args: argparse.Namespace) -> None:
         f"variant            {plan.variant}" + (f" (lam = {kw['lam']})" if "lam" in kw else ""),
         f"t_f                {plan.t_f:.4f} s",
         f"solve / compile    {plan.solve_s:.3f} s / {plan.compile_s:.3f} s ({plan.iterations} iterations)",
-        f"grid N             {plan.n}",
+        f"grid N             {plan.n} ({plan.sizes['variables']} variables, {plan.sizes['equalities']} equalities, "
+        f"{plan.sizes['inequalities']} inequalities, {plan.sizes['cones']} cones)",
         f"max |c - sqrt(b)|  {plan.gap_c_sqrt_b:.2e} (restorations: {plan.restorations})",
         f"feasibility        {plan.feas_residual:.2e} Nm",
         f"max |tau|/tau_max  {plan.torque_ratio:.6f} (plan's model), "

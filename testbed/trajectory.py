@@ -112,6 +112,8 @@ class Plan:
     status, solve_s, compile_s, iterations, restorations, gap_c_sqrt_b, feas_residual, torque_ratio
         Solver status and timings (s), Clarabel iterations, tightness restorations,
         ``max |c - sqrt(b)|``, ``max |tau - RNEA(q, dq, ddq)|`` (Nm), ``max |tau / tau_max|``.
+    sizes : dict
+        Scalar variables and equality / inequality / cone constraints of the last solve.
     """
 
     path: JointPath
@@ -133,6 +135,7 @@ class Plan:
     gap_c_sqrt_b: float
     feas_residual: float
     torque_ratio: float
+    sizes: dict[str, int] | None = None
 
     @property
     def n(self) -> int:
