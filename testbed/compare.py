@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
@@ -94,11 +95,11 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
     return data, "\n".join(lines)
 
 
-_CACHE: dict[str, Any] = {}
+_CACHE: dict[tuple, Any] = {}  # per worker process: plan and synthesis once
 
 
 def _one_seed(model: str | None, seed: int, names: list[str]) -> tuple[int, dict]:
-    key = f"{model}"
+    key = (model, tuple(names))
     if key not in _CACHE:
         st = setup(model)
         _CACHE[key] = (st, {n: controllers.make(n, st.robot, st.reference) for n in names})
@@ -126,8 +127,8 @@ def robustness(model: str | None, seeds: int, jobs: int, names: list[str]) -> tu
             seed, res = f.result()
             per_seed[seed] = res
             bar = "#" * (30 * i // seeds)
-            print(f"\r  [{bar:30s}] {i}/{seeds} plants", end="", file=__import__("sys").stderr, flush=True)
-    print("", file=__import__("sys").stderr)
+            print(f"\r  [{bar:30s}] {i}/{seeds} plants", end="", file=sys.stderr, flush=True)
+    print("", file=sys.stderr)
     stats: dict[str, dict] = {}
     for name in names:
         th = np.array([per_seed[s][name]["rms_theta"] for s in sorted(per_seed)])

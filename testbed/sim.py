@@ -118,11 +118,11 @@ def run(plant: Plant, controller: Controller, reference: Reference, progress: bo
             f"measures {plant.config.velocity!r} speed; set the controller's velocity option to match"
         )
     K = len(reference)
-    z6 = lambda: np.zeros((K, n))  # noqa: E731
+    zeros = lambda: np.zeros((K, n))  # noqa: E731
     rec = Run(
         controller=getattr(controller, "name", type(controller).__name__),
-        reference=reference, t=reference.t.copy(), theta=z6(), dtheta=z6(), theta_meas=z6(),
-        dtheta_meas=z6(), q=z6(), dq=z6(), u=z6(), u_cmd=z6(), u_fb=z6(),
+        reference=reference, t=reference.t.copy(), theta=zeros(), dtheta=zeros(), theta_meas=zeros(),
+        dtheta_meas=zeros(), q=zeros(), dq=zeros(), u=zeros(), u_cmd=zeros(), u_fb=zeros(),
         u_ff=np.array(getattr(controller, "u_ff", reference.u_d), dtype=float),
         sat=np.zeros((K, n), bool), acc=np.zeros((K, 3)), tcp=np.zeros((K, 3)),
         tcp_ref=reference_tcp(plant, reference), body_pos=np.zeros((K, len(plant.bodies), 3)),
@@ -156,9 +156,7 @@ def run(plant: Plant, controller: Controller, reference: Reference, progress: bo
         fast = not bad and np.max(np.abs(plant.dtheta_true())) > SPEED_LIMIT
         warn = warning_count(d) > w0
         if bad or fast or warn or not np.all(np.isfinite(u_cmd)):
-            rec.u_fb = rec.u_cmd - rec.u_ff
-            rec.diagnostics = {k2: np.asarray(v) for k2, v in getattr(controller, "diagnostics", {}).items()}
-            part = rec.truncated(k + 1)
+            part = _finish(rec, controller).truncated(k + 1)
             if bad or not np.all(np.isfinite(u_cmd)):
                 what = "NaN in the state or torque"
             elif fast:
@@ -174,6 +172,11 @@ def run(plant: Plant, controller: Controller, reference: Reference, progress: bo
     if progress:
         print(f"\r  {rec.controller}: 100 %", file=sys.stderr)
     rec.wall_s = time.perf_counter() - t_start
+    return _finish(rec, controller)
+
+
+def _finish(rec: Run, controller: Controller) -> Run:
+    """Fill the derived columns: feedback torque and the controller's diagnostics."""
     rec.u_fb = rec.u_cmd - rec.u_ff
     rec.diagnostics = {k: np.asarray(v) for k, v in getattr(controller, "diagnostics", {}).items()}
     return rec
