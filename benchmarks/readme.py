@@ -80,6 +80,40 @@ def robustness_section() -> str:
     return f"Over {rob['seeds']} perturbed plants (seeds 1..{rob['seeds']}), mean ± std:\n\n" + "\n".join(lines)
 
 
+def identify_section() -> str:
+    d = json.loads((RESULTS / "identify.json").read_text())
+    lab = ["th1", "th2", "th3", "th4", "th5", "th6", "x", "y", "z"]
+    lines = ["| target | role | before | after | signs (entries >= 5 % of the row's diagonal) |",
+             "|---|---|---|---|---|"]
+    for key, after in d["fit"]["atv_gains"]["after"].items():
+        before = d["fit"]["atv_gains"]["before"][key]
+        for K in ("K1", "K2"):
+            bad = after[K]["sign_mismatches"]
+            lines.append(f"| ATV {K}(0), {key.replace('atv_', '').replace('eta', 'eta = ')} | fit | "
+                         f"{before[K]['rel_fro']:.3f} | {after[K]['rel_fro']:.3f} | "
+                         f"{'all agree' if not bad else 'differ at ' + ', '.join(str(tuple(e)) for e in bad)} |")
+    for K, lab_k in (("K_pos", "K_1^pos"), ("K_vel", "K_1^vel")):
+        a, b = d["validation"]["pwa_gains"]["after"][K], d["validation"]["pwa_gains"]["before"][K]
+        bad = a["sign_mismatches"]
+        lines.append(f"| PWA {lab_k} | validation | {b['rel_fro']:.3f} | {a['rel_fro']:.3f} | "
+                     f"{'all agree' if not bad else 'differ at ' + ', '.join(str(tuple(e)) for e in bad)} |")
+    pr = d["fit"]["pid_row"]
+    lines += ["", "Closed-loop rows on the default plant (seed 0), ratio ours / thesis (PID: fit target; ATV, PWA: "
+              "validation):", "", "| row | " + " | ".join(lab) + " |", "|---" * 10 + "|"]
+    lines.append("| PID, before (mean of seeds " + ", ".join(map(str, pr["seeds"])) + ") | "
+                 + " | ".join(f"{v:.2f}" for v in pr["before_ratio_mean"]) + " |")
+    lines.append("| PID, after (mean of seeds) | " + " | ".join(f"{v:.2f}" for v in pr["after_ratio_mean"]) + " |")
+    lines.append("| PID, after (seed 0) | " + " | ".join(f"{v:.2f}" for v in pr["after_ratio_seed0"]) + " |")
+    for n in ("atv", "pwa"):
+        row = d["validation"][f"{n}_row_ratio"]
+        lines.append(f"| {n.upper()}, after (seed 0) | " + " | ".join(f"{v:.2f}" for v in row) + " |")
+    t = d["timing"]
+    lines.append(f"\nTime on {d['machine']['cpu_count']} cores: gain stage {t['stage1_s']:.0f} s "
+                 f"({t['stage1_evaluations']} evaluations), PID stage {t['stage2_s']:.0f} s, whole identification "
+                 f"{t['total_s']:.0f} s (`python -m benchmarks.identify`).")
+    return "\n".join(lines)
+
+
 def main() -> None:
     readme = ROOT / "README.md"
     text = readme.read_text()
@@ -88,6 +122,8 @@ def main() -> None:
     text = _replace(text, "sim", sim_section())
     if (RESULTS / "compare.json").exists():
         text = _replace(text, "robustness", robustness_section())
+    if (RESULTS / "identify.json").exists():
+        text = _replace(text, "identify", identify_section())
     readme.write_text(text)
     print("README.md updated")
 

@@ -19,15 +19,26 @@ REGISTRY: dict[str, tuple[type, type]] = {
 }
 
 
-def make(name: str, robot: Robot, reference: Reference, **config: Any) -> Any:
-    """Build controller ``name`` (synthesis happens here) with config fields ``config``."""
+def check_options(name: str, config: dict[str, Any]) -> Any:
+    """The config of controller ``name`` with ``config`` applied; raises :class:`ConfigError` for an
+    unknown controller or option."""
     if name not in REGISTRY:
         raise ConfigError(f"unknown controller {name!r}; choose from {', '.join(REGISTRY)}")
     cls, cfg_cls = REGISTRY[name]
     bad = sorted(set(config) - set(cfg_cls.__dataclass_fields__))
     if bad:
-        raise ConfigError(f"controller {name!r} has no option(s) {', '.join(bad)}")
-    return cls(robot, reference, replace(cfg_cls(), **config))
+        raise ConfigError(f"controller {name!r} has no option(s) {', '.join(bad)}; it has "
+                          f"{', '.join(cfg_cls.__dataclass_fields__)}")
+    try:
+        return replace(cfg_cls(), **config)
+    except TypeError as exc:
+        raise ConfigError(f"controller {name!r}: {exc}") from None
 
 
-__all__ = ["REGISTRY", "make"]
+def make(name: str, robot: Robot, reference: Reference, **config: Any) -> Any:
+    """Build controller ``name`` (synthesis happens here) with config fields ``config``."""
+    cfg = check_options(name, config)
+    return REGISTRY[name][0](robot, reference, cfg)
+
+
+__all__ = ["REGISTRY", "check_options", "make"]

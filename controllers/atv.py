@@ -166,6 +166,9 @@ class ATV:
             "alpha": pad(self.alpha), "v": pad(vw[:, :n]), "w": pad(vw[:, n:]),
         }
 
+    def reset(self) -> None:
+        """ATV keeps no state between ticks; present for the controller protocol."""
+
     def __call__(self, k: int, theta: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
         r = self.ref
         e = r.theta_d[k] - theta

@@ -212,6 +212,30 @@ def cmd_export_urdf(args: argparse.Namespace) -> None:
     _emit(args, {"urdf": str(out)}, f"URDF written to {out}")
 
 
+def cmd_identify(args: argparse.Namespace) -> None:
+    from testbed import identify
+    from testbed.robot import DEFAULT_MODEL as MODEL_FILE
+    from testbed.robot import Robot
+    from testbed.scenario import log
+
+    path = Path(args.model) if _model(args) is not None else MODEL_FILE
+    readme = path.parent / "README.md"
+    identify.check_targets()
+    identify.check_estimates(path, Robot.load(path).n)
+    if args.write:
+        identify.check_writable(path)
+        if readme.exists():
+            identify.check_writable(readme)
+    result = identify.identify(path, progress=log, jobs=args.jobs)
+    if args.write:
+        identify.replace_atomically(path, result["xml"])
+        identify.replace_atomically(readme, identify.update_readme(readme, identify.provenance_table(result)))
+        log(f"identified values written to {path}; provenance table in {readme}")
+        result["written"] = str(path)
+    data = {k: v for k, v in result.items() if k != "xml"}
+    _emit(args, data, identify.human(result))
+
+
 def _positive_int(value: str) -> int:
     try:
         v = int(value)
@@ -273,6 +297,19 @@ def build_parser() -> argparse.ArgumentParser:
     sl.add_argument("--n", type=int, default=1200)
     sl.add_argument("--png", default="sweep_lambda.png", help="plot file (default %(default)s)")
     sl.set_defaults(func=cmd_sweep)
+
+    sp = sub.add_parser(
+        "identify", help="fit the model's estimates to the thesis's gains and PID row",
+        description="Stage 1 fits the rigid model (link inertials, rotor inertias, friction) to the ATV gains "
+        "K1(0), K2(0) printed in Sec. 4.3.2 (eta 5 and 25); stage 2 fits the plant-only parameters (joint "
+        "stiffness, spring damping, mismatch widths) to the PID row of Table 4.1. The PWA gains of Sec. 5.5.3 "
+        "and the ATV/PWA rows are validation, reported and never fitted. Prints per-target errors, moved "
+        "parameters and identifiability; --write replaces the model file atomically and regenerates the "
+        "provenance table in the model folder's README.md. Takes a few minutes on 2 cores.")
+    common(sp)
+    sp.add_argument("--write", action="store_true", help="write the identified values into the model file")
+    sp.add_argument("--jobs", type=_positive_int, default=2, help="processes for the PID stage (default 2)")
+    sp.set_defaults(func=cmd_identify)
 
     sp = sub.add_parser("export-urdf", help="write the link-side URDF (rigid twin)")
     common(sp)

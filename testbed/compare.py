@@ -10,14 +10,35 @@ from typing import Any
 import numpy as np
 
 import controllers
-from testbed import metrics, record, sim
+from testbed import metrics, record, sim, thesis
 from testbed.scenario import default_plant, log, setup
 
-THESIS_TABLE_5_1 = {  # motor side rad (theta_1..6), Cartesian m (x, y, z)
-    "pid": [.0024, .0008, .0012, .0054, .0089, .0050, .0022, .0038, .0019],
-    "atv": [.0020, .0008, .0007, .0036, .0042, .0036, .0014, .0027, .0013],
-    "pwa": [.0020, .0006, .0009, .0016, .0016, .0016, .0007, .0021, .0011],
-}
+THESIS_TABLE_5_1 = thesis.TABLE_5_1  # motor side rad (theta_1..6), Cartesian m (x, y, z)
+
+
+def ratios_to_pid(results: dict[str, dict]) -> dict[str, dict[str, list[float]]]:
+    """Per axis (theta_1..6, x, y, z): each MIMO controller's RMS over PID's, ours and the thesis's."""
+    if "pid" not in results:
+        return {}
+    ours_pid = np.r_[results["pid"]["rms_theta"], results["pid"]["rms_xyz"]]
+    out = {}
+    for name, r in results.items():
+        if name == "pid" or name not in THESIS_TABLE_5_1:
+            continue
+        ours = np.r_[r["rms_theta"], r["rms_xyz"]] / ours_pid
+        th = np.array(THESIS_TABLE_5_1[name]) / np.array(THESIS_TABLE_5_1["pid"])
+        out[name] = {"ours": ours.tolist(), "thesis": th.tolist()}
+    return out
+
+
+def ratio_table(ratios: dict[str, dict[str, list[float]]]) -> str:
+    """The ratio rows of :func:`ratios_to_pid` as text (below 1: better than PID)."""
+    lines = ["Ratio to PID per axis (< 1: better than PID), ours vs thesis Table 5.1:"]
+    for name, r in ratios.items():
+        for who in ("ours", "thesis"):
+            lines.append(f"{name.upper() + '/PID ' + who:16s}" + " ".join(f"{v:7.2f}" for v in r[who][:6]) + "   "
+                         + " ".join(f"{v:7.2f}" for v in r[who][6:]))
+    return "\n".join(lines)
 
 
 def gain_info(ctl: Any) -> dict[str, Any]:
@@ -79,6 +100,10 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
     data: dict[str, Any] = {"seed": seed, "t_f": st.plan.t_f, "variant": "jerk", "lam": 0.02,
                             "H": st.reference.H, "controllers": results}
     lines = [table(results, f"RMS tracking errors, jerk plan (t_f = {st.plan.t_f:.3f} s), plant seed {seed}")]
+    ratios = ratios_to_pid(results)
+    if ratios:
+        data["ratios_to_pid"] = ratios
+        lines += ["", ratio_table(ratios)]
     lines.append("")
     lines.append("          peak|u|/u_max (max joint)  acc overshoot m/s^2  gains stored  sigma_max pos / vel")
     for name, r in results.items():

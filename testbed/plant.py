@@ -38,9 +38,11 @@ class PlantConfig:
         Apply the seeded parameter perturbation.
     seed : int
         Seed of the perturbation.
-    mass_rel, friction_rel, stiffness_rel : float
+    mass_rel, friction_rel, stiffness_rel : float or None
         Half-widths of the uniform relative perturbations: link and payload mass and
         inertia (scaled together), link/motor friction, joint stiffness and damping.
+        ``None`` (default): the model's ``mismatch_*`` numerics (identified values,
+        ``Robot.plant_defaults``).
     encoder_bits : int or None
         Encoder resolution in bits per motor revolution (``None``: exact angle).
         Default 20 (about 1e6 counts/rev, like FANUC's alpha-i encoders).
@@ -57,9 +59,9 @@ class PlantConfig:
     rigid: bool = False
     perturb: bool = True
     seed: int = 0
-    mass_rel: float = 0.05
-    friction_rel: float = 0.20
-    stiffness_rel: float = 0.10
+    mass_rel: float | None = None
+    friction_rel: float | None = None
+    stiffness_rel: float | None = None
     encoder_bits: int | None = 20
     velocity: str = "difference"
     delay: int = 0
@@ -76,7 +78,7 @@ class PlantConfig:
             raise ConfigError(f"encoder_bits must lie in 8..40, got {self.encoder_bits!r}")
         for name in ("mass_rel", "friction_rel", "stiffness_rel"):
             v = getattr(self, name)
-            if not (np.isfinite(v) and 0 <= v < 1):
+            if v is not None and not (np.isfinite(v) and 0 <= v < 1):
                 raise ConfigError(f"{name} must lie in [0, 1), got {v!r}")
 
 
@@ -132,6 +134,8 @@ class Plant:
 
     def __init__(self, robot: Robot, config: PlantConfig | None = None, **overrides: object) -> None:
         cfg = replace(config or PlantConfig(), **overrides)  # type: ignore[arg-type]
+        widths = {k: v for k, v in robot.plant_defaults.items() if getattr(cfg, k) is None}
+        cfg = replace(cfg, **widths)
         self.robot = robot
         self.config = cfg
         if cfg.rigid:

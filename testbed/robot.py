@@ -27,6 +27,10 @@ from testbed.util import dsatur, satur
 
 DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "models" / "m16ib.xml"
 
+# Model mismatch of the default plant: ``<numeric name="mismatch_<field>">`` in the MJCF,
+# these values where a model has none (the toy arms).
+MISMATCH_FALLBACK = {"mass_rel": 0.05, "friction_rel": 0.20, "stiffness_rel": 0.10}
+
 def joint_count(m: mujoco.MjModel) -> int:
     """Number of link joints ``q1..qn`` in a model (0 if ``q1`` is missing)."""
     names = _names(m, "joint")
@@ -350,6 +354,18 @@ class Robot:
         return np.asarray(u) * self.G
 
     # ---- facts ------------------------------------------------------------------
+    @property
+    def plant_defaults(self) -> dict[str, float]:
+        """Half-widths of the default plant's mismatch (``mass_rel``, ``friction_rel``,
+        ``stiffness_rel``), read from the model's ``mismatch_*`` numerics."""
+        out = {}
+        for key, fallback in MISMATCH_FALLBACK.items():
+            try:
+                out[key] = float(self.mj_model.numeric(f"mismatch_{key}").data[0])
+            except KeyError:
+                out[key] = fallback
+        return out
+
     @property
     def payload_mass(self) -> float:
         """Payload mass, kg."""

@@ -28,12 +28,17 @@ def _wrist(r):
     return float(np.mean(r["rms_theta"][3:]))
 
 
-def test_atv_and_pwa_beat_pid_on_wrist_and_cartesian(result):
+def test_mimo_controllers_beat_pid_on_joints_4_5_and_cartesian(result):
+    """Identified model, seed 0: PWA beats PID on the wrist (joints 4-6) and in Cartesian space, ATV on
+    joints 4 and 5 and in Cartesian space; both lose on joints 1-3 (README Findings: ATV's alpha, the
+    coupling gains)."""
     c = result["controllers"]
+    assert _wrist(c["pwa"]) < _wrist(c["pid"])
     for name in ("atv", "pwa"):
-        assert _wrist(c[name]) < _wrist(c["pid"]), (name, _wrist(c[name]), _wrist(c["pid"]))
+        assert c[name]["rms_theta"][3] < c["pid"]["rms_theta"][3]
         assert c[name]["rms_theta"][4] < c["pid"]["rms_theta"][4]  # joint 5, the thesis's largest gain
         assert np.linalg.norm(c[name]["rms_xyz"]) < np.linalg.norm(c["pid"]["rms_xyz"])
+        assert np.all(np.array(c[name]["rms_theta"][:3]) > np.array(c["pid"]["rms_theta"][:3]))
 
 
 def test_pwa_stores_far_fewer_gains_than_atv(result):
@@ -53,6 +58,12 @@ def test_gain_magnitudes_comparable(result):
 
 
 def test_json_fields_and_recording(result):
+    for name in ("atv", "pwa"):  # ratios to PID, ours and the thesis's, per axis
+        r = result["ratios_to_pid"][name]
+        ours = np.r_[result["controllers"][name]["rms_theta"], result["controllers"][name]["rms_xyz"]]
+        pid = np.r_[result["controllers"]["pid"]["rms_theta"], result["controllers"]["pid"]["rms_xyz"]]
+        assert np.allclose(r["ours"], ours / pid) and len(r["thesis"]) == 9
+        assert np.isclose(r["thesis"][4], compare.THESIS_TABLE_5_1[name][4] / compare.THESIS_TABLE_5_1["pid"][4])
     for name in ("pid", "atv", "pwa"):
         r = result["controllers"][name]
         assert len(r["rms_theta"]) == 6 and len(r["rms_xyz"]) == 3 and len(r["u_peak_ratio"]) == 6

@@ -189,7 +189,7 @@ def test_physical_sanity(robot):
     assert 8.0 <= f1 <= 40.0, f1
     assert np.allclose(robot.tau_max, [1782.4, 1789.7, 1647.2, 97.2, 108.5, 79.1], rtol=1e-12)
     assert np.allclose(robot.u_max, [10.21, 10.21, 8.60, 4.30, 1.58, 1.58])
-    assert np.all((robot.J_m >= 1e-4) & (robot.J_m <= 1e-3))
+    assert np.all((robot.J_m >= 1e-4) & (robot.J_m <= 1e-2))  # identification's bounds (issue 10)
 
 
 def test_payload_inertia_is_that_of_its_steel_geometry(robot):
@@ -199,11 +199,11 @@ def test_payload_inertia_is_that_of_its_steel_geometry(robot):
     boxes = [g for g in range(m.ngeom) if m.geom_bodyid[g] == b]
     geoms = "".join(
         f'<geom type="box" size="{" ".join(map(str, m.geom_size[g]))}" pos="{" ".join(map(str, m.geom_pos[g]))}" '
-        f'density="7850"/>' for g in boxes)
+        f'quat="{" ".join(map(str, m.geom_quat[g]))}" density="7850"/>' for g in boxes)
     t = mujoco.MjModel.from_xml_string(
         f'<mujoco><worldbody><body name="p"><freejoint/>{geoms}</body></worldbody></mujoco>')
     assert t.body_mass[1] == pytest.approx(18.37, rel=1e-9)
-    assert np.allclose(t.body_ipos[1], m.body_ipos[b], atol=1e-12)
+    assert np.allclose(t.body_ipos[1], m.body_ipos[b], atol=1e-9)
     Rt = Rotation.from_quat(t.body_iquat[1][[1, 2, 3, 0]]).as_matrix()
     Rm = Rotation.from_quat(m.body_iquat[b][[1, 2, 3, 0]]).as_matrix()
     assert np.allclose(Rt @ np.diag(t.body_inertia[1]) @ Rt.T, Rm @ np.diag(m.body_inertia[b]) @ Rm.T, atol=1e-9)
