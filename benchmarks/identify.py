@@ -1,14 +1,14 @@
 """Identification timing and results (``testbed identify``), one full run.
 
-Run: python -m benchmarks.identify [--write]
+Run: python -m benchmarks.identify [--write] [--model benchmarks/round1_m16ib.xml]
 With ``--write`` the identified values replace ``models/m16ib.xml`` (as ``testbed identify
---write`` does). Results: ``benchmarks/results/identify.json``; the README section
-``identify`` is generated from it by ``python -m benchmarks.readme``.
+--write`` does). ``--model`` starts from another file; from the round-1 estimate the run is
+deterministic and reproduces the shipped model, so it can be rerun on a quiet machine for
+timing. Results: ``benchmarks/results/identify.json``; the README section ``identify`` is
+generated from it by ``python -m benchmarks.readme``.
 """
 
 from __future__ import annotations
-
-import sys
 
 from benchmarks._util import save
 from testbed import identify
@@ -18,10 +18,17 @@ from testbed.scenario import log
 
 
 def main() -> None:
-    write = "--write" in sys.argv[1:]
+    import argparse
+    from pathlib import Path
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--write", action="store_true")
+    ap.add_argument("--model", type=Path, default=DEFAULT_MODEL)
+    args = ap.parse_args()
+    write = args.write
     if write:
         identify.check_writable(DEFAULT_MODEL)
-    result = identify.identify(DEFAULT_MODEL, progress=log)
+    result = identify.identify(args.model, progress=log)
     if write:
         readme = DEFAULT_MODEL.parent / "README.md"
         identify.replace_atomically(DEFAULT_MODEL, result["xml"])

@@ -30,6 +30,32 @@ def compare_section() -> str:
     return "```\n$ testbed compare\n" + out.rstrip() + "\n```"
 
 
+def _run(args: list[str]) -> str:
+    return subprocess.run([sys.executable, *args], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+
+
+def budget_section() -> str:
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        out = _run(["-m", "testbed.cli", "budget", "--controllers", "pid,atv,pwa,tvlqr", "--png", "docs/budget.png",
+                    "--out", d])
+    return "```\n$ testbed budget --controllers pid,atv,pwa,tvlqr --png docs/budget.png\n" + out.rstrip() + "\n```"
+
+
+def ablation_section() -> str:
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        out = _run(["-m", "scenarios.coupling_ablation", "--out", d])
+    return "```\n$ python -m scenarios.coupling_ablation\n" + out.rstrip() + "\n```"
+
+
+def flexible_section() -> str:
+    out = _run(["-m", "scenarios.flexible_reference", "--out", "docs"])
+    return "```\n$ python -m scenarios.flexible_reference --out docs\n" + out.rstrip() + "\n```"
+
+
 def planner_section() -> str:
     d = json.loads((RESULTS / "planner.json").read_text())
     lines = ["| N | time-optimal wall (compile / solve) | accel wall | jerk wall | t_f pure / accel / jerk (s) |",
@@ -56,10 +82,13 @@ def sim_section() -> str:
     c = json.loads((RESULTS / "compare.json").read_text()) if (RESULTS / "compare.json").exists() else None
     lines = ["| controller | synthesis | whole run | real-time factor | controller per tick (median) |",
              "|---|---|---|---|---|"]
-    for n in ("pid", "atv", "pwa"):
+    for n in [k for k in d if isinstance(d[k], dict) and "synthesis_s" in d[k]]:
         r = d[n]
         lines.append(f"| {n.upper()} | {r['synthesis_s']:.3f} s | {r['run_wall_s']:.2f} s for {d['sim_time_s']:.2f} s "
                      f"simulated | {r['real_time_factor']:.1f}x | {r['controller_us_per_tick_median']:.1f} us |")
+    if "budget_3_controllers_s" in d:
+        lines.append(f"\n`testbed budget` (PID, ATV, PWA; 15 runs, fresh folder): {d['budget_3_controllers_s']:.1f} s "
+                     "(median of 3).")
     if c:
         lines.append(f"\n`testbed compare --json` in a fresh process: {c['compare_wall_s_median']:.1f} s "
                      f"(median of 3); `testbed compare --seeds 20`: {c['robustness_20_wall_s']:.1f} s on "
@@ -114,14 +143,26 @@ def identify_section() -> str:
     return "\n".join(lines)
 
 
+def campaign_section() -> str:
+    d = json.loads((RESULTS / "campaign.json").read_text())
+    return (f"Throughput ({d['machine']['cpu_count']} cores, `python -m benchmarks.campaign`): {d['runs']} PID runs "
+            f"in {d['campaign_s']:.1f} s on {d['jobs']} processes against {d['serial_s']:.1f} s for the serial loop "
+            f"in the same run ({d['speedup']:.2f}x); results identical: {d['identical_results']}.")
+
+
 def main() -> None:
     readme = ROOT / "README.md"
     text = readme.read_text()
     text = _replace(text, "compare", compare_section())
+    text = _replace(text, "budget", budget_section())
+    text = _replace(text, "ablation", ablation_section())
+    text = _replace(text, "flexible", flexible_section())
     text = _replace(text, "planner", planner_section())
     text = _replace(text, "sim", sim_section())
     if (RESULTS / "compare.json").exists():
         text = _replace(text, "robustness", robustness_section())
+    if (RESULTS / "campaign.json").exists():
+        text = _replace(text, "campaign", campaign_section())
     if (RESULTS / "identify.json").exists():
         text = _replace(text, "identify", identify_section())
     readme.write_text(text)

@@ -16,13 +16,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.base import K_P, K_V, check_reference, diag_gain, feedforward, velocity_reference
-from controllers.linearize import continuous_along, euler_discrete
+from controllers.base import (
+    GAINS,
+    K_P,
+    K_V,
+    MIMO_CHOICES,
+    check_choices,
+    check_positive,
+    check_reference,
+    coupling_mask,
+    diag_gain,
+    diagonal_weights,
+    feedforward,
+    velocity_reference,
+)
+from controllers.linearize import continuous_along, euler_discrete, zoh_discrete
 from testbed.errors import ConfigError
 from testbed.robot import Robot
 from testbed.trajectory import Reference
 from testbed.util import check_psd
 
+DISCRETIZATION = ("zoh", "euler")
 R_BRYSON = tuple(1.0 / v**2 for v in (5.06, 4.63, 0.93, 1.55, 0.06, 0.21))
 
 
@@ -41,9 +55,27 @@ class ATVConfig:
     eta : float
         ``satur`` parameter (thesis: 5; 25 gives spiky gains, Fig. 4.4).
     drop_alpha : tuple of int
-        1-based joints whose ``alpha`` is not applied. Default ``(1,)``: the thesis's
-        experiments (Table 4.1) dropped ``alpha_1`` as too large for the robot.
+        1-based joints whose ``alpha`` is not applied. The thesis's experiments (Table 4.1)
+        dropped ``alpha_1`` as too large for the robot (its variant, ``atv-thesis``, does);
+        with the exact discretization ``alpha_1`` is small and kept (default ``()``).
+    discretization : {"zoh", "euler"}
+        ``euler``: the thesis's forward-Euler model (4.5)-(4.6), whose own error shows up in
+        ``v_k, w_k``; ``zoh``: the exact discretization of the linearization (matrix
+        exponential) with ``v_k, w_k`` from the rigid model integrated over the tick with the
+        torque held, so ``alpha`` answers only real infeasibility.
+    alpha : {"on", "off"}
+        Apply the compensation ``alpha_k`` (joints in ``drop_alpha`` excepted) or not.
+    coupling : {"blocks", "full", "diagonal"}
+        Which entries of ``K1``, ``K2`` are applied (:func:`controllers.base.coupling_mask`).
+        Default ``blocks``: the wrist-to-arm gains carry the wrist's errors into joints 1-3
+        (``scenarios/coupling_ablation.py``); the thesis applied ``full``.
+    gains : {"sigma", "diagonal"}
+        ``sigma``: the thesis's Bryson weights (eq. 5.27 comparability); ``diagonal``: state
+        weights chosen so that each joint's diagonal gains at home equal PID's ``K_P``, ``K_V``.
     feedforward, velocity : see :class:`controllers.pid.PIDConfig`.
+
+    The thesis's literal variant is ``discretization="euler", alpha="on"``
+    (:data:`THESIS_VARIANT`); the default is the one that tracks its own model (README).
     """
 
     Q1: tuple[float, ...] | None = None
@@ -52,11 +84,22 @@ class ATVConfig:
     Qf1_scale: float = 100.0
     Qf2_scale: float = 6.0
     eta: float = 5.0
-    drop_alpha: tuple[int, ...] = (1,)
+    drop_alpha: tuple[int, ...] = ()
+    discretization: str = "zoh"
+    alpha: str = "on"
+    coupling: str = "blocks"
+    gains: str = "sigma"
     feedforward: str = "hold"
     velocity: str = "difference"
     K_P: tuple[float, ...] = K_P
     K_V: tuple[float, ...] = K_V
+
+    def __post_init__(self) -> None:
+        check_choices(self, {"discretization": DISCRETIZATION, "alpha": ("on", "off"), **MIMO_CHOICES})
+        check_positive(self, ("eta",))
+
+
+THESIS_VARIANT = {"discretization": "euler", "alpha": "on", "drop_alpha": (1,), "coupling": "full"}
 
 
 def affine_lq(
@@ -110,8 +153,6 @@ class ATV:
         cfg = config or ATVConfig()
         n = robot.n
         check_reference(reference, "atv", n)
-        if not (np.isfinite(cfg.eta) and cfg.eta > 0):
-            raise ConfigError(f"eta must be positive, got {cfg.eta!r}")
         Q1 = np.diag(cfg.Q1) if cfg.Q1 is not None else np.eye(n)
         Q2 = np.diag(cfg.Q2) if cfg.Q2 is not None else 0.01 * np.eye(n)
         R = np.diag(np.asarray(cfg.R, float)) if len(cfg.R) == n else None
@@ -127,6 +168,13 @@ class ATV:
         bad = [j for j in cfg.drop_alpha if not 1 <= j <= n]
         if bad:
             raise ConfigError(f"drop_alpha names joints outside 1..{n}: {bad}")
+        if cfg.discretization not in DISCRETIZATION:
+            raise ConfigError(f"discretization must be one of {DISCRETIZATION}, got {cfg.discretization!r}")
+        if cfg.alpha not in ("on", "off"):
+            raise ConfigError(f"alpha must be 'on' or 'off', got {cfg.alpha!r}")
+        if cfg.gains not in GAINS:
+            raise ConfigError(f"gains must be one of {GAINS}, got {cfg.gains!r}")
+        mask = coupling_mask(cfg.coupling, n)
         Qf = np.block([[cfg.Qf1_scale * Q1, np.zeros((n, n))], [np.zeros((n, n)), cfg.Qf2_scale * Q2]])
         self.config, self.ref, self.n = cfg, reference, n
         self.K_P, self.K_V = diag_gain("K_P", cfg.K_P, n), diag_gain("K_V", cfg.K_V, n)
@@ -137,14 +185,28 @@ class ATV:
         if H < 2:
             raise ConfigError(f"atv: reference trajectory shorter than 2 ticks ({H})")
         x = reference.x_d[:H]
-        F, A, B = continuous_along(robot.rigid, x, self.u_ff[:H], cfg.eta)
-        Ad, Bd, vw = euler_discrete(F, A, B, x, reference.Ts)
+        # linearize at the torque of the state's instant (as PWA does); the held torque u_ff
+        # drives the tick's infeasibility (v_k, w_k)
+        F, A, B = continuous_along(robot.rigid, x, reference.u_d[:H], cfg.eta)
+        if cfg.gains == "diagonal":
+            q1, q2 = diagonal_weights(A[0], B[0], np.diag(R), self.K_P, self.K_V)
+            Q1, Q2 = np.diag(q1), np.diag(q2)
+            Q = np.block([[Q1, np.zeros((n, n))], [np.zeros((n, n)), Q2]])
+            Qf = np.block([[cfg.Qf1_scale * Q1, np.zeros((n, n))], [np.zeros((n, n)), cfg.Qf2_scale * Q2]])
+        if cfg.discretization == "euler":
+            F_ff = F if self.u_ff is reference.u_d else continuous_along(robot.rigid, x, self.u_ff[:H], cfg.eta)[0]
+            Ad, Bd, vw = euler_discrete(F_ff, A, B, x, reference.Ts)
+        else:
+            Ad, Bd, vw = zoh_discrete(robot.rigid, A, B, x, self.u_ff[:H], cfg.eta, reference.Ts)
         Kbar, _ = affine_lq(Ad, Bd, vw, Q, R, Qf)
+        self.Q, self.R = Q, R
         self.H = H - 1  # gains exist for k = 0 .. H-2
-        self.K1 = Kbar[:, :, :n].copy()
-        self.K2 = Kbar[:, :, n : 2 * n].copy()
+        self.K1_full = Kbar[:, :, :n].copy()
+        self.K2_full = Kbar[:, :, n : 2 * n].copy()
+        self.K1 = self.K1_full * mask  # the gains applied
+        self.K2 = self.K2_full * mask
         self.alpha = Kbar[:, :, 2 * n].copy()
-        self.alpha_applied = self.alpha.copy()
+        self.alpha_applied = self.alpha.copy() if cfg.alpha == "on" else np.zeros_like(self.alpha)
         for j in cfg.drop_alpha:
             self.alpha_applied[:, j - 1] = 0.0
         self.vw = vw
@@ -165,6 +227,10 @@ class ATV:
             "sigma_min_K1": pad(s1[:, -1]), "sigma_min_K2": pad(s2[:, -1]),
             "alpha": pad(self.alpha), "v": pad(vw[:, :n]), "w": pad(vw[:, n:]),
         }
+
+    def gains(self) -> tuple[np.ndarray, np.ndarray]:
+        """``K1(k)``, ``K2(k)`` as applied (coupling mask included), shape (H, n, n) each."""
+        return self.K1, self.K2
 
     def reset(self) -> None:
         """ATV keeps no state between ticks; present for the controller protocol."""

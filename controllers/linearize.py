@@ -78,3 +78,56 @@ def finite_difference(
         e[i] = eps
         Bd[:, i] = (fd(x, u + e) - fd(x, u - e)) / (2 * eps)
     return Ad, Bd
+
+
+def rk4_tick(rm: RigidModel, x: np.ndarray, u: np.ndarray, eta: float | None, Ts: float,
+             substeps: int = 2) -> np.ndarray:
+    """The rigid motor-side model integrated over one tick with the torque held (RK4).
+
+    Parameters
+    ----------
+    x : (2n,) state at the tick; u : (n,) motor torque held over the tick, Nm.
+    eta : float or None
+        ``satur`` parameter; ``None``: Coulomb friction as ``sign``, the model the
+        reference was computed with.
+    substeps : int
+        RK4 steps per tick (2: error below 1e-9 rad at 1 ms on the M-16iB reference).
+    """
+    h = Ts / substeps
+    for _ in range(substeps):
+        k1 = rm.f(x, u, eta)
+        k2 = rm.f(x + 0.5 * h * k1, u, eta)
+        k3 = rm.f(x + 0.5 * h * k2, u, eta)
+        k4 = rm.f(x + h * k3, u, eta)
+        x = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x
+
+
+def zoh_discrete(
+    rm: RigidModel, A: np.ndarray, B: np.ndarray, x: np.ndarray, u: np.ndarray, eta: float, Ts: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Exact (zero-order-hold) discretization of the linearization, and the reference's
+    infeasibility under the exactly integrated model.
+
+    ``Ad = expm(A Ts)``, ``Bd = int_0^Ts expm(A s) ds B`` (one block matrix exponential per
+    tick), ``[v_k; w_k] = Phi(x_k, u_k) - x_{k+1}`` with ``Phi`` the rigid model integrated
+    over the tick with ``u_k`` held (:func:`rk4_tick`). On a reference that the plant
+    integrated exactly can follow, ``v_k, w_k`` vanish; what remains is real infeasibility.
+
+    Returns
+    -------
+    Ad : (H-1, 2n, 2n), Bd : (H-1, 2n, n), vw : (H-1, 2n)
+    """
+    from scipy.linalg import expm
+
+    H, nx = x.shape
+    nu = B.shape[2]
+    Ad, Bd, vw = np.empty((H - 1, nx, nx)), np.empty((H - 1, nx, nu)), np.empty((H - 1, nx))
+    M = np.zeros((nx + nu, nx + nu))
+    for k in range(H - 1):
+        M[:nx, :nx] = A[k] * Ts
+        M[:nx, nx:] = B[k] * Ts
+        E = expm(M)
+        Ad[k], Bd[k] = E[:nx, :nx], E[:nx, nx:]
+        vw[k] = rk4_tick(rm, x[k], u[k], None, Ts) - x[k + 1]
+    return Ad, Bd, vw

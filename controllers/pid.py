@@ -6,7 +6,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.base import K_P, K_V, check_reference, diag_gain, feedforward, velocity_reference
+from controllers.base import (
+    FEEDFORWARD,
+    K_P,
+    K_V,
+    VELOCITY,
+    check_choices,
+    check_reference,
+    diag_gain,
+    feedforward,
+    velocity_reference,
+)
 from testbed.robot import Robot
 from testbed.trajectory import Reference
 
@@ -41,6 +51,9 @@ class PIDConfig:
     feedforward: str = "hold"
     velocity: str = "difference"
 
+    def __post_init__(self) -> None:
+        check_choices(self, {"feedforward": FEEDFORWARD, "velocity": VELOCITY})
+
 
 class PID:
     """``u = u_d + K_P e + K_V de + K_I int(e)``, ``e = theta_d - theta``."""
@@ -62,6 +75,10 @@ class PID:
         self.u_max = robot.u_max
         self.Ts = reference.Ts
         self.reset()
+
+    def gains(self) -> tuple[np.ndarray, np.ndarray]:
+        """Position and speed gain matrices applied, shape (1, n, n) each (constant, diagonal)."""
+        return np.diag(self.K_P)[None], np.diag(self.K_V)[None]
 
     def reset(self) -> None:
         """Clear the integrator and diagnostics."""

@@ -23,7 +23,20 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import solve_continuous_are
 
-from controllers.base import K_P, K_V, check_reference, diag_gain, feedforward, velocity_reference
+from controllers.base import (
+    GAINS,
+    K_P,
+    K_V,
+    MIMO_CHOICES,
+    check_choices,
+    check_positive,
+    check_reference,
+    coupling_mask,
+    diag_gain,
+    diagonal_weights,
+    feedforward,
+    velocity_reference,
+)
 from controllers.linearize import continuous_along
 from testbed.errors import ConfigError
 from testbed.robot import Robot
@@ -55,6 +68,12 @@ class PWAConfig:
         ``satur`` parameter of the linearization (5).
     window : int
         Regions searched on each side of the current one (10).
+    coupling : {"blocks", "full", "diagonal"}
+        Which entries of ``K_pos``, ``K_vel`` are applied (:func:`controllers.base.coupling_mask`).
+        Default ``blocks`` (see :class:`controllers.atv.ATVConfig`); the thesis applied ``full``.
+    gains : {"sigma", "diagonal"}
+        ``sigma``: the thesis's weights (eq. 5.27); ``diagonal``: state weights chosen so that each
+        joint's diagonal gains at the first operating point equal PID's ``K_P``, ``K_V``.
     feedforward, velocity : see :class:`controllers.pid.PIDConfig`.
     """
 
@@ -66,10 +85,20 @@ class PWAConfig:
     V: tuple[float, ...] = V_BRYSON
     eta: float = 5.0
     window: int = 10
+    coupling: str = "blocks"
+    gains: str = "sigma"
     feedforward: str = "hold"
     velocity: str = "difference"
     K_P: tuple[float, ...] = K_P
     K_V: tuple[float, ...] = K_V
+
+    def __post_init__(self) -> None:
+        check_choices(self, MIMO_CHOICES)
+        if not (isinstance(self.beta, (int, float)) and 0.5 < self.beta <= 1.0):
+            raise ConfigError(f"beta must lie in (0.5, 1], got {self.beta!r}")
+        check_positive(self, ("gamma", "criterion", "eta"))
+        if not isinstance(self.window, (int, np.integer)) or self.window < 0:
+            raise ConfigError(f"window must be an integer >= 0, got {self.window!r}")
 
 
 def select_operating_points(A: np.ndarray, B: np.ndarray, criterion: float) -> np.ndarray:
@@ -173,18 +202,11 @@ class PWA:
         cfg = config or PWAConfig()
         n = robot.n
         check_reference(reference, "pwa", n)
-        if not (0.5 < cfg.beta <= 1.0):
-            raise ConfigError(f"beta must lie in (0.5, 1], got {cfg.beta!r}")
-        if not (np.isfinite(cfg.gamma) and cfg.gamma > 0):
-            raise ConfigError(f"gamma must be positive, got {cfg.gamma!r}")
-        if not (np.isfinite(cfg.criterion) and cfg.criterion > 0):
-            raise ConfigError(f"criterion must be positive, got {cfg.criterion!r}")
-        if not (np.isfinite(cfg.eta) and cfg.eta > 0):
-            raise ConfigError(f"eta must be positive, got {cfg.eta!r}")
-        if int(cfg.window) < 0:
-            raise ConfigError(f"window must be >= 0, got {cfg.window!r}")
         if len(cfg.V) != n:
             raise ConfigError(f"V must have {n} entries, got {len(cfg.V)}")
+        if cfg.gains not in GAINS:
+            raise ConfigError(f"gains must be one of {GAINS}, got {cfg.gains!r}")
+        mask = coupling_mask(cfg.coupling, n)
         Q = np.diag(np.r_[np.full(n, cfg.Q_pos), np.full(n, cfg.Q_vel)])
         V = np.diag(np.asarray(cfg.V, float))
         check_psd("Q", Q)
@@ -203,11 +225,16 @@ class PWA:
         self.R, self.S, self.s = ellipsoids(self.xc, x[-1], cfg.beta, cfg.gamma)
         L = len(self.op_index)
         self.L = L
+        if cfg.gains == "diagonal":
+            q1, q2 = diagonal_weights(self.A[0], self.B[0], np.diag(V), diag_gain("K_P", cfg.K_P, n),
+                                      diag_gain("K_V", cfg.K_V, n))
+            Q = np.diag(np.r_[q1, q2])
+        self.Q, self.V = Q, V
         self.K = np.empty((L, n, 2 * n))
         for i in range(L):
             label = f"operating point {i + 1} (tick {self.op_index[i]}, t = {reference.t[self.op_index[i]]:.3f} s)"
             self.K[i] = lqr(self.A[i], self.B[i], Q, V, label)
-        self.Kpos, self.Kvel = self.K[:, :, :n].copy(), self.K[:, :, n:].copy()
+        self.Kpos, self.Kvel = self.K[:, :, :n] * mask, self.K[:, :, n:] * mask
         sp_ = np.linalg.svd(self.Kpos, compute_uv=False)
         sv_ = np.linalg.svd(self.Kvel, compute_uv=False)
         self.synthesis = {
@@ -219,6 +246,10 @@ class PWA:
             "gain_matrices": 2 * L,
         }
         self.reset()
+
+    def gains(self) -> tuple[np.ndarray, np.ndarray]:
+        """``K_pos``, ``K_vel`` as applied (coupling mask included), one pair per region / tick."""
+        return self.Kpos, self.Kvel
 
     def reset(self) -> None:
         """Start in region 1 with fresh diagnostics."""

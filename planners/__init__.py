@@ -5,14 +5,21 @@
 
 from __future__ import annotations
 
-from planners.convex import CONFIGS, ConvexTopp, full_model_torque, make_config
+from planners.convex import CONFIGS, ConvexTopp, full_model_torque, make_config, speed_ratio
 
 REGISTRY: tuple[str, ...] = tuple(CONFIGS)
 
 
 def make(name: str, **config: object) -> ConvexTopp:
-    """Planner for variant ``name`` (``time-optimal``, ``accel``, ``jerk``) with config fields."""
-    return ConvexTopp(name, make_config(name, **config))
+    """Planner for variant ``name`` (``time-optimal``, ``accel``, ``jerk``) with config fields.
+
+    The config is validated here (ranges, grid size and its memory), not at ``.plan()``.
+    """
+    from planners.convex import _validate_fields
+
+    cfg = make_config(name, **config)
+    _validate_fields(cfg)
+    return ConvexTopp(name, cfg)
 
 
-__all__ = ["REGISTRY", "ConvexTopp", "full_model_torque", "make", "make_config"]
+__all__ = ["REGISTRY", "ConvexTopp", "full_model_torque", "make", "make_config", "speed_ratio"]

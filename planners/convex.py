@@ -14,6 +14,7 @@ Torque rows are scaled by ``tau_max`` (ANCHORS.md, fact 1).
 
 from __future__ import annotations
 
+import os
 import warnings
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
@@ -54,6 +55,10 @@ class TimeOptimalConfig:
     alpha : float
         Position of ``0+`` / ``1-`` inside the end segments, eq. (2.22). The thesis
         leaves it open ("small"); 0.5 places them mid-segment.
+    speed_limits : bool
+        Enforce the rated link speeds ``robot.drive.max_speed``: ``b <= (max_speed / |h'|)^2``,
+        with ``|h'|`` the largest over the point's two adjacent segments (so the bound holds
+        between grid points too).
     """
 
     n: int = 1200
@@ -61,6 +66,7 @@ class TimeOptimalConfig:
     coulomb: bool = True
     tau_max: tuple[float, ...] | None = None
     alpha: float = 0.5
+    speed_limits: bool = False
 
 
 @dataclass(frozen=True)
@@ -109,19 +115,43 @@ def accel_profile(s: np.ndarray, cfg: AccelConfig) -> np.ndarray:
     return np.cbrt(r) if cfg.ramp == "cbrt" else r
 
 
-def _validate(cfg: TimeOptimalConfig, n_joints: int) -> None:
-    if not isinstance(cfg.n, (int, np.integer)) or cfg.n < 10:
-        raise PathError(f"grid size n must be an integer >= 10, got {cfg.n!r}")
+BYTES_PER_POINT = 60_000  # measured peak memory of a jerk solve per grid point (cvxpy + Clarabel), bytes
+
+
+def memory_estimate(n: int) -> float:
+    """Rough peak memory of a solve on ``n`` grid points, bytes."""
+    return float(n) * BYTES_PER_POINT
+
+
+def _available_memory() -> float:
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - non-POSIX
+        return float("inf")
+
+
+def _positive_values(name: str, v: object, n_joints: int | None) -> None:
+    a = np.asarray(v, float)
+    if a.ndim != 1 or (n_joints is not None and a.shape != (n_joints,)) or not np.all(np.isfinite(a)) or np.any(
+            a <= 0):
+        count = f"{n_joints} " if n_joints is not None else ""
+        raise ConfigError(f"{name} must be {count}positive finite values, got {v!r}")
+
+
+def _validate_fields(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None:
+    """Check a planner config; ``n_joints`` also checks the per-joint lengths (at plan time)."""
+    if not isinstance(cfg.n, (int, np.integer)) or isinstance(cfg.n, bool) or cfg.n < 10:
+        raise ConfigError(f"grid size n must be an integer >= 10, got {cfg.n!r}")
+    need, have = memory_estimate(cfg.n), _available_memory()
+    if need > 0.5 * have:
+        raise ConfigError(f"grid size n = {cfg.n} would need about {need / 2**30:.1f} GiB, more than half of the "
+                          f"machine's {have / 2**30:.1f} GiB; use n <= {int(0.5 * have / BYTES_PER_POINT)}")
     if not (0.0 < cfg.alpha < 1.0):
         raise ConfigError(f"alpha must lie in (0, 1), got {cfg.alpha!r}")
     if cfg.tau_max is not None:
-        tm = np.asarray(cfg.tau_max, float)
-        if tm.shape != (n_joints,) or not np.all(np.isfinite(tm)) or np.any(tm <= 0):
-            raise ConfigError(f"tau_max must be {n_joints} positive finite values, got {cfg.tau_max!r}")
+        _positive_values("tau_max", cfg.tau_max, n_joints)
     if isinstance(cfg, AccelConfig):
-        qm = np.asarray(cfg.qdd_max, float)
-        if qm.shape != (n_joints,) or not np.all(np.isfinite(qm)) or np.any(qm <= 0):
-            raise ConfigError(f"qdd_max must be {n_joints} positive finite values, got {cfg.qdd_max!r}")
+        _positive_values("qdd_max", cfg.qdd_max, n_joints)
         if not (0.0 < cfg.s_lo < cfg.s_hi < 1.0):
             raise ConfigError(f"need 0 < s_lo < s_hi < 1, got s_lo={cfg.s_lo!r}, s_hi={cfg.s_hi!r}")
         if cfg.ramp not in ("cbrt", "linear"):
@@ -129,6 +159,10 @@ def _validate(cfg: TimeOptimalConfig, n_joints: int) -> None:
     if isinstance(cfg, JerkConfig):
         if not np.isfinite(cfg.lam) or cfg.lam < 0:
             raise ConfigError(f"lam must be a finite non-negative weight, got {cfg.lam!r}")
+
+
+def _validate(cfg: TimeOptimalConfig, n_joints: int) -> None:
+    _validate_fields(cfg, n_joints)
 
 
 def path_coefficients(
@@ -231,8 +265,10 @@ class ConvexTopp:
         N = int(cfg.n)
         s = np.linspace(0.0, 1.0, N)
         tm = robot.tau_max if cfg.tau_max is None else np.asarray(cfg.tau_max, float)
+        check_path(path, robot, s)
         A1, A2, A3, A4 = path_coefficients(path, robot, s, cfg.viscous, cfg.coulomb)
         dh, ddh = path.dh(s), path.ddh(s)
+        b_max = speed_bound(path, robot, s) if cfg.speed_limits else None
         accel = isinstance(cfg, AccelConfig)
         slack: np.ndarray = np.zeros(N, bool)
         b0 = np.zeros(N)
@@ -240,7 +276,7 @@ class ConvexTopp:
         iters = 0
         restorations = 0
         while True:
-            prob, var = self._build(s, A1, A2, A3, A4, dh, ddh, tm, slack, b0)
+            prob, var = self._build(s, A1, A2, A3, A4, dh, ddh, tm, slack, b0, b_max)
             try:
                 with warnings.catch_warnings():  # "inaccurate" is checked below, not trusted
                     warnings.simplefilter("ignore", UserWarning)
@@ -291,7 +327,7 @@ class ConvexTopp:
         plan.feas_residual = feasibility_residual(plan, robot)
         return plan
 
-    def _build(self, s, A1, A2, A3, A4, dh, ddh, tm, slack, b0):
+    def _build(self, s, A1, A2, A3, A4, dh, ddh, tm, slack, b0, b_max=None):
         cfg = self.config
         N, n = A1.shape
         a, b, c, d = cp.Variable(N), cp.Variable(N), cp.Variable(N), cp.Variable(N)
@@ -316,6 +352,10 @@ class ConvexTopp:
             b[1:] - b[:-1] == cp.multiply(np.diff(s), a[1:] + a[:-1]),
             cp.SOC(b + 1, cp.vstack([2 * c, b - 1])),
         ]
+        if b_max is not None:  # at the points, and at the segment midpoints of the quadratic b(s)
+            ds = np.diff(s)
+            b_mid = (b[1:] + b[:-1]) / 2 + cp.multiply(ds / 4, a[:-1] - a[1:])
+            cons += [b <= b_max, b_mid <= np.minimum(b_max[1:], b_max[:-1])]
         w, P = _objective_weights(s, cfg.alpha)
         cP, dP = P @ c, P @ d
         cons.append(cp.SOC(cP + dP, cp.vstack([2 * np.ones(N), cP - dP])))
@@ -333,6 +373,44 @@ class ConvexTopp:
                 cons += [jerk <= e, -jerk <= e]
                 obj = obj + cfg.lam * cp.sum(e)
         return cp.Problem(cp.Minimize(obj), cons), var
+
+
+def check_path(path: JointPath, robot: Robot, s: np.ndarray) -> None:
+    """Raise :class:`PathError` for a path that does not move or leaves the model's joint ranges."""
+    dense = np.linspace(0.0, 1.0, max(4 * len(s), 2000))
+    q = path.h(dense)
+    if np.max(np.abs(q - q[0])) < 1e-9:
+        raise PathError("the path does not move (every joint stays within 1e-9 rad of its start)")
+    lo, hi = robot.q_range[:, 0], robot.q_range[:, 1]
+    out = (q < lo - 1e-12) | (q > hi + 1e-12)
+    if out.any():
+        k, j = (int(v) for v in np.argwhere(out)[0])
+        lim = lo[j] if q[k, j] < lo[j] else hi[j]
+        raise PathError(f"the path leaves joint {j + 1}'s range at s = {dense[k]:.4f}: q{j + 1} = {q[k, j]:.4f} rad, "
+                        f"limit {lim:.4f} rad")
+
+
+def speed_bound(path: JointPath, robot: Robot, s: np.ndarray) -> np.ndarray:
+    """Upper bound of ``b`` at each grid point from the rated speeds, shape (N,), (1/s)^2.
+
+    ``|h'|`` is taken as its maximum over the two segments adjacent to the point (sampled at
+    8 points each), so that ``|dq| = |h'| sqrt(b) <= max_speed`` holds between the points too.
+    """
+    vmax = np.asarray(robot.drive.max_speed, float)
+    N = len(s)
+    fine = np.linspace(0.0, 1.0, 8 * (N - 1) + 1)
+    dh = np.abs(path.dh(fine)).reshape(-1, robot.n)
+    seg = np.array([dh[8 * j : 8 * j + 9].max(0) for j in range(N - 1)])  # (N-1, n) per segment
+    around = np.vstack([seg[:1], np.maximum(seg[:-1], seg[1:]), seg[-1:]])  # (N, n) per point
+    with np.errstate(divide="ignore"):
+        bound = np.min((vmax / np.maximum(around, 1e-300)) ** 2, axis=1)
+    return np.minimum(bound, 1e12)
+
+
+def speed_ratio(plan: Plan, robot: Robot, Ts: float = 1e-3) -> np.ndarray:
+    """Peak ``|dq| / max_speed`` per joint of the plan sampled at ``Ts``, shape (n,)."""
+    t = np.arange(0.0, plan.t_f, Ts)
+    return np.max(np.abs(plan.motion(t)[1]), axis=0) / np.asarray(robot.drive.max_speed, float)
 
 
 def feasibility_residual(plan: Plan, robot: Robot) -> float:

@@ -16,6 +16,20 @@ import numpy as np
 from testbed.errors import TestbedError
 
 DEFAULT_MODEL = "models/m16ib.xml"
+# the main job: the thesis's three controllers, ATV and PWA also as the thesis's literal variants
+DEFAULT_COMPARE = ("pid", "atv", "pwa", "atv-thesis", "pwa-thesis")
+
+
+def _planners() -> list[str]:
+    import planners
+
+    return list(planners.REGISTRY)
+
+
+def _registry() -> list[str]:
+    import controllers
+
+    return list(controllers.REGISTRY)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -101,9 +115,11 @@ def cmd_plan(args: argparse.Namespace) -> None:
     import planners
     from testbed.scenario import _path, _robot, log
 
+    planners.make(args.variant, n=args.n)  # config errors (grid size, memory) before any work
     robot = _robot(_model(args))
     path = _path(_model(args), 1200)
-    kw: dict[str, Any] = {"n": args.n, "viscous": not args.no_viscous, "coulomb": not args.no_coulomb}
+    kw: dict[str, Any] = {"n": args.n, "viscous": not args.no_viscous, "coulomb": not args.no_coulomb,
+                          "speed_limits": args.speed_limits}
     if args.variant == "jerk":
         kw["lam"] = args.lam
     elif args.lam is not None and args.lam != 0.02:
@@ -111,6 +127,12 @@ def cmd_plan(args: argparse.Namespace) -> None:
     log(f"planning {args.variant} on N = {args.n} ...")
     plan = planners.make(args.variant, **kw).plan(path, robot)
     data = _plan_data(plan, robot)
+    data["speed_ratio"] = planners.speed_ratio(plan, robot)
+    data["speed_limits"] = args.speed_limits
+    if np.max(data["speed_ratio"]) > 1 + 1e-6:
+        j = int(np.argmax(data["speed_ratio"]))
+        log(f"warning: the plan exceeds joint {j + 1}'s rated speed by {100 * (data['speed_ratio'][j] - 1):.1f} % "
+            "(pass --speed-limits to enforce the rated speeds)")
     human = "\n".join([
         f"variant            {plan.variant}" + (f" (lam = {kw['lam']})" if "lam" in kw else ""),
         f"t_f                {plan.t_f:.4f} s",
@@ -121,12 +143,17 @@ def cmd_plan(args: argparse.Namespace) -> None:
         f"feasibility        {plan.feas_residual:.2e} Nm",
         f"max |tau|/tau_max  {plan.torque_ratio:.6f} (plan's model), "
         f"{data['full_model_torque_ratio']:.4f} (full model)",
+        f"max |dq|/max_speed {_fmt(data['speed_ratio'], 4)} (1 kHz samples"
+        + (", rated speeds enforced)" if args.speed_limits else "; --speed-limits enforces them)"),
     ])
     _emit(args, data, human)
 
 
 def _lam_arg(value: str) -> float:
-    v = float(value)
+    try:
+        v = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"lam must be a number, got {value!r}") from None
     if not np.isfinite(v) or v < 0:
         raise argparse.ArgumentTypeError(f"lam must be a finite non-negative number, got {value}")
     return v
@@ -136,6 +163,8 @@ def _controllers_arg(value: str) -> list[str]:
     import controllers
 
     names = [v.strip() for v in value.split(",") if v.strip()]
+    if len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"controller listed twice in {value!r}")
     bad = [n for n in names if n not in controllers.REGISTRY]
     if bad or not names:
         raise argparse.ArgumentTypeError(
@@ -143,13 +172,13 @@ def _controllers_arg(value: str) -> list[str]:
     return names
 
 
-def _run_one(setup: Any, name: str, seed: int, progress: bool = True) -> Any:
+def _run_one(setup: Any, name: str, seed: int, progress: bool = True, options: dict | None = None) -> Any:
     import controllers
     from testbed import sim
     from testbed.scenario import default_plant, log
 
     log(f"synthesizing {name} ...")
-    ctl = controllers.make(name, setup.robot, setup.reference)
+    ctl = controllers.make(name, setup.robot, setup.reference, **(options or {}).get(name, {}))
     return ctl, sim.run(default_plant(setup.robot, seed), ctl, setup.reference, progress=progress)
 
 
@@ -157,11 +186,13 @@ def cmd_simulate(args: argparse.Namespace) -> None:
     from testbed import metrics, record
     from testbed.scenario import log, setup
 
-    if args.rrd:
+    if args.rrd is not None:
         record.check_writable(args.rrd)
-    st = setup(_model(args), args.variant, args.lam, args.n)
-    ctl, run = _run_one(st, args.controller, args.seed)
+    options = _options(args, [args.controller])
+    st = setup(_model(args), args.variant, args.lam, args.n, reference=args.reference)
+    ctl, run = _run_one(st, args.controller, args.seed, options=options)
     data = {"controller": args.controller, "variant": args.variant, "t_f": st.plan.t_f, "seed": args.seed,
+            "reference": args.reference, "options": options.get(args.controller, {}),
             "tau_limit_u_max": st.robot.u_max}
     data.update(metrics.summary(st.robot, run))
     if args.rrd:
@@ -178,14 +209,74 @@ def cmd_simulate(args: argparse.Namespace) -> None:
     _emit(args, data, human)
 
 
+def _options(args: argparse.Namespace, names: list[str]) -> dict[str, dict[str, Any]]:
+    from testbed.campaign import parse_options
+
+    return parse_options(args.option or [], names)
+
+
 def cmd_compare(args: argparse.Namespace) -> None:
     from testbed import compare
 
+    options = _options(args, args.controllers)
+    if args.rrd == "":
+        raise TestbedError("--rrd: empty path")
     if args.seeds is not None:
-        data, human = compare.robustness(_model(args), args.seeds, args.jobs, args.controllers)
+        if args.seed is not None or args.rrd is not None:
+            raise TestbedError("--seeds runs seeds 1..N without a recording; drop --seed and --rrd")
+        from testbed.campaign import check_out
+
+        check_out(Path(args.out))
+        data, human = compare.robustness(_model(args), args.seeds, args.jobs, args.controllers, args.out,
+                                         args.backend, args.address, options, args.reference)
     else:
-        data, human = compare.compare(_model(args), args.seed, args.rrd, args.controllers, args.spawn)
+        data, human = compare.compare(_model(args), 0 if args.seed is None else args.seed,
+                                      args.rrd or "compare.rrd", args.controllers, args.spawn, options,
+                                      args.reference)
     _emit(args, data, human)
+
+
+def cmd_budget(args: argparse.Namespace) -> None:
+    from testbed import artifacts, budget
+    from testbed.campaign import check_out
+
+    options = _options(args, args.controllers)
+    if args.png:
+        artifacts.check_writable(args.png, "--png", (".png",))
+    check_out(Path(args.out))
+    data = budget.budget(args.controllers, args.out, args.seed, options, args.reference, _model(args), args.jobs)
+    human = budget.table(data)
+    if args.png:
+        data["png"] = str(budget.plot(data, args.png))
+        human += f"\nplot: {data['png']}"
+    _emit(args, data, human)
+
+
+def cmd_campaign(args: argparse.Namespace) -> None:
+    from testbed import campaign
+
+    if args.summarize:
+        rows = campaign.read_rows(Path(args.summarize))
+        if not rows:
+            raise TestbedError(f"no campaign rows in {args.summarize} ({campaign.RUNS_FILE} missing or empty)")
+        summ = campaign.summarize(rows)
+        _emit(args, summ, campaign.summary_table(summ))
+        return
+    if not args.controllers or not args.seeds or not args.out:
+        raise TestbedError("campaign needs --controllers, --seeds and --out (or --summarize DIR)")
+    seeds = campaign.parse_seeds(args.seeds)
+    grid = campaign.parse_grid(args.grid or [])
+    options = _options(args, args.controllers)
+    specs = campaign.expand(seeds, args.controllers, grid, options, args.reference, _model(args))
+    campaign.check_out(Path(args.out))
+    if args.backend == "ray" and args.address:
+        campaign.check_address(args.address)
+    res = campaign.run_campaign(specs, args.out, args.backend, args.jobs, args.address, args.batch)
+    summ = campaign.summarize(res.rows)
+    human = (f"{len(res.rows)} runs ({res.computed} computed, {res.reused} reused, {res.failed} failed, "
+             f"{res.retried} re-submitted) on {res.backend} in {res.wall_s:.1f} s; table {res.table}\n"
+             + campaign.summary_table(summ))
+    _emit(args, res.json(), human)
 
 
 def cmd_sweep(args: argparse.Namespace) -> None:
@@ -199,16 +290,10 @@ def cmd_export_urdf(args: argparse.Namespace) -> None:
     from testbed.robot import Robot
 
     r = Robot.load(_model(args))
-    out = Path(args.out)
-    if not out.parent.is_dir():
-        raise TestbedError(f"cannot write {out}: directory {out.parent} does not exist")
-    tmp = out.with_suffix(out.suffix + ".part")
-    try:
-        tmp.write_text(r.urdf)
-        tmp.replace(out)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise TestbedError(f"cannot write {out}: {exc.strerror}") from None
+    from testbed import artifacts
+
+    artifacts.check_writable(args.out, "--out")
+    out = artifacts.write_text(args.out, r.urdf)
     _emit(args, {"urdf": str(out)}, f"URDF written to {out}")
 
 
@@ -236,6 +321,16 @@ def cmd_identify(args: argparse.Namespace) -> None:
     _emit(args, data, identify.human(result))
 
 
+def _seed_arg(value: str) -> int:
+    try:
+        v = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer seed, got {value!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"seed must be non-negative, got {v}")
+    return v
+
+
 def _positive_int(value: str) -> int:
     try:
         v = int(value)
@@ -251,6 +346,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="testbed", description="FANUC M-16iB time-optimal planning and tracking testbed")
     sub = p.add_subparsers(dest="cmd", required=True, parser_class=_Parser)
 
+    def reference(sp: argparse.ArgumentParser) -> None:
+        sp.add_argument("--reference", choices=["rigid", "flexible"], default="rigid",
+                        help="motor-side reference: rigid theta = G q, or flexible (planned spring deflection); "
+                        "default %(default)s")
+
+    def option(sp: argparse.ArgumentParser) -> None:
+        sp.add_argument("-o", dest="option", action="append", metavar="CTL.FIELD=VALUE",
+                        help="controller config field, e.g. -o pwa.gamma=8 (repeatable)")
+
     def common(sp: argparse.ArgumentParser) -> None:
         sp.add_argument("--model", default=DEFAULT_MODEL, help="MJCF plant (default %(default)s)")
         sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -259,36 +363,89 @@ def build_parser() -> argparse.ArgumentParser:
     common(sp)
     sp.set_defaults(func=cmd_info)
 
-    sp = sub.add_parser("plan", help="plan the default path")
+    sp = sub.add_parser(
+        "plan", help="plan the default path",
+        description="Solves the convex TOPP problem on the default path and prints t_f, solve time, problem "
+        "sizes, the c-vs-sqrt(b) gap, the dynamic-feasibility residual and the peak speed over the rated speeds.")
     common(sp)
-    sp.add_argument("--variant", choices=["time-optimal", "accel", "jerk"], default="jerk")
-    sp.add_argument("--lam", type=_lam_arg, default=0.02, help="jerk weight (jerk variant)")
-    sp.add_argument("--n", type=int, default=1200, help="grid size N")
+    sp.add_argument("--variant", choices=list(_planners()), default="jerk", help="planner variant (default jerk)")
+    sp.add_argument("--lam", type=_lam_arg, default=0.02, help="jerk weight lambda, 1/(rad/s^3) scale "
+                    "(jerk variant; default 0.02)")
+    sp.add_argument("--n", type=int, default=1200,
+                    help="grid size N: points on s in [0, 1] where the dynamics are enforced (default 1200). Time "
+                    "and memory grow about linearly: about 0.2 s (pure) to 0.8 s (jerk) and 70 MB at 1200")
+    sp.add_argument("--speed-limits", action="store_true", help="enforce the model's rated joint speeds")
     sp.add_argument("--no-viscous", action="store_true", help="drop viscous friction (Verscheure et al.)")
     sp.add_argument("--no-coulomb", action="store_true", help="drop Coulomb friction")
     sp.set_defaults(func=cmd_plan)
 
     sp = sub.add_parser("simulate", help="one closed-loop run on the default plant")
     common(sp)
-    sp.add_argument("--controller", choices=["pid", "atv", "pwa"], default="pid")
+    sp.add_argument("--controller", choices=list(_registry()), default="pid", help="default %(default)s")
     sp.add_argument("--variant", choices=["time-optimal", "accel", "jerk"], default="jerk")
     sp.add_argument("--lam", type=_lam_arg, default=0.02)
     sp.add_argument("--n", type=int, default=1200)
-    sp.add_argument("--seed", type=int, default=0, help="plant mismatch seed")
+    sp.add_argument("--seed", type=_seed_arg, default=0, help="plant mismatch seed (default 0)")
     sp.add_argument("--rrd", help="write a rerun recording here")
     sp.add_argument("--spawn", action="store_true", help="open the rerun viewer on the recording")
+    reference(sp)
+    option(sp)
     sp.set_defaults(func=cmd_simulate)
 
     sp = sub.add_parser("compare", help="the main job: PID vs ATV vs PWA (thesis Table 5.1)")
     common(sp)
-    sp.add_argument("--seed", type=int, default=0, help="plant mismatch seed")
-    sp.add_argument("--rrd", default="compare.rrd", help="recording of the three runs (default %(default)s)")
-    sp.add_argument("--controllers", type=_controllers_arg, default=["pid", "atv", "pwa"],
-                    help="comma-separated subset of pid,atv,pwa")
-    sp.add_argument("--seeds", type=_positive_int, help="robustness study over this many perturbed plants")
+    sp.add_argument("--seed", type=_seed_arg, help="plant mismatch seed (default 0)")
+    sp.add_argument("--rrd", help="recording of the runs (default compare.rrd)")
+    sp.add_argument("--controllers", type=_controllers_arg, default=list(DEFAULT_COMPARE),
+                    help=f"comma-separated, from {', '.join(_registry())} (default {','.join(DEFAULT_COMPARE)})")
+    sp.add_argument("--seeds", type=_positive_int, help="robustness study over plants 1..N: a campaign into --out")
+    sp.add_argument("--out", default="out/compare-seeds", help="campaign folder for --seeds (default %(default)s)")
+    sp.add_argument("--backend", choices=["local", "ray"], default="local", help="engine for --seeds")
+    sp.add_argument("--address", help="Ray cluster address for --backend ray (default: a local cluster)")
     sp.add_argument("--jobs", type=_positive_int, default=2, help="processes for --seeds (default 2)")
     sp.add_argument("--spawn", action="store_true", help="open the rerun viewer on the recording")
+    reference(sp)
+    option(sp)
     sp.set_defaults(func=cmd_compare)
+
+    sp = sub.add_parser(
+        "budget", help="error budget: each controller from its own model to the default plant",
+        description="Runs each controller on the plant ladder exact -> +stiction -> +encoders -> +flexibility "
+        "-> +mismatch (the default plant) through the campaign engine; prints the RMS per axis per step and, "
+        "with --png, writes stacked bars of what each effect adds.")
+    common(sp)
+    sp.add_argument("--controllers", type=_controllers_arg, default=["pid", "atv", "pwa"],
+                    help="comma-separated (default pid,atv,pwa)")
+    sp.add_argument("--seed", type=_seed_arg, default=0, help="mismatch seed of the last step (default 0)")
+    reference(sp)
+    sp.add_argument("--png", help="stacked-bar plot of the budget (PNG)")
+    sp.add_argument("--out", default="out/budget", help="campaign folder (default %(default)s)")
+    sp.add_argument("--jobs", type=_positive_int, default=2, help="worker processes (default 2)")
+    option(sp)
+    sp.set_defaults(func=cmd_budget)
+
+    sp = sub.add_parser(
+        "campaign", help="a grid of closed-loop runs into DIR/runs.parquet (resumable; local or Ray)",
+        description="Runs seeds x plant fields (--grid) x controllers x options (-o), one row per run in "
+        "DIR/runs.parquet (inputs, rms_theta_1..6, rms_x/y/z, peaks, error). Rows already there are reused. "
+        "Prints mean +- std per controller and win counts; --summarize DIR prints that for an existing campaign.")
+    common(sp)
+    sp.add_argument("--controllers", type=_controllers_arg, help="comma-separated, e.g. pid,atv,pwa")
+    sp.add_argument("--seeds", help="mismatch seeds: A-B (inclusive), A, or a comma list")
+    sp.add_argument("--grid", action="append", metavar="FIELD=V1,V2",
+                    help="plant field values (any PlantConfig field: mass_rel, friction_rel, stiffness_rel, "
+                    "encoder_bits, delay, rigid, ...); repeatable")
+    reference(sp)
+    sp.add_argument("--backend", choices=["local", "ray"], default="local",
+                    help="local process pool (default) or Ray tasks")
+    sp.add_argument("--address", help="Ray cluster (HOST:PORT or auto); default: a local cluster of --jobs CPUs")
+    sp.add_argument("--jobs", type=_positive_int, default=2, help="worker processes / CPUs (default 2)")
+    sp.add_argument("--out", help="campaign folder (created; runs.parquet inside)")
+    sp.add_argument("--batch", type=_positive_int, default=4,
+                    help="runs per task; rows are saved after each batch (default %(default)s)")
+    sp.add_argument("--summarize", metavar="DIR", help="print the summary of an existing campaign and exit")
+    option(sp)
+    sp.set_defaults(func=cmd_campaign)
 
     sp = sub.add_parser("sweep", help="parameter sweeps")
     sw = sp.add_subparsers(dest="what", required=True, parser_class=_Parser)
@@ -320,7 +477,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``testbed`` console script."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    if not (sys.argv[1:] if argv is None else argv):
+        parser.print_help(sys.stderr)
+        return 2
+    args = parser.parse_args(argv)
     try:
         args.func(args)
     except TestbedError as exc:

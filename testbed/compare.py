@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import sys
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
 import numpy as np
@@ -20,13 +17,15 @@ def ratios_to_pid(results: dict[str, dict]) -> dict[str, dict[str, list[float]]]
     """Per axis (theta_1..6, x, y, z): each MIMO controller's RMS over PID's, ours and the thesis's."""
     if "pid" not in results:
         return {}
+    from controllers import THESIS_ROW
+
     ours_pid = np.r_[results["pid"]["rms_theta"], results["pid"]["rms_xyz"]]
     out = {}
     for name, r in results.items():
-        if name == "pid" or name not in THESIS_TABLE_5_1:
+        if name == "pid":
             continue
         ours = np.r_[r["rms_theta"], r["rms_xyz"]] / ours_pid
-        th = np.array(THESIS_TABLE_5_1[name]) / np.array(THESIS_TABLE_5_1["pid"])
+        th = np.array(THESIS_TABLE_5_1[THESIS_ROW[name]]) / np.array(THESIS_TABLE_5_1["pid"])
         out[name] = {"ours": ours.tolist(), "thesis": th.tolist()}
     return out
 
@@ -36,26 +35,44 @@ def ratio_table(ratios: dict[str, dict[str, list[float]]]) -> str:
     lines = ["Ratio to PID per axis (< 1: better than PID), ours vs thesis Table 5.1:"]
     for name, r in ratios.items():
         for who in ("ours", "thesis"):
-            lines.append(f"{name.upper() + '/PID ' + who:16s}" + " ".join(f"{v:7.2f}" for v in r[who][:6]) + "   "
+            lines.append(f"{name.upper() + '/PID ' + who:22s}" + " ".join(f"{v:7.2f}" for v in r[who][:6]) + "   "
                          + " ".join(f"{v:7.2f}" for v in r[who][6:]))
     return "\n".join(lines)
 
 
 def gain_info(ctl: Any) -> dict[str, Any]:
-    """Gain storage and singular-value ranges of a controller (eq. 5.27 comparability)."""
-    if ctl.name == "pid":
-        return {"gain_matrices": 2, "sigma_max_pos": [float(ctl.K_P.max())] * 2,
-                "sigma_max_vel": [float(ctl.K_V.max())] * 2}
-    syn = ctl.synthesis
-    pos, vel = ("sigma_max_K1", "sigma_max_K2") if ctl.name == "atv" else ("sigma_max_Kpos", "sigma_max_Kvel")
-    out = {"gain_matrices": int(syn["gain_matrices"]),
-           "sigma_max_pos": [float(np.min(syn[pos])), float(np.max(syn[pos]))],
-           "sigma_max_vel": [float(np.min(syn[vel])), float(np.max(syn[vel]))]}
-    if ctl.name == "pwa":
+    """Gain storage, sigma_max ranges and per-joint diagonal ratios to PID's K_P, K_V (eq. 5.27
+    comparability, and the diagonal comparison it hides), from the controller's ``gains()``."""
+    from controllers.base import K_P, K_V
+
+    pos, vel = ctl.gains()
+    sp = np.linalg.svd(pos, compute_uv=False)[:, 0]
+    sv = np.linalg.svd(vel, compute_uv=False)[:, 0]
+    out: dict[str, Any] = {
+        "gain_matrices": 2 * len(pos),
+        "sigma_max_pos": [float(sp.min()), float(sp.max())], "sigma_max_vel": [float(sv.min()), float(sv.max())],
+        "diag_ratio_pos": (np.median(np.diagonal(pos, axis1=1, axis2=2), axis=0) / np.array(K_P)).tolist(),
+        "diag_ratio_vel": (np.median(np.diagonal(vel, axis1=1, axis2=2), axis=0) / np.array(K_V)).tolist(),
+    }
+    syn = getattr(ctl, "synthesis", {})
+    if "L" in syn:
         out["L"] = int(syn["L"])
-    else:
+    if hasattr(ctl, "H"):
         out["H"] = int(ctl.H)
     return out
+
+
+def comparability_table(results: dict[str, dict]) -> str:
+    """Per controller: median diagonal gains over PID's (position, speed) and the sigma_max ranges."""
+    lines = ["Comparability: median diag(K_pos)/K_P and diag(K_vel)/K_V per joint; sigma_max ranges",
+             "                pos: " + " ".join(f"{'j' + str(i):>5s}" for i in range(1, 7)) + "   vel: "
+             + " ".join(f"{'j' + str(i):>5s}" for i in range(1, 7)) + "   sigma_max pos / vel"]
+    for name, r in results.items():
+        sp, sv = r["sigma_max_pos"], r["sigma_max_vel"]
+        lines.append(f"{name.upper():15s} " + " ".join(f"{v:5.2f}" for v in r["diag_ratio_pos"]) + "        "
+                     + " ".join(f"{v:5.2f}" for v in r["diag_ratio_vel"])
+                     + f"   [{sp[0]:.3g}, {sp[1]:.3g}] / [{sv[0]:.3g}, {sv[1]:.3g}]")
+    return "\n".join(lines)
 
 
 def table(results: dict[str, dict], title: str) -> str:
@@ -67,7 +84,9 @@ def table(results: dict[str, dict], title: str) -> str:
         th = " ".join(f"{v:7.4f}" for v in r["rms_theta"])
         xyz = " ".join(f"{1e3 * v:7.3f}" for v in r["rms_xyz"])
         lines.append(f"{name.upper():10s}  {th}   {xyz}")
-    for name in results:
+    from controllers import THESIS_ROW
+
+    for name in dict.fromkeys(THESIS_ROW[n] for n in results):
         if name in THESIS_TABLE_5_1:
             t = THESIS_TABLE_5_1[name]
             lines.append(f"{'thesis ' + name.upper():10s}  " + " ".join(f"{v:7.4f}" for v in t[:6]) + "   "
@@ -75,44 +94,48 @@ def table(results: dict[str, dict], title: str) -> str:
     return "\n".join(lines)
 
 
-def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spawn: bool = False
-            ) -> tuple[dict, str]:
-    """Plan (jerk, lam = 0.02), synthesize and run each controller on the same plant."""
+def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spawn: bool = False,
+            options: dict[str, dict[str, Any]] | None = None, reference: str = "rigid") -> tuple[dict, str]:
+    """Plan (jerk, lam = 0.02), synthesize and run each controller on the same plant.
+
+    ``options``: controller config fields per controller name (``-o CTL.FIELD=VALUE``).
+    """
+    options = options or {}
     if rrd:
         record.check_writable(rrd)
-    log("planning the near time-optimal trajectory (jerk, lam = 0.02) ...")
-    st = setup(model)
+    log(f"planning the near time-optimal trajectory (jerk, lam = 0.02; {reference} reference) ...")
+    st = setup(model, reference=reference)
     results: dict[str, dict] = {}
     runs = []
     for name in names:
         log(f"synthesizing {name} ...")
-        ctl = controllers.make(name, st.robot, st.reference)
+        ctl = controllers.make(name, st.robot, st.reference, **options.get(name, {}))
         run = sim.run(default_plant(st.robot, seed), ctl, st.reference, progress=True)
         res = metrics.summary(st.robot, run)
         res.update(gain_info(ctl))
-        if name == "pwa":
+        if "fallback" in run.diagnostics:  # a scheduled controller: how the regions were used
             H = run.H
             res["fallback_fraction"] = float(run.diagnostics["fallback"][:H].mean())
             region = run.diagnostics["region"][:H]
             res["regions_visited"] = int(len(np.unique(region[region >= 0])))
         results[name] = res
         runs.append(run)
-    data: dict[str, Any] = {"seed": seed, "t_f": st.plan.t_f, "variant": "jerk", "lam": 0.02,
+    data: dict[str, Any] = {"seed": seed, "t_f": st.plan.t_f, "variant": "jerk", "lam": 0.02, "reference": reference,
                             "H": st.reference.H, "controllers": results}
     lines = [table(results, f"RMS tracking errors, jerk plan (t_f = {st.plan.t_f:.3f} s), plant seed {seed}")]
     ratios = ratios_to_pid(results)
     if ratios:
         data["ratios_to_pid"] = ratios
         lines += ["", ratio_table(ratios)]
-    lines.append("")
-    lines.append("          peak|u|/u_max (max joint)  acc overshoot m/s^2  gains stored  sigma_max pos / vel")
+    lines += ["", comparability_table(results), ""]
+    lines.append("             peak|u|/u_max (max joint)  acc overshoot m/s^2  gains stored")
     for name, r in results.items():
-        sp, sv = r["sigma_max_pos"], r["sigma_max_vel"]
-        lines.append(f"{name.upper():8s}  {max(r['u_peak_ratio']):10.3f}                {r['acc_overshoot']:10.3f}"
-                     f"          {r['gain_matrices']:6d}      [{sp[0]:.3g}, {sp[1]:.3g}] / [{sv[0]:.3g}, {sv[1]:.3g}]")
-    if "pwa" in results:
-        lines.append(f"PWA: L = {results['pwa']['L']} regions, fallback to PD on "
-                     f"{100 * results['pwa']['fallback_fraction']:.1f} % of the trajectory ticks")
+        lines.append(f"{name.upper():11s}  {max(r['u_peak_ratio']):10.3f}                {r['acc_overshoot']:10.3f}"
+                     f"          {r['gain_matrices']:6d}")
+    for name, r in results.items():
+        if "fallback_fraction" in r:
+            lines.append(f"{name.upper()}: L = {r['L']} regions, fallback to PD on "
+                         f"{100 * r['fallback_fraction']:.1f} % of the trajectory ticks")
     if rrd:
         path = record.record(runs, st.robot.mj_model, rrd, labels=names, spawn=spawn)
         data["rrd"] = str(path)
@@ -120,62 +143,30 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
     return data, "\n".join(lines)
 
 
-_CACHE: dict[tuple, Any] = {}  # per worker process: plan and synthesis once
+def robustness(model: str | None, seeds: int, jobs: int, names: list[str], out: str = "out/compare-seeds",
+               backend: str = "local", address: str | None = None,
+               options: dict[str, dict[str, Any]] | None = None, reference: str = "rigid") -> tuple[dict, str]:
+    """The comparison over ``seeds`` perturbed plants (seeds 1..N): a campaign into ``out``."""
+    from testbed import campaign
 
-
-def _one_seed(model: str | None, seed: int, names: list[str]) -> tuple[int, dict]:
-    key = (model, tuple(names))
-    if key not in _CACHE:
-        st = setup(model)
-        _CACHE[key] = (st, {n: controllers.make(n, st.robot, st.reference) for n in names})
-    st, ctls = _CACHE[key]
-    out = {}
-    for name in names:
-        ctl = ctls[name]
-        if hasattr(ctl, "reset"):
-            ctl.reset()
-        run = sim.run(default_plant(st.robot, seed), ctl, st.reference)
-        r = metrics.rms(run)
-        out[name] = {"rms_theta": r["rms_theta"].tolist(), "rms_xyz": r["rms_xyz"].tolist(),
-                     "u_peak_ratio": metrics.u_peak_ratio(run).tolist()}
-    return seed, out
-
-
-def robustness(model: str | None, seeds: int, jobs: int, names: list[str]) -> tuple[dict, str]:
-    """The comparison over ``seeds`` perturbed plants (seeds 1..N), in parallel processes."""
-    jobs = max(1, min(jobs, os.cpu_count() or 1, seeds))
-    log(f"robustness study: {seeds} perturbed plants x {len(names)} controllers on {jobs} processes")
-    per_seed: dict[int, dict] = {}
-    with ProcessPoolExecutor(max_workers=jobs) as ex:
-        futs = [ex.submit(_one_seed, model, s, names) for s in range(1, seeds + 1)]
-        for i, f in enumerate(as_completed(futs), 1):
-            seed, res = f.result()
-            per_seed[seed] = res
-            bar = "#" * (30 * i // seeds)
-            print(f"\r  [{bar:30s}] {i}/{seeds} plants", end="", file=sys.stderr, flush=True)
-    print("", file=sys.stderr)
+    log(f"robustness study: {seeds} perturbed plants x {len(names)} controllers ({backend}, {jobs} jobs)")
+    specs = campaign.expand(list(range(1, seeds + 1)), names, options=options, reference=reference, model=model)
+    res = campaign.run_campaign(specs, out, backend=backend, jobs=jobs, address=address)
+    summ = campaign.summarize(res.rows)
     stats: dict[str, dict] = {}
     for name in names:
-        th = np.array([per_seed[s][name]["rms_theta"] for s in sorted(per_seed)])
-        xyz = np.array([per_seed[s][name]["rms_xyz"] for s in sorted(per_seed)])
-        stats[name] = {"rms_theta_mean": th.mean(0).tolist(), "rms_theta_std": th.std(0).tolist(),
-                       "rms_xyz_mean": xyz.mean(0).tolist(), "rms_xyz_std": xyz.std(0).tolist()}
-    wins: dict[str, dict[str, int]] = {"wrist": {n: 0 for n in names}, "cartesian": {n: 0 for n in names},
-                                       "all_joints": {n: 0 for n in names}}
-    for s in per_seed.values():
-        wrist = {n: float(np.mean(s[n]["rms_theta"][3:])) for n in names}
-        cart = {n: float(np.linalg.norm(s[n]["rms_xyz"])) for n in names}
-        allj = {n: float(np.mean(s[n]["rms_theta"])) for n in names}
-        for key, d in (("wrist", wrist), ("cartesian", cart), ("all_joints", allj)):
-            wins[key][min(d, key=d.get)] += 1
-    data = {"seeds": seeds, "stats": stats, "wins": wins,
-            "per_seed": {str(k): v for k, v in sorted(per_seed.items())}}
-    lines = [f"robustness over {seeds} perturbed plants: mean (std) of the RMS errors"]
-    for name in names:
-        m, sd = stats[name]["rms_theta_mean"], stats[name]["rms_theta_std"]
-        mx, sx = stats[name]["rms_xyz_mean"], stats[name]["rms_xyz_std"]
-        lines.append(f"{name.upper():5s} theta " + " ".join(f"{a:.4f}({b:.4f})" for a, b in zip(m, sd))
-                     + "  xyz mm " + " ".join(f"{1e3 * a:.3f}({1e3 * b:.3f})" for a, b in zip(mx, sx)))
-    for key, d in wins.items():
-        lines.append(f"wins on {key:10s}: " + ", ".join(f"{n.upper()} {c}" for n, c in d.items()))
-    return data, "\n".join(lines)
+        st = summ["stats"].get(name)
+        if st is None:
+            continue
+        stats[name] = {"rms_theta_mean": st["mean"][:6], "rms_theta_std": st["std"][:6],
+                       "rms_xyz_mean": st["mean"][6:], "rms_xyz_std": st["std"][6:]}
+    per_seed: dict[str, dict] = {}
+    for r in res.rows:
+        if r["error"]:
+            continue
+        per_seed.setdefault(str(r["seed"]), {})[r["controller"]] = {
+            "rms_theta": [r[f"rms_theta_{i}"] for i in range(1, 7)], "rms_xyz": [r[f"rms_{a}"] for a in "xyz"],
+            "u_peak_ratio": [r[f"u_peak_ratio_{i}"] for i in range(1, 7)]}
+    data = {"seeds": seeds, "stats": stats, "wins": summ["wins"], "per_seed": per_seed, **res.json()}
+    human = f"robustness over {seeds} perturbed plants (table {res.table})\n" + campaign.summary_table(summ)
+    return data, human

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import copy
 import hashlib
-import os
 import tempfile
 import time
 import xml.etree.ElementTree as ET
@@ -421,15 +420,20 @@ def _torques(rm: RigidModel, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, sgn
 
 
 def atv_k0(rm: RigidModel, gp: GainProblem, eta: float) -> tuple[np.ndarray, np.ndarray]:
-    """``K1(0)``, ``K2(0)`` of the ATV synthesis (Ch. 4 weights, default config) on ``gp``."""
+    """``K1(0)``, ``K2(0)`` of the thesis's ATV synthesis (Ch. 4 weights, forward Euler) on ``gp``.
+
+    Linearized at the tick's torque, the tick's infeasibility from the held (mid-tick) torque, as
+    :class:`controllers.atv.ATV` does."""
     from controllers.atv import ATVConfig, affine_lq
     from controllers.linearize import continuous_along, euler_discrete
 
     cfg = ATVConfig()
     n = rm.n
     x = np.hstack([gp.q * rm.G, gp.dq * rm.G])
-    u = _torques(rm, gp.q_mid, gp.dq_mid, gp.ddq_mid, gp.sgn_mid)
-    F, A, B = continuous_along(rm, x, u, eta)
+    u = _torques(rm, gp.q, gp.dq, gp.ddq, gp.sgn)
+    u_hold = _torques(rm, gp.q_mid, gp.dq_mid, gp.ddq_mid, gp.sgn_mid)
+    _, A, B = continuous_along(rm, x, u, eta)
+    F = np.array([rm.f(x[k], u_hold[k], eta) for k in range(len(x))])
     Ad, Bd, vw = euler_discrete(F, A, B, x, gp.Ts)
     Q = np.diag(np.r_[np.ones(n), 0.01 * np.ones(n)])
     Qf = np.diag(np.r_[cfg.Qf1_scale * np.ones(n), cfg.Qf2_scale * 0.01 * np.ones(n)])
@@ -584,43 +588,19 @@ def write_model_xml(path: Path, mp: ModelParams, values: np.ndarray) -> str:
 
 
 def replace_atomically(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".part", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        mode = path.stat().st_mode & 0o777 if path.exists() else 0o666 & ~_umask()
-        os.chmod(tmp, mode)
-        os.replace(tmp, path)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise TestbedError(f"cannot write {path}: {exc.strerror}") from None
+    """Write ``text`` over ``path`` atomically (:func:`testbed.artifacts.write_text`)."""
+    from testbed.artifacts import write_text
 
-
-def _umask() -> int:
-    u = os.umask(0)
-    os.umask(u)
-    return u
+    write_text(path, text)
 
 
 def check_writable(path: Path) -> None:
-    """Raise before any work if ``path`` cannot be replaced atomically.
+    """Raise before any work if ``path`` is not an existing regular file that can be replaced."""
+    from testbed.artifacts import check_writable as check
 
-    It must be a regular file in a folder where a temporary file can be created (tried, so
-    that a read-only file system is caught for root too).
-    """
-    if not path.is_file() or path.is_symlink():
+    if not Path(path).is_file() or Path(path).is_symlink():
         raise TestbedError(f"cannot write {path}: not a regular file")
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".part", dir=path.parent)
-        os.close(fd)
-        os.unlink(tmp)
-    except OSError as exc:
-        raise TestbedError(f"cannot write {path}: {exc.strerror}") from None
-    if not os.access(path, os.W_OK):
-        raise TestbedError(f"cannot write {path}: permission denied")
+    check(path, "model file")
 
 
 def model_hash(path: Path) -> str:
@@ -629,64 +609,45 @@ def model_hash(path: Path) -> str:
 
 
 # ---- stage 2: the PID row -------------------------------------------------------------
-_WORKER: dict[str, Any] = {}
-
-
-def _pid_init(xml: str, path: str, ref: Any) -> None:
-    m = mujoco.MjModel.from_xml_string(xml)
-    _WORKER.update(robot=Robot(m, Path(path)), ref=ref)
-
-
-def _pid_task(args: tuple[np.ndarray, np.ndarray, dict[str, float], int]) -> np.ndarray:
-    """RMS errors (9,) of PID on the default plant with stiffness K, spring damping D, widths."""
-    import controllers
-    from testbed import metrics, sim
-    from testbed.plant import Plant, PlantConfig
-
-    K, D, widths, seed = args
-    base: Robot = _WORKER["robot"]
-    m = copy.deepcopy(base.mj_model)
-    m.tendon_stiffness[: base.n] = K
-    m.tendon_damping[: base.n] = D
-    robot = Robot(m, base.path)
-    ref = _WORKER["ref"]
-    plant = Plant(robot, PlantConfig(seed=seed, **widths))
-    try:
-        run = sim.run(plant, controllers.make("pid", robot, ref), ref)
-    except TestbedError:
-        return np.full(9, 1.0)  # a diverged plant: a large, finite error
-    r = metrics.rms(run)
-    return np.concatenate([r["rms_theta"], r["rms_xyz"]])
-
-
 class PIDStage:
-    """Closed-loop PID runs for the stage-2 parameters, in a process pool.
+    """Closed-loop PID runs for the stage-2 parameters, on the campaign engine (local pool).
+
+    The stage-1 model is written to a temporary folder; each evaluation is a small campaign
+    (one run per seed) whose plant fields carry the candidate stiffness, spring damping and
+    mismatch widths. The process pool is kept across evaluations, so each worker plans and
+    synthesizes once.
 
     Parameters
     ----------
     xml : str
         MJCF text of the model after stage 1.
-    path : Path
-        The model's file (for messages).
-    ref : Reference
-        The default reference planned on the stage-1 model.
     seeds : sequence of int
     jobs : int
     """
 
-    def __init__(self, xml: str, path: Path, ref: Any, seeds: Sequence[int] = PID_SEEDS, jobs: int = 2) -> None:
+    def __init__(self, xml: str, seeds: Sequence[int] = PID_SEEDS, jobs: int = 2) -> None:
         from concurrent.futures import ProcessPoolExecutor
 
         self.seeds = list(seeds)
-        self.pool = ProcessPoolExecutor(max_workers=jobs, initializer=_pid_init, initargs=(xml, str(path), ref))
+        self.jobs = jobs
+        self.dir = tempfile.TemporaryDirectory(prefix="testbed-identify-")
+        self.model = str(Path(self.dir.name) / "stage1.xml")
+        Path(self.model).write_text(xml)
+        self.pool = ProcessPoolExecutor(max_workers=jobs)
 
     def errors(self, mp: ModelParams, values: np.ndarray) -> np.ndarray:
-        """RMS errors, shape (len(seeds), 9): theta_1..6 rad, x y z m."""
+        """RMS errors, shape (len(seeds), 9): theta_1..6 rad, x y z m (a diverged run: 1 rad, 1 m)."""
+        from testbed import campaign
+
         n = mp.n
         k = mp.index["spring1.K"]
-        K, D = values[k : k + n], values[k + n : k + 2 * n]
-        widths = {w: float(values[mp.index[f"mismatch.{w}"]]) for w in WIDTH_NAMES}
-        return np.array(list(self.pool.map(_pid_task, [(K, D, widths, s) for s in self.seeds])))
+        plant = {"joint_stiffness": tuple(float(v) for v in values[k : k + n]),
+                 "joint_damping": tuple(float(v) for v in values[k + n : k + 2 * n])}
+        plant.update({w: float(values[mp.index[f"mismatch.{w}"]]) for w in WIDTH_NAMES})
+        specs = campaign.expand(self.seeds, ["pid"], {f: [v] for f, v in plant.items()}, model=self.model)
+        res = campaign.run_campaign(specs, Path(self.dir.name) / "runs", jobs=self.jobs, batch=1, progress=False,
+                                    executor=self.pool)
+        return np.array([[1.0] * 9 if r["error"] else [r[a] for a in campaign.AXES] for r in res.rows])
 
     def residuals(self, mp: ModelParams, values: np.ndarray) -> np.ndarray:
         """Log-ratio of the seeds' geometric-mean RMS to the thesis's PID row, (9,)."""
@@ -695,6 +656,7 @@ class PIDStage:
 
     def close(self) -> None:
         self.pool.shutdown()
+        self.dir.cleanup()
 
 
 # ---- the whole identification -----------------------------------------------------------
@@ -722,11 +684,11 @@ def gains_report(robot: Robot, ref: Any) -> dict[str, Any]:
     import controllers
 
     out: dict[str, Any] = {}
-    for eta, (K1t, K2t) in thesis.ATV_K0.items():
-        atv = controllers.make("atv", robot, ref, eta=eta)
+    for eta, (K1t, K2t) in thesis.ATV_K0.items():  # the thesis's synthesis: forward Euler, full coupling
+        atv = controllers.make("atv-thesis", robot, ref, eta=eta)
         out[f"atv_eta{eta:g}"] = {"K1": gain_report(atv.K1[0], K1t), "K2": gain_report(atv.K2[0], K2t),
                                   "K1_0": atv.K1[0], "K2_0": atv.K2[0]}
-    pwa = controllers.make("pwa", robot, ref)
+    pwa = controllers.make("pwa-thesis", robot, ref)
     out["pwa_region1"] = {"K_pos": gain_report(pwa.Kpos[0], thesis.PWA_K1[0]),
                           "K_vel": gain_report(pwa.Kvel[0], thesis.PWA_K1[1]),
                           "K_pos_1": pwa.Kpos[0], "K_vel_1": pwa.Kvel[0]}
@@ -786,12 +748,9 @@ def identify(model: str | Path | None = None, progress: Callable[[str], None] = 
     s1 = fit_stage(mp, mp.names(1), mp.x0, gains, mass_penalty, max_nfev[0], progress)
     progress(f"stage 1 done in {s1.wall_s:.1f} s: cost {s1.cost0:.4g} -> {s1.cost:.4g}")
     xml1 = write_model_xml(path, mp, s1.x)
-    robot1 = robot_from_xml(xml1, path)
-    progress("replanning on the stage-1 model ...")
-    _, ref1 = _setup(robot1)
     progress(f"stage 2: {len(mp.names(2))} plant parameters to the PID row of Table 4.1 "
              f"({len(PID_SEEDS)} seeds per evaluation, {jobs} processes) ...")
-    pid = PIDStage(xml1, path, ref1, PID_SEEDS, jobs)
+    pid = PIDStage(xml1, PID_SEEDS, jobs)
     try:
         pid_before = pid.errors(mp, s1.x)
         s2 = fit_stage(mp, mp.names(2), s1.x, lambda v: pid.residuals(mp, v), lambda v: np.zeros(0),

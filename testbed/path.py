@@ -26,7 +26,10 @@ MIN_SAMPLES = 4
 
 
 def _check_s(s: np.ndarray) -> np.ndarray:
-    s = np.asarray(s, dtype=float)
+    try:
+        s = np.asarray(s, dtype=float)
+    except (TypeError, ValueError):
+        raise PathError(f"s must be numbers, got {np.asarray(s).dtype} values") from None
     if s.ndim != 1 or s.size < MIN_SAMPLES:
         raise PathError(f"a path needs at least {MIN_SAMPLES} samples of s, got shape {s.shape}")
     if not np.all(np.isfinite(s)):

@@ -50,6 +50,9 @@ class PlantConfig:
         Controller speed from encoder differences over one tick, or the true speed.
     delay : int
         Ticks between computing a torque and applying it (0 or 1).
+    joint_stiffness, joint_damping : tuple of float or None
+        Spring stiffness (Nm/rad) and damping (Nm s/rad) per joint, replacing the model's
+        before the perturbation (``None``: the model's). Lets a campaign sweep them.
     coulomb : {"frictionloss", "sign"}
         Coulomb friction as MuJoCo's friction-loss constraint (stiction at rest, a soft
         transition through zero speed) or as the applied torque ``-F sign(speed)`` of
@@ -66,8 +69,17 @@ class PlantConfig:
     velocity: str = "difference"
     delay: int = 0
     coulomb: str = "frictionloss"
+    joint_stiffness: tuple[float, ...] | None = None
+    joint_damping: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
+        for name in ("joint_stiffness", "joint_damping"):
+            v = getattr(self, name)
+            if v is not None:
+                a = np.asarray(v, dtype=float)
+                if a.ndim != 1 or not np.all(np.isfinite(a)) or np.any(a < 0):
+                    raise ConfigError(f"{name} must be finite non-negative values per joint, got {v!r}")
+                object.__setattr__(self, name, tuple(float(x) for x in a))
         if self.coulomb not in ("frictionloss", "sign"):
             raise ConfigError(f"coulomb must be 'frictionloss' or 'sign', got {self.coulomb!r}")
         if self.velocity not in ("difference", "exact"):
@@ -149,6 +161,12 @@ class Plant:
         if not cfg.rigid:
             jt = [m.joint(f"theta{i}").id for i in range(1, n + 1)]
             self.theta_adr, self.theta_dof = m.jnt_qposadr[jt].copy(), m.jnt_dofadr[jt].copy()
+        for name, attr in (("joint_stiffness", "tendon_stiffness"), ("joint_damping", "tendon_damping")):
+            v = getattr(cfg, name)
+            if v is not None:
+                if cfg.rigid or len(v) != n:
+                    raise ConfigError(f"{name} needs the flexible plant and {n} values, got {len(v)}")
+                getattr(m, attr)[:n] = v
         self.perturbation: dict[str, np.ndarray] = {}
         if cfg.perturb:
             self._perturb(np.random.default_rng(cfg.seed))

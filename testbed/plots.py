@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -19,14 +17,12 @@ def pyplot() -> Any:
 
 
 def save_png(fig: Any, path: str | Path, dpi: int = 100) -> Path:
-    """Save ``fig`` to ``path`` through a temporary file, so no partial PNG is left behind."""
-    out = Path(path)
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=out.parent)
-    os.close(fd)
+    """Save ``fig`` to ``path`` atomically (:mod:`testbed.artifacts`): no partial PNG is left behind."""
+    from testbed.artifacts import atomic_path, resolve_target
+
     try:
-        fig.savefig(tmp, dpi=dpi)
-        os.replace(tmp, out)
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=dpi, format="png")
     finally:
-        Path(tmp).unlink(missing_ok=True)
         pyplot().close(fig)
-    return out
+    return resolve_target(path)

@@ -9,16 +9,12 @@ Files are written to a temporary name and moved into place when complete.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
-
-from testbed.errors import ConfigError
 
 if TYPE_CHECKING:
     import mujoco
@@ -29,18 +25,10 @@ APP_ID = "m16ib-testbed"
 
 
 def check_writable(path: str | Path) -> Path:
-    """Raise :class:`ConfigError` unless ``path`` can be created (parent exists, writable)."""
-    p = Path(path)
-    parent = p.parent if str(p.parent) else Path(".")
-    if p.is_dir():
-        raise ConfigError(f"recording path {p} is a directory")
-    if not parent.is_dir():
-        raise ConfigError(f"cannot write recording {p}: directory {parent} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise ConfigError(f"cannot write recording {p}: directory {parent} is not writable")
-    if p.exists() and not os.access(p, os.W_OK):
-        raise ConfigError(f"cannot write recording {p}: file is not writable")
-    return p
+    """Raise before the work unless the recording ``path`` can be written (:mod:`testbed.artifacts`)."""
+    from testbed.artifacts import check_writable as check
+
+    return check(path, "recording", (".rrd",))
 
 
 def _geometry(rec: rr.RecordingStream, base: str, m: mujoco.MjModel, body: int) -> None:
@@ -144,21 +132,17 @@ def record(runs: Run | list[Run], mj_model: mujoco.MjModel, path: str | Path,
     """
     runs = runs if isinstance(runs, list) else [runs]
     labels = labels or [r.controller for r in runs]
+    from testbed.artifacts import atomic_path
+
     out = check_writable(path)
-    fd, tmp = tempfile.mkstemp(suffix=".rrd.part", dir=out.parent if str(out.parent) else ".")
-    os.close(fd)
-    try:
+    with atomic_path(out) as tmp:
         rec = rr.RecordingStream(APP_ID)
-        rec.save(tmp, default_blueprint=blueprint(labels))
+        rec.save(str(tmp), default_blueprint=blueprint(labels))
         rec.log("runs", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         for run, lb in zip(runs, labels):
             _log_run(rec, run, mj_model, lb)
         rec.flush()
         rec.disconnect()
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     if spawn:
         import subprocess
         import sys

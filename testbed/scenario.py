@@ -48,17 +48,31 @@ class Setup:
     reference: Reference
 
 
+REFERENCES = ("rigid", "flexible")
+
+
 def setup(model: str | Path | None = None, variant: str = DEFAULT_VARIANT, lam: float = DEFAULT_LAM,
-          n: int = DEFAULT_N, viscous: bool = True) -> Setup:
-    """Plan the default path with ``variant`` and sample it at 1 kHz (cached robot/path)."""
+          n: int = DEFAULT_N, viscous: bool = True, reference: str = "rigid") -> Setup:
+    """Plan the default path with ``variant`` and sample it at 1 kHz (cached robot/path).
+
+    ``reference``: ``rigid`` (``theta_d = G q_d``) or ``flexible`` (:mod:`testbed.flexible`).
+    """
+    if reference not in REFERENCES:
+        from testbed.errors import ConfigError
+
+        raise ConfigError(f"reference must be one of {REFERENCES}, got {reference!r}")
     key = None if model is None else str(model)
     robot = _robot(key)
     path = _path(key, DEFAULT_N)
     kw: dict[str, object] = {"n": n, "viscous": viscous}
+    if reference == "flexible":  # keep the flexible feedforward within the motor limits
+        from testbed.flexible import FLEX_MARGIN
+
+        kw["tau_max"] = tuple((1.0 - FLEX_MARGIN) * robot.tau_max)
     if variant == "jerk":
         kw["lam"] = lam
     plan = planners.make(variant, **kw).plan(path, robot)
-    return Setup(robot, path, plan, plan.sample(robot))
+    return Setup(robot, path, plan, plan.sample(robot, flexible=reference == "flexible"))
 
 
 def default_plant(robot: Robot, seed: int = DEFAULT_SEED, **overrides: object) -> Plant:

@@ -2,13 +2,9 @@
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 import numpy as np
 
 import planners
-from testbed.errors import TestbedError
 from testbed.plots import pyplot, save_png
 from testbed.scenario import _path, _robot, log
 
@@ -18,10 +14,10 @@ THESIS_T_F = (3.987, 4.034, 4.085, 4.110, 4.238, 4.887, 5.633, 8.478, 10.545, 11
 
 def sweep_lambda(model: str | None, n: int, png: str | None) -> tuple[dict, str]:
     """Solve the jerk variant for each lambda of Table 3.1; write a Fig. 3.5 style PNG."""
-    if png:
-        out = Path(png)
-        if not out.parent.is_dir() or not os.access(out.parent, os.W_OK):
-            raise TestbedError(f"cannot write plot {out}: directory {out.parent} missing or not writable")
+    if png is not None:
+        from testbed.artifacts import check_writable
+
+        out = check_writable(png, "--png", (".png",))
     robot, path = _robot(model), _path(model, 1200)
     rows = []
     for i, lam in enumerate(LAMBDAS):

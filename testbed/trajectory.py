@@ -233,8 +233,11 @@ class Plan:
         sdd = np.where(lin, abar, self.a[j] + (self.a[j + 1] - self.a[j]) * tau)
         return s, sd, sdd
 
-    def sample(self, robot: Robot, Ts: float = TS_DEFAULT, hold: float = HOLD_S) -> Reference:
+    def sample(self, robot: Robot, Ts: float = TS_DEFAULT, hold: float = HOLD_S, flexible: bool = False) -> Reference:
         """Sample the plan at the servo period, motor side, then hold the end pose.
+
+        ``flexible=True``: the flexible-joint-aware reference (:mod:`testbed.flexible`), whose
+        motor angles lead the links by the planned spring deflection.
 
         ``u_d`` is the rigid model's inverse dynamics (full friction, whatever the
         plan modelled) at each sample, so the reference is exactly dynamically
@@ -248,6 +251,10 @@ class Plan:
         hold : float
             Extra time holding the final pose, s.
         """
+        if flexible:
+            from testbed.flexible import flexible_reference
+
+            return flexible_reference(robot, self.motion, self.t_f, Ts, hold)
         return reference_from_trajectory(robot, self.motion, self.t_f, Ts, hold)
 
     def motion(self, t: np.ndarray) -> tuple[np.ndarray, ...]:

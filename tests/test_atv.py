@@ -110,7 +110,8 @@ def test_closed_loop_on_the_discrete_model(robot, plan_of):
     """Plant = the discrete model (4.5), reference feasible for it: the ATV law tracks to numerical
     noise from an exact start, and regulates an initial offset away."""
     ref = discrete_feasible_reference(robot, plan_of("jerk").sample(robot), 1500)
-    ctl = controllers.make("atv", robot, ref, drop_alpha=(), velocity="exact")
+    ctl = controllers.make("atv", robot, ref, drop_alpha=(), velocity="exact", discretization="euler",
+                           coupling="full")  # the thesis's forward-Euler model (4.5) is the plant here
     assert np.max(np.abs(ctl.vw)) < 1e-9 * np.abs(ref.x_d).max()  # v_k, w_k vanish for this reference
     scale = np.abs(ref.x_d).max(0)
     for offset in (0.0, 0.02):
@@ -145,7 +146,7 @@ def test_sharper_satur_makes_the_gains_spikier(robot, plan_of):
     (3-8x less Coulomb friction on joints 1-3 and 5 than the round-1 estimate) eta = 100 raises
     the peak sigma_max by 1.53x (K1) and 1.41x (K2) over eta = 5 (round 1: > 1.5x on K2)."""
     ref = plan_of("jerk").sample(robot)
-    syn = {eta: controllers.make("atv", robot, ref, eta=eta).synthesis for eta in (5.0, 25.0, 100.0)}
+    syn = {eta: controllers.make("atv-thesis", robot, ref, eta=eta).synthesis for eta in (5.0, 25.0, 100.0)}
     k1 = {eta: s["sigma_max_K1"].max() for eta, s in syn.items()}
     k2 = {eta: s["sigma_max_K2"].max() for eta, s in syn.items()}
     print("max sigma_max(K1)", k1, "max sigma_max(K2)", k2)

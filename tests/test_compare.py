@@ -28,17 +28,16 @@ def _wrist(r):
     return float(np.mean(r["rms_theta"][3:]))
 
 
-def test_mimo_controllers_beat_pid_on_joints_4_5_and_cartesian(result):
-    """Identified model, seed 0: PWA beats PID on the wrist (joints 4-6) and in Cartesian space, ATV on
-    joints 4 and 5 and in Cartesian space; both lose on joints 1-3 (README Findings: ATV's alpha, the
-    coupling gains)."""
+def test_mimo_controllers_beat_pid_except_on_joint_2(result):
+    """Identified model, seed 0, default controllers (coupling="blocks"): ATV and PWA beat PID on joints
+    1, 3-6 and in Cartesian space, not on joint 2 (README Findings). With the thesis's full coupling
+    (``scenarios/coupling_ablation.py``) they lose on joints 1-3."""
     c = result["controllers"]
-    assert _wrist(c["pwa"]) < _wrist(c["pid"])
     for name in ("atv", "pwa"):
-        assert c[name]["rms_theta"][3] < c["pid"]["rms_theta"][3]
-        assert c[name]["rms_theta"][4] < c["pid"]["rms_theta"][4]  # joint 5, the thesis's largest gain
+        th, pid = np.array(c[name]["rms_theta"]), np.array(c["pid"]["rms_theta"])
+        assert np.all(th[[0, 2, 3, 4, 5]] < pid[[0, 2, 3, 4, 5]]), (name, th / pid)
+        assert th[1] > pid[1]
         assert np.linalg.norm(c[name]["rms_xyz"]) < np.linalg.norm(c["pid"]["rms_xyz"])
-        assert np.all(np.array(c[name]["rms_theta"][:3]) > np.array(c["pid"]["rms_theta"][:3]))
 
 
 def test_pwa_stores_far_fewer_gains_than_atv(result):
@@ -87,13 +86,27 @@ def test_compare_cli_json_fresh_process(tmp_path):
     r = cli("compare", "--json", "--rrd", str(tmp_path / "c.rrd"))
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
-    assert set(d["controllers"]) == {"pid", "atv", "pwa"}
+    from testbed.cli import DEFAULT_COMPARE
+
+    assert set(d["controllers"]) == set(DEFAULT_COMPARE)
+    assert set(d["ratios_to_pid"]) == set(DEFAULT_COMPARE) - {"pid"}
     assert (tmp_path / "c.rrd").stat().st_size > 0
 
 
 @pytest.mark.slow
-def test_robustness_study_small():
-    data, human = compare.robustness(None, 3, 2, ["pid", "atv", "pwa"])
+def test_robustness_study_small(tmp_path):
+    data, human = compare.robustness(None, 3, 2, ["pid", "pwa"], out=str(tmp_path / "c"))
     print(human)
-    assert data["seeds"] == 3
-    assert sum(data["wins"]["wrist"].values()) == 3
+    assert data["seeds"] == 3 and data["computed"] == 6 and data["table"].endswith("runs.parquet")
+    for name in ("pid", "pwa"):  # the summary is the mean of the per-seed rows
+        th = np.array([data["per_seed"][str(s)][name]["rms_theta"] for s in (1, 2, 3)])
+        assert np.allclose(data["stats"][name]["rms_theta_mean"], th.mean(0), rtol=1e-12)
+        assert np.allclose(data["stats"][name]["rms_theta_std"], th.std(0), rtol=1e-12)
+    for key in ("wrist", "cartesian", "all_joints"):  # each seed's winner, recomputed
+        wins = {"pid": 0, "pwa": 0}
+        for s in (1, 2, 3):
+            r = data["per_seed"][str(s)]
+            score = {n: (np.mean(r[n]["rms_theta"][3:]) if key == "wrist" else np.linalg.norm(r[n]["rms_xyz"])
+                         if key == "cartesian" else np.mean(r[n]["rms_theta"])) for n in wins}
+            wins[min(score, key=score.get)] += 1
+        assert data["wins"][key] == wins

@@ -105,7 +105,7 @@ def test_fit_horizon_reproduces_the_full_atv_synthesis(robot, st):
     gp = ident.GainProblem.from_plan(st.plan, st.reference.Ts)
     for eta in (5.0, 25.0):
         K1, K2 = ident.atv_k0(robot.rigid, gp, eta)
-        atv = controllers.make("atv", robot, st.reference, eta=eta)
+        atv = controllers.make("atv-thesis", robot, st.reference, eta=eta)
         assert ident.rel_fro(K1, atv.K1[0]) < 0.01
         assert ident.rel_fro(K2, atv.K2[0]) < 0.01
 
@@ -113,14 +113,14 @@ def test_fit_horizon_reproduces_the_full_atv_synthesis(robot, st):
 def test_pwa_region1_helper_matches_the_pwa_synthesis(robot, st):
     gp = ident.GainProblem.from_plan(st.plan, st.reference.Ts)
     Kp, Kv = ident.pwa_k1(robot.rigid, gp)
-    pwa = controllers.make("pwa", robot, st.reference)
+    pwa = controllers.make("pwa-thesis", robot, st.reference)
     assert ident.rel_fro(Kp, pwa.Kpos[0]) < 1e-6
     assert ident.rel_fro(Kv, pwa.Kvel[0]) < 1e-6
 
 
 def test_identified_model_meets_the_gain_fit_target(robot, st):
     """Fit target: ATV K1(0), K2(0) of the experiments (eta = 5) within 0.10 relative Frobenius."""
-    atv = controllers.make("atv", robot, st.reference, eta=thesis.ATV_ETA_EXPERIMENT)
+    atv = controllers.make("atv-thesis", robot, st.reference, eta=thesis.ATV_ETA_EXPERIMENT)
     K1t, K2t = thesis.ATV_K0[thesis.ATV_ETA_EXPERIMENT]
     assert ident.rel_fro(atv.K1[0], K1t) <= 0.10
     assert ident.rel_fro(atv.K2[0], K2t) <= 0.10
@@ -128,7 +128,7 @@ def test_identified_model_meets_the_gain_fit_target(robot, st):
 
 def test_identified_model_meets_the_pwa_validation_bound(robot, st):
     """Validation (never fitted): PWA K_1^pos, K_1^vel within 0.15."""
-    pwa = controllers.make("pwa", robot, st.reference)
+    pwa = controllers.make("pwa-thesis", robot, st.reference)
     assert ident.rel_fro(pwa.Kpos[0], thesis.PWA_K1[0]) <= 0.15
     assert ident.rel_fro(pwa.Kvel[0], thesis.PWA_K1[1]) <= 0.15
 
@@ -197,8 +197,22 @@ def test_atomic_replace_leaves_nothing_on_failure(tmp_path, monkeypatch):
     def boom(*_a, **_k):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(ident.os, "replace", boom)
+    import testbed.artifacts
+
+    monkeypatch.setattr(testbed.artifacts.os, "replace", boom)
     with pytest.raises(TestbedError, match="No space left"):
         ident.replace_atomically(target, "new")
     assert target.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["m.xml"]
+
+
+def test_pid_stage_runs_on_the_campaign_engine(robot, mp, st):
+    """The stage-2 evaluation (a campaign with the candidate as plant fields) equals a direct run."""
+    stage = ident.PIDStage(ident.write_model_xml(robot.path, mp, mp.x0), seeds=(0,), jobs=1)
+    try:
+        e = stage.errors(mp, mp.x0)
+    finally:
+        stage.close()
+    direct = ident.rows_report(robot, st.reference, names=("pid",))["pid"]["rms"]
+    assert e.shape == (1, 9)
+    assert np.allclose(e[0], direct, rtol=1e-6)  # the model text carries 10 significant digits

@@ -127,8 +127,8 @@ def test_bad_paths():
 
 
 def test_bad_planner_config(robot, path):
-    with pytest.raises(PathError, match="n must be"):
-        planners.make("jerk", n=5).plan(path, robot)
+    with pytest.raises(ConfigError, match="n must be"):  # validated by make(), before any work
+        planners.make("jerk", n=5)
     with pytest.raises(ConfigError, match="lam"):
         planners.make("jerk", lam=-0.1).plan(path, robot)
     with pytest.raises(ConfigError, match="lam"):

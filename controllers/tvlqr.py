@@ -1,0 +1,184 @@
+"""Continuous-time time-varying LQR (TV-LQR), the formulation thesis Ch. 6 proposes.
+
+The motor-side model is linearized along the reference, ``A(t), B(t)`` (exact pinocchio
+derivatives at the reference torque), and the Riccati differential equation
+
+.. math::
+    -\\dot P = A^\\top P + P A - P B R^{-1} B^\\top P + Q, \\qquad P(t_f) = T_s Q_f
+
+is integrated backward with ``scipy.integrate.solve_ivp`` (``A, B`` linear between ticks).
+The gains ``K(t) = R^{-1} B^\\top P`` are sampled at the servo rate; the law is
+``u = u_d + K_pos e + K_vel de``. There is no discretization model, hence no ``alpha``: as
+``T_s`` shrinks the ATV gains approach these (``tests/test_tvlqr.py``). Weights are ATV's:
+the discrete stage cost per tick is the continuous one times ``T_s``, so the same ``Q, R``
+give the same gains in the limit and ``P(t_f) = T_s Q_f`` matches ATV's terminal weight.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from controllers.atv import R_BRYSON
+from controllers.base import (
+    GAINS,
+    K_P,
+    K_V,
+    MIMO_CHOICES,
+    check_choices,
+    check_positive,
+    check_reference,
+    coupling_mask,
+    diag_gain,
+    diagonal_weights,
+    feedforward,
+    velocity_reference,
+)
+from controllers.linearize import continuous_along
+from testbed.errors import ConfigError
+from testbed.robot import Robot
+from testbed.trajectory import Reference
+from testbed.util import check_psd
+
+
+@dataclass(frozen=True)
+class TVLQRConfig:
+    """TV-LQR weights and options (ATV's defaults, thesis Sec. 4.3).
+
+    Attributes
+    ----------
+    Q1, Q2 : tuple or None
+        Diagonals of the position / speed weights (default ``I``, ``0.01 I``).
+    R : tuple
+        Diagonal of the torque weight (the thesis's Bryson values for ATV).
+    Qf1_scale, Qf2_scale : float
+        Terminal weight ``Qf = diag(100 Q1, 6 Q2)``; ``P(t_f) = Ts Qf``.
+    eta : float
+        ``satur`` parameter of the linearization (5).
+    rtol : float
+        Relative tolerance of the backward integration.
+    coupling, gains : see :class:`controllers.atv.ATVConfig`.
+    feedforward, velocity : see :class:`controllers.pid.PIDConfig`.
+    """
+
+    Q1: tuple[float, ...] | None = None
+    Q2: tuple[float, ...] | None = None
+    R: tuple[float, ...] = R_BRYSON
+    Qf1_scale: float = 100.0
+    Qf2_scale: float = 6.0
+    eta: float = 5.0
+    rtol: float = 1e-6
+    coupling: str = "blocks"
+    gains: str = "sigma"
+    feedforward: str = "hold"
+    velocity: str = "difference"
+    K_P: tuple[float, ...] = K_P
+    K_V: tuple[float, ...] = K_V
+
+    def __post_init__(self) -> None:
+        check_choices(self, MIMO_CHOICES)
+        check_positive(self, ("eta",))
+
+
+def riccati_backward(t: np.ndarray, A: np.ndarray, B: np.ndarray, Q: np.ndarray, Rinv: np.ndarray,
+                     P_f: np.ndarray, rtol: float) -> np.ndarray:
+    """``P(t_k)`` at every tick from the Riccati ODE integrated backward from ``P(t[-1]) = P_f``.
+
+    Parameters
+    ----------
+    t : (H,) tick times, s; A : (H, nx, nx); B : (H, nx, nu); Q, P_f : (nx, nx); Rinv : (nu, nu)
+
+    Returns
+    -------
+    P : (H, nx, nx)
+    """
+    H, nx = A.shape[0], A.shape[1]
+    Ts = float(t[1] - t[0])
+    T = float(t[-1])
+    BRB = np.einsum("kiu,uv,kjv->kij", B, Rinv, B)
+
+    def rhs(tau: float, p: np.ndarray) -> np.ndarray:  # tau = T - t, forward in tau
+        s = (T - tau) / Ts
+        k = min(max(int(np.floor(s)), 0), H - 2)
+        w = s - k
+        Ak = (1 - w) * A[k] + w * A[k + 1]
+        Sk = (1 - w) * BRB[k] + w * BRB[k + 1]
+        P = p.reshape(nx, nx)
+        AP = Ak.T @ P
+        return (AP + AP.T - P @ Sk @ P + Q).ravel()
+
+    sol = solve_ivp(rhs, (0.0, T - t[0]), P_f.ravel(), t_eval=(T - t)[::-1], rtol=rtol, atol=1e-9 * max(
+        1.0, float(np.abs(P_f).max())), method="RK45")
+    if not sol.success:
+        raise ConfigError(f"tvlqr: the Riccati integration failed: {sol.message}")
+    P = sol.y.T[::-1].reshape(H, nx, nx)
+    return 0.5 * (P + np.transpose(P, (0, 2, 1)))
+
+
+class TVLQR:
+    """Continuous-time TV-LQR tracker; synthesis (linearization, Riccati ODE) in the constructor."""
+
+    name = "tvlqr"
+
+    def __init__(self, robot: Robot, reference: Reference, config: TVLQRConfig | None = None) -> None:
+        cfg = config or TVLQRConfig()
+        n = robot.n
+        check_reference(reference, "tvlqr", n)
+        if not (np.isfinite(cfg.rtol) and 0 < cfg.rtol < 1):
+            raise ConfigError(f"rtol must lie in (0, 1), got {cfg.rtol!r}")
+        if len(cfg.R) != n:
+            raise ConfigError(f"R must have {n} entries, got {len(cfg.R)}")
+        if cfg.gains not in GAINS:
+            raise ConfigError(f"gains must be one of {GAINS}, got {cfg.gains!r}")
+        for name in ("Qf1_scale", "Qf2_scale"):
+            v = getattr(cfg, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise ConfigError(f"{name} must be a finite non-negative number, got {v!r}")
+        mask = coupling_mask(cfg.coupling, n)
+        self.config, self.ref, self.n = cfg, reference, n
+        self.K_P, self.K_V = diag_gain("K_P", cfg.K_P, n), diag_gain("K_V", cfg.K_V, n)
+        self.u_ff = feedforward(reference, cfg.feedforward)
+        self.velocity = cfg.velocity
+        self.dtheta_ref = velocity_reference(reference, cfg.velocity)
+        H = reference.H
+        x = reference.x_d[:H]
+        _, A, B = continuous_along(robot.rigid, x, reference.u_d[:H], cfg.eta)
+        R = np.asarray(cfg.R, float)
+        check_psd("R", np.diag(R), strict=True)
+        if cfg.gains == "diagonal":
+            q1, q2 = diagonal_weights(A[0], B[0], R, self.K_P, self.K_V)
+        else:
+            q1 = np.asarray(cfg.Q1, float) if cfg.Q1 is not None else np.ones(n)
+            q2 = np.asarray(cfg.Q2, float) if cfg.Q2 is not None else 0.01 * np.ones(n)
+        Q = check_psd("Q", np.diag(np.r_[q1, q2]))
+        Qf = np.diag(np.r_[cfg.Qf1_scale * q1, cfg.Qf2_scale * q2])
+        P = riccati_backward(reference.t[:H], A, B, Q, np.diag(1.0 / R), reference.Ts * Qf, cfg.rtol)
+        K = np.einsum("u,kiu,kij->kuj", 1.0 / R, B, P)  # R^-1 B^T P
+        self.H = H
+        self.Kpos, self.Kvel = K[:, :, :n] * mask, K[:, :, n:] * mask
+        self.Q, self.R = Q, np.diag(R)
+        sp_ = np.linalg.svd(self.Kpos, compute_uv=False)
+        sv_ = np.linalg.svd(self.Kvel, compute_uv=False)
+        self.synthesis = {
+            "sigma_max_Kpos": sp_[:, 0], "sigma_min_Kpos": sp_[:, -1],
+            "sigma_max_Kvel": sv_[:, 0], "sigma_min_Kvel": sv_[:, -1],
+            "gain_matrices": 2 * H,
+        }
+        self.reset()
+
+    def gains(self) -> tuple[np.ndarray, np.ndarray]:
+        """``K_pos``, ``K_vel`` as applied (coupling mask included), one pair per region / tick."""
+        return self.Kpos, self.Kvel
+
+    def reset(self) -> None:
+        """TV-LQR keeps no state between ticks; fresh diagnostics."""
+        self.diagnostics: dict = {}
+
+    def __call__(self, k: int, theta: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
+        e = self.ref.theta_d[k] - theta
+        de = self.dtheta_ref[k] - dtheta
+        if k < self.H:
+            return self.u_ff[k] + self.Kpos[k] @ e + self.Kvel[k] @ de
+        return self.u_ff[k] + self.K_P * e + self.K_V * de

@@ -1,0 +1,157 @@
+"""Campaigns: local and Ray backends agree bit for bit, resume, faults, bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, cli
+from testbed import campaign as C
+from testbed.errors import ConfigError
+
+
+def test_backends_agree_bit_for_bit(tmp_path):
+    pytest.importorskip("ray", reason="the cluster extra is installed by .ci/run")
+    specs = C.expand([1, 2], ["pid", "pwa"])
+    a = C.run_campaign(specs, tmp_path / "local", jobs=2, progress=False)
+    b = C.run_campaign(specs, tmp_path / "ray", backend="ray", jobs=2, progress=False)
+    assert a.computed == b.computed == 4 and a.failed == b.failed == 0
+    for ra, rb in zip(a.rows, b.rows):
+        assert ra["key"] == rb["key"]
+        for k in C.OUTPUTS:
+            if k != "wall_s":
+                assert ra[k] == rb[k], (k, ra[k], rb[k])
+
+
+def test_resume_reuses_rows(tmp_path):
+    r1 = C.run_campaign(C.expand([1, 2], ["pid"]), tmp_path, jobs=2, progress=False)
+    r2 = C.run_campaign(C.expand([1, 2, 3, 4], ["pid"]), tmp_path, jobs=2, progress=False)
+    assert (r1.computed, r1.reused) == (2, 0)
+    assert (r2.computed, r2.reused) == (2, 2)
+    rows = C.read_rows(tmp_path)
+    assert sorted(r["seed"] for r in rows) == [1, 2, 3, 4]
+    first = {r["key"]: r for r in r1.rows}
+    for r in r2.rows:  # reused rows are the very same
+        if r["key"] in first:
+            assert r == first[r["key"]]
+    # the engine's results equal a direct run of the same plant
+    import controllers
+    from testbed import metrics, sim
+    from testbed.scenario import default_plant, setup
+    st = setup()
+    run = sim.run(default_plant(st.robot, 3), controllers.make("pid", st.robot, st.reference), st.reference)
+    row = next(r for r in r2.rows if r["seed"] == 3)
+    assert np.allclose([row[f"rms_theta_{i}"] for i in range(1, 7)], metrics.rms(run)["rms_theta"], rtol=0, atol=0)
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        with open(f"/proc/{pid}/task/{pid}/children") as f:
+            return [int(c) for c in f.read().split()]
+    except OSError:
+        return []
+
+
+def test_killed_worker_is_retried_and_no_row_is_lost(tmp_path):
+    out = tmp_path / "c"
+    p = subprocess.Popen([sys.executable, "-m", "testbed.cli", "campaign", "--controllers", "pid", "--seeds", "1-12",
+                          "--jobs", "2", "--batch", "2", "--out", str(out), "--json"], cwd=ROOT,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while not (out / C.RUNS_FILE).exists() and time.time() - t0 < 120:
+        time.sleep(0.05)
+    before = {r["key"]: r for r in C.read_rows(out)}
+    assert 0 < len(before) < 12 and p.poll() is None  # killed mid-campaign
+    kids = [c for c in _children(p.pid) if c != p.pid]
+    assert kids, "no worker process found"
+    os.kill(kids[0], signal.SIGKILL)
+    stdout, stderr = p.communicate(timeout=300)
+    assert p.returncode == 0, stderr
+    res = json.loads(stdout)
+    assert res["retried"] >= 1 and res["failed"] == 0 and res["rows"] == 12
+    after = {r["key"]: r for r in C.read_rows(out)}
+    assert len(after) == 12
+    for k, r in before.items():  # every row finished before the kill is still there, unchanged
+        assert after[k] == r
+
+
+def test_diverging_run_is_recorded_and_the_campaign_goes_on(tmp_path):
+    """A model whose joint-2 spring is 100x too stiff for the 0.5 ms RK4 step: the flexible plant
+    diverges, the rigid variant (no springs) of the same grid runs."""
+    text = (ROOT / "models" / "m16ib.xml").read_text()
+    i = text.index('name="spring2"')
+    j = text.index('stiffness="', i) + len('stiffness="')
+    k = text.index('"', j)
+    model = tmp_path / "stiff.xml"
+    model.write_text(text[:j] + repr(100 * float(text[j:k])) + text[k:])
+    r = cli("campaign", "--model", str(model), "--controllers", "pid", "--seeds", "1", "--grid", "rigid=true,false",
+            "--out", str(tmp_path / "c"), "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["failed"] == 1
+    rows = {json.loads(x["plant"])["rigid"]: x for x in C.read_rows(tmp_path / "c")}
+    assert rows[False]["error"].startswith("SimulationDiverged") and np.isnan(rows[False]["rms_theta_1"])
+    assert rows[True]["error"] is None and np.isfinite(rows[True]["rms_theta_1"])
+
+
+def test_summarize_counts_wins_per_seed(tmp_path):
+    res = C.run_campaign(C.expand([1, 2, 3], ["pid", "pwa"]), tmp_path, jobs=2, progress=False)
+    s = C.summarize(res.rows)
+    for key in ("wrist", "cartesian", "all_joints"):
+        for n in ("pid", "pwa"):  # recount from the rows
+            expect = 0
+            for seed in (1, 2, 3):
+                g = {x["controller"]: x for x in res.rows if x["seed"] == seed}
+                if key == "wrist":
+                    score = {c: np.mean([g[c][f"rms_theta_{i}"] for i in (4, 5, 6)]) for c in g}
+                elif key == "cartesian":
+                    score = {c: np.linalg.norm([g[c][f"rms_{a}"] for a in "xyz"]) for c in g}
+                else:
+                    score = {c: np.mean([g[c][f"rms_theta_{i}"] for i in range(1, 7)]) for c in g}
+                expect += min(score, key=score.get) == n
+            assert s["wins"][key][n] == expect
+    r = cli("campaign", "--summarize", str(tmp_path), "--json")
+    assert r.returncode == 0 and json.loads(r.stdout)["stats"]["pid"]["runs"] == 3
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--grid", "mass_rel="], "has no values"),
+    (["--grid", "foo=1"], "unknown plant field 'foo'"),
+    (["--grid", "mass_rel=2"], "mass_rel must lie in"),
+    (["--seeds", "5-1"], "is empty"),
+    (["--seeds", "x"], "seeds must be"),
+    (["--out", "/proc/nonexistent/c"], "cannot write"),
+    (["-o", "pwa.gamma=8"], "not in this run"),
+    (["-o", "pid.nope=1"], "has no option"),
+    (["--backend", "ray", "--address", "127.0.0.1:1"], "no Ray cluster answers"),
+])
+def test_bad_input_one_line_exit_2_before_any_run(tmp_path, args, needle):
+    base = {"--controllers": "pid", "--seeds": "1", "--out": str(tmp_path / "c")}
+    base.update(dict(zip(args[::2], args[1::2])))
+    t0 = time.time()
+    r = cli("campaign", *[x for kv in base.items() for x in kv])
+    assert r.returncode == 2, r.stderr
+    assert needle in r.stderr and r.stderr.strip().count("\n") == 0, r.stderr
+    assert time.time() - t0 < 30
+    assert not (tmp_path / "c").exists()
+
+
+def test_empty_grid_is_refused():
+    with pytest.raises(ConfigError, match="empty"):
+        C.expand([], ["pid"])
+
+
+def test_compare_seeds_is_a_campaign(tmp_path):
+    r = cli("compare", "--seeds", "2", "--controllers", "pid,pwa", "--out", str(tmp_path / "c"), "--json")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["table"].endswith("runs.parquet") and d["computed"] == 4
+    assert set(d["stats"]) == {"pid", "pwa"} and sum(d["wins"]["wrist"].values()) == 2
+    r2 = cli("compare", "--seeds", "2", "--seed", "5", "--out", str(tmp_path / "c"))
+    assert r2.returncode == 2 and "drop --seed" in r2.stderr

@@ -1,0 +1,241 @@
+"""A comparison you can trust: defaults without artifacts, ZOH-ATV, TV-LQR, coupling, the error
+budget, the 2-DOF count."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import controllers
+from conftest import cli
+from controllers.linearize import rk4_tick
+from controllers.pwa import select_operating_points
+from scenarios.coupling_ablation import ablation
+from testbed import budget, identify, metrics, sim, thesis
+from testbed.plant import EXACT, Plant
+from testbed.robot import Robot
+from testbed.scenario import setup
+from testbed.trajectory import Reference
+
+
+@pytest.fixture(scope="module")
+def st():
+    return setup()
+
+
+@pytest.mark.parametrize("name", ["pid", "atv", "pwa", "tvlqr"])
+def test_default_controllers_track_their_own_model(st, name):
+    """Must show 1: on the exact plant every default tracks within 0.25x the thesis's PID row.
+
+    (The thesis's literal ATV, ``atv-thesis``, is 2-61x there: its alpha answers the forward-Euler
+    model's own error, README Findings.)"""
+    ctl = controllers.make(name, st.robot, st.reference, velocity="exact")
+    e = metrics.rms(sim.run(Plant(st.robot, EXACT), ctl, st.reference))["rms_theta"]
+    ratio = e / np.array(thesis.TABLE_5_1["pid"][:6])
+    print(name, ratio.round(3))
+    assert np.all(ratio <= 0.25), ratio
+
+
+def test_thesis_atv_variant_carries_the_euler_artifact(st):
+    ctl = controllers.make("atv-thesis", st.robot, st.reference, velocity="exact")
+    e = metrics.rms(sim.run(Plant(st.robot, EXACT), ctl, st.reference))["rms_theta"]
+    assert np.max(e / np.array(thesis.TABLE_5_1["pid"][:6])) > 1.0
+
+
+def _feasible_reference(robot: Robot, H: int = 250, Ts: float = 1e-3) -> Reference:
+    """A reference the exactly integrated rigid model follows: torques held over each tick."""
+    rm = robot.rigid
+    t = Ts * np.arange(H)
+    g = robot.tau_to_u(rm.g(robot.home_q))
+    u = g[None] + 0.3 * robot.u_max[None] * np.sin(2 * np.pi * 1.5 * t)[:, None]
+    x = np.empty((H, 2 * robot.n))
+    x[0] = np.r_[robot.to_motor(robot.home_q), np.zeros(robot.n)]
+    for k in range(H - 1):
+        x[k + 1] = rk4_tick(rm, x[k], u[k], None, Ts)
+    n = robot.n
+    return Reference(Ts=Ts, t=t, theta_d=x[:, :n], dtheta_d=x[:, n:], ddtheta_d=np.gradient(x[:, n:], Ts, axis=0),
+                     u_d=u, u_hold=u, q_d=robot.to_link(x[:, :n]), H=H)
+
+
+def test_zoh_atv_infeasibility_vanishes_on_an_exactly_feasible_reference(robot):
+    ref = _feasible_reference(robot)
+    zoh = controllers.make("atv", robot, ref, discretization="zoh")
+    euler = controllers.make("atv", robot, ref, discretization="euler")
+    assert np.max(np.abs(zoh.vw)) < 1e-9
+    assert np.max(np.abs(euler.vw)) > 1e-5  # the forward-Euler model's own error
+
+
+def test_tvlqr_gains_approach_zoh_atv_as_ts_shrinks(st):
+    """ZOH-ATV's discrete LQR differs from the continuous one by O(Ts): the gap halves with Ts.
+
+    Measured at k = 0: 0.131, 0.065, 0.032 (position gains) at Ts = 1, 0.5, 0.25 ms. Tolerance:
+    each halving of Ts shrinks the gap by 0.4-0.6 (first order), and it is below 5 % at 0.25 ms."""
+    gaps = []
+    for Ts in (1e-3, 5e-4, 2.5e-4):
+        ref = st.plan.sample(st.robot, Ts=Ts)
+        a = controllers.make("atv", st.robot, ref, coupling="full")
+        b = controllers.make("tvlqr", st.robot, ref, coupling="full")
+        gaps.append(max(identify.rel_fro(b.Kpos[0], a.K1[0]), identify.rel_fro(b.Kvel[0], a.K2[0])))
+    r1, r2 = gaps[1] / gaps[0], gaps[2] / gaps[1]
+    assert 0.4 < r1 < 0.6 and 0.4 < r2 < 0.6, gaps
+    assert gaps[2] < 0.05
+
+
+@pytest.mark.parametrize("name", ["atv", "pwa", "tvlqr"])
+def test_diagonal_coupling_applies_only_diagonal_entries(st, name):
+    full = controllers.make(name, st.robot, st.reference, coupling="full")
+    diag = controllers.make(name, st.robot, st.reference, coupling="diagonal")
+    rng = np.random.default_rng(4)
+    k = 700
+    e, de = 1e-3 * rng.standard_normal(6), 1e-2 * rng.standard_normal(6)
+    theta, dtheta = st.reference.theta_d[k] - e, diag.dtheta_ref[k] - de
+    if name == "pwa":  # the region found for this state; same operating points in both
+        diag.region = int(np.searchsorted(diag.op_index, k, side="right") - 1)  # where the run would be
+        i = diag.find_region(np.concatenate([theta, dtheta]))
+        assert i >= 0
+        Kp, Kv, off = full.Kpos[i], full.Kvel[i], 0.0
+    else:
+        Kp, Kv = full.gains()[0][k], full.gains()[1][k]
+        off = full.alpha_applied[k] if name == "atv" else 0.0
+    if name == "pwa":
+        diag.region = i
+    u = diag(k, theta, dtheta)
+    expect = diag.u_ff[k] - off + np.diag(Kp) * e + np.diag(Kv) * de
+    assert np.allclose(u, expect, rtol=1e-12, atol=1e-12)
+    assert np.count_nonzero(diag.gains()[0][0] - np.diag(np.diag(diag.gains()[0][0]))) == 0
+
+
+def test_blocks_coupling_keeps_arm_and_wrist_apart(st):
+    ctl = controllers.make("atv", st.robot, st.reference)  # default: blocks
+    K1, K2 = ctl.gains()
+    assert np.all(K1[:, :3, 3:] == 0) and np.all(K1[:, 3:, :3] == 0) and np.all(K2[:, :3, 3:] == 0)
+    assert np.any(K1[:, :3, :3] != 0) and np.any(K1[:, 3:, 3:] != 0)
+
+
+def test_diagonal_gains_match_pid(st):
+    """gains="diagonal": position diagonals equal K_P; speed diagonals equal K_V where an LQR can
+    have them, else (joint 4 here: PID's K_V4 = 0.062 is below the LQR floor) the weight is at its
+    limit and the gain at the floor, above K_V."""
+    from controllers.base import Q2_FLOOR
+
+    pwa = controllers.make("pwa", st.robot, st.reference, gains="diagonal", coupling="full")
+    kp, kv = np.diag(pwa.Kpos[0]), np.diag(pwa.Kvel[0])
+    assert np.allclose(kp, pwa.K_P, rtol=1e-6)
+    match = np.abs(kv / pwa.K_V - 1) < 1e-6
+    floor = np.diag(pwa.Q)[6:] <= Q2_FLOOR
+    assert np.all(match | (floor & (kv > pwa.K_V))), (kv, pwa.K_V)
+    assert match.sum() >= 5
+    print("speed gains at the floor:", np.flatnonzero(~match) + 1, kv[~match], pwa.K_V[~match])
+
+
+def test_budget_first_step_is_a_direct_exact_run(st, tmp_path):
+    data = budget.budget(["pid", "pwa"], tmp_path, seed=0, progress=False)
+    assert data["steps"] == ["exact", "+stiction", "+encoders", "+flexibility", "+mismatch"]
+    for name in ("pid", "pwa"):
+        ctl = controllers.make(name, st.robot, st.reference, velocity="exact")
+        run = sim.run(Plant(st.robot, EXACT), ctl, st.reference)
+        r = metrics.rms(run)
+        assert data["controllers"][name]["rms_theta"][0] == r["rms_theta"].tolist()
+        assert data["controllers"][name]["rms_xyz"][0] == r["rms_xyz"].tolist()
+        # the last step is the default plant
+        ctl2 = controllers.make(name, st.robot, st.reference)
+        from testbed.scenario import default_plant
+        r2 = metrics.rms(sim.run(default_plant(st.robot, 0), ctl2, st.reference))
+        assert data["controllers"][name]["rms_theta"][-1] == r2["rms_theta"].tolist()
+
+
+def test_budget_cli_json_and_png(tmp_path):
+    png = tmp_path / "b.png"
+    r = cli("budget", "--controllers", "pid", "--png", str(png), "--out", str(tmp_path / "c"), "--json")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert len(d["controllers"]["pid"]["rms_theta"]) == 5 and len(d["controllers"]["pid"]["rms_theta"][0]) == 6
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_coupling_ablation_finding(tmp_path):
+    """Measured on the identified model (seed 0): the wrist-to-arm gains cause most of the MIMO
+    trackers' arm-joint error; without them (``blocks``) the arm joints come within 1.5x of PID
+    (full: up to 3.3x) while the wrist keeps its gain over PID."""
+    data = ablation([0], str(tmp_path))
+    for m, f in data["finding"].items():
+        print(m, f)
+        assert f["arm_error_removed_by_blocks"] > 0.3
+        assert max(f["arm_full_over_pid"]) > 2.0
+        assert max(f["arm_blocks_over_pid"]) < 1.5
+        assert max(f["wrist_blocks_over_pid"]) < 1.0
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["-o", "atv.nope=1"], "has no option"),
+    (["-o", "atv.coupling=foo"], "coupling must be one of"),
+    (["-o", "pid.coupling=blocks"], "has no option"),
+    (["-o", "atv.discretization=rk"], "discretization must be one of"),
+    (["-o", "atv"], "CTL.FIELD=VALUE"),
+])
+def test_bad_options_exit_2(args, needle):
+    r = cli("simulate", "--controller", args[1].split(".")[0].split("=")[0] if "." in args[1] else "pid", *args)
+    assert r.returncode == 2, r.stderr
+    assert needle in r.stderr and r.stderr.strip().count("\n") == 0, r.stderr
+
+
+def _textbook_2dof_count(sign: float) -> int:
+    """Operating points of an independent textbook 2-DOF arm (Spong's M, C, g; the thesis's values),
+    linearized by central differences; ``sign`` flips gravity (the mirrored convention)."""
+    m1, m2, l1, lc1, lc2, I1, I2, d1, d2, g = 6.5225, 2.0458, 0.26, 0.0983, 0.0229, 0.1213, 0.0116, 0.05, 0.01, 9.81
+
+    def M(q):
+        c2 = np.cos(q[1])
+        a = m1 * lc1**2 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * c2) + I1 + I2
+        b = m2 * (lc2**2 + l1 * lc2 * c2) + I2
+        return np.array([[a, b], [b, m2 * lc2**2 + I2]])
+
+    def h(q, dq):
+        hh = -m2 * l1 * lc2 * np.sin(q[1])
+        G = sign * g * np.array([(m1 * lc1 + m2 * l1) * np.cos(q[0]) + m2 * lc2 * np.cos(q[0] + q[1]),
+                                 m2 * lc2 * np.cos(q[0] + q[1])])
+        return np.array([2 * hh * dq[0] * dq[1] + hh * dq[1] ** 2, -hh * dq[0] ** 2]) + G + [d1 * dq[0], d2 * dq[1]]
+
+    def f(x, u):
+        return np.r_[x[2:], np.linalg.solve(M(x[:2]), u - h(x[:2], x[2:]))]
+
+    b, c, w = np.array([np.pi / 4, np.pi / 3]), np.array([np.pi / 9, np.pi / 6]), np.array([2.0, 1.0])
+    t = 1e-3 * np.arange(3001)
+    E = 1 - np.exp(-2 * t**3)
+    dE = 6 * t**2 * np.exp(-2 * t**3)
+    ddE = (12 * t - 36 * t**4) * np.exp(-2 * t**3)
+    s, cs = np.sin(w * t[:, None]), np.cos(w * t[:, None])
+    q = (b + c * s) * E[:, None]
+    dq = (b + c * s) * dE[:, None] + c * w * cs * E[:, None]
+    ddq = (b + c * s) * ddE[:, None] + 2 * c * w * cs * dE[:, None] - c * w**2 * s * E[:, None]
+    A, B = np.zeros((len(t), 4, 4)), np.zeros((len(t), 4, 2))
+    for k in range(len(t)):
+        x, u = np.r_[q[k], dq[k]], M(q[k]) @ ddq[k] + h(q[k], dq[k])
+        for i in range(4):
+            e = np.zeros(4)
+            e[i] = 1e-6
+            A[k][:, i] = (f(x + e, u) - f(x - e, u)) / 2e-6
+        for i in range(2):
+            e = np.zeros(2)
+            e[i] = 1e-6
+            B[k][:, i] = (f(x, u + e) - f(x, u - e)) / 2e-6
+    return len(select_operating_points(A, B, 0.01))
+
+
+def test_2dof_operating_points_match_an_independent_textbook_model():
+    """The 2-DOF study's L equals a textbook implementation's (positive angles raise the arm); the
+    round-1 model had gravity mirrored, which the mirrored textbook count reproduces."""
+    from scenarios.toys import study
+
+    L = study("2dof")["L"]
+    assert L == _textbook_2dof_count(+1.0)
+    assert _textbook_2dof_count(-1.0) != L
+
+
+def test_reference_stays_immutable_contract(st):
+    with pytest.raises(AttributeError):
+        st.reference.H = 3  # frozen dataclass
+    assert replace(st.reference, H=st.reference.H).H == st.reference.H

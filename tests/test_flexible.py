@@ -1,0 +1,151 @@
+"""Flexible-joint-aware references: TCP error, an analytic single joint, limits, bad input."""
+
+from __future__ import annotations
+
+import json
+
+import mujoco
+import numpy as np
+import pytest
+
+import controllers
+from conftest import ROOT, cli
+from testbed import metrics, sim
+from testbed.errors import ReferenceError_
+from testbed.flexible import deflection, flexible_reference
+from testbed.plant import Plant, PlantConfig
+from testbed.robot import Robot
+from testbed.scenario import setup
+
+# one flexible joint: a pendulum link on a spring, its rotor driven through gear G (Spong's model)
+SPONG = """<mujoco><compiler angle="radian"/><option timestep="0.0001" integrator="RK4"/>
+<custom><numeric name="max_speed" data="20"/></custom>
+<worldbody>
+  <body name="rotor1"><inertial pos="0 0 0" mass="1e-9" diaginertia="1e-12 1e-12 1e-12"/>
+    <joint name="theta1" type="hinge" axis="0 1 0" armature="{Jm}"/></body>
+  <body name="link1"><inertial pos="0 0 -{l}" mass="{mass}" diaginertia="{Ic} {Ic} {Ic}"/>
+    <joint name="q1" type="hinge" axis="0 1 0"/><geom type="capsule" fromto="0 0 0 0 0 -{l}" size="0.02"/>
+    <site name="tcp" pos="0 0 -{l}"/></body>
+</worldbody>
+<tendon><fixed name="spring1" stiffness="{K}" damping="{D}" springlength="0">
+  <joint joint="q1" coef="1"/><joint joint="theta1" coef="{c}"/></fixed></tendon>
+<actuator><motor name="u1" joint="theta1" gear="1" ctrlrange="-100 100"/></actuator>
+<sensor><jointpos name="enc_pos1" joint="theta1"/><jointvel name="enc_vel1" joint="theta1"/>
+  <framepos name="tcp_pos" objtype="site" objname="tcp"/></sensor>
+<keyframe><key name="home" qpos="0 0"/></keyframe></mujoco>"""
+JM, G, K, D, MASS, L, IC = 5e-4, 50.0, 2e4, 5.0, 10.0, 0.3, 0.05
+
+
+@pytest.fixture(scope="module")
+def spong(tmp_path_factory):
+    p = tmp_path_factory.mktemp("spong") / "spong.xml"
+    p.write_text(SPONG.format(Jm=JM, l=L, mass=MASS, Ic=IC, K=K, D=D, c=-1 / G))
+    return Robot.load(p)
+
+
+def _motion(t):
+    """A swing to 0.6 rad in 2 s (quintic: zero speed and acceleration at both ends), then rest."""
+    T = 2.0
+    s = np.clip(np.asarray(t) / T, 0, 1)
+    p = 10 * s**3 - 15 * s**4 + 6 * s**5
+    dp = (30 * s**2 - 60 * s**3 + 30 * s**4) / T
+    ddp = (60 * s - 180 * s**2 + 120 * s**3) / T**2
+    return 0.6 * p[:, None], 0.6 * dp[:, None], 0.6 * ddp[:, None], np.sign(dp)[:, None]
+
+
+def _track(robot, ref, kp=50.0, kv=1.0):
+    ctl = controllers.make("pid", robot, ref, K_P=(kp,), K_V=(kv,), K_I=(0.0,), velocity="exact")
+    plant = Plant(robot, PlantConfig(perturb=False, encoder_bits=None, velocity="exact"))
+    return sim.run(plant, ctl, ref)
+
+
+def test_spong_joint_tracks_the_flexible_reference_analytic_deflection(spong):
+    """Stiff PD on the flexible reference: link error <= 1e-4 rad. On the rigid reference the link
+    hangs off by the static deflection, analytically m g l sin(q) / K at rest."""
+    from testbed.trajectory import reference_from_trajectory
+
+    flex = flexible_reference(spong, _motion, 2.0, 1e-3, hold=0.5)
+    rigid = reference_from_trajectory(spong, _motion, 2.0, 1e-3, hold=0.5)
+    rf, rr = _track(spong, flex), _track(spong, rigid)
+    e_flex = np.abs(rf.q[:, 0] - flex.q_d[:, 0])
+    assert e_flex.max() <= 1e-4, e_flex.max()
+    # at rest in the hold (t = 2.3 s, q = 0.6 rad)
+    k = int(round(2.3 / 1e-3))
+    static = MASS * 9.81 * L * np.sin(0.6) / K
+    assert np.isclose(deflection(spong, flex)[k, 0], static, rtol=1e-3)
+    assert np.isclose(rigid.q_d[k, 0] - rr.q[k, 0], static, rtol=0.05)  # the link sags by it
+
+
+def test_flexible_reference_halves_pid_tcp_error():
+    """Flexible plant without mismatch: PID's TCP RMS norm under the flexible reference <= 0.5x the
+    rigid reference's (measured about 0.1x); on the default plant it is reported (README)."""
+    out = {}
+    for kind in ("rigid", "flexible"):
+        st = setup(reference=kind)
+        run = sim.run(Plant(st.robot, PlantConfig(perturb=False)), controllers.make("pid", st.robot, st.reference),
+                      st.reference)
+        out[kind] = float(np.linalg.norm(metrics.rms(run)["rms_xyz"]))
+    print("PID TCP RMS norm (mm):", {k: round(1e3 * v, 4) for k, v in out.items()})
+    assert out["flexible"] <= 0.5 * out["rigid"]
+
+
+def test_flexible_feedforward_within_limits_when_planned_with_margin():
+    """Where the rigid plan saturates, the flexible feedforward adds the rotor's share of the
+    deflection's acceleration: it exceeds u_max by a fraction of a percent. Planned with the
+    1 % torque margin of ``FLEX_MARGIN``, the 1 kHz flexible feedforward stays within the limits."""
+    import planners
+    from testbed.flexible import FLEX_MARGIN
+
+    st = setup()
+    over = np.abs(st.plan.sample(st.robot, flexible=True).u_d).max(0) / st.robot.u_max
+    print("flexible feedforward / u_max on the unmargined plan:", over.round(5))
+    assert over.max() < 1 + FLEX_MARGIN, over
+    plan = planners.make("jerk", lam=0.02, n=1200, tau_max=tuple((1 - FLEX_MARGIN) * st.robot.tau_max)).plan(
+        st.path, st.robot)
+    ref = plan.sample(st.robot, flexible=True)
+    flex = setup(reference="flexible")  # the default study plans with the margin
+    assert np.isclose(flex.plan.t_f, plan.t_f, rtol=1e-9)
+    for u in (ref.u_d, ref.u_hold):
+        assert np.all(np.abs(u) <= st.robot.u_max * (1 + 1e-6)), (np.abs(u).max(0) / st.robot.u_max)
+
+
+def test_flexible_reference_on_a_model_without_springs_is_refused(tmp_path):
+    text = (ROOT / "models" / "m16ib.xml").read_text()
+    i = text.index('name="spring3"')
+    j = text.index('stiffness="', i) + len('stiffness="')
+    k = text.index('"', j)
+    p = tmp_path / "nospring.xml"
+    p.write_text(text[:j] + "0" + text[k:])
+    robot = Robot.load(p)
+    with pytest.raises(ReferenceError_, match=r"joint\(s\) \[3\]"):
+        setup(p, reference="flexible")
+    assert robot.drive.K[2] == 0
+    r = cli("simulate", "--model", str(p), "--reference", "flexible")
+    assert r.returncode == 2 and "needs joint springs" in r.stderr and r.stderr.strip().count("\n") <= 1
+
+
+def test_flexible_reference_cli_and_controllers(tmp_path):
+    r = cli("simulate", "--controller", "pwa", "--reference", "flexible", "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["reference"] == "flexible"
+    st = setup(reference="flexible")
+    for name in ("atv", "tvlqr"):  # every controller takes it unchanged
+        ctl = controllers.make(name, st.robot, st.reference)
+        assert np.all(np.isfinite(ctl.gains()[0]))
+
+
+def test_mujoco_rotor_model_agrees_with_reference_torque(spong):
+    """The flexible reference's torque drives the rotor along theta_d open loop for a short time
+    (an independent check of u_d against MuJoCo's dynamics): error < 1e-4 rad after 0.2 s."""
+    ref = flexible_reference(spong, _motion, 2.0, 1e-3, hold=0.0)
+    m = spong.mj_model
+    d = mujoco.MjData(m)
+    d.qpos[spong.theta_adr] = ref.theta_d[0]
+    d.qpos[spong.q_adr] = ref.q_d[0]
+    err = 0.0
+    steps = int(round(1e-3 / m.opt.timestep))
+    for k in range(200):
+        d.ctrl[0] = ref.u_hold[k, 0]
+        mujoco.mj_step(m, d, nstep=steps)
+        err = max(err, abs(d.qpos[spong.theta_adr[0]] - ref.theta_d[k + 1, 0]) / G)
+    assert err < 1e-4, err
