@@ -52,11 +52,22 @@ def test_resume_reuses_rows(tmp_path):
 
 
 def _children(pid: int) -> list[int]:
+    """Worker processes of ``pid`` (multiprocessing's resource tracker left out)."""
     try:
         with open(f"/proc/{pid}/task/{pid}/children") as f:
-            return [int(c) for c in f.read().split()]
+            kids = [int(c) for c in f.read().split()]
     except OSError:
         return []
+    out = []
+    for k in kids:
+        try:
+            with open(f"/proc/{k}/cmdline", "rb") as f:
+                if b"resource_tracker" in f.read():
+                    continue
+        except OSError:
+            continue
+        out.append(k)
+    return out
 
 
 def test_killed_worker_is_retried_and_no_row_is_lost(tmp_path):
