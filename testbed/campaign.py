@@ -65,15 +65,21 @@ class RunSpec:
     model: str | None = None
 
     def inputs(self, model_hash: str, pkg: str) -> dict[str, Any]:
-        """The row's input columns."""
+        """The row's input columns: ``plant`` and ``options`` as JSON (authoritative), and one
+        ``plant_<field>`` column per PlantConfig field for filtering (``None``: not set by the grid,
+        the default plant's value; tuples as JSON text)."""
+        plant = dict(self.plant)
+        cols = {f"plant_{k}": (json.dumps(plant[k]) if isinstance(plant.get(k), (list, tuple)) else plant.get(k))
+                for k in GRID_FIELDS}
         return {"seed": self.seed, "controller": self.controller, "reference": self.reference,
-                "plant": json.dumps(dict(self.plant), sort_keys=True),
-                "options": json.dumps(dict(self.options), sort_keys=True),
-                "model_hash": model_hash, "version": pkg}
+                "plant": json.dumps(plant, sort_keys=True), "options": json.dumps(dict(self.options), sort_keys=True),
+                "model_hash": model_hash, "version": pkg, **cols}
 
     def key(self, model_hash: str, pkg: str) -> str:
         """Identity of the run: its inputs, the model file's hash and the package version."""
-        return json.dumps(self.inputs(model_hash, pkg), sort_keys=True)
+        return json.dumps({"seed": self.seed, "controller": self.controller, "reference": self.reference,
+                           "plant": dict(self.plant), "options": dict(self.options), "model_hash": model_hash,
+                           "version": pkg}, sort_keys=True)
 
 
 def parse_seeds(text: str) -> list[int]:

@@ -166,3 +166,12 @@ def test_compare_seeds_is_a_campaign(tmp_path):
     assert set(d["stats"]) == {"pid", "pwa"} and sum(d["wins"]["wrist"].values()) == 2
     r2 = cli("compare", "--seeds", "2", "--seed", "5", "--out", str(tmp_path / "c"))
     assert r2.returncode == 2 and "drop --seed" in r2.stderr
+
+
+def test_rows_carry_one_column_per_plant_field(tmp_path):
+    res = C.run_campaign(C.expand([1], ["pid"], {"mass_rel": [0.01, 0.02]}), tmp_path, progress=False)
+    rows = C.read_rows(tmp_path)
+    assert sorted(r["plant_mass_rel"] for r in rows) == [0.01, 0.02]
+    assert all(r["plant_delay"] is None and r["error"] is None for r in rows) and res.computed == 2
+    assert all(f"plant_{f}" in rows[0] for f in C.GRID_FIELDS)
+    assert all(k in rows[0] for k in C.OUTPUTS + ["seed", "controller", "options", "model_hash", "version", "error"])
