@@ -17,7 +17,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.base import (
-    GAINS,
     K_P,
     K_V,
     MIMO_CHOICES,
@@ -41,8 +40,8 @@ R_BRYSON = tuple(1.0 / v**2 for v in (5.06, 4.63, 0.93, 1.55, 0.06, 0.21))
 
 
 @dataclass(frozen=True)
-class ATVConfig:
-    """ATV weights and options (thesis Sec. 4.3 defaults).
+class LQConfig:
+    """Weights and options shared by the LQ trackers ATV and TV-LQR (thesis Sec. 4.3 defaults).
 
     Attributes
     ----------
@@ -54,6 +53,44 @@ class ATVConfig:
         ``Qf1 = 100 Q1``, ``Qf2 = 6 Q2``.
     eta : float
         ``satur`` parameter (thesis: 5; 25 gives spiky gains, Fig. 4.4).
+    coupling : {"blocks", "full", "diagonal"}
+        Which entries of the gains are applied (:func:`controllers.base.coupling_mask`).
+        Default ``blocks``: the wrist-to-arm gains carry the wrist's errors into joints 1-3
+        (``scenarios/coupling_ablation.py``); the thesis applied ``full``.
+    gains : {"sigma", "diagonal"}
+        ``sigma``: the thesis's Bryson weights (eq. 5.27 comparability); ``diagonal``: state
+        weights chosen so that each joint's diagonal gains at home equal PID's ``K_P``, ``K_V``.
+    feedforward, velocity : see :class:`controllers.pid.PIDConfig`.
+    """
+
+    Q1: tuple[float, ...] | None = None
+    Q2: tuple[float, ...] | None = None
+    R: tuple[float, ...] = R_BRYSON
+    Qf1_scale: float = 100.0
+    Qf2_scale: float = 6.0
+    eta: float = 5.0
+    coupling: str = "blocks"
+    gains: str = "sigma"
+    feedforward: str = "hold"
+    velocity: str = "difference"
+    K_P: tuple[float, ...] = K_P
+    K_V: tuple[float, ...] = K_V
+
+    def __post_init__(self) -> None:
+        check_choices(self, MIMO_CHOICES)
+        check_positive(self, ("eta",))
+        for name in ("Qf1_scale", "Qf2_scale"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (np.isfinite(v) and v >= 0):
+                raise ConfigError(f"{name} must be a finite non-negative number, got {v!r}")
+
+
+@dataclass(frozen=True)
+class ATVConfig(LQConfig):
+    """ATV weights and options: :class:`LQConfig` plus the discrete model and ``alpha``.
+
+    Attributes
+    ----------
     drop_alpha : tuple of int
         1-based joints whose ``alpha`` is not applied. The thesis's experiments (Table 4.1)
         dropped ``alpha_1`` as too large for the robot (its variant, ``atv-thesis``, does);
@@ -65,38 +102,18 @@ class ATVConfig:
         torque held, so ``alpha`` answers only real infeasibility.
     alpha : {"on", "off"}
         Apply the compensation ``alpha_k`` (joints in ``drop_alpha`` excepted) or not.
-    coupling : {"blocks", "full", "diagonal"}
-        Which entries of ``K1``, ``K2`` are applied (:func:`controllers.base.coupling_mask`).
-        Default ``blocks``: the wrist-to-arm gains carry the wrist's errors into joints 1-3
-        (``scenarios/coupling_ablation.py``); the thesis applied ``full``.
-    gains : {"sigma", "diagonal"}
-        ``sigma``: the thesis's Bryson weights (eq. 5.27 comparability); ``diagonal``: state
-        weights chosen so that each joint's diagonal gains at home equal PID's ``K_P``, ``K_V``.
-    feedforward, velocity : see :class:`controllers.pid.PIDConfig`.
 
     The thesis's literal variant is ``discretization="euler", alpha="on"``
     (:data:`THESIS_VARIANT`); the default is the one that tracks its own model (README).
     """
 
-    Q1: tuple[float, ...] | None = None
-    Q2: tuple[float, ...] | None = None
-    R: tuple[float, ...] = R_BRYSON
-    Qf1_scale: float = 100.0
-    Qf2_scale: float = 6.0
-    eta: float = 5.0
     drop_alpha: tuple[int, ...] = ()
     discretization: str = "zoh"
     alpha: str = "on"
-    coupling: str = "blocks"
-    gains: str = "sigma"
-    feedforward: str = "hold"
-    velocity: str = "difference"
-    K_P: tuple[float, ...] = K_P
-    K_V: tuple[float, ...] = K_V
 
     def __post_init__(self) -> None:
-        check_choices(self, {"discretization": DISCRETIZATION, "alpha": ("on", "off"), **MIMO_CHOICES})
-        check_positive(self, ("eta",))
+        super().__post_init__()
+        check_choices(self, {"discretization": DISCRETIZATION, "alpha": ("on", "off")})
 
 
 THESIS_VARIANT = {"discretization": "euler", "alpha": "on", "drop_alpha": (1,), "coupling": "full"}
@@ -161,19 +178,9 @@ class ATV:
         Q = np.block([[Q1, np.zeros((n, n))], [np.zeros((n, n)), Q2]])
         check_psd("Q", Q)
         check_psd("R", R, strict=True)
-        for name in ("Qf1_scale", "Qf2_scale"):
-            v = getattr(cfg, name)
-            if not (np.isfinite(v) and v >= 0):
-                raise ConfigError(f"{name} must be a finite non-negative number, got {v!r}")
         bad = [j for j in cfg.drop_alpha if not 1 <= j <= n]
         if bad:
             raise ConfigError(f"drop_alpha names joints outside 1..{n}: {bad}")
-        if cfg.discretization not in DISCRETIZATION:
-            raise ConfigError(f"discretization must be one of {DISCRETIZATION}, got {cfg.discretization!r}")
-        if cfg.alpha not in ("on", "off"):
-            raise ConfigError(f"alpha must be 'on' or 'off', got {cfg.alpha!r}")
-        if cfg.gains not in GAINS:
-            raise ConfigError(f"gains must be one of {GAINS}, got {cfg.gains!r}")
         mask = coupling_mask(cfg.coupling, n)
         Qf = np.block([[cfg.Qf1_scale * Q1, np.zeros((n, n))], [np.zeros((n, n)), cfg.Qf2_scale * Q2]])
         self.config, self.ref, self.n = cfg, reference, n
@@ -194,7 +201,8 @@ class ATV:
             Q = np.block([[Q1, np.zeros((n, n))], [np.zeros((n, n)), Q2]])
             Qf = np.block([[cfg.Qf1_scale * Q1, np.zeros((n, n))], [np.zeros((n, n)), cfg.Qf2_scale * Q2]])
         if cfg.discretization == "euler":
-            F_ff = F if self.u_ff is reference.u_d else continuous_along(robot.rigid, x, self.u_ff[:H], cfg.eta)[0]
+            F_ff = F if self.u_ff is reference.u_d else np.array(
+                [robot.rigid.f(x[k], self.u_ff[k], cfg.eta) for k in range(H)])  # the field only, no Jacobians
             Ad, Bd, vw = euler_discrete(F_ff, A, B, x, reference.Ts)
         else:
             Ad, Bd, vw = zoh_discrete(robot.rigid, A, B, x, self.u_ff[:H], cfg.eta, reference.Ts)

@@ -24,7 +24,6 @@ import numpy as np
 from scipy.linalg import solve_continuous_are
 
 from controllers.base import (
-    GAINS,
     K_P,
     K_V,
     MIMO_CHOICES,
@@ -204,8 +203,6 @@ class PWA:
         check_reference(reference, "pwa", n)
         if len(cfg.V) != n:
             raise ConfigError(f"V must have {n} entries, got {len(cfg.V)}")
-        if cfg.gains not in GAINS:
-            raise ConfigError(f"gains must be one of {GAINS}, got {cfg.gains!r}")
         mask = coupling_mask(cfg.coupling, n)
         Q = np.diag(np.r_[np.full(n, cfg.Q_pos), np.full(n, cfg.Q_vel)])
         V = np.diag(np.asarray(cfg.V, float))

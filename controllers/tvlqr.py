@@ -21,14 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from controllers.atv import R_BRYSON
+from controllers.atv import LQConfig
 from controllers.base import (
-    GAINS,
-    K_P,
-    K_V,
-    MIMO_CHOICES,
-    check_choices,
-    check_positive,
     check_reference,
     coupling_mask,
     diag_gain,
@@ -44,42 +38,22 @@ from testbed.util import check_psd
 
 
 @dataclass(frozen=True)
-class TVLQRConfig:
-    """TV-LQR weights and options (ATV's defaults, thesis Sec. 4.3).
+class TVLQRConfig(LQConfig):
+    """TV-LQR weights and options: ATV's (:class:`controllers.atv.LQConfig`), ``P(t_f) = Ts Qf``.
 
     Attributes
     ----------
-    Q1, Q2 : tuple or None
-        Diagonals of the position / speed weights (default ``I``, ``0.01 I``).
-    R : tuple
-        Diagonal of the torque weight (the thesis's Bryson values for ATV).
-    Qf1_scale, Qf2_scale : float
-        Terminal weight ``Qf = diag(100 Q1, 6 Q2)``; ``P(t_f) = Ts Qf``.
-    eta : float
-        ``satur`` parameter of the linearization (5).
     rtol : float
         Relative tolerance of the backward integration.
-    coupling, gains : see :class:`controllers.atv.ATVConfig`.
-    feedforward, velocity : see :class:`controllers.pid.PIDConfig`.
     """
 
-    Q1: tuple[float, ...] | None = None
-    Q2: tuple[float, ...] | None = None
-    R: tuple[float, ...] = R_BRYSON
-    Qf1_scale: float = 100.0
-    Qf2_scale: float = 6.0
-    eta: float = 5.0
     rtol: float = 1e-6
-    coupling: str = "blocks"
-    gains: str = "sigma"
-    feedforward: str = "hold"
-    velocity: str = "difference"
-    K_P: tuple[float, ...] = K_P
-    K_V: tuple[float, ...] = K_V
 
     def __post_init__(self) -> None:
-        check_choices(self, MIMO_CHOICES)
-        check_positive(self, ("eta",))
+        super().__post_init__()
+        if isinstance(self.rtol, bool) or not isinstance(self.rtol, (int, float)) or not (
+                np.isfinite(self.rtol) and 0 < self.rtol < 1):
+            raise ConfigError(f"rtol must lie in (0, 1), got {self.rtol!r}")
 
 
 def riccati_backward(t: np.ndarray, A: np.ndarray, B: np.ndarray, Q: np.ndarray, Rinv: np.ndarray,
@@ -126,16 +100,8 @@ class TVLQR:
         cfg = config or TVLQRConfig()
         n = robot.n
         check_reference(reference, "tvlqr", n)
-        if not (np.isfinite(cfg.rtol) and 0 < cfg.rtol < 1):
-            raise ConfigError(f"rtol must lie in (0, 1), got {cfg.rtol!r}")
         if len(cfg.R) != n:
             raise ConfigError(f"R must have {n} entries, got {len(cfg.R)}")
-        if cfg.gains not in GAINS:
-            raise ConfigError(f"gains must be one of {GAINS}, got {cfg.gains!r}")
-        for name in ("Qf1_scale", "Qf2_scale"):
-            v = getattr(cfg, name)
-            if not (np.isfinite(v) and v >= 0):
-                raise ConfigError(f"{name} must be a finite non-negative number, got {v!r}")
         mask = coupling_mask(cfg.coupling, n)
         self.config, self.ref, self.n = cfg, reference, n
         self.K_P, self.K_V = diag_gain("K_P", cfg.K_P, n), diag_gain("K_V", cfg.K_V, n)

@@ -473,8 +473,10 @@ def summarize(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
     controller finished.
     """
     rows = [r for r in rows if not r["error"]]
-    names = sorted({r["controller"] for r in rows}, key=["pid", "atv", "pwa", "tvlqr"].index
-                   if all(r["controller"] in ("pid", "atv", "pwa", "tvlqr") for r in rows) else str)
+    from controllers import REGISTRY
+
+    order = list(REGISTRY)
+    names = sorted({r["controller"] for r in rows}, key=lambda c: (order.index(c) if c in order else len(order), c))
     stats: dict[str, Any] = {}
     for n in names:
         a = np.array([[r[k] for k in AXES] for r in rows if r["controller"] == n])
