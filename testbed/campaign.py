@@ -346,13 +346,15 @@ def run_ray(specs: Sequence[RunSpec], jobs: int, batch: int, address: str | None
 # ---- storage ---------------------------------------------------------------------------
 def read_rows(out: Path) -> list[dict[str, Any]]:
     """Rows of ``out/runs.parquet`` (empty list if none)."""
+    import pyarrow as pa
     import pyarrow.parquet as pq
 
     p = Path(out) / RUNS_FILE
     if not p.exists():
         return []
-    try:
-        return pq.read_table(p).to_pylist()
+    try:  # one open file: a campaign replacing the file meanwhile cannot mix two versions
+        with open(p, "rb") as f:
+            return pq.read_table(pa.BufferReader(f.read())).to_pylist()
     except Exception as exc:  # pyarrow raises many kinds
         raise TestbedError(f"cannot read {p}: {exc}") from None
 
@@ -473,10 +475,7 @@ def summarize(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
     controller finished.
     """
     rows = [r for r in rows if not r["error"]]
-    from controllers import REGISTRY
-
-    order = list(REGISTRY)
-    names = sorted({r["controller"] for r in rows}, key=lambda c: (order.index(c) if c in order else len(order), c))
+    names = list(dict.fromkeys(r["controller"] for r in rows))  # the campaign's own order
     stats: dict[str, Any] = {}
     for n in names:
         a = np.array([[r[k] for k in AXES] for r in rows if r["controller"] == n])
