@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from benchmarks._util import save
 from testbed import identify
-from testbed.cli import _jsonable
 from testbed.robot import DEFAULT_MODEL
-from testbed.scenario import log
+from testbed.study import log
+from testbed.util import jsonable
 
 
 def main() -> None:
@@ -34,7 +34,7 @@ def main() -> None:
         identify.replace_atomically(DEFAULT_MODEL, result["xml"])
         identify.replace_atomically(readme, identify.update_readme(readme, identify.provenance_table(result)))
     print(identify.human(result))
-    data = _jsonable({k: v for k, v in result.items() if k != "xml"})
+    data = jsonable({k: v for k, v in result.items() if k != "xml"})
     print(save("identify", data))
 
 

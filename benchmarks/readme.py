@@ -58,22 +58,30 @@ def flexible_section() -> str:
 
 def planner_section() -> str:
     d = json.loads((RESULTS / "planner.json").read_text())
-    lines = ["| N | time-optimal wall (compile / solve) | accel wall | jerk wall | t_f pure / accel / jerk (s) |",
-             "|---|---|---|---|---|"]
+    lines = ["| N | time-optimal wall (Clarabel, repairs) | accel wall | jerk wall | t_f pure / accel / jerk (s) | "
+             "max \\|u\\|/u_max at 1 kHz |", "|---|---|---|---|---|---|"]
     by = {(r["variant"], r["n"]): r for r in d["rows"]}
-    for n in sorted({r["n"] for r in d["rows"]}):
+    sizes = sorted({r["n"] for r in d["rows"]})
+    for n in sizes:
         p, a, j = by[("time-optimal", n)], by[("accel", n)], by[("jerk", n)]
-        lines.append(f"| {n} | {p['wall_s']:.3f} s ({p['compile_s']:.3f} / {p['solve_s']:.3f}) | "
-                     f"{a['wall_s']:.3f} s | {j['wall_s']:.3f} s | {p['t_f']:.4f} / {a['t_f']:.4f} / {j['t_f']:.4f} |")
+        worst = max(r["servo_ratio"] for r in (p, a, j))
+        lines.append(f"| {n} | {p['wall_s']:.3f} s ({p['solve_s']:.3f} s, {p['repairs']}) | "
+                     f"{a['wall_s']:.3f} s | {j['wall_s']:.3f} s | {p['t_f']:.4f} / {a['t_f']:.4f} / {j['t_f']:.4f} | "
+                     f"{worst:.7f} |")
+    if 1200 in sizes and 4800 in sizes:
+        growth = ", ".join(f"{v} {by[(v, 4800)]['wall_s'] / by[(v, 1200)]['wall_s']:.1f}x"
+                           for v in ("time-optimal", "accel", "jerk"))
+        lines.append(f"\nGrowth of the wall time from N = 1200 to 4800: {growth}.")
     fails = sum(r["failures"] for r in d["rows"])
-    lines.append(f"\nSolver failures over all sizes and repeats: {fails}. Peer on the same path, viscous friction off "
-                 "in both (toppra cannot model it), same run:\n")
-    lines += ["| N | ours t_f | toppra t_f | difference | ours wall | toppra wall | ratio |",
-              "|---|---|---|---|---|---|---|"]
+    lines.append(f"Solver failures over all sizes and repeats: {fails}. Peer on the same path, viscous friction off "
+                 "in both (toppra cannot model it), same run; ours grid-only (`servo_period=None`, limits at the "
+                 "grid points as toppra) and ours feasible at 1 kHz (the default):\n")
+    lines += ["| N | ours t_f grid-only / 1 kHz | toppra t_f | difference (grid-only) | ours wall grid-only / 1 kHz | "
+              "toppra wall | ratio grid-only / 1 kHz |", "|---|---|---|---|---|---|---|"]
     for r in d["peer"]:
-        lines.append(f"| {r['n']} | {r['ours_t_f']:.4f} s | {r['toppra_t_f']:.4f} s | "
-                     f"{100 * r['t_f_rel_diff']:.2f} % | {r['ours_wall_s']:.3f} s | {r['toppra_wall_s']:.3f} s | "
-                     f"{r['time_ratio_ours_over_toppra']:.1f}x |")
+        lines.append(f"| {r['n']} | {r['grid_t_f']:.4f} / {r['servo_t_f']:.4f} s | {r['toppra_t_f']:.4f} s | "
+                     f"{100 * r['t_f_rel_diff']:.2f} % | {r['grid_wall_s']:.3f} / {r['servo_wall_s']:.3f} s | "
+                     f"{r['toppra_wall_s']:.3f} s | {r['ratio_grid']:.1f}x / {r['ratio_servo']:.1f}x |")
     return "\n".join(lines)
 
 

@@ -5,7 +5,7 @@
 
 from __future__ import annotations
 
-from planners.convex import CONFIGS, ConvexTopp, full_model_torque, make_config, speed_ratio
+from planners.convex import CONFIGS, ConvexTopp, full_model_torque, make_config, speed_ratio, validate_config
 
 REGISTRY: tuple[str, ...] = tuple(CONFIGS)
 
@@ -15,11 +15,9 @@ def make(name: str, **config: object) -> ConvexTopp:
 
     The config is validated here (ranges, grid size and its memory), not at ``.plan()``.
     """
-    from planners.convex import _validate_fields
-
     cfg = make_config(name, **config)
-    _validate_fields(cfg)
+    validate_config(cfg)
     return ConvexTopp(name, cfg)
 
 
-__all__ = ["REGISTRY", "ConvexTopp", "full_model_torque", "make", "make_config", "speed_ratio"]
+__all__ = ["REGISTRY", "ConvexTopp", "full_model_torque", "make", "make_config", "speed_ratio", "validate_config"]

@@ -1,4 +1,4 @@
-"""Convex near time-optimal path parameterization (thesis Ch. 2-3), cvxpy + Clarabel.
+"""Convex near time-optimal path parameterization (thesis Ch. 2-3), solved with Clarabel.
 
 Variants (``variant``):
 
@@ -9,35 +9,39 @@ Variants (``variant``):
 Decision variables on the grid ``s_1 = 0 < ... < s_N = 1``: ``a`` (pseudo-acceleration),
 ``b`` (squared pseudo-speed), ``c`` (pseudo-speed), ``d >= 1/c`` and, for jerk, ``e``.
 The torque ``tau = a1 a + a2 b + a3 c + a4`` (eq. 2.10) is an affine expression.
-Torque rows are scaled by ``tau_max`` (ANCHORS.md, fact 1).
+Torque rows are scaled by ``tau_max`` (ANCHORS.md, fact 1). The problem is assembled
+directly in Clarabel's conic form (:mod:`planners.socp`); tests cross-check it against the
+same SOCP written in cvxpy.
 """
 
 from __future__ import annotations
 
 import os
-import warnings
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
-import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
 
+from planners import socp
+from planners.socp import END_TAU
 from testbed.errors import ConfigError, PathError, PlanningError
-from testbed.trajectory import Plan
+from testbed.trajectory import TS_DEFAULT, Plan, grid_times, time_law
 
 if TYPE_CHECKING:
     from testbed.path import JointPath
     from testbed.robot import Robot
 
 QDD_MAX = (60.0, 60.0, 60.0, 30.0, 30.0, 30.0)  # rad/s^2, thesis Sec. 3.1.2
-GAP_TOL = 1e-6  # max |c - sqrt(b)| accepted (issue: exactness)
-SLACK_REL = 1e-4  # a grid point with sqrt(b) - c above this fraction of sqrt(b) is restored
+GAP_TOL = 1e-6  # max sqrt(b) - c: restores a point, and accepts a plan (one criterion)
+EQ_TOL = 1e-8  # max residual of eq. (2.21), relative to max(1, max b)
 TORQUE_TOL = 1e-6  # relative torque overrun accepted (solver feasibility tolerance)
-MAX_RESTORATIONS = 5
-# Feasibility tighter than the gap: near rest c ~ sqrt(b) is small, and an error e in c^2 <= b
-# shows up as e / (2c) in c.
-CLARABEL_OPTS = {"tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-10, "max_iter": 300}
+SERVO_TOL = 5e-7  # overrun that triggers a repair: half of TORQUE_TOL, so that the reference's own
+# inverse dynamics (RNEA, not the planner's a1..a4) stays within 1 + 1e-6 of the limits
+MAX_SOLVES = 12  # restorations plus servo-rate repairs
+REPAIR_GAIN = 2.0  # a sample over its limit by r - 1 tightens the points around it by 2 (r - 1) ...
+REPAIR_MARGIN = 1e-4  # ... plus this fraction, so that a repair is not chased down in tiny steps
+REPAIR_REACH = 2  # points tightened on each side of a violating segment (the binding limit moves)
 
 
 @dataclass(frozen=True)
@@ -59,6 +63,10 @@ class TimeOptimalConfig:
         Enforce the rated link speeds ``robot.drive.max_speed``: ``b <= (max_speed / |h'|)^2``,
         with ``|h'|`` the largest over the point's two adjacent segments (so the bound holds
         between grid points too).
+    servo_period : float or None
+        Servo period (s) at which the sampled reference must keep the limits
+        (:meth:`ConvexTopp.plan`); None plans on the grid alone (the thesis's problem, as
+        toppra does), whose reference may exceed the limits between grid points.
     """
 
     n: int = 1200
@@ -67,6 +75,7 @@ class TimeOptimalConfig:
     tau_max: tuple[float, ...] | None = None
     alpha: float = 0.5
     speed_limits: bool = False
+    servo_period: float | None = TS_DEFAULT
 
 
 @dataclass(frozen=True)
@@ -138,7 +147,7 @@ def _positive_values(name: str, v: object, n_joints: int | None) -> None:
         raise ConfigError(f"{name} must be {count}positive finite values, got {v!r}")
 
 
-def _validate_fields(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None:
+def validate_config(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None:
     """Check a planner config; ``n_joints`` also checks the per-joint lengths (at plan time)."""
     if not isinstance(cfg.n, (int, np.integer)) or isinstance(cfg.n, bool) or cfg.n < 10:
         raise ConfigError(f"grid size n must be an integer >= 10, got {cfg.n!r}")
@@ -146,6 +155,9 @@ def _validate_fields(cfg: TimeOptimalConfig, n_joints: int | None = None) -> Non
     if need > 0.5 * have:
         raise ConfigError(f"grid size n = {cfg.n} would need about {need / 2**30:.1f} GiB, more than half of the "
                           f"machine's {have / 2**30:.1f} GiB; use n <= {int(0.5 * have / BYTES_PER_POINT)}")
+    sp_ok = isinstance(cfg.servo_period, (int, float)) and not isinstance(cfg.servo_period, bool)
+    if cfg.servo_period is not None and not (sp_ok and np.isfinite(cfg.servo_period) and cfg.servo_period > 0):
+        raise ConfigError(f"servo_period must be a positive time in s or None, got {cfg.servo_period!r}")
     if not (0.0 < cfg.alpha < 1.0):
         raise ConfigError(f"alpha must lie in (0, 1), got {cfg.alpha!r}")
     if cfg.tau_max is not None:
@@ -159,10 +171,6 @@ def _validate_fields(cfg: TimeOptimalConfig, n_joints: int | None = None) -> Non
     if isinstance(cfg, JerkConfig):
         if not np.isfinite(cfg.lam) or cfg.lam < 0:
             raise ConfigError(f"lam must be a finite non-negative weight, got {cfg.lam!r}")
-
-
-def _validate(cfg: TimeOptimalConfig, n_joints: int) -> None:
-    _validate_fields(cfg, n_joints)
 
 
 def path_coefficients(
@@ -187,14 +195,6 @@ def path_coefficients(
     A3 = rm.D_v * dh if viscous else np.zeros_like(dh)
     A4 = g + (rm.F_C * np.sign(dh) if coulomb else 0.0)
     return A1, A2, A3, A4
-
-
-def _rows(coef: np.ndarray) -> sp.csr_matrix:
-    """Sparse (N*n, N) matrix mapping a per-grid scalar to per-joint rows: row k*n+i = coef[k, i]."""
-    N, n = coef.shape
-    return sp.csr_matrix(
-        (coef.ravel(), (np.arange(N * n), np.repeat(np.arange(N), n))), shape=(N * n, N)
-    )
 
 
 def _objective_weights(s: np.ndarray, alpha: float) -> tuple[np.ndarray, sp.csr_matrix]:
@@ -243,7 +243,21 @@ def _diagnose_infeasible(s: np.ndarray, A1: np.ndarray, A4: np.ndarray, tm: np.n
     return "the torque (and acceleration) limits admit no motion along this path"
 
 
-@dataclass
+@dataclass(frozen=True)
+class _Grid:
+    """What stays fixed across the solves of one plan: grid, path coefficients, limits."""
+
+    s: np.ndarray
+    A: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # a1..a4 at the grid, (N, n) each
+    end: tuple[np.ndarray, ...]  # a1..a4, h', h'' at END_TAU in the first and last segment, (2, T, n)
+    dh: np.ndarray
+    ddh: np.ndarray
+    tm: np.ndarray
+    b_max: np.ndarray | None
+    prof: np.ndarray | None  # acceleration profile per grid point, (N,)
+
+
+@dataclass(frozen=True)
 class ConvexTopp:
     """Planner strategy: ``ConvexTopp(variant, config).plan(path, robot) -> Plan``."""
 
@@ -251,128 +265,251 @@ class ConvexTopp:
     config: TimeOptimalConfig = field(default_factory=TimeOptimalConfig)
 
     def plan(self, path: JointPath, robot: Robot) -> Plan:
-        """Solve the SOCP on a uniform grid of ``config.n`` points and verify exactness.
+        """Solve the SOCP on a uniform grid of ``config.n`` points, exactly feasible.
+
+        One criterion decides both restoration and acceptance: a plan is accepted when
+        ``sqrt(b_k) - c_k <= GAP_TOL`` at every point (the relaxation is tight), eq. (2.21)
+        holds to ``EQ_TOL`` and the torque with ``s_dot = sqrt(b)`` is within
+        ``1 + TORQUE_TOL`` of the limits; points that fail the first test get the tangent
+        bound (restoration) and the problem is solved again. With ``servo_period`` set,
+        the plan is then sampled at that period as :meth:`Plan.sample` does (the torque at
+        the ticks and mid-ticks, the acceleration at the ticks): where a sample breaks a
+        limit, the limits of the two grid points around it are tightened by the overrun
+        and the problem is solved again (repair), until none does.
 
         Raises
         ------
+        PathError
+            The path does not move, or leaves the joint ranges.
         PlanningError
-            Infeasible limits (naming joint and s), solver failure, or a plan that
-            is not exactly feasible after restoration.
+            Infeasible limits (naming joint and s), a solver failure, or a plan that is
+            not exactly feasible after ``MAX_SOLVES`` solves (naming the measure).
         """
         cfg = self.config
         n_j = len(robot.G)
-        _validate(cfg, n_j)
+        validate_config(cfg, n_j)
         N = int(cfg.n)
-        s = np.linspace(0.0, 1.0, N)
-        tm = robot.tau_max if cfg.tau_max is None else np.asarray(cfg.tau_max, float)
-        check_path(path, robot, s)
-        A1, A2, A3, A4 = path_coefficients(path, robot, s, cfg.viscous, cfg.coulomb)
-        dh, ddh = path.dh(s), path.ddh(s)
-        b_max = speed_bound(path, robot, s) if cfg.speed_limits else None
-        accel = isinstance(cfg, AccelConfig)
-        slack: np.ndarray = np.zeros(N, bool)
+        check_path(path, robot, np.linspace(0.0, 1.0, N))
+        g = self._grid(path, robot, N)
+        scale = np.ones((N, n_j))  # torque limit per point, fraction of tau_max (servo repairs)
+        acc_scale = np.ones((N, n_j))
+        restored = np.zeros(N, bool)
         b0 = np.zeros(N)
-        total_compile = total_solve = 0.0
-        iters = 0
-        restorations = 0
-        while True:
-            prob, var = self._build(s, A1, A2, A3, A4, dh, ddh, tm, slack, b0, b_max)
-            try:
-                with warnings.catch_warnings():  # "inaccurate" is checked below, not trusted
-                    warnings.simplefilter("ignore", UserWarning)
-                    prob.solve(solver=cp.CLARABEL, accept_unknown=True, **CLARABEL_OPTS)
-            except cp.error.SolverError as exc:
-                raise PlanningError(f"Clarabel failed on the {self.variant} problem (N={N}): {exc}") from None
-            total_compile += float(prob.compilation_time or 0.0)
-            total_solve += float(prob.solver_stats.solve_time or 0.0)
-            iters += int(prob.solver_stats.num_iters or 0)
-            sm = prob.size_metrics
-            sizes = {"variables": int(sm.num_scalar_variables), "equalities": int(sm.num_scalar_eq_constr),
-                     "inequalities": int(sm.num_scalar_leq_constr), "cones": 2 * N}
-            if prob.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
-                why = _diagnose_infeasible(s, A1, A4, tm, accel)
+        solve_s = 0.0
+        iters = restorations = repairs = 0
+        statuses: list[str] = []
+        refine = False  # Clarabel's iterative refinement: off (2x faster) until a solve fails the checks
+        polished = 0
+        for _ in range(MAX_SOLVES):
+            sol, sizes = self._solve(g, scale, acc_scale, restored, b0, refine)
+            solve_s += sol.solve_s
+            iters += sol.iterations
+            statuses.append(sol.status)
+            if sol.status in ("PrimalInfeasible", "AlmostPrimalInfeasible"):
+                why = _diagnose_infeasible(g.s, g.A[0], g.A[3], g.tm, g.prof is not None)
+                if repairs:
+                    why = f"after {repairs} servo-rate repairs the tightened limits admit no motion ({why})"
                 raise PlanningError(f"{self.variant} plan infeasible: {why}")
-            if prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE, cp.USER_LIMIT) or var["a"].value is None:
-                raise PlanningError(f"{self.variant} plan failed: solver status {prob.status!r} (N={N})")
-            a, b, c, d = (np.asarray(var[k].value, float) for k in "abcd")
+            if sol.status not in ("Solved", "AlmostSolved", "InsufficientProgress", "MaxIterations"):
+                raise PlanningError(f"{self.variant} plan failed: Clarabel status {sol.status} (N={N})")
+            a, b, c, d = (sol.x[i * N:(i + 1) * N].copy() for i in range(4))
             b = np.maximum(b, 0.0)
             b[[0, -1]] = 0.0  # fixed by equality constraints; drop the solver's 1e-12 residue
             c[[0, -1]] = 0.0
             rb = np.sqrt(b)
-            tau = A1 * a[:, None] + A2 * b[:, None] + A3 * rb[:, None] + A4
-            gap = np.abs(c - rb)
-            ratio = float(np.max(np.abs(tau) / tm))
-            over = np.max(np.abs(tau) / tm, axis=1) > 1 + TORQUE_TOL
-            new = ((rb - c > SLACK_REL * rb) | over) & (rb - c > 0) & ~slack
-            new[[0, -1]] = False
-            if not new.any() or restorations >= MAX_RESTORATIONS:
+            slack = (rb - c > GAP_TOL) & ~restored
+            slack[[0, -1]] = False
+            # the servo check uses the real torque (s_dot = sqrt(b)), valid on a slack solve too,
+            # so a restoration and a repair share the next solve
+            over = None if cfg.servo_period is None else servo_violations(path, robot, g, cfg, a, b)
+            if slack.any() or over is not None:
+                if slack.any():
+                    restored |= slack
+                    restorations += 1
+                if over is not None:
+                    _tighten(scale, acc_scale, over)
+                    repairs += 1
+                b0 = np.where(restored, np.maximum(b, 1e-12), 0.0)
+                continue
+            measures = _exactness(g, a, b, c)
+            if measures["ok"]:
                 break
-            # Relaxation slack (ANCHORS fact 3): bound sqrt(b) by its tangent at b0 there.
-            slack |= new
-            b0 = np.where(slack, np.maximum(b, 1e-12), 0.0)
-            restorations += 1
-        gap_max = float(gap.max())
-        if gap_max > GAP_TOL or ratio > 1 + TORQUE_TOL:
-            k = int(np.argmax(gap))
+            if not refine:  # polish: the same problem with iterative refinement
+                refine = True
+                polished += 1
+                continue
             raise PlanningError(
-                f"{self.variant} plan not exactly feasible after {restorations} restorations: "
-                f"max |c - sqrt(b)| = {gap_max:.3g} at s = {s[k]:.4f}, max |tau/tau_max| = {ratio:.6f}"
-            )
-        plan = Plan(path=path, variant=self.variant, config=cfg, s=s, a=a, b=b, c=c, d=d, tau=tau,
-                    t=np.zeros(N), t_f=0.0, status=str(prob.status), solve_s=total_solve,
-                    compile_s=total_compile, iterations=iters, restorations=restorations,
-                    gap_c_sqrt_b=gap_max, feas_residual=0.0, torque_ratio=ratio, sizes=sizes)
-        plan.t = plan.segment_times()
-        plan.t_f = float(plan.t[-1])
-        plan.feas_residual = feasibility_residual(plan, robot)
-        return plan
+                f"{self.variant} plan not exactly feasible (Clarabel status {sol.status}, N={N}): "
+                f"max |c - sqrt(b)| = {measures['gap']:.3g}, eq. (2.21) residual {measures['eq']:.3g}, "
+                f"max |tau / tau_max| = {measures['ratio']:.7f}")
+        else:
+            raise PlanningError(f"{self.variant} plan not exactly feasible at the servo rate after {MAX_SOLVES} "
+                                f"solves ({restorations} restorations, {repairs} repairs, N={N})")
+        tau = g.A[0] * a[:, None] + g.A[1] * b[:, None] + g.A[2] * rb[:, None] + g.A[3]
+        t = grid_times(g.s, a, b)
+        plan = Plan(path=path, variant=self.variant, config=cfg, s=g.s, a=a, b=b, c=c, d=d, tau=tau, t=t,
+                    t_f=float(t[-1]), status=statuses[-1] + (" (polished)" if polished else ""),
+                    solve_s=solve_s, compile_s=0.0, iterations=iters,
+                    restorations=restorations, gap_c_sqrt_b=measures["gap"], feas_residual=float("nan"),
+                    torque_ratio=measures["ratio"], sizes=sizes, repairs=repairs)
+        return replace(plan, feas_residual=feasibility_residual(plan, robot))
 
-    def _build(self, s, A1, A2, A3, A4, dh, ddh, tm, slack, b0, b_max=None):
+    def _grid(self, path: JointPath, robot: Robot, N: int) -> _Grid:
         cfg = self.config
-        N, n = A1.shape
-        a, b, c, d = cp.Variable(N), cp.Variable(N), cp.Variable(N), cp.Variable(N)
-        var = {"a": a, "b": b, "c": c, "d": d}
-        Sa, Sb = _rows(A1 / tm), _rows(A2 / tm)
-        a3 = A3 / tm
-        a3p, a3m = np.maximum(a3, 0), np.maximum(-a3, 0)
-        m = slack[:, None]
-        rb0 = np.sqrt(b0)[:, None]
-        inv = np.where(m, 1.0 / (2 * np.maximum(rb0, 1e-12)), 0.0)
-        Sc_up = _rows(np.where(m, -a3m, a3))
-        Sc_lo = _rows(np.where(m, a3p, a3))
-        Sbt_up = _rows(a3p * inv)
-        Sbt_lo = _rows(-a3m * inv)
-        k_up = ((A4 / tm) + np.where(m, a3p * rb0 / 2, 0.0)).ravel()
-        k_lo = ((A4 / tm) - np.where(m, a3m * rb0 / 2, 0.0)).ravel()
-        base = Sa @ a + Sb @ b
-        cons = [
-            base + Sc_up @ c + Sbt_up @ b + k_up <= 1.0,
-            base + Sc_lo @ c + Sbt_lo @ b + k_lo >= -1.0,
-            b[0] == 0, b[N - 1] == 0, c[0] == 0, c[N - 1] == 0,
-            b[1:] - b[:-1] == cp.multiply(np.diff(s), a[1:] + a[:-1]),
-            cp.SOC(b + 1, cp.vstack([2 * c, b - 1])),
-        ]
-        if b_max is not None:  # at the points, and at the segment midpoints of the quadratic b(s)
+        s = np.linspace(0.0, 1.0, N)
+        tm = robot.tau_max if cfg.tau_max is None else np.asarray(cfg.tau_max, float)
+        A = path_coefficients(path, robot, s, cfg.viscous, cfg.coulomb)
+        tau_e = np.asarray(END_TAU)
+        s_end = np.concatenate([s[0] + (s[1] - s[0]) * tau_e, s[-1] - (s[-1] - s[-2]) * tau_e])
+        Ae = path_coefficients(path, robot, s_end, cfg.viscous, cfg.coulomb)
+        end = tuple(v.reshape(2, len(tau_e), -1) for v in (*Ae, path.dh(s_end), path.ddh(s_end)))
+        b_max = speed_bound(path, robot, s) if cfg.speed_limits else None
+        prof = accel_profile(s, cfg) if isinstance(cfg, AccelConfig) else None
+        return _Grid(s, A, end, path.dh(s), path.ddh(s), tm, b_max, prof)
+
+    def _solve(self, g: _Grid, scale: np.ndarray, acc_scale: np.ndarray, restored: np.ndarray,
+               b0: np.ndarray, refine: bool) -> tuple[socp.Solution, dict[str, int]]:
+        cfg = self.config
+        s = g.s
+        N, n = g.A[0].shape
+        jerk = isinstance(cfg, JerkConfig) and cfg.lam > 0
+        nvar = 4 * N + ((N - 1) * n if jerk else 0)
+        A1, A2, A3, A4 = g.A
+        L = g.tm * scale  # (N, n) torque limit per point
+        K = np.repeat(np.arange(N), n)
+        parts = [socp.Rows(socp.point_rows(A1 / L, 0, nvar) + socp.point_rows(A2 / L, N, nvar),
+                           (A3 / L).ravel(), K, (1 - A4 / L).ravel()),
+                 socp.Rows(-socp.point_rows(A1 / L, 0, nvar) - socp.point_rows(A2 / L, N, nvar),
+                           (-A3 / L).ravel(), K, (1 + A4 / L).ravel())]
+        if cfg.servo_period is not None:
+            parts += _end_rows(g, scale, acc_scale, nvar, cfg)
+        if g.b_max is not None:  # at the points, and at the segment midpoints of the quadratic b(s)
             ds = np.diff(s)
-            b_mid = (b[1:] + b[:-1]) / 2 + cp.multiply(ds / 4, a[:-1] - a[1:])
-            cons += [b <= b_max, b_mid <= np.minimum(b_max[1:], b_max[:-1])]
+            j = np.arange(N - 1)
+            mid = sp.csr_matrix((np.concatenate([np.full(N - 1, 0.5), np.full(N - 1, 0.5), ds / 4, -ds / 4]),
+                                 (np.tile(j, 4), np.concatenate([N + j, N + j + 1, j, j + 1]))),
+                                shape=(N - 1, nvar))
+            pts = sp.csr_matrix((np.ones(N), (np.arange(N), N + np.arange(N))), shape=(N, nvar))
+            parts += [socp.Rows(pts, np.zeros(N), np.zeros(N, int), g.b_max),
+                      socp.Rows(mid, np.zeros(N - 1), np.zeros(N - 1, int), np.minimum(g.b_max[1:], g.b_max[:-1]))]
+        q = np.zeros(nvar)
         w, P = _objective_weights(s, cfg.alpha)
-        cP, dP = P @ c, P @ d
-        cons.append(cp.SOC(cP + dP, cp.vstack([2 * np.ones(N), cP - dP])))
-        obj = w @ d
-        if isinstance(cfg, AccelConfig):
+        q[3 * N:4 * N] = w
+        if g.prof is not None:
             qm = np.asarray(cfg.qdd_max, float)
-            H1, H2 = _rows(dh / qm), _rows(ddh / qm)
-            qdd = H1 @ a + H2 @ b
-            bound = np.repeat(accel_profile(s, cfg), n)
-            cons += [qdd <= bound, qdd >= -bound]
-            if isinstance(cfg, JerkConfig) and cfg.lam > 0:
-                e = cp.Variable((N - 1) * n)
-                var["e"] = e
-                jerk = qdd[n:] - qdd[:-n]
-                cons += [jerk <= e, -jerk <= e]
-                obj = obj + cfg.lam * cp.sum(e)
-        return cp.Problem(cp.Minimize(obj), cons), var
+            Q = socp.point_rows(g.dh / qm, 0, nvar) + socp.point_rows(g.ddh / qm, N, nvar)
+            bound = (g.prof[:, None] * acc_scale).ravel()
+            z = np.zeros(N * n)
+            parts += [socp.Rows(Q, z, K, bound), socp.Rows(-Q, z, K, bound)]
+            if jerk:
+                m = (N - 1) * n
+                E = sp.hstack([sp.csr_matrix((m, 4 * N)), sp.identity(m, format="csr")]).tocsr()
+                J = (Q[n:] - Q[:-n]).tocsr()
+                zj, kj = np.zeros(m), np.zeros(m, int)
+                parts += [socp.Rows(J - E, zj, kj, zj), socp.Rows(-J - E, zj, kj, zj)]
+                q[4 * N:] = cfg.lam
+        rows = socp.stack_rows(parts)
+        M, r = socp.apply_sqrt_terms(rows, N, restored, b0)
+        A_eq = socp.equality_rows(s, nvar)
+        A_soc, rhs_soc = socp.cone_rows(N, nvar, P)
+        sizes = {"variables": nvar, "equalities": A_eq.shape[0], "inequalities": M.shape[0], "cones": 2 * N}
+        return socp.solve(q, A_eq, M, r, A_soc, rhs_soc, refine), sizes
+
+
+def _end_rows(g: _Grid, scale: np.ndarray, acc_scale: np.ndarray, nvar: int,
+              cfg: TimeOptimalConfig) -> list[socp.Rows]:
+    """Torque (and acceleration) rows of the end segments in their constant-``s_ddot`` reading.
+
+    First segment: ``b = b_1 tau``, ``s_ddot = b_1 / (2 ds)``; last: ``b = b_{N-2} tau``,
+    ``s_ddot = -b_{N-2} / (2 ds)``, with ``tau`` the fraction from the rest end.
+    """
+    s = g.s
+    N, n = g.A[0].shape
+    tau = np.asarray(END_TAU)[:, None]
+    out = []
+    for side, (k_in, k_rest, sgn) in enumerate(((1, 0, 1.0), (N - 2, N - 1, -1.0))):
+        ds = abs(s[k_in] - s[k_rest])
+        A1, A2, A3, A4, dh, ddh = (v[side] for v in g.end)
+        L = g.tm * np.minimum(scale[k_in], scale[k_rest])
+        coef_b = (sgn * A1 / (2 * ds) + A2 * tau) / L  # (T, n)
+        gam = (A3 * np.sqrt(tau)) / L
+        T = coef_b.size
+        cols = np.full(T, N + k_in)
+        Mb = sp.csr_matrix((coef_b.ravel(), (np.arange(T), cols)), shape=(T, nvar))
+        kk = np.full(T, k_in)
+        out += [socp.Rows(Mb, gam.ravel(), kk, (1 - A4 / L).ravel()),
+                socp.Rows(-Mb, -gam.ravel(), kk, (1 + A4 / L).ravel())]
+        if g.prof is not None:
+            qm = np.asarray(cfg.qdd_max, float)
+            bound = max(g.prof[k_in], g.prof[k_rest]) * np.minimum(acc_scale[k_in], acc_scale[k_rest])
+            cq = (sgn * dh / (2 * ds) + ddh * tau) / qm
+            Mq = sp.csr_matrix((cq.ravel(), (np.arange(T), cols)), shape=(T, nvar))
+            rb = np.broadcast_to(bound, cq.shape).ravel()
+            z = np.zeros(T)
+            out += [socp.Rows(Mq, z, kk, rb), socp.Rows(-Mq, z, kk, rb)]
+    return out
+
+
+def _exactness(g: _Grid, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> dict[str, float | bool]:
+    """The acceptance measures: relaxation gap, eq. (2.21) residual, torque ratio at the points."""
+    rb = np.sqrt(b)
+    tau = g.A[0] * a[:, None] + g.A[1] * b[:, None] + g.A[2] * rb[:, None] + g.A[3]
+    gap = float(np.max(np.abs(c - rb)))
+    eq = float(np.max(np.abs(np.diff(b) - np.diff(g.s) * (a[1:] + a[:-1]))) / max(1.0, float(b.max())))
+    ratio = float(np.max(np.abs(tau) / g.tm))
+    return {"gap": gap, "eq": eq, "ratio": ratio, "ok": gap <= GAP_TOL and eq <= EQ_TOL and ratio <= 1 + TORQUE_TOL}
+
+
+def servo_samples(t_f: float, Ts: float) -> tuple[np.ndarray, np.ndarray]:
+    """Tick times ``k Ts`` (``k < H``) and mid-tick times ``min((k + 1/2) Ts, t_f)`` of a reference, s."""
+    H = int(np.floor(t_f / Ts + 1e-9)) + 1
+    k = np.arange(H)
+    return Ts * k, np.minimum(Ts * (k + 0.5), t_f)
+
+
+def servo_violations(path: JointPath, robot: Robot, g: _Grid, cfg: TimeOptimalConfig, a: np.ndarray,
+                     b: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray]] | None:
+    """Samples at ``cfg.servo_period`` that break a limit, or None.
+
+    Returns ``(kind, segment, joint, ratio)`` groups: ``kind`` is ``"torque"`` (ticks and
+    mid-ticks, the plan's friction model) or ``"accel"`` (ticks, against ``qdd_max`` times the
+    larger profile value of the sample's segment); ``ratio`` is the overrun factor.
+    """
+    s = g.s
+    tg = grid_times(s, a, b)
+    t_tick, t_mid = servo_samples(float(tg[-1]), float(cfg.servo_period))
+    t_all = np.concatenate([t_tick, t_mid])
+    s_t, sd, sdd = time_law(s, a, b, t_all, tg)
+    A1, A2, A3, A4 = path_coefficients(path, robot, s_t, cfg.viscous, cfg.coulomb)
+    tau = A1 * sdd[:, None] + A2 * (sd**2)[:, None] + A3 * sd[:, None] + A4
+    seg = np.clip(np.searchsorted(s, s_t, side="right") - 1, 0, len(s) - 2)
+    out = []
+    r = np.abs(tau) / g.tm
+    k, i = np.nonzero(r > 1 + SERVO_TOL)
+    if k.size:
+        out.append(("torque", seg[k], i, r[k, i]))
+    if g.prof is not None:
+        m = len(t_tick)
+        qm = np.asarray(cfg.qdd_max, float)
+        ddq = path.ddh(s_t[:m]) * (sd[:m] ** 2)[:, None] + path.dh(s_t[:m]) * sdd[:m, None]
+        bound = np.maximum(g.prof[seg[:m]], g.prof[seg[:m] + 1])[:, None] * qm
+        ra = np.abs(ddq) / np.maximum(bound, 1e-300)
+        ra = np.where(np.abs(ddq) <= TORQUE_TOL * qm, 0.0, ra)  # zero bound, zero acceleration
+        k, i = np.nonzero(ra > 1 + SERVO_TOL)
+        if k.size:
+            out.append(("accel", seg[:m][k], i, ra[k, i]))
+    return out or None
+
+
+def _tighten(scale: np.ndarray, acc_scale: np.ndarray,
+             over: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]]) -> None:
+    """Tighten the limits of the ``2 REPAIR_REACH`` grid points around each violating sample by its overrun."""
+    for kind, seg, joint, ratio in over:
+        target = scale if kind == "torque" else acc_scale
+        f = 1.0 / (1.0 + REPAIR_GAIN * (ratio - 1.0)) - REPAIR_MARGIN
+        for d in range(-REPAIR_REACH + 1, REPAIR_REACH + 1):
+            k = np.clip(seg + d, 0, len(target) - 1)
+            np.minimum.at(target, (k, joint), target[k, joint] * f)
 
 
 def check_path(path: JointPath, robot: Robot, s: np.ndarray) -> None:

@@ -41,9 +41,9 @@ def out_dir(path: str) -> Path:
 
 def emit(data: dict, human: str, as_json: bool) -> None:
     """Print the JSON object or the human summary."""
-    from testbed.cli import _jsonable
+    from testbed.util import jsonable
 
-    print(json.dumps(_jsonable(data)) if as_json else human)
+    print(json.dumps(jsonable(data)) if as_json else human)
 
 
 def run_figure(run: Any, title: str, path: Path) -> Path:

@@ -13,7 +13,7 @@ import controllers
 from scenarios._common import emit, out_dir, parser
 from testbed import metrics, record, sim
 from testbed.plots import pyplot, save_png
-from testbed.scenario import default_plant, setup
+from testbed.study import default_plant, setup
 
 
 def main(argv: list[str] | None = None) -> int:

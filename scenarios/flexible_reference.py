@@ -19,7 +19,7 @@ from testbed import metrics, sim
 from testbed.flexible import deflection
 from testbed.plant import Plant, PlantConfig
 from testbed.plots import pyplot, save_png
-from testbed.scenario import setup
+from testbed.study import setup
 
 MIMO = ("atv", "pwa", "tvlqr")
 

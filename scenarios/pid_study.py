@@ -7,7 +7,7 @@ import sys
 from scenarios._common import emit, out_dir, parser, run_figure
 from testbed import metrics, record
 from testbed.errors import TestbedError
-from testbed.scenario import setup
+from testbed.study import setup
 
 FIGURE = {"time-optimal": "Fig. 2.5", "accel": "Fig. 3.3", "jerk": "Fig. 3.6"}
 
@@ -19,7 +19,7 @@ def main(variant: str, argv: list[str] | None = None) -> int:
     try:
         import controllers
         from testbed import sim
-        from testbed.scenario import default_plant
+        from testbed.study import default_plant
 
         st = setup(variant=variant)
         ctl = controllers.make("pid", st.robot, st.reference)

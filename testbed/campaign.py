@@ -173,7 +173,7 @@ _CACHE: dict[tuple, Any] = {}
 
 
 def _setup(model: str | None, reference: str) -> Any:
-    from testbed.scenario import setup
+    from testbed.study import setup
 
     key = ("setup", model, reference)
     if key not in _CACHE:

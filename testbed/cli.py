@@ -14,6 +14,7 @@ from typing import Any, NoReturn
 import numpy as np
 
 from testbed.errors import TestbedError
+from testbed.util import jsonable
 
 DEFAULT_MODEL = "models/m16ib.xml"
 # the main job: the thesis's three controllers, ATV and PWA also as the thesis's literal variants
@@ -38,21 +39,9 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        return obj.item()
-    return obj
-
-
 def _emit(args: argparse.Namespace, data: dict, human: str) -> None:
     if args.json:
-        print(json.dumps(_jsonable(data)))
+        print(json.dumps(jsonable(data)))
     else:
         print(human)
 
@@ -70,6 +59,7 @@ def cmd_info(args: argparse.Namespace) -> None:
     from testbed.robot import Robot
 
     r = Robot.load(_model(args))
+    r.require_arm()
     flange = r.rigid.frame_pose(r.home_q, "flange")[0]
     tcp = r.rigid.tcp(r.home_q)
     modes = r.locked_rotor_modes()
@@ -113,11 +103,11 @@ def _plan_data(plan: Any, robot: Any) -> dict:
 
 def cmd_plan(args: argparse.Namespace) -> None:
     import planners
-    from testbed.scenario import _path, _robot, log
+    from testbed.study import log, path_of, robot_of
 
     planners.make(args.variant, n=args.n)  # config errors (grid size, memory) before any work
-    robot = _robot(_model(args))
-    path = _path(_model(args), 1200)
+    robot = robot_of(_model(args))
+    path = path_of(_model(args))
     kw: dict[str, Any] = {"n": args.n, "viscous": not args.no_viscous, "coulomb": not args.no_coulomb,
                           "speed_limits": args.speed_limits}
     if args.variant == "jerk":
@@ -175,7 +165,7 @@ def _controllers_arg(value: str) -> list[str]:
 def _run_one(setup: Any, name: str, seed: int, progress: bool = True, options: dict | None = None) -> Any:
     import controllers
     from testbed import sim
-    from testbed.scenario import default_plant, log
+    from testbed.study import default_plant, log
 
     log(f"synthesizing {name} ...")
     ctl = controllers.make(name, setup.robot, setup.reference, **(options or {}).get(name, {}))
@@ -184,7 +174,7 @@ def _run_one(setup: Any, name: str, seed: int, progress: bool = True, options: d
 
 def cmd_simulate(args: argparse.Namespace) -> None:
     from testbed import metrics, record
-    from testbed.scenario import log, setup
+    from testbed.study import log, setup
 
     if args.rrd is not None:
         record.check_writable(args.rrd)
@@ -301,7 +291,7 @@ def cmd_identify(args: argparse.Namespace) -> None:
     from testbed import identify
     from testbed.robot import DEFAULT_MODEL as MODEL_FILE
     from testbed.robot import Robot
-    from testbed.scenario import log
+    from testbed.study import log
 
     path = Path(args.model) if _model(args) is not None else MODEL_FILE
     readme = path.parent / "README.md"
@@ -343,6 +333,9 @@ def _positive_int(value: str) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``testbed``."""
+    from planners.convex import TimeOptimalConfig
+
+    DEFAULT_N = TimeOptimalConfig.n  # noqa: N806 - the one default of the grid size
     p = _Parser(prog="testbed", description="FANUC M-16iB time-optimal planning and tracking testbed")
     sub = p.add_subparsers(dest="cmd", required=True, parser_class=_Parser)
 
@@ -371,9 +364,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--variant", choices=list(_planners()), default="jerk", help="planner variant (default jerk)")
     sp.add_argument("--lam", type=_lam_arg, default=0.02, help="jerk weight lambda, 1/(rad/s^3) scale "
                     "(jerk variant; default 0.02)")
-    sp.add_argument("--n", type=int, default=1200,
-                    help="grid size N: points on s in [0, 1] where the dynamics are enforced (default 1200). Time "
-                    "and memory grow about linearly: about 0.2 s (pure) to 0.8 s (jerk) and 70 MB at 1200")
+    sp.add_argument("--n", type=int, default=DEFAULT_N,
+                    help=f"grid size N: points on s in [0, 1] where the dynamics are enforced (default {DEFAULT_N}). "
+                    "Time and memory grow about linearly to N = 1200 and faster above: about 0.4 s (pure) to 1.1 s "
+                    "(jerk) and 70 MB at 1200, 3-11 s at 4800 (README, benchmarks)")
     sp.add_argument("--speed-limits", action="store_true", help="enforce the model's rated joint speeds")
     sp.add_argument("--no-viscous", action="store_true", help="drop viscous friction (Verscheure et al.)")
     sp.add_argument("--no-coulomb", action="store_true", help="drop Coulomb friction")
@@ -384,7 +378,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--controller", choices=list(_registry()), default="pid", help="default %(default)s")
     sp.add_argument("--variant", choices=["time-optimal", "accel", "jerk"], default="jerk")
     sp.add_argument("--lam", type=_lam_arg, default=0.02)
-    sp.add_argument("--n", type=int, default=1200)
+    sp.add_argument("--n", type=int, default=DEFAULT_N, help=f"planner grid size N (default {DEFAULT_N})")
     sp.add_argument("--seed", type=_seed_arg, default=0, help="plant mismatch seed (default 0)")
     sp.add_argument("--rrd", help="write a rerun recording here")
     sp.add_argument("--spawn", action="store_true", help="open the rerun viewer on the recording")
@@ -451,7 +445,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw = sp.add_subparsers(dest="what", required=True, parser_class=_Parser)
     sl = sw.add_parser("lambda", help="t_f against lambda (thesis Table 3.1 / Fig. 3.5)")
     common(sl)
-    sl.add_argument("--n", type=int, default=1200)
+    sl.add_argument("--n", type=int, default=DEFAULT_N, help=f"planner grid size N (default {DEFAULT_N})")
     sl.add_argument("--png", default="sweep_lambda.png", help="plot file (default %(default)s)")
     sl.set_defaults(func=cmd_sweep)
 

@@ -8,7 +8,7 @@ import numpy as np
 
 import controllers
 from testbed import metrics, record, sim, thesis
-from testbed.scenario import default_plant, log, setup
+from testbed.study import default_plant, log, setup
 
 THESIS_TABLE_5_1 = thesis.TABLE_5_1  # motor side rad (theta_1..6), Cartesian m (x, y, z)
 

@@ -664,7 +664,7 @@ def _setup(robot: Robot) -> tuple[Any, Any]:
     """Default plan and reference on ``robot``."""
     import planners
     from testbed.path import thesis_path
-    from testbed.scenario import DEFAULT_LAM, DEFAULT_N
+    from testbed.study import DEFAULT_LAM, DEFAULT_N
 
     plan = planners.make("jerk", lam=DEFAULT_LAM, n=DEFAULT_N).plan(thesis_path(robot, DEFAULT_N), robot)
     return plan, plan.sample(robot)
@@ -700,7 +700,7 @@ def rows_report(robot: Robot, ref: Any, seed: int = 0, names: Sequence[str] = ("
     """RMS rows of the controllers on the default plant, and their ratios to Table 5.1."""
     import controllers
     from testbed import metrics, sim
-    from testbed.scenario import default_plant
+    from testbed.study import default_plant
 
     out = {}
     for name in names:

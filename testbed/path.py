@@ -23,6 +23,7 @@ if TYPE_CHECKING:
 
 N_CONTROL = 33  # control points of the default path (thesis Fig. 2.1)
 MIN_SAMPLES = 4
+IK_SAMPLES = 1200  # IK points of the default joint path (its cubic spline's knots)
 
 
 def _check_s(s: np.ndarray) -> np.ndarray:
@@ -230,7 +231,7 @@ def solve_ik(
     return out
 
 
-def joint_path_from_cartesian(robot: Robot, path: CartesianPath, n: int = 1200) -> JointPath:
+def joint_path_from_cartesian(robot: Robot, path: CartesianPath, n: int = IK_SAMPLES) -> JointPath:
     """IK of ``path`` at ``n`` uniform values of s, then a cubic joint spline."""
     if n < MIN_SAMPLES:
         raise PathError(f"need at least {MIN_SAMPLES} IK samples, got n = {n}")
@@ -239,6 +240,6 @@ def joint_path_from_cartesian(robot: Robot, path: CartesianPath, n: int = 1200) 
     return JointPath.from_samples(s, solve_ik(robot, p, R, robot.home_q, s))
 
 
-def thesis_path(robot: Robot, n: int = 1200) -> JointPath:
+def thesis_path(robot: Robot, n: int = IK_SAMPLES) -> JointPath:
     """The default joint path: :func:`default_cartesian_path` through IK at ``n`` points."""
     return joint_path_from_cartesian(robot, default_cartesian_path(robot), n)

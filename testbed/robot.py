@@ -328,6 +328,22 @@ class Robot:
         except Exception as exc:  # pragma: no cover - pinocchio message
             raise ModelError(f"cannot build rigid model from {path}: {exc}") from None
 
+    ARM_FRAMES = ("flange", "imu", "tcp")  # what the studies (path, accelerometer, TCP tracker) use
+
+    def require_arm(self) -> None:
+        """Raise :class:`ModelError` unless this is a 6-joint arm with the frames the studies need.
+
+        The toy models (``models/toy_1dof.xml``, ``toy_2dof.xml``) load as plants but drive only
+        their own scenarios (``python -m scenarios.toy_1dof``).
+        """
+        missing = [f for f in self.ARM_FRAMES if not self.rigid.model.existFrame(f)]
+        if self.n != 6 or missing:
+            what = f"{self.n} joint{'s' if self.n != 1 else ''}"
+            what += f", no frame {', '.join(missing)}" if missing else ""
+            raise ModelError(f"model {self.path} has {what}: the testbed's studies need the 6-joint arm with frames "
+                             f"{', '.join(self.ARM_FRAMES)} (like models/m16ib.xml); the toy models run through "
+                             "python -m scenarios.toy_1dof / toy_2dof")
+
     @classmethod
     def load(cls, path: str | Path | None = None) -> Robot:
         """Load the MJCF (default ``models/m16ib.xml``) and derive the rigid twin."""

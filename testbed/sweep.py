@@ -6,7 +6,7 @@ import numpy as np
 
 import planners
 from testbed.plots import pyplot, save_png
-from testbed.scenario import _path, _robot, log
+from testbed.study import log, path_of, robot_of
 
 LAMBDAS = (0.0, 0.004, 0.008, 0.01, 0.02, 0.06, 0.1, 0.4, 0.8, 1.0)
 THESIS_T_F = (3.987, 4.034, 4.085, 4.110, 4.238, 4.887, 5.633, 8.478, 10.545, 11.331)
@@ -18,7 +18,7 @@ def sweep_lambda(model: str | None, n: int, png: str | None) -> tuple[dict, str]
         from testbed.artifacts import check_writable
 
         out = check_writable(png, "--png", (".png",))
-    robot, path = _robot(model), _path(model, 1200)
+    robot, path = robot_of(model), path_of(model)
     rows = []
     for i, lam in enumerate(LAMBDAS):
         plan = planners.make("jerk", lam=lam, n=n).plan(path, robot)

@@ -32,7 +32,18 @@ class Reference:
         Motor angle (rad), speed (rad/s), acceleration (rad/s^2).
     u_d : ndarray, shape (K, 6)
         Motor torque at the sample times, Nm: the rigid model's inverse dynamics of
-        ``(theta_d, dtheta_d, ddtheta_d)`` (friction included), exactly feasible.
+        ``(theta_d, dtheta_d, ddtheta_d)`` with full friction, so the reference is exactly
+        dynamically consistent with the controllers' model.
+
+    What is guaranteed. For a reference sampled from a :class:`Plan` whose planner had
+    ``servo_period = Ts`` (the default) and modelled full friction (the default):
+    ``|u_d|`` and ``|u_hold|`` stay within ``(1 + 1e-6) u_max`` at every moving tick, the
+    final partial tick included (the planner checks these very samples and repairs the
+    plan until they do), and for the acceleration variants ``|ddq|`` at every tick stays
+    within ``qdd_max`` times the larger profile value of the grid segment it falls in. With
+    ``servo_period=None`` the limits hold at the grid points only; with a plan that
+    models less friction, ``u_d`` (full friction) may exceed them. The hold samples carry
+    the gravity torque of the final pose.
     u_hold : ndarray, shape (K, 6)
         Feedforward to hold over tick k, Nm: the same inverse dynamics at mid-tick
         ``t_k + Ts/2``. A servo holds its torque for the whole period, so commanding
@@ -94,7 +105,7 @@ class Reference:
         return np.hstack([self.theta_d, self.dtheta_d])
 
 
-@dataclass
+@dataclass(frozen=True)
 class Plan:
     """The s-grid solution of a convex TOPP problem.
 
@@ -114,6 +125,10 @@ class Plan:
         ``max |c - sqrt(b)|``, ``max |tau - RNEA(q, dq, ddq)|`` (Nm), ``max |tau / tau_max|``.
     sizes : dict
         Scalar variables and equality / inequality / cone constraints of the last solve.
+    repairs : int
+        Solves repeated because the sampled reference broke a limit (servo-rate repairs).
+
+    A Plan is immutable and built complete by the planner.
     """
 
     path: JointPath
@@ -136,6 +151,7 @@ class Plan:
     feas_residual: float
     torque_ratio: float
     sizes: dict[str, int] | None = None
+    repairs: int = 0
 
     @property
     def n(self) -> int:
@@ -157,81 +173,16 @@ class Plan:
         """``h''(s) b + h'(s) a``, shape (N, 6)."""
         return self.path.ddh(self.s) * self.b[:, None] + self.path.dh(self.s) * self.a[:, None]
 
-    def _b_quad(self, j: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """``b`` on segment j at ``tau`` in [0, 1]: quadratic, eqs. (2.19)-(2.21)."""
-        ds = self.s[j + 1] - self.s[j]
-        return self.b[j] + 2 * ds * self.a[j] * tau + ds * (self.a[j + 1] - self.a[j]) * tau**2
-
-    def _linear_segments(self) -> np.ndarray:
-        """Segments read with linear ``b`` (constant pseudo-acceleration), shape (N-1,) bool.
-
-        Where a segment touches rest (``b = 0`` at one end) and ``a = 0`` there, as the
-        acceleration-limited variants force at s = 0 and 1, the quadratic ``b`` vanishes
-        like ``tau^2`` and would take infinite time to leave rest; there the segment is
-        read with constant pseudo-acceleration ``(b_{j+1} - b_j) / (2 ds_j)``, the mean of
-        ``a_j`` and ``a_{j+1}`` by eq. (2.21). Segments whose quadratic ``b`` dips below
-        zero are read the same way.
-        """
-        b0, b1 = self.b[:-1], self.b[1:]
-        small = np.minimum(b0, b1) <= 1e-9 * max(1.0, float(self.b.max()))
-        tau = np.linspace(0.0, 1.0, 9)
-        j = np.arange(self.n - 1)
-        neg = (self._b_quad(j[:, None], tau[None, :]) <= 0.0).any(axis=1)
-        return small | neg
-
-    def _t_within(self, j: np.ndarray, tau: np.ndarray, lin: np.ndarray) -> np.ndarray:
-        """Time from the start of segment j to ``tau`` (fraction), s."""
-        ds = self.s[j + 1] - self.s[j]
-        # linear b: exact for constant pseudo-acceleration
-        b0, b1 = np.maximum(self.b[j], 0.0), np.maximum(self.b[j + 1], 0.0)
-        bt = b0 + (b1 - b0) * tau
-        t_lin = 2 * ds * tau / np.maximum(np.sqrt(b0) + np.sqrt(np.maximum(bt, 0.0)), 1e-300)
-        # quadratic b: 8-point Gauss-Legendre of 1/sqrt(b) on [0, tau]
-        xg, wg = np.polynomial.legendre.leggauss(8)
-        x = 0.5 * tau[..., None] * (xg + 1.0)
-        bq = np.maximum(self._b_quad(j[..., None], x), 1e-300)
-        t_q = ds * 0.5 * tau * np.sum(wg / np.sqrt(bq), axis=-1)
-        return np.where(lin, t_lin, t_q)
-
     def segment_times(self) -> np.ndarray:
-        """Grid times ``t_k``, shape (N,), s, integrating ``dt = ds / sqrt(b(s))`` per segment."""
-        j = np.arange(self.n - 1)
-        dt = self._t_within(j, np.ones(self.n - 1), self._linear_segments())
-        return np.concatenate([[0.0], np.cumsum(dt)])
+        """Grid times ``t_k``, shape (N,), s (see :func:`grid_times`)."""
+        return grid_times(self.s, self.a, self.b)
 
     def s_of_t(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Path parameter, pseudo-speed and pseudo-acceleration at times ``t``, each (m,).
 
-        Inverts the per-segment time map by Newton's method (``dt/dtau = ds / sqrt(b)``),
-        so ``s_dot = sqrt(b(s))`` and ``s_ddot = a(s)``: the s-grid solution itself
-        (linear ``a``, quadratic ``b``), except on the segments of
-        :meth:`_linear_segments`.
+        See :func:`time_law`.
         """
-        t = np.asarray(t, float)
-        tg = self.segment_times()
-        lin_all = self._linear_segments()
-        j = np.clip(np.searchsorted(tg, t, side="right") - 1, 0, self.n - 2)
-        lin = lin_all[j]
-        T = tg[j + 1] - tg[j]
-        target = np.clip(t - tg[j], 0.0, T)
-        ds = self.s[j + 1] - self.s[j]
-        b0, b1 = np.maximum(self.b[j], 0.0), np.maximum(self.b[j + 1], 0.0)
-        abar = (b1 - b0) / (2 * ds)
-        # constant-acceleration guess, exact on linear segments
-        sig = np.sqrt(b0) * target + 0.5 * abar * target**2
-        tau = np.clip(sig / ds, 0.0, 1.0)
-        for _ in range(6):
-            q = ~lin
-            if not q.any():
-                break
-            f = self._t_within(j[q], tau[q], lin[q]) - target[q]
-            bq = np.maximum(self._b_quad(j[q], tau[q]), 1e-300)
-            tau[q] = np.clip(tau[q] - f * np.sqrt(bq) / ds[q], 0.0, 1.0)
-        s = self.s[j] + ds * tau
-        b_lin = b0 + (b1 - b0) * tau
-        sd = np.sqrt(np.maximum(np.where(lin, b_lin, self._b_quad(j, tau)), 0.0))
-        sdd = np.where(lin, abar, self.a[j] + (self.a[j + 1] - self.a[j]) * tau)
-        return s, sd, sdd
+        return time_law(self.s, self.a, self.b, t)
 
     def sample(self, robot: Robot, Ts: float = TS_DEFAULT, hold: float = HOLD_S, flexible: bool = False) -> Reference:
         """Sample the plan at the servo period, motor side, then hold the end pose.
@@ -262,6 +213,101 @@ class Plan:
         s_k, sd_k, sdd_k = self.s_of_t(t)
         h, dh, ddh = self.path.h(s_k), self.path.dh(s_k), self.path.ddh(s_k)
         return h, dh * sd_k[:, None], ddh * (sd_k**2)[:, None] + dh * sdd_k[:, None], np.sign(dh)
+
+
+def _b_quad(s: np.ndarray, a: np.ndarray, b: np.ndarray, j: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """``b`` on segment j at ``tau`` in [0, 1]: quadratic, eqs. (2.19)-(2.21)."""
+    ds = s[j + 1] - s[j]
+    return b[j] + 2 * ds * a[j] * tau + ds * (a[j + 1] - a[j]) * tau**2
+
+
+def linear_segments(s: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Segments read with linear ``b`` (constant pseudo-acceleration), shape (N-1,) bool.
+
+    Where a segment touches rest (``b = 0`` at one end), as every plan does at s = 0
+    and 1, the quadratic ``b`` may vanish like ``tau^2`` (``a = 0`` at rest, as the
+    acceleration-limited variants force) and take infinite time to leave rest; such a
+    segment is read with constant pseudo-acceleration ``(b_{j+1} - b_j) / (2 ds_j)``,
+    the mean of ``a_j`` and ``a_{j+1}`` by eq. (2.21). The planner constrains the torque
+    of this reading inside the end segments (planners.socp). Segments whose quadratic
+    ``b`` dips below zero are read the same way.
+    """
+    N = len(s)
+    b0, b1 = b[:-1], b[1:]
+    small = np.minimum(b0, b1) <= 1e-9 * max(1.0, float(b.max()))
+    tau = np.linspace(0.0, 1.0, 9)
+    j = np.arange(N - 1)
+    neg = (_b_quad(s, a, b, j[:, None], tau[None, :]) <= 0.0).any(axis=1)
+    return small | neg
+
+
+def _t_within(s: np.ndarray, a: np.ndarray, b: np.ndarray, j: np.ndarray, tau: np.ndarray,
+              lin: np.ndarray) -> np.ndarray:
+    """Time from the start of segment j to ``tau`` (fraction), s."""
+    ds = s[j + 1] - s[j]
+    # linear b: exact for constant pseudo-acceleration
+    b0, b1 = np.maximum(b[j], 0.0), np.maximum(b[j + 1], 0.0)
+    bt = b0 + (b1 - b0) * tau
+    t_lin = 2 * ds * tau / np.maximum(np.sqrt(b0) + np.sqrt(np.maximum(bt, 0.0)), 1e-300)
+    # quadratic b: 8-point Gauss-Legendre of 1/sqrt(b) on [0, tau]
+    xg, wg = np.polynomial.legendre.leggauss(8)
+    x = 0.5 * tau[..., None] * (xg + 1.0)
+    bq = np.maximum(_b_quad(s, a, b, j[..., None], x), 1e-300)
+    t_q = ds * 0.5 * tau * np.sum(wg / np.sqrt(bq), axis=-1)
+    return np.where(lin, t_lin, t_q)
+
+
+def grid_times(s: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Grid times ``t_k``, shape (N,), s, integrating ``dt = ds / sqrt(b(s))`` per segment."""
+    j = np.arange(len(s) - 1)
+    dt = _t_within(s, a, b, j, np.ones(len(s) - 1), linear_segments(s, a, b))
+    return np.concatenate([[0.0], np.cumsum(dt)])
+
+
+def time_law(s: np.ndarray, a: np.ndarray, b: np.ndarray, t: np.ndarray,
+             tg: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Path parameter, pseudo-speed and pseudo-acceleration at times ``t``, each (m,).
+
+    Inverts the per-segment time map by Newton's method (``dt/dtau = ds / sqrt(b)``),
+    so ``s_dot = sqrt(b(s))`` and ``s_ddot = a(s)``: the s-grid solution itself
+    (linear ``a``, quadratic ``b``), except on the segments of :func:`linear_segments`.
+
+    Parameters
+    ----------
+    s, a, b : ndarray, shape (N,)
+        The grid solution.
+    t : ndarray, shape (m,)
+        Times, s (clipped to ``[0, t_f]``).
+    tg : ndarray, shape (N,), optional
+        :func:`grid_times`, if already known.
+    """
+    t = np.asarray(t, float)
+    tg = grid_times(s, a, b) if tg is None else tg
+    lin_all = linear_segments(s, a, b)
+    N = len(s)
+    j = np.clip(np.searchsorted(tg, t, side="right") - 1, 0, N - 2)
+    lin = lin_all[j]
+    T = tg[j + 1] - tg[j]
+    target = np.clip(t - tg[j], 0.0, T)
+    ds = s[j + 1] - s[j]
+    b0, b1 = np.maximum(b[j], 0.0), np.maximum(b[j + 1], 0.0)
+    abar = (b1 - b0) / (2 * ds)
+    # constant-acceleration guess, exact on linear segments
+    sig = np.sqrt(b0) * target + 0.5 * abar * target**2
+    tau = np.clip(sig / ds, 0.0, 1.0)
+    for _ in range(6):
+        q = ~lin
+        if not q.any():
+            break
+        f = _t_within(s, a, b, j[q], tau[q], lin[q]) - target[q]
+        bq = np.maximum(_b_quad(s, a, b, j[q], tau[q]), 1e-300)
+        tau[q] = np.clip(tau[q] - f * np.sqrt(bq) / ds[q], 0.0, 1.0)
+    s_t = s[j] + ds * tau
+    b_lin = b0 + (b1 - b0) * tau
+    sd = np.sqrt(np.maximum(np.where(lin, b_lin, _b_quad(s, a, b, j, tau)), 0.0))
+    sdd = np.where(lin, abar, a[j] + (a[j + 1] - a[j]) * tau)
+    return s_t, sd, sdd
+
 
 
 def reference_from_trajectory(

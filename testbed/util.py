@@ -52,3 +52,16 @@ def check_psd(name: str, W: np.ndarray, strict: bool = False) -> np.ndarray:
         kind = "positive definite" if strict else "positive semidefinite"
         raise ConfigError(f"{name} is not {kind}: smallest eigenvalue {lam:.3g}")
     return W
+
+
+def jsonable(obj: object) -> object:
+    """``obj`` with numpy arrays and scalars turned into lists and Python numbers (for JSON)."""
+    if isinstance(obj, dict):
+        return {k: jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return obj.item()
+    return obj

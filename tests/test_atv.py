@@ -106,6 +106,27 @@ def discrete_feasible_reference(robot, ref, n_ticks):
                    u_d=u, u_hold=u, q_d=x[:, :6] / G, H=n_ticks)
 
 
+def test_v_k_and_w_k_measure_the_reference_infeasibility(robot, plan_of):
+    """Perturb one speed sample of a discrete-feasible reference by delta: eq. (4.12) must give
+    w_k = -delta at that tick (v_k = 0: positions untouched), and nothing at the ticks before."""
+    ref = discrete_feasible_reference(robot, plan_of("jerk").sample(robot), 600)
+    k0, delta = 300, np.array([0.02, -0.01, 0.03, 0.0, 0.05, -0.04])  # rad/s, motor side
+    dtheta = ref.dtheta_d.copy()
+    dtheta[k0 + 1] += delta
+    bad = replace(ref, dtheta_d=dtheta)
+    ctl = controllers.make("atv", robot, bad, drop_alpha=(), velocity="exact", discretization="euler",
+                           coupling="full")
+    v, w = ctl.vw[:, :6], ctl.vw[:, 6:]
+    assert np.allclose(w[k0], -delta, atol=1e-9)
+    assert np.max(np.abs(v[k0])) < 1e-9
+    assert np.max(np.abs(ctl.vw[:k0])) < 1e-9  # the ticks before are still feasible
+    assert np.max(np.abs(w[k0 + 1])) > 0.5 * np.abs(delta).max()  # and the next tick pays the way back
+    # the exact (ZOH) discretization sees the same defect at the same tick, to first order in Ts
+    zoh = [controllers.make("atv", robot, r, drop_alpha=(), velocity="exact", discretization="zoh",
+                            coupling="full").vw for r in (ref, bad)]
+    assert np.allclose(zoh[1][k0, 6:] - zoh[0][k0, 6:], -delta, atol=0.05 * np.abs(delta).max())
+
+
 def test_closed_loop_on_the_discrete_model(robot, plan_of):
     """Plant = the discrete model (4.5), reference feasible for it: the ATV law tracks to numerical
     noise from an exact start, and regulates an initial offset away."""

@@ -23,6 +23,9 @@ CLI_CASES = [
     (["plan", "--n", "1000000000"], "GiB"),
     (["plan", "--n", "x"], "invalid int value"),
     (["plan", "--variant", "accel", "--lam", "0.5"], "jerk variant only"),
+    (["info", "--model", "models/toy_1dof.xml"], "need the 6-joint arm"),
+    (["plan", "--model", "models/toy_1dof.xml"], "need the 6-joint arm"),
+    (["compare", "--model", "models/toy_2dof.xml"], "need the 6-joint arm"),
     (["simulate", "--controller", "lqg"], "invalid choice"),
     (["simulate", "--seed", "-1"], "seed must be non-negative"),
     (["simulate", "--rrd", ""], "empty path"),
@@ -76,13 +79,15 @@ def test_cli_bad_input(tmp_path, args, needle):
 
 
 def _ref():
-    from testbed.scenario import setup
+    from testbed.study import setup
 
     return setup().reference
 
 
 API_CASES = [
     (lambda: planners.make("jerk", lam=-1), ConfigError, "lam"),
+    (lambda: planners.make("accel", servo_period=0.0), ConfigError, "servo_period"),
+    (lambda: planners.make("accel", servo_period="1ms"), ConfigError, "servo_period"),
     (lambda: planners.make("jerk", n=3), ConfigError, "grid size"),
     (lambda: planners.make("warp"), ConfigError, "unknown planner variant"),
     (lambda: planners.make("jerk", foo=1), ConfigError, "no option"),

@@ -44,7 +44,7 @@ def test_resume_reuses_rows(tmp_path):
     # the engine's results equal a direct run of the same plant
     import controllers
     from testbed import metrics, sim
-    from testbed.scenario import default_plant, setup
+    from testbed.study import default_plant, setup
     st = setup()
     run = sim.run(default_plant(st.robot, 3), controllers.make("pid", st.robot, st.reference), st.reference)
     row = next(r for r in r2.rows if r["seed"] == 3)

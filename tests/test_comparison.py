@@ -17,7 +17,7 @@ from scenarios.coupling_ablation import ablation
 from testbed import budget, identify, metrics, sim, thesis
 from testbed.plant import EXACT, Plant
 from testbed.robot import Robot
-from testbed.scenario import setup
+from testbed.study import setup
 from testbed.trajectory import Reference
 
 
@@ -142,7 +142,7 @@ def test_budget_first_step_is_a_direct_exact_run(st, tmp_path):
         assert data["controllers"][name]["rms_xyz"][0] == r["rms_xyz"].tolist()
         # the last step is the default plant
         ctl2 = controllers.make(name, st.robot, st.reference)
-        from testbed.scenario import default_plant
+        from testbed.study import default_plant
         r2 = metrics.rms(sim.run(default_plant(st.robot, 0), ctl2, st.reference))
         assert data["controllers"][name]["rms_theta"][-1] == r2["rms_theta"].tolist()
 

@@ -15,7 +15,7 @@ from testbed.errors import ReferenceError_
 from testbed.flexible import deflection, flexible_reference
 from testbed.plant import Plant, PlantConfig
 from testbed.robot import Robot
-from testbed.scenario import setup
+from testbed.study import setup
 
 # one flexible joint: a pendulum link on a spring, its rotor driven through gear G (Spong's model)
 SPONG = """<mujoco><compiler angle="radian"/><option timestep="0.0001" integrator="RK4"/>

@@ -15,7 +15,7 @@ from testbed import identify as ident
 from testbed import thesis
 from testbed.errors import TestbedError
 from testbed.robot import Robot
-from testbed.scenario import setup
+from testbed.study import setup
 
 
 @pytest.fixture(scope="module")

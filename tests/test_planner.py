@@ -24,8 +24,14 @@ def test_exactness_at_1200(plan_of, robot, variant):
     assert p.gap_c_sqrt_b <= 1e-6
     assert p.feas_residual <= 1e-6 * robot.tau_max.max()
     assert np.all(np.abs(p.tau) <= robot.tau_max * (1 + 1e-6))
-    # the plan's tau is the real torque with s_dot = sqrt(b), recomputed independently
-    assert np.max(np.abs(full_model_torque(p, robot) - p.tau)) < 1e-9 * robot.tau_max.max()
+    # the plan's tau is the real torque with s_dot = sqrt(b): recomputed here by RNEA on the
+    # motion itself (q, dq, ddq at the grid), not through the planner's coefficients a1..a4
+    rm = robot.rigid
+    q, dh, ddh = p.path.h(p.s), p.path.dh(p.s), p.path.ddh(p.s)
+    dq, ddq = dh * np.sqrt(p.b)[:, None], ddh * p.b[:, None] + dh * p.a[:, None]
+    for k in range(1, p.n - 1, 7):
+        tau = rm.rnea(q[k], dq[k], ddq[k], friction=False) + rm.D_v * dq[k] + rm.F_C * np.sign(dh[k])
+        assert np.allclose(tau, p.tau[k], rtol=0, atol=1e-9 * robot.tau_max.max()), k
 
 
 def test_variant_relations(plan_of):
@@ -65,7 +71,8 @@ def random_smooth_path(robot, seed: int) -> JointPath:
 def test_peer_agreement_with_toppra(robot, path, which):
     pytest.importorskip("toppra")
     jp = path if which == "default" else random_smooth_path(robot, which)
-    ours = planners.make("time-optimal", viscous=False, n=1200).plan(jp, robot).t_f
+    # like for like: both grid-only (toppra does not check between its grid points)
+    ours = planners.make("time-optimal", viscous=False, n=1200, servo_period=None).plan(jp, robot).t_f
     peer = toppra_time(jp, robot, 1200)
     assert abs(ours - peer) / peer < 0.005, (ours, peer)
 
@@ -93,8 +100,9 @@ def test_reference_is_consistent_and_feasible(plan_of, robot):
     fd = (ref.theta_d[2:H] - ref.theta_d[: H - 2]) / (2 * Ts)
     scale = np.abs(ref.dtheta_d[:H]).max(0)
     assert np.max(np.abs(fd - ref.dtheta_d[1 : H - 1]) / scale) < 2e-3
-    # between grid points the sampled torque stays within the limits up to interpolation
-    assert np.max(np.abs(ref.u_d) / robot.u_max) < 1.002
+    # between grid points too: the planner repairs the plan at the servo rate (issue 13)
+    assert np.max(np.abs(ref.u_d) / robot.u_max) <= 1 + 1e-6
+    assert np.max(np.abs(ref.u_hold) / robot.u_max) <= 1 + 1e-6
     # the plan's grid torque and the sampled torque agree at the grid times
     assert np.all(np.diff(p.t) > 0) and p.t[-1] == pytest.approx(p.t_f)
 

@@ -45,14 +45,23 @@ def test_point_selection_is_the_first_crossing(robot, plan_of, pwa):
 
 
 def test_membership_S_form_equals_R_form(pwa):
+    """Points on rays through the centre at known ellipsoidal radii: inside below 1, outside above."""
     rng = np.random.default_rng(0)
+    counts = {True: 0, False: 0}
     for i in rng.choice(pwa.L, 10, replace=False):
+        w, V = np.linalg.eigh(pwa.R[i])
+        half = (V * np.sqrt(w)) @ V.T  # R^(1/2): maps the unit ball onto E_i - xc_i
         Rinv = np.linalg.inv(pwa.R[i])
-        for _ in range(50):
-            x = pwa.xc[i] + rng.standard_normal(12) * np.sqrt(np.diag(pwa.R[i]))
-            in_R = (x - pwa.xc[i]) @ Rinv @ (x - pwa.xc[i]) <= 1
-            in_S = np.linalg.norm(pwa.S[i] @ x + pwa.s[i]) <= 1
-            assert in_R == in_S
+        for radius in (0.0, 0.3, 0.9, 0.999, 1.001, 1.5, 4.0):
+            z = rng.standard_normal(12)
+            x = pwa.xc[i] + radius * half @ (z / np.linalg.norm(z))
+            d_R = (x - pwa.xc[i]) @ Rinv @ (x - pwa.xc[i])
+            d_S = np.linalg.norm(pwa.S[i] @ x + pwa.s[i])
+            assert d_R == pytest.approx(radius**2, rel=1e-6, abs=1e-12)  # the construction's radius
+            assert d_S == pytest.approx(radius, rel=1e-6, abs=1e-12)
+            assert (d_R <= 1) == (d_S <= 1) == (radius < 1)
+            counts[radius < 1] += 1
+    assert counts[True] == 40 and counts[False] == 30  # both sides sampled
 
 
 def test_ellipsoid_axes():

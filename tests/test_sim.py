@@ -64,7 +64,10 @@ def test_thesis_findings_pure_vs_jerk_under_pid(run_of, robot):
         m = max(1, H // 20)
         e = np.abs(run.reference.theta_d[:H] - run.theta[:H]) / robot.u_max
         return float(np.r_[e[:m], e[H - m:H]].max())
-    assert ends(pure) > 2 * ends(jerk)
+    # Round 1 measured > 2x here; most of that was the pure plan's last tick (a -88,000 rad/s^2
+    # deceleration, 48x u_max) that the servo-rate repair of issue 13 removed. The finding
+    # that remains: the pure plan's ends are still tracked worse (1.7x measured).
+    assert ends(pure) > ends(jerk)
 
 
 def test_determinism_same_seed_bitwise(robot, plan_of):

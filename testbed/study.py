@@ -12,6 +12,7 @@ from functools import lru_cache
 from pathlib import Path
 
 import planners
+from planners.convex import TimeOptimalConfig
 from testbed.path import JointPath, thesis_path
 from testbed.plant import Plant, PlantConfig
 from testbed.robot import Robot
@@ -19,7 +20,7 @@ from testbed.trajectory import Plan, Reference
 
 DEFAULT_VARIANT = "jerk"
 DEFAULT_LAM = 0.02
-DEFAULT_N = 1200
+DEFAULT_N = TimeOptimalConfig.n  # planner grid size
 DEFAULT_SEED = 0
 
 
@@ -29,13 +30,17 @@ def log(msg: str) -> None:
 
 
 @lru_cache(maxsize=4)
-def _robot(path: str | None) -> Robot:
-    return Robot.load(path)
+def robot_of(model: str | None) -> Robot:
+    """The arm of model file ``model`` (None: the shipped model), cached; refuses the toy models."""
+    robot = Robot.load(model)
+    robot.require_arm()
+    return robot
 
 
 @lru_cache(maxsize=4)
-def _path(path: str | None, n: int) -> JointPath:
-    return thesis_path(_robot(path), n)
+def path_of(model: str | None) -> JointPath:
+    """The default joint path of :func:`robot_of` (IK at ``IK_SAMPLES`` points), cached."""
+    return thesis_path(robot_of(model))
 
 
 @dataclass
@@ -62,8 +67,8 @@ def setup(model: str | Path | None = None, variant: str = DEFAULT_VARIANT, lam: 
 
         raise ConfigError(f"reference must be one of {REFERENCES}, got {reference!r}")
     key = None if model is None else str(model)
-    robot = _robot(key)
-    path = _path(key, DEFAULT_N)
+    robot = robot_of(key)
+    path = path_of(key)
     kw: dict[str, object] = {"n": n, "viscous": viscous}
     if reference == "flexible":  # keep the flexible feedforward within the motor limits
         from testbed.flexible import FLEX_MARGIN

@@ -1,0 +1,155 @@
+"""The convex TOPP problem assembled directly for Clarabel (scipy.sparse, no cvxpy).
+
+Clarabel solves ``min q'x  s.t.  A x + s = rhs, s in K``. The variables are stacked as
+``x = [a, b, c, d, e]`` (``e``: jerk bounds, jerk variant only) on the grid
+``s_0 = 0 < ... < s_{N-1} = 1``; the rows are
+
+- zero cone: ``b_0 = b_{N-1} = c_0 = c_{N-1} = 0`` and eq. (2.21),
+  ``b_{k+1} - b_k = ds_k (a_k + a_{k+1})``;
+- nonnegative cone, every row written ``row @ x + gamma sqrt(b_k) <= r``: the torque limits
+  (eq. 2.10, scaled by ``tau_max``), the acceleration limits (3.5), the rated speeds, the
+  jerk bounds (3.13);
+- second-order cones: ``c_k^2 <= b_k`` as ``||(2 c_k, b_k - 1)|| <= b_k + 1`` and
+  ``c_k d_k >= 1`` as ``||(2, c_k - d_k)|| <= c_k + d_k`` (on the end-segment points of
+  eq. 2.22, via the map ``P``).
+
+A term ``gamma sqrt(b_k)`` (viscous friction) enters a row through the relaxation
+``c_k <= sqrt(b_k)``: as ``gamma c_k`` where that is conservative (``gamma <= 0``) or the
+relaxation is tight, and as the tangent ``gamma (sqrt(b0_k) + (b_k - b0_k) / (2 sqrt(b0_k)))``
+(an upper bound of the concave ``sqrt``) at the points ``restored`` after a slack solve
+(ANCHORS.md, fact 3).
+
+The end segments (touching rest) are read with constant pseudo-acceleration
+(:func:`testbed.trajectory.linear_segments`); their torque and acceleration are
+constrained in that reading at ``END_TAU`` inside the segment, where ``sqrt(b)`` is exactly
+linear in the inner point's ``c``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import clarabel
+import numpy as np
+import scipy.sparse as sp
+
+END_TAU = (0.0, 0.25, 0.5, 0.75, 1.0)  # collocation inside an end segment, fraction from its rest end
+SETTINGS = {"tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-10, "max_iter": 300}
+# Feasibility tighter than the gap: near rest c ~ sqrt(b) is small, and an error e in
+# c^2 <= b shows up as e / (2c) in c.
+
+
+@dataclass(frozen=True)
+class Rows:
+    """Inequality rows ``M x + gamma * sqrt(b[k_sqrt]) <= r``.
+
+    Attributes
+    ----------
+    M : scipy.sparse.csr_matrix, shape (m, nvar)
+    gamma : ndarray, shape (m,)
+        Coefficient of ``sqrt(b)`` (0 where none).
+    k_sqrt : ndarray of int, shape (m,)
+        Grid point whose ``sqrt(b)`` the row uses.
+    r : ndarray, shape (m,)
+    """
+
+    M: sp.csr_matrix
+    gamma: np.ndarray
+    k_sqrt: np.ndarray
+    r: np.ndarray
+
+
+@dataclass(frozen=True)
+class Solution:
+    """Clarabel's answer: primal ``x``, status name, iterations, solve time (s)."""
+
+    x: np.ndarray
+    status: str
+    iterations: int
+    solve_s: float
+
+
+def point_rows(coef: np.ndarray, col0: int, nvar: int) -> sp.csr_matrix:
+    """Rows ``k*n + i`` with ``coef[k, i]`` at column ``col0 + k``: (N*n, nvar)."""
+    N, n = coef.shape
+    return sp.csr_matrix((coef.ravel(), (np.arange(N * n), col0 + np.repeat(np.arange(N), n))),
+                         shape=(N * n, nvar))
+
+
+def stack_rows(parts: list[Rows]) -> Rows:
+    """Concatenate row blocks."""
+    return Rows(sp.vstack([p.M for p in parts]).tocsr(), np.concatenate([p.gamma for p in parts]),
+                np.concatenate([p.k_sqrt for p in parts]), np.concatenate([p.r for p in parts]))
+
+
+def apply_sqrt_terms(rows: Rows, N: int, restored: np.ndarray, b0: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Replace ``gamma sqrt(b_k)`` by ``gamma c_k`` or its tangent (see the module doc).
+
+    Returns the matrix and right-hand side of ``M x <= r``.
+    """
+    m = len(rows.r)
+    k = rows.k_sqrt
+    g = rows.gamma
+    tangent = (g > 0) & restored[k]
+    rb0 = np.sqrt(np.maximum(b0[k], 1e-12))
+    use_c = (g != 0) & ~tangent
+    idx = np.arange(m)
+    extra_c = sp.csr_matrix((g[use_c], (idx[use_c], 2 * N + k[use_c])), shape=rows.M.shape)
+    extra_b = sp.csr_matrix((g[tangent] / (2 * rb0[tangent]), (idx[tangent], N + k[tangent])), shape=rows.M.shape)
+    r = rows.r - np.where(tangent, g * rb0 / 2, 0.0)
+    return (rows.M + extra_c + extra_b).tocsr(), r
+
+
+def equality_rows(s: np.ndarray, nvar: int) -> sp.csr_matrix:
+    """Zero-cone rows: the four rest conditions and eq. (2.21)."""
+    N = len(s)
+    ds = np.diff(s)
+    rest = sp.csr_matrix((np.ones(4), (np.arange(4), [N, 2 * N - 1, 2 * N, 3 * N - 1])), shape=(4, nvar))
+    k = np.arange(N - 1)
+    rows = np.repeat(k, 4)
+    cols = np.column_stack([N + k + 1, N + k, k, k + 1]).ravel()
+    vals = np.column_stack([np.ones(N - 1), -np.ones(N - 1), -ds, -ds]).ravel()
+    dyn = sp.csr_matrix((vals, (rows, cols)), shape=(N - 1, nvar))
+    return sp.vstack([rest, dyn]).tocsr()
+
+
+def cone_rows(N: int, nvar: int, P: sp.csr_matrix) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Second-order cone rows (3 per cone, 2N cones) as ``-A x + rhs`` in the cone."""
+    k = np.arange(N)
+    # cone 1 at k: (b_k + 1, 2 c_k, b_k - 1)
+    r1 = np.column_stack([3 * k, 3 * k + 1, 3 * k + 2]).ravel()
+    c1 = np.column_stack([N + k, 2 * N + k, N + k]).ravel()
+    v1 = np.tile([-1.0, -2.0, -1.0], N)
+    A1 = sp.csr_matrix((v1, (r1, c1)), shape=(3 * N, nvar))
+    rhs1 = np.tile([1.0, 0.0, -1.0], N)
+    # cone 2 at k: ((Pc)_k + (Pd)_k, 2, (Pc)_k - (Pd)_k)
+    Pc = sp.hstack([sp.csr_matrix((N, 2 * N)), P, sp.csr_matrix((N, N)), sp.csr_matrix((N, nvar - 4 * N))]).tocsr()
+    Pd = sp.hstack([sp.csr_matrix((N, 3 * N)), P, sp.csr_matrix((N, nvar - 4 * N))]).tocsr()
+    top, bot = -(Pc + Pd), -(Pc - Pd)
+    sel = lambda j: sp.csr_matrix((np.ones(N), (3 * k + j, k)), shape=(3 * N, N))  # noqa: E731
+    A2 = (sel(0) @ top + sel(2) @ bot).tocsr()
+    rhs2 = np.tile([0.0, 2.0, 0.0], N)
+    return sp.vstack([A1, A2]).tocsr(), np.concatenate([rhs1, rhs2])
+
+
+def solve(q: np.ndarray, A_eq: sp.csr_matrix, M: sp.csr_matrix, r: np.ndarray,
+          A_soc: sp.csr_matrix, rhs_soc: np.ndarray, refine: bool = True) -> Solution:
+    """Solve ``min q'x`` s.t. ``A_eq x = 0``, ``M x <= r`` and the 2N cones.
+
+    ``refine``: Clarabel's iterative refinement of the KKT solves (half of the solve time;
+    measured: the checks of the planner pass without it on all but a few problems).
+    """
+    nvar = len(q)
+    A = sp.vstack([A_eq, M, A_soc]).tocsc()
+    rhs = np.concatenate([np.zeros(A_eq.shape[0]), r, rhs_soc])
+    n_soc = A_soc.shape[0] // 3
+    cones = [clarabel.ZeroConeT(A_eq.shape[0]), clarabel.NonnegativeConeT(M.shape[0])]
+    cones += [clarabel.SecondOrderConeT(3)] * n_soc
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    for key, val in SETTINGS.items():
+        setattr(settings, key, val)
+    settings.iterative_refinement_enable = refine
+    solver = clarabel.DefaultSolver(sp.csc_matrix((nvar, nvar)), q, A, rhs, cones, settings)
+    sol = solver.solve()
+    return Solution(np.asarray(sol.x, float), str(sol.status), int(sol.iterations), float(sol.solve_time))
