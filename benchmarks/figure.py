@@ -9,7 +9,7 @@ import numpy as np
 import controllers
 from testbed import sim
 from testbed.plots import pyplot, save_png
-from testbed.scenario import default_plant, setup
+from testbed.study import default_plant, setup
 
 ROOT = Path(__file__).resolve().parent.parent
 
