@@ -26,7 +26,7 @@ import scipy.sparse as sp
 from planners import socp
 from planners.socp import END_TAU
 from testbed.errors import ConfigError, PathError, PlanningError
-from testbed.trajectory import TS_DEFAULT, Plan, grid_times, time_law
+from testbed.trajectory import TS_DEFAULT, Plan, grid_times, motion_torque, servo_samples, time_law
 
 if TYPE_CHECKING:
     from testbed.path import JointPath
@@ -36,8 +36,7 @@ QDD_MAX = (60.0, 60.0, 60.0, 30.0, 30.0, 30.0)  # rad/s^2, thesis Sec. 3.1.2
 GAP_TOL = 1e-6  # max sqrt(b) - c: restores a point, and accepts a plan (one criterion)
 EQ_TOL = 1e-8  # max residual of eq. (2.21), relative to max(1, max b)
 TORQUE_TOL = 1e-6  # relative torque overrun accepted (solver feasibility tolerance)
-SERVO_TOL = 5e-7  # overrun that triggers a repair: half of TORQUE_TOL, so that the reference's own
-# inverse dynamics (RNEA, not the planner's a1..a4) stays within 1 + 1e-6 of the limits
+SERVO_TOL = 5e-7  # overrun that triggers a repair: a margin under the guaranteed 1 + TORQUE_TOL
 MAX_SOLVES = 12  # restorations plus servo-rate repairs
 REPAIR_GAIN = 2.0  # a sample over its limit by r - 1 tightens the points around it by 2 (r - 1) ...
 REPAIR_MARGIN = 1e-4  # ... plus this fraction, so that a repair is not chased down in tiny steps
@@ -124,7 +123,8 @@ def accel_profile(s: np.ndarray, cfg: AccelConfig) -> np.ndarray:
     return np.cbrt(r) if cfg.ramp == "cbrt" else r
 
 
-BYTES_PER_POINT = 60_000  # measured peak memory of a jerk solve per grid point (cvxpy + Clarabel), bytes
+BYTES_PER_POINT = 60_000  # peak memory per grid point of a jerk solve, bytes: 60 kB measured with cvxpy,
+# 41 kB with the native assembly at N = 4800; the larger figure is kept as the guard's bound
 
 
 def memory_estimate(n: int) -> float:
@@ -345,7 +345,7 @@ class ConvexTopp:
         else:
             raise PlanningError(f"{self.variant} plan not exactly feasible at the servo rate after {MAX_SOLVES} "
                                 f"solves ({restorations} restorations, {repairs} repairs, N={N})")
-        tau = g.A[0] * a[:, None] + g.A[1] * b[:, None] + g.A[2] * rb[:, None] + g.A[3]
+        tau = measures["tau"]
         t = grid_times(g.s, a, b)
         plan = Plan(path=path, variant=self.variant, config=cfg, s=g.s, a=a, b=b, c=c, d=d, tau=tau, t=t,
                     t_f=float(t[-1]), status=statuses[-1] + (" (polished)" if polished else ""),
@@ -450,21 +450,15 @@ def _end_rows(g: _Grid, scale: np.ndarray, acc_scale: np.ndarray, nvar: int,
     return out
 
 
-def _exactness(g: _Grid, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> dict[str, float | bool]:
-    """The acceptance measures: relaxation gap, eq. (2.21) residual, torque ratio at the points."""
+def _exactness(g: _Grid, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> dict:
+    """The acceptance measures: relaxation gap, eq. (2.21) residual, torque (and its ratio) at the points."""
     rb = np.sqrt(b)
     tau = g.A[0] * a[:, None] + g.A[1] * b[:, None] + g.A[2] * rb[:, None] + g.A[3]
     gap = float(np.max(np.abs(c - rb)))
     eq = float(np.max(np.abs(np.diff(b) - np.diff(g.s) * (a[1:] + a[:-1]))) / max(1.0, float(b.max())))
     ratio = float(np.max(np.abs(tau) / g.tm))
-    return {"gap": gap, "eq": eq, "ratio": ratio, "ok": gap <= GAP_TOL and eq <= EQ_TOL and ratio <= 1 + TORQUE_TOL}
-
-
-def servo_samples(t_f: float, Ts: float) -> tuple[np.ndarray, np.ndarray]:
-    """Tick times ``k Ts`` (``k < H``) and mid-tick times ``min((k + 1/2) Ts, t_f)`` of a reference, s."""
-    H = int(np.floor(t_f / Ts + 1e-9)) + 1
-    k = np.arange(H)
-    return Ts * k, np.minimum(Ts * (k + 0.5), t_f)
+    return {"gap": gap, "eq": eq, "ratio": ratio, "tau": tau,
+            "ok": gap <= GAP_TOL and eq <= EQ_TOL and ratio <= 1 + TORQUE_TOL}
 
 
 def servo_violations(path: JointPath, robot: Robot, g: _Grid, cfg: TimeOptimalConfig, a: np.ndarray,
@@ -480,8 +474,10 @@ def servo_violations(path: JointPath, robot: Robot, g: _Grid, cfg: TimeOptimalCo
     t_tick, t_mid = servo_samples(float(tg[-1]), float(cfg.servo_period))
     t_all = np.concatenate([t_tick, t_mid])
     s_t, sd, sdd = time_law(s, a, b, t_all, tg)
-    A1, A2, A3, A4 = path_coefficients(path, robot, s_t, cfg.viscous, cfg.coulomb)
-    tau = A1 * sdd[:, None] + A2 * (sd**2)[:, None] + A3 * sd[:, None] + A4
+    dh = path.dh(s_t)
+    dq, ddq = dh * sd[:, None], path.ddh(s_t) * (sd**2)[:, None] + dh * sdd[:, None]
+    # the reference's own inverse dynamics (Plan.sample), with the plan's friction switches
+    tau = motion_torque(robot, path.h(s_t), dq, ddq, np.sign(dh), cfg.viscous, cfg.coulomb)
     seg = np.clip(np.searchsorted(s, s_t, side="right") - 1, 0, len(s) - 2)
     out = []
     r = np.abs(tau) / g.tm
@@ -491,10 +487,9 @@ def servo_violations(path: JointPath, robot: Robot, g: _Grid, cfg: TimeOptimalCo
     if g.prof is not None:
         m = len(t_tick)
         qm = np.asarray(cfg.qdd_max, float)
-        ddq = path.ddh(s_t[:m]) * (sd[:m] ** 2)[:, None] + path.dh(s_t[:m]) * sdd[:m, None]
         bound = np.maximum(g.prof[seg[:m]], g.prof[seg[:m] + 1])[:, None] * qm
-        ra = np.abs(ddq) / np.maximum(bound, 1e-300)
-        ra = np.where(np.abs(ddq) <= TORQUE_TOL * qm, 0.0, ra)  # zero bound, zero acceleration
+        ra = np.abs(ddq[:m]) / np.maximum(bound, 1e-300)
+        ra = np.where(np.abs(ddq[:m]) <= TORQUE_TOL * qm, 0.0, ra)  # zero bound, zero acceleration
         k, i = np.nonzero(ra > 1 + SERVO_TOL)
         if k.size:
             out.append(("accel", seg[:m][k], i, ra[k, i]))
@@ -557,17 +552,10 @@ def feasibility_residual(plan: Plan, robot: Robot) -> float:
     out because Coulomb friction at rest is set-valued.
     """
     cfg = plan.config
-    rm = robot.rigid
-    q, dq, ddq = plan.q, plan.dq, plan.ddq
-    res = 0.0
-    for k in range(1, plan.n - 1):
-        tau = rm.rnea(q[k], dq[k], ddq[k], friction=False)
-        if cfg.viscous:
-            tau = tau + rm.D_v * dq[k]
-        if cfg.coulomb:
-            tau = tau + rm.F_C * np.sign(dq[k])
-        res = max(res, float(np.max(np.abs(plan.tau[k] - tau))))
-    return res
+    inner = slice(1, plan.n - 1)
+    dq = plan.dq[inner]
+    tau = motion_torque(robot, plan.q[inner], dq, plan.ddq[inner], np.sign(dq), cfg.viscous, cfg.coulomb)
+    return float(np.max(np.abs(plan.tau[inner] - tau)))
 
 
 def full_model_torque(plan: Plan, robot: Robot) -> np.ndarray:

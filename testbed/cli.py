@@ -367,7 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--n", type=int, default=DEFAULT_N,
                     help=f"grid size N: points on s in [0, 1] where the dynamics are enforced (default {DEFAULT_N}). "
                     "Time and memory grow about linearly to N = 1200 and faster above: about 0.4 s (pure) to 1.1 s "
-                    "(jerk) and 70 MB at 1200, 3-11 s at 4800 (README, benchmarks)")
+                    "(jerk) and 50 MB at 1200, 3-11 s at 4800 (README, benchmarks)")
     sp.add_argument("--speed-limits", action="store_true", help="enforce the model's rated joint speeds")
     sp.add_argument("--no-viscous", action="store_true", help="drop viscous friction (Verscheure et al.)")
     sp.add_argument("--no-coulomb", action="store_true", help="drop Coulomb friction")

@@ -182,7 +182,7 @@ class Plan:
 
         See :func:`time_law`.
         """
-        return time_law(self.s, self.a, self.b, t)
+        return time_law(self.s, self.a, self.b, t, self.t)
 
     def sample(self, robot: Robot, Ts: float = TS_DEFAULT, hold: float = HOLD_S, flexible: bool = False) -> Reference:
         """Sample the plan at the servo period, motor side, then hold the end pose.
@@ -310,6 +310,30 @@ def time_law(s: np.ndarray, a: np.ndarray, b: np.ndarray, t: np.ndarray,
 
 
 
+def servo_samples(t_f: float, Ts: float) -> tuple[np.ndarray, np.ndarray]:
+    """The moving samples of a reference: ticks ``k Ts`` (``k < H``, ``t < t_f`` up to round-off)
+    and mid-ticks ``min((k + 1/2) Ts, t_f)``, s."""
+    H = int(np.floor(t_f / Ts + 1e-9)) + 1
+    k = np.arange(H)
+    return Ts * k, np.minimum(Ts * (k + 0.5), t_f)
+
+
+def motion_torque(robot: Robot, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, coulomb_sign: np.ndarray,
+                  viscous: bool = True, coulomb: bool = True) -> np.ndarray:
+    """Rigid-model torque of a sampled motion: RNEA plus the friction switched on, (m, n), Nm.
+
+    The one inverse dynamics of references and plan checks. ``coulomb_sign``: the direction of
+    Coulomb friction, ``sign(h'(s))`` for a plan (defined at rest too).
+    """
+    rm = robot.rigid
+    tau = np.array([rm.rnea(q[k], dq[k], ddq[k], friction=False) for k in range(len(q))]).reshape(np.shape(q))
+    if viscous:
+        tau = tau + rm.D_v * dq
+    if coulomb:
+        tau = tau + rm.F_C * coulomb_sign
+    return tau
+
+
 def reference_from_trajectory(
     robot: Robot,
     motion: Callable[[np.ndarray], tuple[np.ndarray, ...]],
@@ -337,12 +361,12 @@ def reference_from_trajectory(
 
     def inverse_dynamics(t: np.ndarray) -> tuple[np.ndarray, ...]:
         q, dq, ddq, sgn = motion(t)
-        tau = np.array([rm.rnea(q[k], dq[k], ddq[k], friction=False) for k in range(len(t))])
-        return q, dq, ddq, tau + rm.D_v * dq + rm.F_C * sgn
+        return q, dq, ddq, motion_torque(robot, q, dq, ddq, sgn)
 
-    H = int(np.floor(t_f / Ts + 1e-9)) + 1
-    q, dq, ddq, tau = inverse_dynamics(Ts * np.arange(H))
-    tau_mid = inverse_dynamics(np.minimum(Ts * (np.arange(H) + 0.5), t_f))[3]
+    t_tick, t_mid = servo_samples(t_f, Ts)
+    H = len(t_tick)
+    q, dq, ddq, tau = inverse_dynamics(t_tick)
+    tau_mid = inverse_dynamics(t_mid)[3]
     n_hold = int(round(hold / Ts))
     n = q.shape[1]
     q_end = motion(np.array([t_f]))[0][0]
