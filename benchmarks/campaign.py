@@ -10,7 +10,7 @@ import tempfile
 import time
 
 from benchmarks._util import save
-from testbed import campaign
+from testbed.studies import campaign
 
 
 def main() -> None:

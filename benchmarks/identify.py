@@ -11,9 +11,9 @@ generated from it by ``python -m benchmarks.readme``.
 from __future__ import annotations
 
 from benchmarks._util import save
-from testbed import identify
-from testbed.robot import DEFAULT_MODEL
-from testbed.study import log
+from testbed.model.robot import DEFAULT_MODEL
+from testbed.studies import identify
+from testbed.studies.study import log
 from testbed.util import jsonable
 
 

@@ -18,8 +18,8 @@ import numpy as np
 import planners
 from benchmarks._util import median_time, save
 from planners.peers import toppra_time
+from testbed.model.robot import Robot
 from testbed.path import thesis_path
-from testbed.robot import Robot
 
 
 def servo_ratio(plan, robot) -> float:

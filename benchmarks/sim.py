@@ -13,7 +13,7 @@ import numpy as np
 import controllers
 from benchmarks._util import median_time, save
 from testbed import sim
-from testbed.study import default_plant, setup
+from testbed.studies.study import default_plant, setup
 
 
 def main() -> None:
@@ -39,7 +39,7 @@ def main() -> None:
     import tempfile
     import time
 
-    from testbed import budget
+    from testbed.studies import budget
 
     walls = []
     for _ in range(3):  # a fresh campaign folder each time: nothing reused

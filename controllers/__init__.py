@@ -10,8 +10,8 @@ from controllers.pid import PID, PIDConfig
 from controllers.pwa import PWA, PWAConfig
 from controllers.tvlqr import TVLQR, TVLQRConfig
 from testbed.errors import ConfigError
-from testbed.robot import Robot
-from testbed.trajectory import Reference
+from testbed.model.robot import Robot
+from testbed.reference.trajectory import Reference
 
 REGISTRY: dict[str, tuple[type, type]] = {
     "pid": (PID, PIDConfig),

@@ -31,8 +31,8 @@ from controllers.base import (
 )
 from controllers.linearize import continuous_along, euler_discrete, zoh_discrete
 from testbed.errors import ConfigError
-from testbed.robot import Robot
-from testbed.trajectory import Reference
+from testbed.model.robot import Robot
+from testbed.reference.trajectory import Reference
 from testbed.util import check_psd
 
 DISCRETIZATION = ("zoh", "euler")

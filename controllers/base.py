@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from testbed.errors import ConfigError
-from testbed.trajectory import Reference
+from testbed.reference.trajectory import Reference
 
 # Thesis eq. (2.25) / Sec. 4.3: decentralized PD gains, motor side.
 K_P = (4.4717, 4.0786, 0.8297, 1.4449, 0.0399, 0.1415)  # Nm/rad

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from testbed.robot import RigidModel
+from testbed.model.robot import RigidModel
 
 
 def continuous_along(

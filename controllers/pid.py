@@ -17,8 +17,8 @@ from controllers.base import (
     feedforward,
     velocity_reference,
 )
-from testbed.robot import Robot
-from testbed.trajectory import Reference
+from testbed.model.robot import Robot
+from testbed.reference.trajectory import Reference
 
 
 @dataclass(frozen=True)

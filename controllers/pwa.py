@@ -38,8 +38,8 @@ from controllers.base import (
 )
 from controllers.linearize import continuous_along
 from testbed.errors import ConfigError
-from testbed.robot import Robot
-from testbed.trajectory import Reference
+from testbed.model.robot import Robot
+from testbed.reference.trajectory import Reference
 from testbed.util import check_psd
 
 V_BRYSON = tuple(1.0 / v**2 for v in (4.51, 4.22, 0.86, 1.51, 0.05, 0.15))

@@ -32,8 +32,8 @@ from controllers.base import (
 )
 from controllers.linearize import continuous_along
 from testbed.errors import ConfigError
-from testbed.robot import Robot
-from testbed.trajectory import Reference
+from testbed.model.robot import Robot
+from testbed.reference.trajectory import Reference
 from testbed.util import check_psd
 
 

@@ -26,11 +26,11 @@ import scipy.sparse as sp
 from planners import socp
 from planners.socp import END_TAU
 from testbed.errors import ConfigError, PathError, PlanningError
-from testbed.trajectory import TS_DEFAULT, Plan, grid_times, motion_torque, servo_samples, time_law
+from testbed.reference.trajectory import TS_DEFAULT, Plan, grid_times, motion_torque, servo_samples, time_law
 
 if TYPE_CHECKING:
+    from testbed.model.robot import Robot
     from testbed.path import JointPath
-    from testbed.robot import Robot
 
 QDD_MAX = (60.0, 60.0, 60.0, 30.0, 30.0, 30.0)  # rad/s^2, thesis Sec. 3.1.2
 GAP_TOL = 1e-6  # max sqrt(b) - c: restores a point, and accepts a plan (one criterion)

@@ -11,8 +11,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
+    from testbed.model.robot import Robot
     from testbed.path import JointPath
-    from testbed.robot import Robot
 
 
 def toppra_time(path: JointPath, robot: Robot, n: int) -> float:

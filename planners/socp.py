@@ -20,7 +20,7 @@ relaxation is tight, and as the tangent ``gamma (sqrt(b0_k) + (b_k - b0_k) / (2 
 (ANCHORS.md, fact 3).
 
 The end segments (touching rest) are read with constant pseudo-acceleration
-(:func:`testbed.trajectory.linear_segments`); their torque and acceleration are
+(:func:`testbed.reference.trajectory.linear_segments`); their torque and acceleration are
 constrained in that reading at ``END_TAU`` inside the segment, where ``sqrt(b)`` is exactly
 linear in the inner point's ``c``.
 """

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from testbed.plots import pyplot, save_png
+from testbed.metrics.plots import pyplot, save_png
 
 __all__ = ["emit", "finite", "out_dir", "parser", "run_figure", "save_png"]
 

@@ -11,9 +11,10 @@ import numpy as np
 
 import controllers
 from scenarios._common import emit, out_dir, parser
-from testbed import metrics, record, sim
-from testbed.plots import pyplot, save_png
-from testbed.study import default_plant, setup
+from testbed import metrics, sim
+from testbed.metrics import record
+from testbed.metrics.plots import pyplot, save_png
+from testbed.studies.study import default_plant, setup
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from scenarios._common import emit, out_dir, parser
-from testbed import campaign
+from testbed.studies import campaign
 
 MIMO = ("atv", "pwa", "tvlqr")
 COUPLINGS = ("full", "blocks", "diagonal")

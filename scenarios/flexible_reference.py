@@ -2,7 +2,7 @@
 
 Runs PID on the flexible plant without mismatch and on the default plant, once with the
 rigid reference (``theta_d = G q_d``) and once with the flexible one (the planned spring
-deflection, :mod:`testbed.flexible`); plots the TCP error of each and the planned deflection.
+deflection, :mod:`testbed.reference.flexible`); plots the TCP error of each and the planned deflection.
 
 Run: python -m scenarios.flexible_reference [--json] [--out DIR]
 """
@@ -16,10 +16,10 @@ import numpy as np
 import controllers
 from scenarios._common import emit, out_dir, parser
 from testbed import metrics, sim
-from testbed.flexible import deflection
-from testbed.plant import Plant, PlantConfig
-from testbed.plots import pyplot, save_png
-from testbed.study import setup
+from testbed.metrics.plots import pyplot, save_png
+from testbed.model.plant import Plant, PlantConfig
+from testbed.reference.flexible import deflection
+from testbed.studies.study import setup
 
 MIMO = ("atv", "pwa", "tvlqr")
 

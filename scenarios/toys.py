@@ -15,12 +15,13 @@ import numpy as np
 
 import controllers
 from scenarios._common import emit, out_dir, parser
-from testbed import record, sim
-from testbed.plant import Plant, PlantConfig
-from testbed.plots import pyplot, save_png
-from testbed.primitives import primitive
-from testbed.robot import DEFAULT_MODEL, Robot
-from testbed.trajectory import reference_from_trajectory
+from testbed import sim
+from testbed.metrics import record
+from testbed.metrics.plots import pyplot, save_png
+from testbed.model.plant import Plant, PlantConfig
+from testbed.model.robot import DEFAULT_MODEL, Robot
+from testbed.reference.primitives import primitive
+from testbed.reference.trajectory import reference_from_trajectory
 
 MODELS = DEFAULT_MODEL.parent
 TOYS: dict[str, dict[str, Any]] = {

@@ -56,7 +56,7 @@ def _model(args: argparse.Namespace) -> str | None:
 
 # ---- subcommands -----------------------------------------------------------------
 def cmd_info(args: argparse.Namespace) -> None:
-    from testbed.robot import Robot
+    from testbed.model.robot import Robot
 
     r = Robot.load(_model(args))
     r.require_arm()
@@ -103,7 +103,7 @@ def _plan_data(plan: Any, robot: Any) -> dict:
 
 def cmd_plan(args: argparse.Namespace) -> None:
     import planners
-    from testbed.study import log, path_of, robot_of
+    from testbed.studies.study import DEFAULT_LAM, log, path_of, robot_of
 
     planners.make(args.variant, n=args.n)  # config errors (grid size, memory) before any work
     robot = robot_of(_model(args))
@@ -112,7 +112,7 @@ def cmd_plan(args: argparse.Namespace) -> None:
                           "speed_limits": args.speed_limits}
     if args.variant == "jerk":
         kw["lam"] = args.lam
-    elif args.lam is not None and args.lam != 0.02:
+    elif args.lam is not None and args.lam != DEFAULT_LAM:
         raise TestbedError(f"--lam applies to the jerk variant only, not {args.variant!r}")
     log(f"planning {args.variant} on N = {args.n} ...")
     plan = planners.make(args.variant, **kw).plan(path, robot)
@@ -165,7 +165,7 @@ def _controllers_arg(value: str) -> list[str]:
 def _run_one(setup: Any, name: str, seed: int, progress: bool = True, options: dict | None = None) -> Any:
     import controllers
     from testbed import sim
-    from testbed.study import default_plant, log
+    from testbed.studies.study import default_plant, log
 
     log(f"synthesizing {name} ...")
     ctl = controllers.make(name, setup.robot, setup.reference, **(options or {}).get(name, {}))
@@ -173,8 +173,9 @@ def _run_one(setup: Any, name: str, seed: int, progress: bool = True, options: d
 
 
 def cmd_simulate(args: argparse.Namespace) -> None:
-    from testbed import metrics, record
-    from testbed.study import log, setup
+    from testbed import metrics
+    from testbed.metrics import record
+    from testbed.studies.study import log, setup
 
     if args.rrd is not None:
         record.check_writable(args.rrd)
@@ -200,13 +201,14 @@ def cmd_simulate(args: argparse.Namespace) -> None:
 
 
 def _options(args: argparse.Namespace, names: list[str]) -> dict[str, dict[str, Any]]:
-    from testbed.campaign import parse_options
+    from testbed.studies.campaign import parse_options
 
     return parse_options(args.option or [], names)
 
 
 def cmd_compare(args: argparse.Namespace) -> None:
-    from testbed import compare
+    from testbed.studies import compare
+    from testbed.studies.study import DEFAULT_SEED
 
     options = _options(args, args.controllers)
     if args.rrd == "":
@@ -214,21 +216,22 @@ def cmd_compare(args: argparse.Namespace) -> None:
     if args.seeds is not None:
         if args.seed is not None or args.rrd is not None:
             raise TestbedError("--seeds runs seeds 1..N without a recording; drop --seed and --rrd")
-        from testbed.campaign import check_out
+        from testbed.studies.campaign import check_out
 
         check_out(Path(args.out))
         data, human = compare.robustness(_model(args), args.seeds, args.jobs, args.controllers, args.out,
                                          args.backend, args.address, options, args.reference)
     else:
-        data, human = compare.compare(_model(args), 0 if args.seed is None else args.seed,
+        data, human = compare.compare(_model(args), DEFAULT_SEED if args.seed is None else args.seed,
                                       args.rrd or "compare.rrd", args.controllers, args.spawn, options,
                                       args.reference)
     _emit(args, data, human)
 
 
 def cmd_budget(args: argparse.Namespace) -> None:
-    from testbed import artifacts, budget
-    from testbed.campaign import check_out
+    from testbed import artifacts
+    from testbed.studies import budget
+    from testbed.studies.campaign import check_out
 
     options = _options(args, args.controllers)
     if args.png:
@@ -243,7 +246,7 @@ def cmd_budget(args: argparse.Namespace) -> None:
 
 
 def cmd_campaign(args: argparse.Namespace) -> None:
-    from testbed import campaign
+    from testbed.studies import campaign
 
     if args.summarize:
         rows = campaign.read_rows(Path(args.summarize))
@@ -270,14 +273,14 @@ def cmd_campaign(args: argparse.Namespace) -> None:
 
 
 def cmd_sweep(args: argparse.Namespace) -> None:
-    from testbed import sweep
+    from testbed.studies import sweep
 
     data, human = sweep.sweep_lambda(_model(args), args.n, args.png)
     _emit(args, data, human)
 
 
 def cmd_export_urdf(args: argparse.Namespace) -> None:
-    from testbed.robot import Robot
+    from testbed.model.robot import Robot
 
     r = Robot.load(_model(args))
     from testbed import artifacts
@@ -288,10 +291,10 @@ def cmd_export_urdf(args: argparse.Namespace) -> None:
 
 
 def cmd_identify(args: argparse.Namespace) -> None:
-    from testbed import identify
-    from testbed.robot import DEFAULT_MODEL as MODEL_FILE
-    from testbed.robot import Robot
-    from testbed.study import log
+    from testbed.model.robot import DEFAULT_MODEL as MODEL_FILE
+    from testbed.model.robot import Robot
+    from testbed.studies import identify
+    from testbed.studies.study import log
 
     path = Path(args.model) if _model(args) is not None else MODEL_FILE
     readme = path.parent / "README.md"
@@ -332,72 +335,107 @@ def _positive_int(value: str) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``testbed``."""
-    from planners.convex import TimeOptimalConfig
+    """The argument parser of ``testbed``: every option's help gives its default and unit."""
+    from testbed.studies.campaign import RUNS_FILE
+    from testbed.studies.study import DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED, DEFAULT_VARIANT
 
-    DEFAULT_N = TimeOptimalConfig.n  # noqa: N806 - the one default of the grid size
-    p = _Parser(prog="testbed", description="FANUC M-16iB time-optimal planning and tracking testbed")
-    sub = p.add_subparsers(dest="cmd", required=True, parser_class=_Parser)
+    p = _Parser(prog="testbed", description="FANUC M-16iB time-optimal planning and tracking testbed. Every "
+                "subcommand prints a human table, or with --json exactly one JSON object on stdout; progress "
+                "goes to stderr; bad input: one line on stderr and exit code 2. 'testbed CMD --help' says what "
+                "CMD prints and writes.")
+    sub = p.add_subparsers(dest="cmd", required=True, parser_class=_Parser, metavar="CMD")
 
     def reference(sp: argparse.ArgumentParser) -> None:
         sp.add_argument("--reference", choices=["rigid", "flexible"], default="rigid",
-                        help="motor-side reference: rigid theta = G q, or flexible (planned spring deflection); "
-                        "default %(default)s")
+                        help="motor-side reference: rigid theta = G q, or flexible (theta = G (q + delta), the "
+                        "planned spring deflection delta, rad); default %(default)s")
 
     def option(sp: argparse.ArgumentParser) -> None:
         sp.add_argument("-o", dest="option", action="append", metavar="CTL.FIELD=VALUE",
-                        help="controller config field, e.g. -o pwa.gamma=8 (repeatable)")
+                        help="controller config field in the field's own unit, e.g. -o pwa.gamma=8 (repeatable; "
+                        "default: none, the thesis's values)")
 
     def common(sp: argparse.ArgumentParser) -> None:
-        sp.add_argument("--model", default=DEFAULT_MODEL, help="MJCF plant (default %(default)s)")
-        sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+        sp.add_argument("--model", default=DEFAULT_MODEL, help="MJCF plant file (default %(default)s)")
+        sp.add_argument("--json", action="store_true", help="print one JSON object on stdout (default off: a table)")
 
-    sp = sub.add_parser("info", help="model facts")
+    def grid(sp: argparse.ArgumentParser) -> None:
+        sp.add_argument("--n", type=int, default=DEFAULT_N,
+                        help=f"planner grid size N, points (default {DEFAULT_N}): the points on s in [0, 1] where "
+                        "the dynamics are enforced. Time and memory grow about linearly to N = 1200 and faster "
+                        "above (README, benchmarks)")
+
+    def planning(sp: argparse.ArgumentParser) -> None:
+        sp.add_argument("--variant", choices=list(_planners()), default=DEFAULT_VARIANT,
+                        help="planner variant (default %(default)s)")
+        sp.add_argument("--lam", type=_lam_arg, default=DEFAULT_LAM,
+                        help="jerk weight lambda, s: the time the objective trades for one unit of total jerk, "
+                        "the sum of |change of ddq / qdd_max| between grid points, eq. (3.13) (jerk variant only; "
+                        "default %(default)s)")
+        grid(sp)
+
+    def seed(sp: argparse.ArgumentParser, what: str = "plant mismatch seed", unset: bool = False) -> None:
+        # unset: None by default, so that compare can refuse --seed together with --seeds
+        sp.add_argument("--seed", type=_seed_arg, default=None if unset else DEFAULT_SEED,
+                        help=f"{what}, an integer >= 0 (default {DEFAULT_SEED})")
+
+    def jobs(sp: argparse.ArgumentParser, what: str) -> None:
+        sp.add_argument("--jobs", type=_positive_int, default=2, help=f"{what} (default %(default)s)")
+
+    sp = sub.add_parser("info", help="model facts",
+                        description="Prints the model's facts: DOF, gear ratios, torque and speed limits, masses, "
+                        "home TCP, the rigid twin's natural modes. Writes nothing.")
     common(sp)
     sp.set_defaults(func=cmd_info)
 
     sp = sub.add_parser(
         "plan", help="plan the default path",
         description="Solves the convex TOPP problem on the default path and prints t_f, solve time, problem "
-        "sizes, the c-vs-sqrt(b) gap, the dynamic-feasibility residual and the peak speed over the rated speeds.")
+        "sizes, the c-vs-sqrt(b) gap, the dynamic-feasibility residual and the peak speed over the rated speeds. "
+        "Writes nothing.")
     common(sp)
-    sp.add_argument("--variant", choices=list(_planners()), default="jerk", help="planner variant (default jerk)")
-    sp.add_argument("--lam", type=_lam_arg, default=0.02, help="jerk weight lambda, 1/(rad/s^3) scale "
-                    "(jerk variant; default 0.02)")
-    sp.add_argument("--n", type=int, default=DEFAULT_N,
-                    help=f"grid size N: points on s in [0, 1] where the dynamics are enforced (default {DEFAULT_N}). "
-                    "Time and memory grow about linearly to N = 1200 and faster above: about 0.4 s (pure) to 1.1 s "
-                    "(jerk) and 50 MB at 1200, 3-11 s at 4800 (README, benchmarks)")
-    sp.add_argument("--speed-limits", action="store_true", help="enforce the model's rated joint speeds")
-    sp.add_argument("--no-viscous", action="store_true", help="drop viscous friction (Verscheure et al.)")
-    sp.add_argument("--no-coulomb", action="store_true", help="drop Coulomb friction")
+    planning(sp)
+    sp.add_argument("--speed-limits", action="store_true",
+                    help="enforce the model's rated joint speeds, rad/s (default off)")
+    sp.add_argument("--no-viscous", action="store_true",
+                    help="drop viscous friction from the plan, as Verscheure et al. do (default on)")
+    sp.add_argument("--no-coulomb", action="store_true", help="drop Coulomb friction from the plan (default on)")
     sp.set_defaults(func=cmd_plan)
 
-    sp = sub.add_parser("simulate", help="one closed-loop run on the default plant")
+    sp = sub.add_parser("simulate", help="one closed-loop run on the default plant",
+                        description="Plans the default path, runs one controller on the default plant (flexible "
+                        "joints, seeded mismatch) at 1 kHz and prints the RMS tracking error per joint (motor "
+                        "side, rad) and of the TCP (mm), peak torques and the payload accelerometer. Writes a rerun "
+                        "recording only with --rrd.")
     common(sp)
-    sp.add_argument("--controller", choices=list(_registry()), default="pid", help="default %(default)s")
-    sp.add_argument("--variant", choices=["time-optimal", "accel", "jerk"], default="jerk")
-    sp.add_argument("--lam", type=_lam_arg, default=0.02)
-    sp.add_argument("--n", type=int, default=DEFAULT_N, help=f"planner grid size N (default {DEFAULT_N})")
-    sp.add_argument("--seed", type=_seed_arg, default=0, help="plant mismatch seed (default 0)")
-    sp.add_argument("--rrd", help="write a rerun recording here")
-    sp.add_argument("--spawn", action="store_true", help="open the rerun viewer on the recording")
+    sp.add_argument("--controller", choices=list(_registry()), default="pid", help="controller (default %(default)s)")
+    planning(sp)
+    seed(sp)
+    sp.add_argument("--rrd", help="write a rerun recording (.rrd) here (default: none)")
+    sp.add_argument("--spawn", action="store_true", help="open the rerun viewer on the recording (default off)")
     reference(sp)
     option(sp)
     sp.set_defaults(func=cmd_simulate)
 
-    sp = sub.add_parser("compare", help="the main job: PID vs ATV vs PWA (thesis Table 5.1)")
+    sp = sub.add_parser("compare", help="the main job: PID vs ATV vs PWA (thesis Table 5.1)",
+                        description="Runs each controller on the default plan and plant and prints the RMS table "
+                        "per joint (rad, motor side) and TCP axis (mm) with the ratios to PID, next to the thesis's "
+                        "rows; writes one rerun recording of all runs (--rrd). With --seeds N: a robustness "
+                        f"campaign over plants 1..N into --out/{RUNS_FILE}, mean +- std and win counts, no "
+                        "recording.")
     common(sp)
-    sp.add_argument("--seed", type=_seed_arg, help="plant mismatch seed (default 0)")
+    seed(sp, unset=True)
     sp.add_argument("--rrd", help="recording of the runs (default compare.rrd)")
     sp.add_argument("--controllers", type=_controllers_arg, default=list(DEFAULT_COMPARE),
                     help=f"comma-separated, from {', '.join(_registry())} (default {','.join(DEFAULT_COMPARE)})")
-    sp.add_argument("--seeds", type=_positive_int, help="robustness study over plants 1..N: a campaign into --out")
+    sp.add_argument("--seeds", type=_positive_int,
+                    help="robustness study over plants 1..N: a campaign into --out (default: none, one plant)")
     sp.add_argument("--out", default="out/compare-seeds", help="campaign folder for --seeds (default %(default)s)")
-    sp.add_argument("--backend", choices=["local", "ray"], default="local", help="engine for --seeds")
-    sp.add_argument("--address", help="Ray cluster address for --backend ray (default: a local cluster)")
-    sp.add_argument("--jobs", type=_positive_int, default=2, help="processes for --seeds (default 2)")
-    sp.add_argument("--spawn", action="store_true", help="open the rerun viewer on the recording")
+    sp.add_argument("--backend", choices=["local", "ray"], default="local",
+                    help="engine for --seeds: a local process pool or Ray tasks (default %(default)s)")
+    sp.add_argument("--address", help="Ray cluster address HOST:PORT for --backend ray (default: a local cluster)")
+    jobs(sp, "processes for --seeds")
+    sp.add_argument("--spawn", action="store_true", help="open the rerun viewer on the recording (default off)")
     reference(sp)
     option(sp)
     sp.set_defaults(func=cmd_compare)
@@ -405,48 +443,55 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser(
         "budget", help="error budget: each controller from its own model to the default plant",
         description="Runs each controller on the plant ladder exact -> +stiction -> +encoders -> +flexibility "
-        "-> +mismatch (the default plant) through the campaign engine; prints the RMS per axis per step and, "
-        "with --png, writes stacked bars of what each effect adds.")
+        "-> +mismatch (the default plant) through the campaign engine; prints the RMS per axis per step (rad, "
+        f"mm) and writes the runs into --out/{RUNS_FILE}; with --png, also stacked bars of what each effect adds.")
     common(sp)
     sp.add_argument("--controllers", type=_controllers_arg, default=["pid", "atv", "pwa"],
                     help="comma-separated (default pid,atv,pwa)")
-    sp.add_argument("--seed", type=_seed_arg, default=0, help="mismatch seed of the last step (default 0)")
+    seed(sp, "mismatch seed of the last step")
     reference(sp)
-    sp.add_argument("--png", help="stacked-bar plot of the budget (PNG)")
+    sp.add_argument("--png", help="stacked-bar plot of the budget, a .png file (default: none)")
     sp.add_argument("--out", default="out/budget", help="campaign folder (default %(default)s)")
-    sp.add_argument("--jobs", type=_positive_int, default=2, help="worker processes (default 2)")
+    jobs(sp, "worker processes")
     option(sp)
     sp.set_defaults(func=cmd_budget)
 
     sp = sub.add_parser(
-        "campaign", help="a grid of closed-loop runs into DIR/runs.parquet (resumable; local or Ray)",
-        description="Runs seeds x plant fields (--grid) x controllers x options (-o), one row per run in "
-        "DIR/runs.parquet (inputs, rms_theta_1..6, rms_x/y/z, peaks, error). Rows already there are reused. "
-        "Prints mean +- std per controller and win counts; --summarize DIR prints that for an existing campaign.")
+        "campaign", help=f"a grid of closed-loop runs into DIR/{RUNS_FILE} (resumable; local or Ray)",
+        description=f"Runs seeds x plant fields (--grid) x controllers x options (-o), one row per run in "
+        f"DIR/{RUNS_FILE} (inputs, rms_theta_1..6 in rad, rms_x/y/z in mm, peaks, error). Rows already there "
+        "are reused. Prints mean +- std per controller and win counts; --summarize DIR prints that for an "
+        "existing campaign and writes nothing.")
     common(sp)
-    sp.add_argument("--controllers", type=_controllers_arg, help="comma-separated, e.g. pid,atv,pwa")
-    sp.add_argument("--seeds", help="mismatch seeds: A-B (inclusive), A, or a comma list")
+    sp.add_argument("--controllers", type=_controllers_arg,
+                    help="comma-separated, e.g. pid,atv,pwa (required unless --summarize)")
+    sp.add_argument("--seeds", help="mismatch seeds: A-B (inclusive), A, or a comma list (required unless --summarize)")
     sp.add_argument("--grid", action="append", metavar="FIELD=V1,V2",
-                    help="plant field values (any PlantConfig field: mass_rel, friction_rel, stiffness_rel, "
-                    "encoder_bits, delay, rigid, ...); repeatable")
+                    help="plant field values in the field's unit (any PlantConfig field: mass_rel, friction_rel, "
+                    "stiffness_rel as fractions, encoder_bits, delay in s, rigid, ...); repeatable (default: "
+                    "the default plant)")
     reference(sp)
     sp.add_argument("--backend", choices=["local", "ray"], default="local",
-                    help="local process pool (default) or Ray tasks")
+                    help="local process pool or Ray tasks (default %(default)s)")
     sp.add_argument("--address", help="Ray cluster (HOST:PORT or auto); default: a local cluster of --jobs CPUs")
-    sp.add_argument("--jobs", type=_positive_int, default=2, help="worker processes / CPUs (default 2)")
-    sp.add_argument("--out", help="campaign folder (created; runs.parquet inside)")
+    jobs(sp, "worker processes / CPUs")
+    sp.add_argument("--out", help=f"campaign folder, created, {RUNS_FILE} inside (required unless --summarize)")
     sp.add_argument("--batch", type=_positive_int, default=4,
                     help="runs per task; rows are saved after each batch (default %(default)s)")
-    sp.add_argument("--summarize", metavar="DIR", help="print the summary of an existing campaign and exit")
+    sp.add_argument("--summarize", metavar="DIR",
+                    help="print the summary of an existing campaign and exit (default: run the campaign)")
     option(sp)
     sp.set_defaults(func=cmd_campaign)
 
-    sp = sub.add_parser("sweep", help="parameter sweeps")
-    sw = sp.add_subparsers(dest="what", required=True, parser_class=_Parser)
-    sl = sw.add_parser("lambda", help="t_f against lambda (thesis Table 3.1 / Fig. 3.5)")
+    sp = sub.add_parser("sweep", help="parameter sweeps", description="Parameter sweeps; 'testbed sweep lambda "
+                        "--help' for the one there is.")
+    sw = sp.add_subparsers(dest="what", required=True, parser_class=_Parser, metavar="WHAT")
+    sl = sw.add_parser("lambda", help="t_f against lambda (thesis Table 3.1 / Fig. 3.5)",
+                       description="Plans the jerk variant at the thesis's lambda values and prints t_f (s) next "
+                       "to Table 3.1; writes the plot of Fig. 3.5 to --png.")
     common(sl)
-    sl.add_argument("--n", type=int, default=DEFAULT_N, help=f"planner grid size N (default {DEFAULT_N})")
-    sl.add_argument("--png", default="sweep_lambda.png", help="plot file (default %(default)s)")
+    grid(sl)
+    sl.add_argument("--png", default="sweep_lambda.png", help="plot file, .png (default %(default)s)")
     sl.set_defaults(func=cmd_sweep)
 
     sp = sub.add_parser(
@@ -455,16 +500,19 @@ def build_parser() -> argparse.ArgumentParser:
         "K1(0), K2(0) printed in Sec. 4.3.2 (eta 5 and 25); stage 2 fits the plant-only parameters (joint "
         "stiffness, spring damping, mismatch widths) to the PID row of Table 4.1. The PWA gains of Sec. 5.5.3 "
         "and the ATV/PWA rows are validation, reported and never fitted. Prints per-target errors, moved "
-        "parameters and identifiability; --write replaces the model file atomically and regenerates the "
-        "provenance table in the model folder's README.md. Takes a few minutes on 2 cores.")
+        "parameters and identifiability; writes nothing unless --write, which replaces the model file atomically "
+        "and regenerates the provenance table in the model folder's README.md. Takes a few minutes on 2 cores.")
     common(sp)
-    sp.add_argument("--write", action="store_true", help="write the identified values into the model file")
-    sp.add_argument("--jobs", type=_positive_int, default=2, help="processes for the PID stage (default 2)")
+    sp.add_argument("--write", action="store_true",
+                    help="write the identified values into the model file (default off: report only)")
+    jobs(sp, "processes for the PID stage")
     sp.set_defaults(func=cmd_identify)
 
-    sp = sub.add_parser("export-urdf", help="write the link-side URDF (rigid twin)")
+    sp = sub.add_parser("export-urdf", help="write the link-side URDF (rigid twin)",
+                        description="Writes the link-side URDF the rigid twin is built from (lengths m, masses kg, "
+                        "inertias kg m^2, rotor inertia reflected) to --out and prints its path.")
     common(sp)
-    sp.add_argument("--out", default="m16ib.urdf")
+    sp.add_argument("--out", default="m16ib.urdf", help="URDF file to write (default %(default)s)")
     sp.set_defaults(func=cmd_export_urdf)
     return p
 

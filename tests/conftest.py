@@ -13,9 +13,9 @@ import pytest
 import controllers
 import planners
 from testbed import sim
+from testbed.model.plant import Plant, PlantConfig
+from testbed.model.robot import Robot
 from testbed.path import thesis_path
-from testbed.plant import Plant, PlantConfig
-from testbed.robot import Robot
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -79,7 +79,7 @@ def test_cli_bad_input(tmp_path, args, needle):
 
 
 def _ref():
-    from testbed.study import setup
+    from testbed.studies.study import setup
 
     return setup().reference
 

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, cli
-from testbed import campaign as C
 from testbed.errors import ConfigError
+from testbed.studies import campaign as C
 
 
 def test_backends_agree_bit_for_bit(tmp_path):
@@ -44,7 +44,7 @@ def test_resume_reuses_rows(tmp_path):
     # the engine's results equal a direct run of the same plant
     import controllers
     from testbed import metrics, sim
-    from testbed.study import default_plant, setup
+    from testbed.studies.study import default_plant, setup
     st = setup()
     run = sim.run(default_plant(st.robot, 3), controllers.make("pid", st.robot, st.reference), st.reference)
     row = next(r for r in r2.rows if r["seed"] == 3)

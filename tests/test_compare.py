@@ -13,7 +13,8 @@ import pytest
 
 from conftest import cli
 from controllers.base import K_P, K_V
-from testbed import compare, record
+from testbed.metrics import record
+from testbed.studies import compare
 
 
 @pytest.fixture(scope="module")

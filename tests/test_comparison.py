@@ -14,11 +14,12 @@ from conftest import cli
 from controllers.linearize import rk4_tick
 from controllers.pwa import select_operating_points
 from scenarios.coupling_ablation import ablation
-from testbed import budget, identify, metrics, sim, thesis
-from testbed.plant import EXACT, Plant
-from testbed.robot import Robot
-from testbed.study import setup
-from testbed.trajectory import Reference
+from testbed import metrics, sim
+from testbed.model.plant import EXACT, Plant
+from testbed.model.robot import Robot
+from testbed.reference.trajectory import Reference
+from testbed.studies import budget, identify, thesis
+from testbed.studies.study import setup
 
 
 @pytest.fixture(scope="module")
@@ -142,7 +143,7 @@ def test_budget_first_step_is_a_direct_exact_run(st, tmp_path):
         assert data["controllers"][name]["rms_xyz"][0] == r["rms_xyz"].tolist()
         # the last step is the default plant
         ctl2 = controllers.make(name, st.robot, st.reference)
-        from testbed.study import default_plant
+        from testbed.studies.study import default_plant
         r2 = metrics.rms(sim.run(default_plant(st.robot, 0), ctl2, st.reference))
         assert data["controllers"][name]["rms_theta"][-1] == r2["rms_theta"].tolist()
 

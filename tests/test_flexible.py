@@ -12,10 +12,10 @@ import controllers
 from conftest import ROOT, cli
 from testbed import metrics, sim
 from testbed.errors import ReferenceError_
-from testbed.flexible import deflection, flexible_reference
-from testbed.plant import Plant, PlantConfig
-from testbed.robot import Robot
-from testbed.study import setup
+from testbed.model.plant import Plant, PlantConfig
+from testbed.model.robot import Robot
+from testbed.reference.flexible import deflection, flexible_reference
+from testbed.studies.study import setup
 
 # one flexible joint: a pendulum link on a spring, its rotor driven through gear G (Spong's model)
 SPONG = """<mujoco><compiler angle="radian"/><option timestep="0.0001" integrator="RK4"/>
@@ -62,7 +62,7 @@ def _track(robot, ref, kp=50.0, kv=1.0):
 def test_spong_joint_tracks_the_flexible_reference_analytic_deflection(spong):
     """Stiff PD on the flexible reference: link error <= 1e-4 rad. On the rigid reference the link
     hangs off by the static deflection, analytically m g l sin(q) / K at rest."""
-    from testbed.trajectory import reference_from_trajectory
+    from testbed.reference.trajectory import reference_from_trajectory
 
     flex = flexible_reference(spong, _motion, 2.0, 1e-3, hold=0.5)
     rigid = reference_from_trajectory(spong, _motion, 2.0, 1e-3, hold=0.5)
@@ -94,7 +94,7 @@ def test_flexible_feedforward_within_limits_when_planned_with_margin():
     deflection's acceleration: it exceeds u_max by a fraction of a percent. Planned with the
     1 % torque margin of ``FLEX_MARGIN``, the 1 kHz flexible feedforward stays within the limits."""
     import planners
-    from testbed.flexible import FLEX_MARGIN
+    from testbed.reference.flexible import FLEX_MARGIN
 
     st = setup()
     over = np.abs(st.plan.sample(st.robot, flexible=True).u_d).max(0) / st.robot.u_max

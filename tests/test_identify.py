@@ -11,11 +11,11 @@ import pytest
 
 import controllers
 from conftest import ROOT, cli
-from testbed import identify as ident
-from testbed import thesis
 from testbed.errors import TestbedError
-from testbed.robot import Robot
-from testbed.study import setup
+from testbed.model.robot import Robot
+from testbed.studies import identify as ident
+from testbed.studies import thesis
+from testbed.studies.study import setup
 
 
 @pytest.fixture(scope="module")

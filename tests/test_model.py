@@ -13,9 +13,9 @@ from scipy.spatial.transform import Rotation
 
 from conftest import ROOT, cli, rel_err
 from testbed.errors import ModelError
-from testbed.mjutil import full_inertia, warning_count
-from testbed.plant import EXACT, Plant
-from testbed.robot import Robot
+from testbed.model.mjutil import full_inertia, warning_count
+from testbed.model.plant import EXACT, Plant
+from testbed.model.robot import Robot
 
 # Thesis Table A.1, standard DH: (alpha, a, theta offset, d)
 DH = [(np.pi / 2, 0.15, 0.0, 0.65), (0.0, 0.77, np.pi / 2, 0.0), (np.pi / 2, 0.10, 0.0, 0.0),
@@ -167,7 +167,7 @@ def test_flexible_joint_matches_spong_ode():
 def test_clean_pd_hold_two_seconds(robot):
     import controllers
     from testbed import sim
-    from testbed.trajectory import reference_from_trajectory
+    from testbed.reference.trajectory import reference_from_trajectory
 
     hold = reference_from_trajectory(robot, lambda t: (np.repeat(robot.home_q[None], len(t), 0),
                                                        np.zeros((len(t), 6)), np.zeros((len(t), 6)),

@@ -18,9 +18,9 @@ import planners
 import planners.socp as socp
 from planners.convex import accel_profile, path_coefficients
 from testbed.errors import PlanningError
+from testbed.model.robot import Robot
 from testbed.path import JointPath
-from testbed.robot import Robot
-from testbed.trajectory import grid_times
+from testbed.reference.trajectory import grid_times
 
 SEEDS = tuple(range(100, 110))
 VARIANTS = ("time-optimal", "accel", "jerk")

@@ -10,9 +10,10 @@ import pytest
 
 import controllers
 from conftest import cli
-from testbed import metrics, record, sim
+from testbed import metrics, sim
 from testbed.errors import ConfigError, ReferenceError_, SimulationDiverged
-from testbed.plant import EXACT, Plant
+from testbed.metrics import record
+from testbed.model.plant import EXACT, Plant
 
 
 @pytest.fixture(scope="module")

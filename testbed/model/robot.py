@@ -21,11 +21,11 @@ import pinocchio as pin
 from scipy.linalg import eigh
 
 from testbed.errors import ModelError
-from testbed.mjutil import full_inertia
-from testbed.urdf import urdf_from_mjcf
+from testbed.model.mjutil import full_inertia
+from testbed.model.urdf import urdf_from_mjcf
 from testbed.util import dsatur, satur
 
-DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "models" / "m16ib.xml"
+DEFAULT_MODEL = Path(__file__).resolve().parents[2] / "models" / "m16ib.xml"
 
 # Model mismatch of the default plant: ``<numeric name="mismatch_<field>">`` in the MJCF,
 # these values where a model has none (the toy arms).

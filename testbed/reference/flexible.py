@@ -28,8 +28,8 @@ import numpy as np
 from scipy.signal import savgol_filter
 
 from testbed.errors import ReferenceError_
-from testbed.robot import Robot
-from testbed.trajectory import HOLD_S, TS_DEFAULT, Reference
+from testbed.model.robot import Robot
+from testbed.reference.trajectory import HOLD_S, TS_DEFAULT, Reference
 
 # Savitzky-Golay window (odd) of the derivatives of tau_s, ticks: 201 ms at 1 kHz, cubic. Its
 # cutoff (about 4.5 Hz) lies below the first locked-rotor mode (13 Hz): the deflection's

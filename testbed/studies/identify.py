@@ -39,10 +39,10 @@ import mujoco
 import numpy as np
 from scipy.optimize import least_squares
 
-from testbed import thesis
 from testbed.errors import ModelError, TestbedError
-from testbed.robot import RigidModel, Robot, drive_data
-from testbed.urdf import urdf_from_mjcf
+from testbed.model.robot import RigidModel, Robot, drive_data
+from testbed.model.urdf import urdf_from_mjcf
+from testbed.studies import thesis
 
 ARM_MASS_RANGE = (150.0, 220.0)  # kg, ANCHORS.md
 ROTOR_INERTIA_RANGE = (1e-4, 1e-2)  # kg m^2
@@ -637,7 +637,7 @@ class PIDStage:
 
     def errors(self, mp: ModelParams, values: np.ndarray) -> np.ndarray:
         """RMS errors, shape (len(seeds), 9): theta_1..6 rad, x y z m (a diverged run: 1 rad, 1 m)."""
-        from testbed import campaign
+        from testbed.studies import campaign
 
         n = mp.n
         k = mp.index["spring1.K"]
@@ -664,7 +664,7 @@ def _setup(robot: Robot) -> tuple[Any, Any]:
     """Default plan and reference on ``robot``."""
     import planners
     from testbed.path import thesis_path
-    from testbed.study import DEFAULT_LAM, DEFAULT_N
+    from testbed.studies.study import DEFAULT_LAM, DEFAULT_N
 
     plan = planners.make("jerk", lam=DEFAULT_LAM, n=DEFAULT_N).plan(thesis_path(robot, DEFAULT_N), robot)
     return plan, plan.sample(robot)
@@ -700,7 +700,7 @@ def rows_report(robot: Robot, ref: Any, seed: int = 0, names: Sequence[str] = ("
     """RMS rows of the controllers on the default plant, and their ratios to Table 5.1."""
     import controllers
     from testbed import metrics, sim
-    from testbed.study import default_plant
+    from testbed.studies.study import default_plant
 
     out = {}
     for name in names:
@@ -723,7 +723,7 @@ def identify(model: str | Path | None = None, progress: Callable[[str], None] = 
         ``consistency`` (violations, empty when consistent), ``xml`` (the new model text),
         ``timing`` (seconds per stage).
     """
-    from testbed.robot import DEFAULT_MODEL
+    from testbed.model.robot import DEFAULT_MODEL
 
     path = Path(model) if model is not None else DEFAULT_MODEL
     check_targets()

@@ -23,7 +23,7 @@ import mujoco
 import numpy as np
 
 from testbed.errors import ConfigError, ModelError
-from testbed.robot import Robot
+from testbed.model.robot import Robot
 
 
 @dataclass(frozen=True)

@@ -11,8 +11,8 @@ import numpy as np
 from testbed.errors import ReferenceError_
 
 if TYPE_CHECKING:
+    from testbed.model.robot import Robot
     from testbed.path import JointPath
-    from testbed.robot import Robot
 
 TS_DEFAULT = 1e-3  # servo period, s (thesis: 1 kHz)
 HOLD_S = 0.5  # hold after t_f, s (thesis experiments: brakes engage 0.5 s later)
@@ -187,7 +187,7 @@ class Plan:
     def sample(self, robot: Robot, Ts: float = TS_DEFAULT, hold: float = HOLD_S, flexible: bool = False) -> Reference:
         """Sample the plan at the servo period, motor side, then hold the end pose.
 
-        ``flexible=True``: the flexible-joint-aware reference (:mod:`testbed.flexible`), whose
+        ``flexible=True``: the flexible-joint-aware reference (:mod:`testbed.reference.flexible`), whose
         motor angles lead the links by the planned spring deflection.
 
         ``u_d`` is the rigid model's inverse dynamics (full friction, whatever the
@@ -203,7 +203,7 @@ class Plan:
             Extra time holding the final pose, s.
         """
         if flexible:
-            from testbed.flexible import flexible_reference
+            from testbed.reference.flexible import flexible_reference
 
             return flexible_reference(robot, self.motion, self.t_f, Ts, hold)
         return reference_from_trajectory(robot, self.motion, self.t_f, Ts, hold)

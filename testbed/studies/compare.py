@@ -7,8 +7,10 @@ from typing import Any
 import numpy as np
 
 import controllers
-from testbed import metrics, record, sim, thesis
-from testbed.study import default_plant, log, setup
+from testbed import metrics, sim
+from testbed.metrics import record
+from testbed.studies import thesis
+from testbed.studies.study import default_plant, log, setup
 
 THESIS_TABLE_5_1 = thesis.TABLE_5_1  # motor side rad (theta_1..6), Cartesian m (x, y, z)
 
@@ -147,7 +149,7 @@ def robustness(model: str | None, seeds: int, jobs: int, names: list[str], out: 
                backend: str = "local", address: str | None = None,
                options: dict[str, dict[str, Any]] | None = None, reference: str = "rigid") -> tuple[dict, str]:
     """The comparison over ``seeds`` perturbed plants (seeds 1..N): a campaign into ``out``."""
-    from testbed import campaign
+    from testbed.studies import campaign
 
     log(f"robustness study: {seeds} perturbed plants x {len(names)} controllers ({backend}, {jobs} jobs)")
     specs = campaign.expand(list(range(1, seeds + 1)), names, options=options, reference=reference, model=model)

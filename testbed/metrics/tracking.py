@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 
 if TYPE_CHECKING:
-    from testbed.robot import Robot
+    from testbed.model.robot import Robot
     from testbed.sim import Run
 
 GRAVITY = np.array([0.0, 0.0, -9.81])

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from testbed.errors import ConfigError, TestbedError
-from testbed.plant import PlantConfig
+from testbed.model.plant import PlantConfig
 
 RUNS_FILE = "runs.parquet"
 REFERENCES = ("rigid", "flexible")
@@ -173,7 +173,7 @@ _CACHE: dict[tuple, Any] = {}
 
 
 def _setup(model: str | None, reference: str) -> Any:
-    from testbed.study import setup
+    from testbed.studies.study import setup
 
     key = ("setup", model, reference)
     if key not in _CACHE:
@@ -196,7 +196,7 @@ def _controller(spec: RunSpec) -> Any:
 def run_one(spec: RunSpec) -> dict[str, Any]:
     """Outputs of one run (``error`` set and outputs NaN when it failed)."""
     from testbed import metrics, sim
-    from testbed.plant import Plant
+    from testbed.model.plant import Plant
 
     t0 = time.perf_counter()
     out: dict[str, Any] = {k: float("nan") for k in OUTPUTS}
@@ -415,8 +415,8 @@ def run_campaign(specs: Sequence[RunSpec], out: str | Path, backend: str = "loca
 
     ``executor`` (local backend): a caller's process pool reused across campaigns.
     """
-    from testbed.identify import model_hash
-    from testbed.robot import DEFAULT_MODEL
+    from testbed.model.robot import DEFAULT_MODEL
+    from testbed.studies.identify import model_hash
 
     if backend not in BACKENDS:
         raise ConfigError(f"backend must be one of {BACKENDS}, got {backend!r}")

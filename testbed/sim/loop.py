@@ -10,11 +10,11 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from testbed.errors import ConfigError, ReferenceError_, SimulationDiverged
-from testbed.mjutil import warning_count, warning_names
+from testbed.model.mjutil import warning_count, warning_names
 
 if TYPE_CHECKING:
-    from testbed.plant import Plant
-    from testbed.trajectory import Reference
+    from testbed.model.plant import Plant
+    from testbed.reference.trajectory import Reference
 
 SPEED_LIMIT = 2000.0  # rad/s on any motor: a run past this has diverged
 

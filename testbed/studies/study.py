@@ -13,10 +13,10 @@ from pathlib import Path
 
 import planners
 from planners.convex import TimeOptimalConfig
+from testbed.model.plant import Plant, PlantConfig
+from testbed.model.robot import Robot
 from testbed.path import JointPath, thesis_path
-from testbed.plant import Plant, PlantConfig
-from testbed.robot import Robot
-from testbed.trajectory import Plan, Reference
+from testbed.reference.trajectory import Plan, Reference
 
 DEFAULT_VARIANT = "jerk"
 DEFAULT_LAM = 0.02
@@ -60,7 +60,7 @@ def setup(model: str | Path | None = None, variant: str = DEFAULT_VARIANT, lam: 
           n: int = DEFAULT_N, viscous: bool = True, reference: str = "rigid") -> Setup:
     """Plan the default path with ``variant`` and sample it at 1 kHz (cached robot/path).
 
-    ``reference``: ``rigid`` (``theta_d = G q_d``) or ``flexible`` (:mod:`testbed.flexible`).
+    ``reference``: ``rigid`` (``theta_d = G q_d``) or ``flexible`` (:mod:`testbed.reference.flexible`).
     """
     if reference not in REFERENCES:
         from testbed.errors import ConfigError
@@ -71,7 +71,7 @@ def setup(model: str | Path | None = None, variant: str = DEFAULT_VARIANT, lam: 
     path = path_of(key)
     kw: dict[str, object] = {"n": n, "viscous": viscous}
     if reference == "flexible":  # keep the flexible feedforward within the motor limits
-        from testbed.flexible import FLEX_MARGIN
+        from testbed.reference.flexible import FLEX_MARGIN
 
         kw["tau_max"] = tuple((1.0 - FLEX_MARGIN) * robot.tau_max)
     if variant == "jerk":

@@ -67,7 +67,7 @@ def _log_run(rec: rr.RecordingStream, run: Run, mj_model: mujoco.MjModel, label:
     t, k = run.t, np.arange(n)
     base = f"runs/{label}"
     idx = [rr.TimeColumn("sim_time", duration=t), rr.TimeColumn("servo_tick", sequence=k)]
-    from testbed.plant import body_names
+    from testbed.model.plant import body_names
 
     nj = run.theta.shape[1]
     joints = [f"j{i}" for i in range(1, nj + 1)]

@@ -1,0 +1,9 @@
+"""Layer 7, metrics and recording: RMS tables and the virtual accelerometer (``tracking``), rerun
+recordings (``record``) and figures (``plots``).
+
+The tracking metrics are re-exported here, so ``testbed.metrics.rms(run)`` is the public call.
+"""
+
+from testbed.metrics.tracking import GRAVITY, accelerometer_metrics, reference_accelerometer, rms, summary, u_peak_ratio
+
+__all__ = ["GRAVITY", "accelerometer_metrics", "reference_accelerometer", "rms", "summary", "u_peak_ratio"]

@@ -1,0 +1,85 @@
+"""Joint paths ``q = h(s)``: a C2 cubic spline through joint samples, with its derivatives in s."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from testbed.errors import PathError
+
+MIN_SAMPLES = 4
+
+
+def check_s(s: np.ndarray) -> np.ndarray:
+    """``s`` as floats, shape (m,): at least MIN_SAMPLES finite values rising strictly from 0 to 1."""
+    try:
+        s = np.asarray(s, dtype=float)
+    except (TypeError, ValueError):
+        raise PathError(f"s must be numbers, got {np.asarray(s).dtype} values") from None
+    if s.ndim != 1 or s.size < MIN_SAMPLES:
+        raise PathError(f"a path needs at least {MIN_SAMPLES} samples of s, got shape {s.shape}")
+    if not np.all(np.isfinite(s)):
+        raise PathError(f"s contains a non-finite value at index {int(np.argmax(~np.isfinite(s)))}")
+    ds = np.diff(s)
+    if np.any(ds <= 0):
+        j = int(np.argmax(ds <= 0))
+        raise PathError(f"s must increase strictly: s[{j}] = {s[j]!r} >= s[{j + 1}] = {s[j + 1]!r}")
+    if abs(s[0]) > 1e-12 or abs(s[-1] - 1.0) > 1e-12:
+        raise PathError(f"s must run from 0 to 1, got [{s[0]!r}, {s[-1]!r}]")
+    return s
+
+
+@dataclass(frozen=True)
+class JointPath:
+    """A joint-space path ``q = h(s)``, ``s`` in [0, 1], as a C2 cubic spline.
+
+    Attributes
+    ----------
+    spline : scipy.interpolate.CubicSpline
+        ``h`` with values of shape (6,).
+    """
+
+    spline: CubicSpline
+
+    @classmethod
+    def from_samples(cls, s: np.ndarray, q: np.ndarray) -> JointPath:
+        """Cubic spline through joint samples.
+
+        Parameters
+        ----------
+        s : ndarray, shape (m,)
+            Strictly increasing, from 0 to 1.
+        q : ndarray, shape (m, 6)
+            Link-side joint angles, rad.
+        """
+        s = check_s(s)
+        q = np.asarray(q, dtype=float)
+        if q.ndim != 2 or q.shape[0] != s.size:
+            raise PathError(f"q must have shape ({s.size}, n), got {q.shape}")
+        if not np.all(np.isfinite(q)):
+            k = int(np.argwhere(~np.isfinite(q))[0][0])
+            raise PathError(f"q contains a non-finite value at s = {s[k]:.6g} (sample {k})")
+        return cls(CubicSpline(s, q, axis=0))
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints."""
+        return int(self.spline.c.shape[-1])
+
+    def h(self, s: np.ndarray) -> np.ndarray:
+        """``h(s)``, shape (..., 6), rad."""
+        return self.spline(s)
+
+    def dh(self, s: np.ndarray) -> np.ndarray:
+        """``h'(s)``, shape (..., 6), rad."""
+        return self.spline(s, 1)
+
+    def ddh(self, s: np.ndarray) -> np.ndarray:
+        """``h''(s)``, shape (..., 6), rad."""
+        return self.spline(s, 2)
+
+    def dddh(self, s: np.ndarray) -> np.ndarray:
+        """``h'''(s)`` (piecewise constant), shape (..., 6), rad."""
+        return self.spline(s, 3)
