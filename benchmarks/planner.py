@@ -1,10 +1,11 @@
 """Planner speed: the three variants at N = 300, 1200, 4800, and toppra on the same path.
 
 Run: python -m benchmarks.planner [--quick]
-Medians over repeats of the whole ``plan()`` call (assembly, Clarabel, checks, servo-rate
-repairs). The toppra comparison drops viscous friction in both (toppra cannot model it) and
-is made twice in the same run: against our grid-only plan (``servo_period=None``, what toppra
-computes: limits at the grid points) and against our default plan, feasible at 1 kHz.
+Medians over repeats of the whole ``plan()`` call (set-up, solver, checks, servo-rate repairs),
+for each variant and method (``reach``: exact reachability, the default of pure and accel;
+``socp``: Clarabel). The toppra comparison drops viscous friction in both (toppra cannot model
+it) and is made in the same run against our grid-only plans (``servo_period=None``, what toppra
+computes: limits at the grid points) and against our default plans, feasible at 1 kHz.
 """
 
 from __future__ import annotations
@@ -28,6 +29,9 @@ def servo_ratio(plan, robot) -> float:
     return float(max(np.max(np.abs(ref.u_d[:ref.H]) / robot.u_max), np.max(np.abs(ref.u_hold[:ref.H]) / robot.u_max)))
 
 
+CASES = (("time-optimal", "reach"), ("time-optimal", "socp"), ("accel", "reach"), ("accel", "socp"), ("jerk", "socp"))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="N up to 1200, fewer repeats")
@@ -39,40 +43,44 @@ def main() -> None:
     rows = []
     for n in sizes:
         reps = 5 if n <= 1200 else 3
-        for variant in ("time-optimal", "accel", "jerk"):
+        for variant, method in CASES:
             walls, failures, plan = [], 0, None
             for _ in range(reps):
                 try:
-                    wall, plan = median_time(lambda v=variant, n=n: planners.make(v, n=n).plan(path, robot), 1)
+                    wall, plan = median_time(lambda v=variant, n=n, m=method: planners.make(v, n=n, method=m).plan(
+                        path, robot), 1)
                 except Exception as exc:  # noqa: BLE001 - a failure is a result here
                     failures += 1
-                    print(f"  {variant} N={n} FAILED: {exc}")
+                    print(f"  {variant} {method} N={n} FAILED: {exc}")
                     continue
                 walls.append(wall)
-            row = {"variant": variant, "n": n, "repeats": reps, "failures": failures,
+            row = {"variant": variant, "method": method, "n": n, "repeats": reps, "failures": failures,
                    "wall_s": statistics.median(walls) if walls else None,
                    "solve_s": plan.solve_s if plan else None, "iterations": plan.iterations if plan else None,
                    "repairs": plan.repairs if plan else None, "restorations": plan.restorations if plan else None,
+                   "status": plan.status if plan else None,
                    "t_f": plan.t_f if plan else None, "servo_ratio": servo_ratio(plan, robot) if plan else None}
             rows.append(row)
-            print(f"{variant:13s} N={n:5d} wall {row['wall_s']:.3f} s (Clarabel {row['solve_s']:.3f} s, "
+            print(f"{variant:13s} {method:5s} N={n:5d} wall {row['wall_s']:.3f} s (solver {row['solve_s']:.3f} s, "
                   f"{row['repairs']} repairs) t_f {row['t_f']:.4f} max|u|/u_max {row['servo_ratio']:.7f} "
-                  f"failures {failures}", flush=True)
+                  f"failures {failures} [{row['status']}]", flush=True)
     peer = []
     for n in sizes:
-        reps = 5 if n <= 1200 else 3
-        grid_t, grid = median_time(lambda n=n: planners.make("time-optimal", viscous=False, n=n,
-                                                              servo_period=None).plan(path, robot), reps)
-        servo_t, servo = median_time(lambda n=n: planners.make("time-optimal", viscous=False, n=n).plan(path, robot),
-                                     reps)
+        reps = 7 if n <= 1200 else 3
+        entry = {"n": n}
+        for method in ("reach", "socp"):
+            for tag, sp in (("grid", None), ("servo", 1e-3)):
+                wall, plan = median_time(lambda n=n, m=method, sp=sp: planners.make(
+                    "time-optimal", viscous=False, n=n, servo_period=sp, method=m).plan(path, robot), reps)
+                entry[f"{method}_{tag}_wall_s"], entry[f"{method}_{tag}_t_f"] = wall, plan.t_f
         top_t, top_tf = median_time(lambda n=n: toppra_time(path, robot, n), reps)
-        peer.append({"n": n, "grid_wall_s": grid_t, "servo_wall_s": servo_t, "toppra_wall_s": top_t,
-                     "grid_t_f": grid.t_f, "servo_t_f": servo.t_f, "toppra_t_f": float(top_tf),
-                     "t_f_rel_diff": abs(grid.t_f - top_tf) / top_tf,
-                     "ratio_grid": grid_t / top_t, "ratio_servo": servo_t / top_t})
-        print(f"peer N={n}: ours grid-only {grid.t_f:.4f} s in {grid_t:.3f} s, 1 kHz-feasible {servo.t_f:.4f} s in "
-              f"{servo_t:.3f} s, toppra {top_tf:.4f} s in {top_t:.3f} s (ratios {grid_t / top_t:.1f}x, "
-              f"{servo_t / top_t:.1f}x)", flush=True)
+        entry.update({"toppra_wall_s": top_t, "toppra_t_f": float(top_tf)})
+        for k in [k for k in entry if k.endswith("_wall_s") and k != "toppra_wall_s"]:
+            entry["ratio_" + k.removesuffix("_wall_s")] = entry[k] / top_t
+        peer.append(entry)
+        print(f"peer N={n}: toppra {top_tf:.4f} s in {top_t:.4f} s; " + ", ".join(
+            f"{m} {tag} {entry[f'{m}_{tag}_t_f']:.4f} s in {entry[f'{m}_{tag}_wall_s']:.4f} s "
+            f"({entry[f'ratio_{m}_{tag}']:.1f}x)" for m in ("reach", "socp") for tag in ("grid", "servo")), flush=True)
     print("wrote", save("planner", {"rows": rows, "peer": peer}))
 
 

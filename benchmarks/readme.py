@@ -58,30 +58,33 @@ def flexible_section() -> str:
 
 def planner_section() -> str:
     d = json.loads((RESULTS / "planner.json").read_text())
-    lines = ["| N | time-optimal wall (Clarabel, repairs) | accel wall | jerk wall | t_f pure / accel / jerk (s) | "
-             "max \\|u\\|/u_max at 1 kHz |", "|---|---|---|---|---|---|"]
-    by = {(r["variant"], r["n"]): r for r in d["rows"]}
+    lines = ["| N | variant | method | wall (solver, repairs) | t_f (s) | max \\|u\\|/u_max at 1 kHz | status |",
+             "|---|---|---|---|---|---|---|"]
+    by = {(r["variant"], r["method"], r["n"]): r for r in d["rows"]}
     sizes = sorted({r["n"] for r in d["rows"]})
+    cases = [(r["variant"], r["method"]) for r in d["rows"] if r["n"] == sizes[0]]
     for n in sizes:
-        p, a, j = by[("time-optimal", n)], by[("accel", n)], by[("jerk", n)]
-        worst = max(r["servo_ratio"] for r in (p, a, j))
-        lines.append(f"| {n} | {p['wall_s']:.3f} s ({p['solve_s']:.3f} s, {p['repairs']}) | "
-                     f"{a['wall_s']:.3f} s | {j['wall_s']:.3f} s | {p['t_f']:.4f} / {a['t_f']:.4f} / {j['t_f']:.4f} | "
-                     f"{worst:.7f} |")
+        for v, m in cases:
+            r = by[(v, m, n)]
+            lines.append(f"| {n} | {v} | {m} | {r['wall_s']:.3f} s ({r['solve_s']:.3f} s, {r['repairs']}) | "
+                         f"{r['t_f']:.4f} | {r['servo_ratio']:.7f} | {r['status']} |")
     if 1200 in sizes and 4800 in sizes:
-        growth = ", ".join(f"{v} {by[(v, 4800)]['wall_s'] / by[(v, 1200)]['wall_s']:.1f}x"
-                           for v in ("time-optimal", "accel", "jerk"))
+        growth = ", ".join(f"{v} ({m}) {by[(v, m, 4800)]['wall_s'] / by[(v, m, 1200)]['wall_s']:.1f}x"
+                           for v, m in cases)
         lines.append(f"\nGrowth of the wall time from N = 1200 to 4800: {growth}.")
     fails = sum(r["failures"] for r in d["rows"])
     lines.append(f"Solver failures over all sizes and repeats: {fails}. Peer on the same path, viscous friction off "
                  "in both (toppra cannot model it), same run; ours grid-only (`servo_period=None`, limits at the "
                  "grid points as toppra) and ours feasible at 1 kHz (the default):\n")
-    lines += ["| N | ours t_f grid-only / 1 kHz | toppra t_f | difference (grid-only) | ours wall grid-only / 1 kHz | "
-              "toppra wall | ratio grid-only / 1 kHz |", "|---|---|---|---|---|---|---|"]
+    lines += ["| N | toppra t_f, wall | reach grid-only / 1 kHz: t_f, wall, ratio | SOCP grid-only / 1 kHz: t_f, "
+              "wall, ratio |", "|---|---|---|---|"]
     for r in d["peer"]:
-        lines.append(f"| {r['n']} | {r['grid_t_f']:.4f} / {r['servo_t_f']:.4f} s | {r['toppra_t_f']:.4f} s | "
-                     f"{100 * r['t_f_rel_diff']:.2f} % | {r['grid_wall_s']:.3f} / {r['servo_wall_s']:.3f} s | "
-                     f"{r['toppra_wall_s']:.3f} s | {r['ratio_grid']:.1f}x / {r['ratio_servo']:.1f}x |")
+        cells = []
+        for m in ("reach", "socp"):
+            cells.append(f"{r[m + '_grid_t_f']:.4f} / {r[m + '_servo_t_f']:.4f} s, {r[m + '_grid_wall_s']:.3f} / "
+                         f"{r[m + '_servo_wall_s']:.3f} s, {r['ratio_' + m + '_grid']:.1f}x / "
+                         f"{r['ratio_' + m + '_servo']:.1f}x")
+        lines.append(f"| {r['n']} | {r['toppra_t_f']:.4f} s, {r['toppra_wall_s']:.4f} s | {cells[0]} | {cells[1]} |")
     return "\n".join(lines)
 
 

@@ -17,13 +17,14 @@ same SOCP written in cvxpy.
 from __future__ import annotations
 
 import os
+import time
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
 
-from planners import socp
+from planners import reach, socp
 from planners.socp import END_TAU
 from testbed.errors import ConfigError, PathError, PlanningError
 from testbed.reference.trajectory import TS_DEFAULT, Plan, grid_times, motion_torque, servo_samples, time_law
@@ -66,6 +67,11 @@ class TimeOptimalConfig:
         Servo period (s) at which the sampled reference must keep the limits
         (:meth:`ConvexTopp.plan`); None plans on the grid alone (the thesis's problem, as
         toppra does), whose reference may exceed the limits between grid points.
+    method : {"reach", "socp"}
+        ``reach``: exact reachability (:mod:`planners.reach`; constant pseudo-acceleration per
+        segment, limits at both ends of every segment, viscous friction exact), falling back
+        to the SOCP where a step finds no feasible set; ``socp``: the convex problem (2.23) /
+        (3.5) with Clarabel. The jerk variant needs ``socp``.
     """
 
     n: int = 1200
@@ -75,6 +81,7 @@ class TimeOptimalConfig:
     alpha: float = 0.5
     speed_limits: bool = False
     servo_period: float | None = TS_DEFAULT
+    method: str = "reach"
 
 
 @dataclass(frozen=True)
@@ -103,11 +110,13 @@ class AccelConfig(TimeOptimalConfig):
 
 @dataclass(frozen=True)
 class JerkConfig(AccelConfig):
-    """Adds the total-jerk penalty with weight ``lam``, eq. (3.13)."""
+    """Adds the total-jerk penalty with weight ``lam``, eq. (3.13) (an SOCP: ``method`` is ``socp``)."""
 
     lam: float = 0.02
+    method: str = "socp"
 
 
+METHODS = ("reach", "socp")
 CONFIGS: dict[str, type[TimeOptimalConfig]] = {
     "time-optimal": TimeOptimalConfig,
     "accel": AccelConfig,
@@ -158,6 +167,10 @@ def validate_config(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None
     sp_ok = isinstance(cfg.servo_period, (int, float)) and not isinstance(cfg.servo_period, bool)
     if cfg.servo_period is not None and not (sp_ok and np.isfinite(cfg.servo_period) and cfg.servo_period > 0):
         raise ConfigError(f"servo_period must be a positive time in s or None, got {cfg.servo_period!r}")
+    if cfg.method not in METHODS:
+        raise ConfigError(f"method must be one of {', '.join(METHODS)}, got {cfg.method!r}")
+    if isinstance(cfg, JerkConfig) and cfg.method != "socp":
+        raise ConfigError(f"the jerk variant is an SOCP: method must be 'socp', got {cfg.method!r}")
     if not (0.0 < cfg.alpha < 1.0):
         raise ConfigError(f"alpha must lie in (0, 1), got {cfg.alpha!r}")
     if cfg.tau_max is not None:
@@ -290,7 +303,83 @@ class ConvexTopp:
         validate_config(cfg, n_j)
         N = int(cfg.n)
         check_path(path, robot, np.linspace(0.0, 1.0, N))
-        g = self._grid(path, robot, N)
+        fallback = ""
+        if cfg.method == "reach":
+            try:
+                # the acceleration ramp's cube root near rest: graded ends (see graded_grid)
+                return self._plan_reach(path, robot, self._grid(path, robot, N, graded=isinstance(cfg, AccelConfig)))
+            except reach.ReachFailure as exc:  # sets that are not intervals: the SOCP decides
+                fallback = f" (SOCP after {exc})"
+        plan = self._plan_socp(path, robot, self._grid(path, robot, N))
+        return replace(plan, status=plan.status + fallback) if fallback else plan
+
+    def _plan_reach(self, path: JointPath, robot: Robot, g: _Grid) -> Plan:
+        """Reachability passes, repeated with tightened limits until the sampled reference keeps them."""
+        cfg = self.config
+        N, n_j = g.A[0].shape
+        scale = np.ones((N, n_j))
+        acc_scale = np.ones((N, n_j))
+        solve_s = 0.0
+        repairs = 0
+        solver = None
+        points = np.zeros(0, int)
+        for _ in range(MAX_SOLVES):
+            t0 = time.perf_counter()
+            rows = self._reach_rows(g, scale, acc_scale)
+            with reach.no_gc():
+                if solver is None:
+                    solver = reach.Solver(rows)
+                    b = solver.b
+                else:  # a repair: re-planned around the tightened points only
+                    b = solver.update(rows, points)
+            solve_s += time.perf_counter() - t0
+            a = _segment_a(g.s, b)
+            over = None if cfg.servo_period is None else servo_violations(path, robot, g, cfg, a, b, linear=True)
+            if over is None:
+                break
+            before = np.hstack([scale, acc_scale])
+            _tighten(scale, acc_scale, over)
+            points = np.nonzero(np.any(np.hstack([scale, acc_scale]) != before, axis=1))[0]
+            repairs += 1
+        else:
+            raise reach.ReachFailure(-1, f"limits broken at the servo rate after {MAX_SOLVES} passes")
+        rb = np.sqrt(b)
+        A1, A2, A3, A4 = g.A
+        tau = A1 * a[:, None] + A2 * b[:, None] + A3 * rb[:, None] + A4  # a[k]: the segment after s_k
+        left = A1[1:] * a[:-1, None] + A2[1:] * b[1:, None] + A3[1:] * rb[1:, None] + A4[1:]  # the one before
+        ratio = float(max(np.max(np.abs(tau) / g.tm), np.max(np.abs(left) / g.tm)))
+        if ratio > 1 + TORQUE_TOL:
+            raise reach.ReachFailure(-1, f"torque ratio {ratio:.7f} over the limits")
+        with np.errstate(divide="ignore"):
+            d = np.where(rb > 0, 1.0 / np.maximum(rb, 1e-300), np.inf)
+        t = grid_times(g.s, a, b, linear=True)
+        plan = Plan(path=path, variant=self.variant, config=cfg, s=g.s, a=a, b=b, c=rb, d=d, tau=tau, t=t,
+                    t_f=float(t[-1]), status="reach", solve_s=solve_s, compile_s=0.0, iterations=repairs + 1,
+                    restorations=0, gap_c_sqrt_b=0.0, feas_residual=float("nan"), torque_ratio=ratio,
+                    sizes={"points": N, "rows": 4 * n_j * (2 if g.prof is not None else 1)}, repairs=repairs,
+                    reading="linear")
+        return replace(plan, feas_residual=feasibility_residual(plan, robot))
+
+    def _reach_rows(self, g: _Grid, scale: np.ndarray, acc_scale: np.ndarray) -> reach.SegmentRows:
+        """The limits as rows at both ends of every segment (:mod:`planners.reach`)."""
+        A1, A2, A3, A4 = g.A
+        point = [(A1, A2, A3, A4, g.tm * scale)]
+        seg = []
+        if g.prof is not None:
+            # the profile at the segment's midpoint, at both ends (a is constant on the segment): within the
+            # servo-rate guarantee (the segment's larger profile value), and a midpoint rule in s, so t_f
+            # converges with N (the profile's cube-root ramp makes the values at the ends converge slowly)
+            qm = np.asarray(self.config.qdd_max, float)
+            s_mid = 0.5 * (g.s[:-1] + g.s[1:])
+            lim = accel_profile(s_mid, self.config)[:, None] * qm
+            z = np.zeros_like(g.dh)
+            seg.append((g.dh, g.ddh, z, z, lim * acc_scale[:-1], lim * acc_scale[1:]))
+        return reach.segment_rows(g.s, point, seg, g.b_max)
+
+    def _plan_socp(self, path: JointPath, robot: Robot, g: _Grid) -> Plan:
+        """The SOCP, restored and repaired until exactly feasible (see :meth:`plan`)."""
+        cfg = self.config
+        N, n_j = g.A[0].shape
         scale = np.ones((N, n_j))  # torque limit per point, fraction of tau_max (servo repairs)
         acc_scale = np.ones((N, n_j))
         restored = np.zeros(N, bool)
@@ -354,9 +443,9 @@ class ConvexTopp:
                     torque_ratio=measures["ratio"], sizes=sizes, repairs=repairs)
         return replace(plan, feas_residual=feasibility_residual(plan, robot))
 
-    def _grid(self, path: JointPath, robot: Robot, N: int) -> _Grid:
+    def _grid(self, path: JointPath, robot: Robot, N: int, graded: bool = False) -> _Grid:
         cfg = self.config
-        s = np.linspace(0.0, 1.0, N)
+        s = graded_grid(N) if graded else np.linspace(0.0, 1.0, N)
         tm = robot.tau_max if cfg.tau_max is None else np.asarray(cfg.tau_max, float)
         A = path_coefficients(path, robot, s, cfg.viscous, cfg.coulomb)
         tau_e = np.asarray(END_TAU)
@@ -450,6 +539,34 @@ def _end_rows(g: _Grid, scale: np.ndarray, acc_scale: np.ndarray, nvar: int,
     return out
 
 
+GRADE_RATIO = 1.25  # growth of the segments of a graded end
+GRADE_SEGMENTS = 24  # graded segments at each end (at most N / 20): the first is 1.25^-24 = 0.5 % of the rest
+
+
+def graded_grid(N: int) -> np.ndarray:
+    """``N`` points on [0, 1], uniform inside, with ends graded geometrically towards rest, (N,).
+
+    Near rest the acceleration-limited motion follows the cube-root ramp of the profile (``s ~ t^3``);
+    a constant pseudo-acceleration on a first segment of length ``ds`` misses it by about
+    ``ds^(1/3)`` in time, so t_f would converge like ``N^(-1/3)`` on a uniform grid. Segments shrinking
+    by ``GRADE_RATIO`` towards each end make that error ``GRADE_RATIO^(-GRADE_SEGMENTS / 3)`` (20x) smaller.
+    """
+    m = min(GRADE_SEGMENTS, N // 20)
+    w = GRADE_RATIO ** -np.arange(m, 0, -1.0)  # graded lengths in units of the inner spacing, smallest first
+    n_in = N - 1 - 2 * m
+    ds = 1.0 / (n_in + 2 * w.sum())
+    lengths = np.concatenate([w, np.ones(n_in), w[::-1]]) * ds
+    s = np.concatenate([[0.0], np.cumsum(lengths)])
+    s[-1] = 1.0
+    return s
+
+
+def _segment_a(s: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Point values of a linear-reading plan: ``a[k]`` of the segment after ``s_k``, the last repeated, (N,)."""
+    abar = np.diff(b) / (2 * np.diff(s))
+    return np.append(abar, abar[-1])
+
+
 def _exactness(g: _Grid, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> dict:
     """The acceptance measures: relaxation gap, eq. (2.21) residual, torque (and its ratio) at the points."""
     rb = np.sqrt(b)
@@ -461,8 +578,11 @@ def _exactness(g: _Grid, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> dict:
             "ok": gap <= GAP_TOL and eq <= EQ_TOL and ratio <= 1 + TORQUE_TOL}
 
 
+Violations = list[tuple[str, np.ndarray, np.ndarray, np.ndarray]]
+
+
 def servo_violations(path: JointPath, robot: Robot, g: _Grid, cfg: TimeOptimalConfig, a: np.ndarray,
-                     b: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray]] | None:
+                     b: np.ndarray, linear: bool = False) -> Violations | None:
     """Samples at ``cfg.servo_period`` that break a limit, or None.
 
     Returns ``(kind, segment, joint, ratio)`` groups: ``kind`` is ``"torque"`` (ticks and
@@ -470,10 +590,10 @@ def servo_violations(path: JointPath, robot: Robot, g: _Grid, cfg: TimeOptimalCo
     larger profile value of the sample's segment); ``ratio`` is the overrun factor.
     """
     s = g.s
-    tg = grid_times(s, a, b)
+    tg = grid_times(s, a, b, linear)
     t_tick, t_mid = servo_samples(float(tg[-1]), float(cfg.servo_period))
     t_all = np.concatenate([t_tick, t_mid])
-    s_t, sd, sdd = time_law(s, a, b, t_all, tg)
+    s_t, sd, sdd = time_law(s, a, b, t_all, tg, linear)
     dh = path.dh(s_t)
     dq, ddq = dh * sd[:, None], path.ddh(s_t) * (sd**2)[:, None] + dh * sdd[:, None]
     # the reference's own inverse dynamics (Plan.sample), with the plan's friction switches
@@ -529,10 +649,9 @@ def speed_bound(path: JointPath, robot: Robot, s: np.ndarray) -> np.ndarray:
     8 points each), so that ``|dq| = |h'| sqrt(b) <= max_speed`` holds between the points too.
     """
     vmax = np.asarray(robot.drive.max_speed, float)
-    N = len(s)
-    fine = np.linspace(0.0, 1.0, 8 * (N - 1) + 1)
-    dh = np.abs(path.dh(fine)).reshape(-1, robot.n)
-    seg = np.array([dh[8 * j : 8 * j + 9].max(0) for j in range(N - 1)])  # (N-1, n) per segment
+    frac = np.linspace(0.0, 1.0, 9)
+    fine = s[:-1, None] + np.diff(s)[:, None] * frac[None, :]  # (N-1, 9) per segment
+    seg = np.abs(path.dh(fine.ravel())).reshape(len(s) - 1, 9, -1).max(axis=1)  # (N-1, n) per segment
     around = np.vstack([seg[:1], np.maximum(seg[:-1], seg[1:]), seg[-1:]])  # (N, n) per point
     with np.errstate(divide="ignore"):
         bound = np.min((vmax / np.maximum(around, 1e-300)) ** 2, axis=1)

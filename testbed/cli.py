@@ -94,6 +94,7 @@ def _plan_data(plan: Any, robot: Any) -> dict:
         "n": plan.n, "gap_c_sqrt_b": plan.gap_c_sqrt_b, "feas_residual": plan.feas_residual,
         "torque_ratio": plan.torque_ratio, "status": plan.status, "iterations": plan.iterations,
         "restorations": plan.restorations, "viscous": plan.config.viscous, "sizes": plan.sizes,
+        "method": plan.config.method, "repairs": plan.repairs, "reading": plan.reading,
         "full_model_torque_ratio": float(np.max(np.abs(full_model_torque(plan, robot)) / robot.tau_max)),
     }
     if hasattr(plan.config, "lam"):
@@ -126,9 +127,9 @@ def cmd_plan(args: argparse.Namespace) -> None:
     human = "\n".join([
         f"variant            {plan.variant}" + (f" (lam = {kw['lam']})" if "lam" in kw else ""),
         f"t_f                {plan.t_f:.4f} s",
+        f"method             {plan.config.method} (status {plan.status}; {plan.repairs} servo-rate repairs)",
         f"solve / compile    {plan.solve_s:.3f} s / {plan.compile_s:.3f} s ({plan.iterations} iterations)",
-        f"grid N             {plan.n} ({plan.sizes['variables']} variables, {plan.sizes['equalities']} equalities, "
-        f"{plan.sizes['inequalities']} inequalities, {plan.sizes['cones']} cones)",
+        f"grid N             {plan.n} (" + ", ".join(f"{v} {k}" for k, v in (plan.sizes or {}).items()) + ")",
         f"max |c - sqrt(b)|  {plan.gap_c_sqrt_b:.2e} (restorations: {plan.restorations})",
         f"feasibility        {plan.feas_residual:.2e} Nm",
         f"max |tau|/tau_max  {plan.torque_ratio:.6f} (plan's model), "

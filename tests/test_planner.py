@@ -34,10 +34,12 @@ def test_exactness_at_1200(plan_of, robot, variant):
         assert np.allclose(tau, p.tau[k], rtol=0, atol=1e-9 * robot.tau_max.max()), k
 
 
-def test_variant_relations(plan_of):
+def test_variant_relations(plan_of, robot, path):
     pure, accel = plan_of("time-optimal"), plan_of("accel")
     jerk0 = plan_of("jerk", lam=0.0)
-    assert jerk0.t_f == pytest.approx(accel.t_f, rel=1e-6)
+    # lam = 0 is the accel variant solved the same way (the SOCP; accel's default is reachability)
+    accel_socp = planners.make("accel", method="socp").plan(path, robot)
+    assert jerk0.t_f == pytest.approx(accel_socp.t_f, rel=1e-6)
     tfs = [plan_of("jerk", lam=lam).t_f for lam in (0.0, 0.004, 0.02, 0.1)]
     assert all(b > a for a, b in zip(tfs, tfs[1:])), tfs
     assert pure.t_f <= accel.t_f <= plan_of("jerk").t_f
@@ -49,10 +51,16 @@ def test_grid_convergence(plan_of, variant):
     assert abs(a.t_f - b.t_f) / b.t_f < 0.01, (a.t_f, b.t_f)
 
 
-def test_accel_profile_is_zero_at_the_ends_and_leaves_rest_in_finite_time(plan_of, robot):
+def test_accel_profile_is_zero_at_the_ends_and_leaves_rest_in_finite_time(plan_of, robot, path):
     p = plan_of("accel")
-    assert np.allclose(p.ddq[[0, -1]], 0.0, atol=1e-9)
     cfg = p.config
+    qm = np.asarray(cfg.qdd_max)
+    # the motion leaving (and reaching) rest: within the profile of the end segment, which vanishes with it;
+    # reachability (constant pseudo-acceleration per segment) on its graded ends: under 5 % of qdd_max
+    for q in (p, planners.make("accel", method="socp").plan(path, robot)):
+        end_prof = accel_profile(q.s[[1, -2]], cfg)
+        assert np.all(np.abs(q.ddq[[0, -1]]) <= end_prof[:, None] * qm * (1 + 1e-6)), q.status
+    assert np.all(np.abs(p.ddq[[0, -1]]) < 0.05 * qm)
     assert accel_profile(np.array([0.0, 1.0]), cfg).tolist() == [0.0, 0.0]
     # linear ramp (literal Fig. 3.1): t_f grows with N; the cube-root ramp converges
     lin = [planners.make("accel", ramp="linear", n=n).plan(p.path, robot).t_f for n in (300, 1200)]

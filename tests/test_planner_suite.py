@@ -146,7 +146,7 @@ def _cvxpy_thesis_socp(path, robot, n: int, lam: float | None):
 def test_native_clarabel_assembly_matches_a_cvxpy_formulation(robot, variant, lam):
     p = suite_path(robot, SEEDS[1])
     n = 200
-    ours = planners.make(variant, n=n, servo_period=None).plan(p, robot)
+    ours = planners.make(variant, n=n, servo_period=None, method="socp").plan(p, robot)
     s, a, b = _cvxpy_thesis_socp(p, robot, n, lam)
     b[[0, -1]] = 0.0
     t_ref = grid_times(s, a, b)[-1]
@@ -174,7 +174,7 @@ def test_an_inaccurate_solve_is_polished_or_refused(robot, monkeypatch):
 
     monkeypatch.setattr(socp, "solve", corrupt)
     with pytest.raises(PlanningError, match=r"not exactly feasible \(Clarabel status AlmostSolved"):
-        planners.make("time-optimal", n=N, servo_period=None).plan(p, robot)
+        planners.make("time-optimal", n=N, servo_period=None, method="socp").plan(p, robot)
     assert calls[0] is False and calls[-1] is True  # the polish (iterative refinement) was tried before refusing
 
     def inaccurate_once(*args, **kw):  # an inaccurate fast answer; the polished one is exact
@@ -186,8 +186,8 @@ def test_an_inaccurate_solve_is_polished_or_refused(robot, monkeypatch):
         return socp.Solution(x, "AlmostSolved", sol.iterations, sol.solve_s)
 
     monkeypatch.setattr(socp, "solve", inaccurate_once)
-    plan = planners.make("time-optimal", n=N, servo_period=None).plan(p, robot)
+    plan = planners.make("time-optimal", n=N, servo_period=None, method="socp").plan(p, robot)
     monkeypatch.setattr(socp, "solve", real)
-    exact = planners.make("time-optimal", n=N, servo_period=None).plan(p, robot)
+    exact = planners.make("time-optimal", n=N, servo_period=None, method="socp").plan(p, robot)
     assert plan.status == "Solved (polished)"
     assert plan.t_f == pytest.approx(exact.t_f, rel=1e-7)

@@ -127,6 +127,12 @@ class Plan:
         Scalar variables and equality / inequality / cone constraints of the last solve.
     repairs : int
         Solves repeated because the sampled reference broke a limit (servo-rate repairs).
+    reading : {"quadratic", "linear"}
+        How ``b`` runs between grid points. ``"quadratic"`` (the SOCP, eq. 2.21): ``a``
+        linear and ``b`` quadratic in ``s`` (end segments linear, see
+        :func:`linear_segments`). ``"linear"`` (reachability): constant pseudo-acceleration
+        per segment, ``a[k]`` the value on ``[s_k, s_{k+1})`` (``a[N-1]`` the last segment's),
+        and ``tau[k]`` the torque with that ``a[k]``.
 
     A Plan is immutable and built complete by the planner.
     """
@@ -152,6 +158,7 @@ class Plan:
     torque_ratio: float
     sizes: dict[str, int] | None = None
     repairs: int = 0
+    reading: str = "quadratic"
 
     @property
     def n(self) -> int:
@@ -175,14 +182,14 @@ class Plan:
 
     def segment_times(self) -> np.ndarray:
         """Grid times ``t_k``, shape (N,), s (see :func:`grid_times`)."""
-        return grid_times(self.s, self.a, self.b)
+        return grid_times(self.s, self.a, self.b, self.reading == "linear")
 
     def s_of_t(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Path parameter, pseudo-speed and pseudo-acceleration at times ``t``, each (m,).
 
         See :func:`time_law`.
         """
-        return time_law(self.s, self.a, self.b, t, self.t)
+        return time_law(self.s, self.a, self.b, t, self.t, self.reading == "linear")
 
     def sample(self, robot: Robot, Ts: float = TS_DEFAULT, hold: float = HOLD_S, flexible: bool = False) -> Reference:
         """Sample the plan at the servo period, motor side, then hold the end pose.
@@ -257,15 +264,23 @@ def _t_within(s: np.ndarray, a: np.ndarray, b: np.ndarray, j: np.ndarray, tau: n
     return np.where(lin, t_lin, t_q)
 
 
-def grid_times(s: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Grid times ``t_k``, shape (N,), s, integrating ``dt = ds / sqrt(b(s))`` per segment."""
+def _reading(s: np.ndarray, a: np.ndarray, b: np.ndarray, linear: bool) -> np.ndarray:
+    """Segments read with linear ``b``: all of them (``linear``), else :func:`linear_segments`."""
+    return np.ones(len(s) - 1, bool) if linear else linear_segments(s, a, b)
+
+
+def grid_times(s: np.ndarray, a: np.ndarray, b: np.ndarray, linear: bool = False) -> np.ndarray:
+    """Grid times ``t_k``, shape (N,), s, integrating ``dt = ds / sqrt(b(s))`` per segment.
+
+    ``linear``: every segment has constant pseudo-acceleration (a plan of reading ``"linear"``).
+    """
     j = np.arange(len(s) - 1)
-    dt = _t_within(s, a, b, j, np.ones(len(s) - 1), linear_segments(s, a, b))
+    dt = _t_within(s, a, b, j, np.ones(len(s) - 1), _reading(s, a, b, linear))
     return np.concatenate([[0.0], np.cumsum(dt)])
 
 
 def time_law(s: np.ndarray, a: np.ndarray, b: np.ndarray, t: np.ndarray,
-             tg: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+             tg: np.ndarray | None = None, linear: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Path parameter, pseudo-speed and pseudo-acceleration at times ``t``, each (m,).
 
     Inverts the per-segment time map by Newton's method (``dt/dtau = ds / sqrt(b)``),
@@ -280,10 +295,12 @@ def time_law(s: np.ndarray, a: np.ndarray, b: np.ndarray, t: np.ndarray,
         Times, s (clipped to ``[0, t_f]``).
     tg : ndarray, shape (N,), optional
         :func:`grid_times`, if already known.
+    linear : bool
+        Every segment with constant pseudo-acceleration ``(b_{j+1} - b_j) / (2 ds_j)``.
     """
     t = np.asarray(t, float)
-    tg = grid_times(s, a, b) if tg is None else tg
-    lin_all = linear_segments(s, a, b)
+    tg = grid_times(s, a, b, linear) if tg is None else tg
+    lin_all = _reading(s, a, b, linear)
     N = len(s)
     j = np.clip(np.searchsorted(tg, t, side="right") - 1, 0, N - 2)
     lin = lin_all[j]
