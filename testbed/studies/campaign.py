@@ -354,7 +354,8 @@ def read_rows(out: Path) -> list[dict[str, Any]]:
         return []
     try:  # one open file: a campaign replacing the file meanwhile cannot mix two versions
         with open(p, "rb") as f:
-            return pq.read_table(pa.BufferReader(f.read())).to_pylist()
+            # no reader threads: a pyarrow thread pool alive at interpreter exit can abort the process
+            return pq.read_table(pa.BufferReader(f.read()), use_threads=False).to_pylist()
     except Exception as exc:  # pyarrow raises many kinds
         raise TestbedError(f"cannot read {p}: {exc}") from None
 
