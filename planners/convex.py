@@ -42,6 +42,7 @@ MAX_SOLVES = 12  # restorations plus servo-rate repairs
 REPAIR_GAIN = 2.0  # a sample over its limit by r - 1 tightens the points around it by 2 (r - 1) ...
 REPAIR_MARGIN = 1e-4  # ... plus this fraction, so that a repair is not chased down in tiny steps
 REPAIR_REACH = 2  # points tightened on each side of a violating segment (the binding limit moves)
+REPAIR_KEEP = 0.1  # least fraction of a limit's room above the rest torque that one repair keeps
 
 
 @dataclass(frozen=True)
@@ -338,7 +339,7 @@ class ConvexTopp:
             if over is None:
                 break
             before = np.hstack([scale, acc_scale])
-            _tighten(scale, acc_scale, over)
+            _tighten(scale, acc_scale, over, np.abs(g.A[3]) / g.tm)
             points = np.nonzero(np.any(np.hstack([scale, acc_scale]) != before, axis=1))[0]
             repairs += 1
         else:
@@ -356,8 +357,8 @@ class ConvexTopp:
         plan = Plan(path=path, variant=self.variant, config=cfg, s=g.s, a=a, b=b, c=rb, d=d, tau=tau, t=t,
                     t_f=float(t[-1]), status="reach", solve_s=solve_s, compile_s=0.0, iterations=repairs + 1,
                     restorations=0, gap_c_sqrt_b=0.0, feas_residual=float("nan"), torque_ratio=ratio,
-                    sizes={"points": N, "rows": 4 * n_j * (2 if g.prof is not None else 1)}, repairs=repairs,
-                    reading="linear")
+                    sizes={"points": N, "rows_per_segment": 4 * n_j * (2 if g.prof is not None else 1)},
+                    repairs=repairs, reading="linear")
         return replace(plan, feas_residual=feasibility_residual(plan, robot))
 
     def _reach_rows(self, g: _Grid, scale: np.ndarray, acc_scale: np.ndarray) -> reach.SegmentRows:
@@ -416,7 +417,7 @@ class ConvexTopp:
                     restored |= slack
                     restorations += 1
                 if over is not None:
-                    _tighten(scale, acc_scale, over)
+                    _tighten(scale, acc_scale, over, np.abs(g.A[3]) / g.tm)
                     repairs += 1
                 b0 = np.where(restored, np.maximum(b, 1e-12), 0.0)
                 continue
@@ -616,15 +617,23 @@ def servo_violations(path: JointPath, robot: Robot, g: _Grid, cfg: TimeOptimalCo
     return out or None
 
 
-def _tighten(scale: np.ndarray, acc_scale: np.ndarray,
-             over: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]]) -> None:
-    """Tighten the limits of the ``2 REPAIR_REACH`` grid points around each violating sample by its overrun."""
+def _tighten(scale: np.ndarray, acc_scale: np.ndarray, over: Violations, floor: np.ndarray) -> None:
+    """Tighten the limits of the ``2 REPAIR_REACH`` grid points around each violating sample by its overrun.
+
+    ``floor``, (N, n): the torque a point needs at rest (gravity and Coulomb friction), as a fraction
+    of ``tau_max``. Slowing down removes only the part of the torque above it, so one repair keeps
+    at least ``REPAIR_KEEP`` of the room above it (a large overrun on a coarse grid would otherwise
+    tighten a limit below what holding the path needs, and no motion would be left).
+    """
     for kind, seg, joint, ratio in over:
         target = scale if kind == "torque" else acc_scale
         f = 1.0 / (1.0 + REPAIR_GAIN * (ratio - 1.0)) - REPAIR_MARGIN
         for d in range(-REPAIR_REACH + 1, REPAIR_REACH + 1):
             k = np.clip(seg + d, 0, len(target) - 1)
-            np.minimum.at(target, (k, joint), target[k, joint] * f)
+            old = target[k, joint]
+            low = floor[k, joint] if kind == "torque" else 0.0
+            keep = np.where(old > low, low + REPAIR_KEEP * (old - low), old)
+            np.minimum.at(target, (k, joint), np.maximum(old * f, keep))
 
 
 def check_path(path: JointPath, robot: Robot, s: np.ndarray) -> None:

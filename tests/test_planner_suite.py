@@ -191,3 +191,24 @@ def test_an_inaccurate_solve_is_polished_or_refused(robot, monkeypatch):
     exact = planners.make("time-optimal", n=N, servo_period=None, method="socp").plan(p, robot)
     assert plan.status == "Solved (polished)"
     assert plan.t_f == pytest.approx(exact.t_f, rel=1e-7)
+
+
+def _coarse_path(robot, seed: int):
+    """Another generator (not the suite's): random amplitude, 4-8 knots, ends at home."""
+    rng = np.random.default_rng(seed)
+    m = int(rng.integers(4, 9))
+    s = np.linspace(0, 1, m)
+    amp = rng.uniform(0.1, 0.9)
+    q = robot.home_q + rng.uniform(-amp, amp, (m, 6)) * np.sin(np.pi * s)[:, None] ** int(rng.integers(1, 3))
+    return JointPath.from_samples(s, np.clip(q, robot.q_range[:, 0] + 0.05, robot.q_range[:, 1] - 0.05))
+
+
+@pytest.mark.parametrize("variant", ["time-optimal", "accel"])
+def test_the_coarsest_grid_plans_feasibly_at_1khz(robot, variant):
+    """N = 10 (the smallest grid): the sampled reference overruns the grid-point limits by tens of
+    percent, and repairs that tightened the limits below the rest torque left no motion
+    (PlanningError on 6 of 60 such plans before the floor of _tighten). Now every plan succeeds."""
+    for seed in (505, 508, 511, 513):
+        plan = planners.make(variant, n=10).plan(_coarse_path(robot, seed), robot)
+        r_d, r_h, r_a = servo_ratios(plan, robot)
+        assert r_d <= 1 + TOL and r_h <= 1 + TOL and r_a <= 1 + TOL, (seed, plan.status, r_d, r_h, r_a)

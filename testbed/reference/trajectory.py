@@ -41,7 +41,9 @@ class Reference:
     final partial tick included (the planner checks these very samples and repairs the
     plan until they do), and for the acceleration variants ``|ddq|`` at every tick stays
     within ``qdd_max`` times the larger profile value of the grid segment it falls in. With
-    ``servo_period=None`` the limits hold at the grid points only; with a plan that
+    ``servo_period=None`` the limits hold at the grid points only (for a plan of reading
+    ``"linear"``, by reachability: on both sides of each grid point, with the pseudo-acceleration
+    of the segment on that side); with a plan that
     models less friction, ``u_d`` (full friction) may exceed them. The hold samples carry
     the gravity torque of the final pose.
     u_hold : ndarray, shape (K, 6)
