@@ -270,6 +270,11 @@ class _Grid:
     b_max: np.ndarray | None
     prof: np.ndarray | None  # acceleration profile per grid point, (N,)
 
+    @property
+    def rest(self) -> np.ndarray:
+        """Torque each point needs at rest (gravity and Coulomb), fraction of ``tau_max``, (N, n)."""
+        return np.abs(self.A[3]) / self.tm
+
 
 @dataclass(frozen=True)
 class ConvexTopp:
@@ -339,7 +344,7 @@ class ConvexTopp:
             if over is None:
                 break
             before = np.hstack([scale, acc_scale])
-            _tighten(scale, acc_scale, over, np.abs(g.A[3]) / g.tm)
+            _tighten(scale, acc_scale, over, g.rest)
             points = np.nonzero(np.any(np.hstack([scale, acc_scale]) != before, axis=1))[0]
             repairs += 1
         else:
@@ -417,7 +422,7 @@ class ConvexTopp:
                     restored |= slack
                     restorations += 1
                 if over is not None:
-                    _tighten(scale, acc_scale, over, np.abs(g.A[3]) / g.tm)
+                    _tighten(scale, acc_scale, over, g.rest)
                     repairs += 1
                 b0 = np.where(restored, np.maximum(b, 1e-12), 0.0)
                 continue

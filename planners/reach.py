@@ -19,12 +19,13 @@ quadratic, so ``sqrt(b)`` is handled exactly, without the relaxation ``c <= sqrt
 - :func:`caps`: the maximum velocity curve, ``b_k`` for which some ``a`` meets the rows of a
   point (all row pairs, vectorized over the grid); :func:`coupled_caps` the same for a segment's
   two ends together (vectorized Illinois regula falsi where it differs).
-- :func:`backward`: the controllable sets ``[0, V_k]``: ``V_j`` is the largest ``b_j`` from
-  which some ``b_{j+1} <= V_{j+1}`` meets the segment's rows (closed form from necessary
+- :func:`_backward_from`: the controllable sets ``[0, V_k]``: ``V_j`` is the largest ``b_j``
+  from which some ``b_{j+1} <= V_{j+1}`` meets the segment's rows (closed form from necessary
   conditions, one vectorized check of all steps, a bracketed search where a step fails).
 - :func:`forward`: from rest, the largest feasible ``b_{j+1} <= V_{j+1}`` (greedy), which
   is time-optimal when the sets are intervals (Pham and Pham 2018).
-- :class:`Solver`: the three with their state, and the re-plan after a servo-rate repair.
+- :class:`Solver`: these with their state (``cap``, ``ccap``, ``V``, ``b``), and the re-plan
+  after a servo-rate repair.
 
 A step whose feasible set comes out empty raises :class:`ReachFailure`; the planner then
 solves the SOCP instead (the sets need not be intervals in general).
@@ -491,18 +492,6 @@ def _fast_step(ps: _Passes, j: int, X: float, w_max: float) -> float:
         if v < X:
             X = v
     return max(X, 0.0)
-
-
-def backward(r: SegmentRows, cap: np.ndarray, ps: _Passes | None = None) -> np.ndarray:
-    """Controllable sets ``[0, V_k]`` from ``b_{N-1} = 0`` backwards, shape (N,).
-
-    The closed-form steps run first; one vectorized check then finds the steps whose
-    interval is empty, which are redone by :func:`_largest_feasible` and propagated down
-    until the sets agree with the first pass again.
-    """
-    ps = ps or _Passes(r)
-    ccap = coupled_caps(ps, cap).tolist()
-    return np.array(_backward_from(ps, ccap, [0.0] * ps.N, ps.N - 2, None))
 
 
 def _largest_feasible(ps: _Passes, j: int, X_hi: float, w_max: float) -> float:

@@ -96,8 +96,7 @@ def _step_violation(r: reach.SegmentRows, j: int, X: float, w_max: float) -> flo
 def test_controllable_sets_are_maximal_by_brute_force(robot):
     p = suite_path(robot, SEEDS[6])
     _, g, r = _rows_of(robot, p, 300)
-    cap = reach.caps(r)
-    V = reach.backward(r, cap)
+    V = np.array(reach.Solver(r).V)
     checked = 0
     for j in range(5, len(V) - 2, 23):
         if V[j] <= 0 or V[j + 1] <= 0:
@@ -106,6 +105,28 @@ def test_controllable_sets_are_maximal_by_brute_force(robot):
         assert _step_violation(r, j, V[j] * (1 + 1e-4), V[j + 1]) > 0, j  # ... and nothing above it
         checked += 1
     assert checked >= 8
+
+
+def test_scalar_and_vectorized_step_intervals_agree(robot):
+    """The passes use both (scalar off the sets, vectorized along them): the same interval to round-off."""
+    p = suite_path(robot, SEEDS[7])
+    for variant in ("time-optimal", "accel"):
+        cfg = make_config(variant, n=400, servo_period=None)
+        ct = ConvexTopp(variant, cfg)
+        g = ct._grid(p, robot, 400, graded=variant == "accel")
+        N, nj = g.A[0].shape
+        solver = reach.Solver(ct._reach_rows(g, np.ones((N, nj)), np.ones((N, nj))))
+        js = rng.integers(0, N - 1, size=200)
+        V = np.array(solver.V)
+        X = V[js] * rng.uniform(0.0, 1.2, size=len(js))  # inside and above the sets
+        w = V[js + 1] * rng.uniform(0.5, 1.5, size=len(js))
+        lo_v, hi_v = solver.ps.w_interval_vec(js, X, w)
+        for k, j in enumerate(js):
+            lo, hi = solver.ps.w_interval(int(j), float(X[k]), float(w[k]))
+            assert (lo <= hi + 1e-9) == (lo_v[k] <= hi_v[k] + 1e-9), (variant, j)
+            if lo <= hi:
+                assert lo == pytest.approx(lo_v[k], rel=1e-9, abs=1e-12) and hi == pytest.approx(hi_v[k], rel=1e-9,
+                                                                                                 abs=1e-12)
 
 
 def test_root_helpers_against_sampling():
