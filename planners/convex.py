@@ -12,6 +12,10 @@ The torque ``tau = a1 a + a2 b + a3 c + a4`` (eq. 2.10) is an affine expression.
 Torque rows are scaled by ``tau_max`` (ANCHORS.md, fact 1). The problem is assembled
 directly in Clarabel's conic form (:mod:`planners.socp`); tests cross-check it against the
 same SOCP written in cvxpy.
+
+The jerk variant (the one only the SOCP plans) is solved with the rows a coarse plan predicts
+can bind, adding any the answer breaks (the same optimum as with all rows), and re-solved after
+a restoration or servo-rate repair only near the points it changed (:meth:`ConvexTopp._solve_lazy`).
 """
 
 from __future__ import annotations
@@ -43,6 +47,11 @@ REPAIR_GAIN = 2.0  # a sample over its limit by r - 1 tightens the points around
 REPAIR_MARGIN = 1e-4  # ... plus this fraction, so that a repair is not chased down in tiny steps
 REPAIR_REACH = 2  # points tightened on each side of a violating segment (the binding limit moves)
 REPAIR_KEEP = 0.1  # least fraction of a limit's room above the rest torque that one repair keeps
+SCREEN_N = 150  # grid of the coarse SOCP plan that predicts which rows can bind (for plans of N >= 4 SCREEN_N)
+SCREEN_MARGIN = 0.3  # rows whose slack in the coarse plan is within this (relative to max(1, |r|)) are solved with
+LAZY_TOL = 1e-8  # a row left out and violated by more than this is added and the problem solved again
+WINDOW_S = 0.02  # half-width in s of a local re-solve around the points a repair changed (doubled if infeasible)
+WINDOW_TRIES = 3  # local re-solves tried, each on a doubled window, before the whole grid is solved again
 
 
 @dataclass(frozen=True)
@@ -296,6 +305,12 @@ class ConvexTopp:
         limit, the limits of the two grid points around it are tightened by the overrun
         and the problem is solved again (repair), until none does.
 
+        For the jerk variant on ``N >= 4 SCREEN_N`` points, a coarse plan picks the rows that
+        can bind and the others are added only where the answer breaks them (the optimum of
+        all rows); re-solves after a restoration or repair free only the points within
+        ``WINDOW_S`` of those it changed (measured: objective within 1e-5 of re-solving the whole
+        grid on the default path), widened and finally the whole grid where that admits no motion.
+
         Raises
         ------
         PathError
@@ -391,14 +406,26 @@ class ConvexTopp:
         restored = np.zeros(N, bool)
         b0 = np.zeros(N)
         solve_s = 0.0
-        iters = restorations = repairs = 0
+        iters = restorations = repairs = locals_ = 0
         statuses: list[str] = []
         refine = False  # Clarabel's iterative refinement: off (2x faster) until a solve fails the checks
         polished = 0
+        keep: np.ndarray | None = None  # inequality rows solved with (the others are added when violated)
+        # row screening and local re-solves for the jerk variant only (measured): a bang-bang plan binds rows a
+        # coarse plan does not predict (lazy re-solves cost more than they save), slows down far ahead of a
+        # tightened limit, and the kinks a fixed window boundary leaves in it break the limits anew
+        smooth = isinstance(cfg, JerkConfig) and cfg.lam > 0
+        changed: np.ndarray | None = None  # points a restoration or repair changed: a local re-solve around them
+        x_prev = np.zeros(0)
         for _ in range(MAX_SOLVES):
-            sol, sizes = self._solve(g, scale, acc_scale, restored, b0, refine)
+            prob, sizes = self._assemble(g, scale, acc_scale, restored, b0)
+            if not x_prev.size and smooth:  # the first solve
+                keep = self._screen(path, robot, g, prob)
+            sol, local = self._solve_lazy(g, prob, keep, refine, changed if smooth else None, x_prev)
+            x_prev = sol.x
             solve_s += sol.solve_s
             iters += sol.iterations
+            locals_ += local
             statuses.append(sol.status)
             if sol.status in ("PrimalInfeasible", "AlmostPrimalInfeasible"):
                 why = _diagnose_infeasible(g.s, g.A[0], g.A[3], g.tm, g.prof is not None)
@@ -418,20 +445,23 @@ class ConvexTopp:
             # so a restoration and a repair share the next solve
             over = None if cfg.servo_period is None else servo_violations(path, robot, g, cfg, a, b)
             if slack.any() or over is not None:
+                before = np.hstack([scale, acc_scale])
                 if slack.any():
                     restored |= slack
                     restorations += 1
                 if over is not None:
                     _tighten(scale, acc_scale, over, g.rest)
                     repairs += 1
+                changed = np.nonzero(slack | np.any(np.hstack([scale, acc_scale]) != before, axis=1))[0]
                 b0 = np.where(restored, np.maximum(b, 1e-12), 0.0)
                 continue
             measures = _exactness(g, a, b, c)
             if measures["ok"]:
                 break
-            if not refine:  # polish: the same problem with iterative refinement
+            if not refine:  # polish: the same problem with iterative refinement, on the whole grid
                 refine = True
                 polished += 1
+                changed = None
                 continue
             raise PlanningError(
                 f"{self.variant} plan not exactly feasible (Clarabel status {sol.status}, N={N}): "
@@ -446,8 +476,89 @@ class ConvexTopp:
                     t_f=float(t[-1]), status=statuses[-1] + (" (polished)" if polished else ""),
                     solve_s=solve_s, compile_s=0.0, iterations=iters,
                     restorations=restorations, gap_c_sqrt_b=measures["gap"], feas_residual=float("nan"),
-                    torque_ratio=measures["ratio"], sizes=sizes, repairs=repairs)
+                    torque_ratio=measures["ratio"], sizes={**sizes, "local_resolves": locals_}, repairs=repairs)
         return replace(plan, feas_residual=feasibility_residual(plan, robot))
+
+    def _screen(self, path: JointPath, robot: Robot, g: _Grid, prob: socp.Problem) -> np.ndarray | None:
+        """Inequality rows that can bind, predicted by a coarse plan: (m,) bool, or None (all rows).
+
+        The coarse plan (``SCREEN_N`` points, same limits) is interpolated onto the grid; rows
+        within ``SCREEN_MARGIN`` of binding there, and every jerk row, are kept. The rest are
+        only a prediction: :meth:`_solve_lazy` adds any that the solution violates, so the
+        plan is the optimum of the whole problem (an optimum of fewer rows that keeps all of
+        them is one of all).
+        """
+        N = len(g.s)
+        if N < 4 * SCREEN_N:
+            return None
+        coarse_cfg = replace(self.config, n=SCREEN_N, servo_period=None, method="socp")
+        try:
+            coarse = ConvexTopp(self.variant, coarse_cfg)._plan_socp(path, robot, ConvexTopp(
+                self.variant, coarse_cfg)._grid(path, robot, SCREEN_N))
+        except PlanningError:
+            return None
+        x = np.zeros(len(prob.q))
+        b = np.maximum(np.interp(g.s, coarse.s, coarse.b), 0.0)
+        x[:N], x[N:2 * N], x[2 * N:3 * N] = np.interp(g.s, coarse.s, coarse.a), b, np.sqrt(b)
+        keep = (prob.r - prob.M @ x) <= SCREEN_MARGIN * np.maximum(np.abs(prob.r), 1.0)
+        keep |= np.diff(prob.M[:, 4 * N:].tocsr().indptr) > 0  # the jerk rows: one of each pair binds
+        return keep
+
+    def _solve_lazy(self, g: _Grid, prob: socp.Problem, keep: np.ndarray | None, refine: bool,
+                    changed: np.ndarray | None, x_prev: np.ndarray) -> tuple[socp.Solution, int]:
+        """Solve ``prob`` (with the rows ``keep``, adding violated ones), locally where possible.
+
+        ``changed``: points whose limits changed since the solution ``x_prev``; the variables of
+        the points within ``WINDOW_S`` of them are solved for, the others stay at ``x_prev``
+        (a window that admits no motion is doubled, ``WINDOW_TRIES`` times, then the whole
+        grid is solved). Returns the solution on all variables and whether it was local.
+        """
+        s = g.s
+        N = len(s)
+        nvar = len(prob.q)
+        spent = [0.0, 0.0]
+        if changed is not None and changed.size:
+            half = WINDOW_S
+            for _ in range(WINDOW_TRIES):
+                lo = np.searchsorted(s, s[changed] - half, side="left")
+                hi = np.searchsorted(s, s[changed] + half, side="right")
+                cover = np.zeros(N + 1, int)
+                np.add.at(cover, lo, 1)
+                np.add.at(cover, hi, -1)
+                pts = np.cumsum(cover)[:N] > 0
+                if pts.all():
+                    break
+                seg = pts[:-1] | pts[1:]
+                free = np.concatenate([np.tile(pts, 4), np.repeat(seg, (nvar - 4 * N) // (N - 1))])
+                sol = self._lazy(prob, keep, refine, free, x_prev, spent)
+                if sol.status in ("Solved", "AlmostSolved"):
+                    return socp.Solution(sol.x, sol.status, int(spent[0]), spent[1]), 1
+                half *= 2
+        sol = self._lazy(prob, keep, refine, np.ones(nvar, bool), np.zeros(nvar), spent)
+        return socp.Solution(sol.x, sol.status, int(spent[0]), spent[1]), 0
+
+    @staticmethod
+    def _lazy(prob: socp.Problem, keep: np.ndarray | None, refine: bool, free: np.ndarray, x_fix: np.ndarray,
+              spent: list[float]) -> socp.Solution:
+        """Solve the ``free`` variables with the rows ``keep``, adding the rows left out that the answer
+        breaks by more than ``LAZY_TOL`` (``keep`` is updated in place); ``spent``: iterations, seconds."""
+        touch = np.diff(prob.M[:, np.nonzero(free)[0]].tocsr().indptr) > 0  # rows the free variables can change
+        while True:
+            whole = keep is None and bool(free.all())
+            sub = prob if whole else socp.restrict(prob, free, x_fix, keep)
+            sol = socp.solve(sub, refine)
+            spent[0] += sol.iterations
+            spent[1] += sol.solve_s
+            x = sol.x if whole else np.where(free, 0.0, x_fix)
+            if not whole:
+                x[free] = sol.x
+            out = socp.Solution(x, sol.status, sol.iterations, sol.solve_s)
+            if keep is None or sol.status not in ("Solved", "AlmostSolved", "InsufficientProgress", "MaxIterations"):
+                return out
+            broken = ~keep & touch & (prob.M @ x - prob.r > LAZY_TOL)
+            if not broken.any():
+                return out
+            keep |= broken
 
     def _grid(self, path: JointPath, robot: Robot, N: int, graded: bool = False) -> _Grid:
         cfg = self.config
@@ -462,8 +573,8 @@ class ConvexTopp:
         prof = accel_profile(s, cfg) if isinstance(cfg, AccelConfig) else None
         return _Grid(s, A, end, path.dh(s), path.ddh(s), tm, b_max, prof)
 
-    def _solve(self, g: _Grid, scale: np.ndarray, acc_scale: np.ndarray, restored: np.ndarray,
-               b0: np.ndarray, refine: bool) -> tuple[socp.Solution, dict[str, int]]:
+    def _assemble(self, g: _Grid, scale: np.ndarray, acc_scale: np.ndarray, restored: np.ndarray,
+                  b0: np.ndarray) -> tuple[socp.Problem, dict[str, int]]:
         cfg = self.config
         s = g.s
         N, n = g.A[0].shape
@@ -508,7 +619,7 @@ class ConvexTopp:
         A_eq = socp.equality_rows(s, nvar)
         A_soc, rhs_soc = socp.cone_rows(N, nvar, P)
         sizes = {"variables": nvar, "equalities": A_eq.shape[0], "inequalities": M.shape[0], "cones": 2 * N}
-        return socp.solve(q, A_eq, M, r, A_soc, rhs_soc, refine), sizes
+        return socp.Problem(q, A_eq, np.zeros(A_eq.shape[0]), M, r, A_soc, rhs_soc), sizes
 
 
 def _end_rows(g: _Grid, scale: np.ndarray, acc_scale: np.ndarray, nvar: int,

@@ -19,6 +19,9 @@ relaxation is tight, and as the tangent ``gamma (sqrt(b0_k) + (b_k - b0_k) / (2 
 (an upper bound of the concave ``sqrt``) at the points ``restored`` after a slack solve
 (ANCHORS.md, fact 3).
 
+:func:`restrict` fixes some variables (a local re-solve) and leaves out inequality rows (row
+screening); :func:`solve` takes either problem.
+
 The end segments (touching rest) are read with constant pseudo-acceleration
 (:func:`testbed.reference.trajectory.linear_segments`); their torque and acceleration are
 constrained in that reading at ``END_TAU`` inside the segment, where ``sqrt(b)`` is exactly
@@ -132,24 +135,77 @@ def cone_rows(N: int, nvar: int, P: sp.csr_matrix) -> tuple[sp.csr_matrix, np.nd
     return sp.vstack([A1, A2]).tocsr(), np.concatenate([rhs1, rhs2])
 
 
-def solve(q: np.ndarray, A_eq: sp.csr_matrix, M: sp.csr_matrix, r: np.ndarray,
-          A_soc: sp.csr_matrix, rhs_soc: np.ndarray, refine: bool = True) -> Solution:
-    """Solve ``min q'x`` s.t. ``A_eq x = 0``, ``M x <= r`` and the 2N cones.
+@dataclass(frozen=True)
+class Problem:
+    """``min q'x`` s.t. ``A_eq x = rhs_eq``, ``M x <= r`` and ``rhs_soc - A_soc x`` in the 3-cones.
+
+    Attributes
+    ----------
+    q : ndarray, shape (nvar,)
+    A_eq : scipy.sparse.csr_matrix, shape (m_eq, nvar)
+    rhs_eq : ndarray, shape (m_eq,)
+    M : scipy.sparse.csr_matrix, shape (m, nvar)
+    r : ndarray, shape (m,)
+    A_soc : scipy.sparse.csr_matrix, shape (3 n_cones, nvar)
+    rhs_soc : ndarray, shape (3 n_cones,)
+    """
+
+    q: np.ndarray
+    A_eq: sp.csr_matrix
+    rhs_eq: np.ndarray
+    M: sp.csr_matrix
+    r: np.ndarray
+    A_soc: sp.csr_matrix
+    rhs_soc: np.ndarray
+
+
+def restrict(p: Problem, free: np.ndarray, x_fix: np.ndarray, keep: np.ndarray | None = None) -> Problem:
+    """The problem in the ``free`` variables with the others fixed at ``x_fix``.
+
+    Rows that touch no free variable are dropped (``x_fix`` is assumed to satisfy them);
+    a second-order cone is kept whole if any of its rows touches one. ``keep``, (m,) bool:
+    inequality rows to keep at all (the others are left out, lazily added by the caller).
+
+    Parameters
+    ----------
+    free : ndarray of bool, shape (nvar,)
+    x_fix : ndarray, shape (nvar,)
+    keep : ndarray of bool, shape (M.shape[0],), optional
+    """
+    F = np.nonzero(free)[0]
+    x_out = np.where(free, 0.0, x_fix)
+
+    def part(A: sp.csr_matrix, rhs: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
+        A_F = A[:, F].tocsr()
+        return A_F, rhs - A @ x_out, np.diff(A_F.indptr) > 0
+
+    A_eq, rhs_eq, t_eq = part(p.A_eq, p.rhs_eq)
+    M, r, t_in = part(p.M, p.r)
+    if keep is not None:
+        t_in &= keep
+    A_soc, rhs_soc, t_soc = part(p.A_soc, p.rhs_soc)
+    t_soc = np.repeat(t_soc.reshape(-1, 3).any(axis=1), 3)
+    return Problem(p.q[F], A_eq[t_eq], rhs_eq[t_eq], M[t_in], r[t_in], A_soc[t_soc], rhs_soc[t_soc])
+
+
+def solve(p: Problem, refine: bool = True) -> Solution:
+    """Solve ``p`` with Clarabel.
 
     ``refine``: Clarabel's iterative refinement of the KKT solves (half of the solve time;
     measured: the checks of the planner pass without it on all but a few problems).
     """
-    nvar = len(q)
-    A = sp.vstack([A_eq, M, A_soc]).tocsc()
-    rhs = np.concatenate([np.zeros(A_eq.shape[0]), r, rhs_soc])
-    n_soc = A_soc.shape[0] // 3
-    cones = [clarabel.ZeroConeT(A_eq.shape[0]), clarabel.NonnegativeConeT(M.shape[0])]
+    nvar = len(p.q)
+    A = sp.vstack([p.A_eq, p.M, p.A_soc]).tocsc()
+    rhs = np.concatenate([p.rhs_eq, p.r, p.rhs_soc])
+    n_soc = p.A_soc.shape[0] // 3
+    cones = [c for c, m in ((clarabel.ZeroConeT(p.A_eq.shape[0]), p.A_eq.shape[0]),
+                            (clarabel.NonnegativeConeT(p.M.shape[0]), p.M.shape[0])) if m]
     cones += [clarabel.SecondOrderConeT(3)] * n_soc
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     for key, val in SETTINGS.items():
         setattr(settings, key, val)
     settings.iterative_refinement_enable = refine
-    solver = clarabel.DefaultSolver(sp.csc_matrix((nvar, nvar)), q, A, rhs, cones, settings)
+    solver = clarabel.DefaultSolver(sp.csc_matrix((nvar, nvar)), p.q, A, rhs, cones, settings)
     sol = solver.solve()
     return Solution(np.asarray(sol.x, float), str(sol.status), int(sol.iterations), float(sol.solve_time))

@@ -156,7 +156,7 @@ def test_native_clarabel_assembly_matches_a_cvxpy_formulation(robot, variant, la
 
 
 def _refine(args, kw) -> bool:
-    return bool(kw.get("refine", args[6] if len(args) > 6 else True))
+    return bool(kw.get("refine", args[1] if len(args) > 1 else True))
 
 
 def test_an_inaccurate_solve_is_polished_or_refused(robot, monkeypatch):
