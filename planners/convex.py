@@ -50,8 +50,10 @@ REPAIR_KEEP = 0.1  # least fraction of a limit's room above the rest torque that
 SCREEN_N = 150  # grid of the coarse SOCP plan that predicts which rows can bind (for plans of N >= 4 SCREEN_N)
 SCREEN_MARGIN = 0.3  # rows whose slack in the coarse plan is within this (relative to max(1, |r|)) are solved with
 LAZY_TOL = 1e-8  # a row left out and violated by more than this is added and the problem solved again
-WINDOW_S = 0.02  # half-width in s of a local re-solve around the points a repair changed (doubled if infeasible)
-WINDOW_TRIES = 3  # local re-solves tried, each on a doubled window, before the whole grid is solved again
+WINDOW_S = 0.05  # half-width in s of a local re-solve around the points a repair changed (0.02 and 3 widenings:
+# 24 % more time over 150 held-out plans, seeds 500-529 of another generator)
+WINDOW_TRIES = 1  # local re-solves tried (each on a doubled window) before the whole grid is solved again
+LOCAL_RISE = 1e-3  # a local re-solve that raises the objective by more (relative) is refused (window doubled)
 
 
 @dataclass(frozen=True)
@@ -308,8 +310,9 @@ class ConvexTopp:
         For the jerk variant on ``N >= 4 SCREEN_N`` points, a coarse plan picks the rows that
         can bind and the others are added only where the answer breaks them (the optimum of
         all rows); re-solves after a restoration or repair free only the points within
-        ``WINDOW_S`` of those it changed (measured: objective within 1e-5 of re-solving the whole
-        grid on the default path), widened and finally the whole grid where that admits no motion.
+        ``WINDOW_S`` of those it changed (measured: objective within 6e-8 of re-solving the whole
+        grid on the default path, 6e-6 on random paths), and the whole grid where a window admits
+        no motion or raises the objective by more than ``LOCAL_RISE``.
 
         Raises
         ------
@@ -417,8 +420,15 @@ class ConvexTopp:
         smooth = isinstance(cfg, JerkConfig) and cfg.lam > 0
         changed: np.ndarray | None = None  # points a restoration or repair changed: a local re-solve around them
         x_prev = np.zeros(0)
+        b = np.zeros(N)
         for _ in range(MAX_SOLVES):
-            prob, sizes = self._assemble(g, scale, acc_scale, restored, b0)
+            if smooth and changed is not None:
+                # a local re-solve bounds the viscous sqrt(b) by its tangent at the last solution everywhere: a
+                # window pinned at its ends could otherwise buy room by lowering c under sqrt(b) (measured: 5-7
+                # restorations and up to 3 % longer plans on held-out paths)
+                prob, sizes = self._assemble(g, scale, acc_scale, np.ones(N, bool), np.maximum(b, 1e-12))
+            else:
+                prob, sizes = self._assemble(g, scale, acc_scale, restored, b0)
             if not x_prev.size and smooth:  # the first solve
                 keep = self._screen(path, robot, g, prob)
             sol, local = self._solve_lazy(g, prob, keep, refine, changed if smooth else None, x_prev)
@@ -510,8 +520,9 @@ class ConvexTopp:
 
         ``changed``: points whose limits changed since the solution ``x_prev``; the variables of
         the points within ``WINDOW_S`` of them are solved for, the others stay at ``x_prev``
-        (a window that admits no motion is doubled, ``WINDOW_TRIES`` times, then the whole
-        grid is solved). Returns the solution on all variables and whether it was local.
+        (a window that admits no motion, or whose answer raises the objective by more than
+        ``LOCAL_RISE``, is doubled, ``WINDOW_TRIES`` times, then the whole grid is solved).
+        Returns the solution on all variables and whether it was local.
         """
         s = g.s
         N = len(s)
@@ -531,7 +542,10 @@ class ConvexTopp:
                 seg = pts[:-1] | pts[1:]
                 free = np.concatenate([np.tile(pts, 4), np.repeat(seg, (nvar - 4 * N) // (N - 1))])
                 sol = self._lazy(prob, keep, refine, free, x_prev, spent)
-                if sol.status in ("Solved", "AlmostSolved"):
+                # a repair moves the optimum a little; a large rise means the pinned window forced a poor answer
+                # (measured: a spike in the weakly determined a where h' ~ 0, +2.4 % in the objective)
+                rise = (prob.q @ sol.x - prob.q @ x_prev) / max(abs(prob.q @ x_prev), 1e-12)
+                if sol.status in ("Solved", "AlmostSolved") and rise <= LOCAL_RISE:
                     return socp.Solution(sol.x, sol.status, int(spent[0]), spent[1]), 1
                 half *= 2
         sol = self._lazy(prob, keep, refine, np.ones(nvar, bool), np.zeros(nvar), spent)
