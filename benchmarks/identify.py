@@ -3,9 +3,12 @@
 Run: python -m benchmarks.identify [--write] [--model benchmarks/round1_m16ib.xml]
 With ``--write`` the identified values replace ``models/m16ib.xml`` (as ``testbed identify
 --write`` does). ``--model`` starts from another file; from the round-1 estimate the run is
-deterministic and reproduces the shipped model, so it can be rerun on a quiet machine for
-timing. Results: ``benchmarks/results/identify.json``; the README section ``identify`` is
-generated from it by ``python -m benchmarks.readme``.
+deterministic and reproduced the shipped model under the default jerk plan it was fitted with
+(whole-grid re-solves, t_f = 3.383823 s). The jerk planner's local re-solves (t_f = 3.383788 s)
+move stage 2 elsewhere (measured: spring4.D 360 -> 8.8 Nm s/rad, PID-row ratios up to 0.3
+apart): the shipped model was kept, see the README's identification notes.
+Results: ``benchmarks/results/identify.json``; the README section ``identify`` is generated
+from it by ``python -m benchmarks.readme``.
 """
 
 from __future__ import annotations

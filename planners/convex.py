@@ -52,8 +52,8 @@ SCREEN_MARGIN = 0.3  # rows whose slack in the coarse plan is within this (relat
 LAZY_TOL = 1e-8  # a row left out and violated by more than this is added and the problem solved again
 WINDOW_S = 0.05  # half-width in s of a local re-solve around the points a repair changed (0.02 and 3 widenings:
 # 24 % more time over 150 held-out plans, seeds 500-529 of another generator)
-WINDOW_TRIES = 1  # local re-solves tried (each on a doubled window) before the whole grid is solved again
-LOCAL_RISE = 1e-3  # a local re-solve that raises the objective by more (relative) is refused (window doubled)
+LOCAL_RISE = 1e-3  # a local re-solve that raises the objective by more (relative) gives way to the whole grid
+LOCAL_MARGIN = 1e-4  # fraction of the limits a local re-solve keeps free in its window
 
 
 @dataclass(frozen=True)
@@ -422,16 +422,22 @@ class ConvexTopp:
         x_prev = np.zeros(0)
         b = np.zeros(N)
         for _ in range(MAX_SOLVES):
-            if smooth and changed is not None:
+            window = None if not smooth or changed is None else _window(g.s, changed, WINDOW_S)
+            if window is not None and window.all():
+                window = None
+            if window is not None:
                 # a local re-solve bounds the viscous sqrt(b) by its tangent at the last solution everywhere: a
                 # window pinned at its ends could otherwise buy room by lowering c under sqrt(b) (measured: 5-7
-                # restorations and up to 3 % longer plans on held-out paths)
-                prob, sizes = self._assemble(g, scale, acc_scale, np.ones(N, bool), np.maximum(b, 1e-12))
+                # restorations and up to 3 % longer plans on held-out paths); and it keeps LOCAL_MARGIN below the
+                # limits in the window, where its answer moves and would otherwise break them anew by a little
+                keep_off = np.where(window[:, None], 1.0 - LOCAL_MARGIN, 1.0)
+                prob, sizes = self._assemble(g, scale * keep_off, acc_scale * keep_off, np.ones(N, bool),
+                                             np.maximum(b, 1e-12))
             else:
                 prob, sizes = self._assemble(g, scale, acc_scale, restored, b0)
             if not x_prev.size and smooth:  # the first solve
                 keep = self._screen(path, robot, g, prob)
-            sol, local = self._solve_lazy(g, prob, keep, refine, changed if smooth else None, x_prev)
+            sol, local = self._solve_lazy(g, prob, keep, refine, window, x_prev)
             x_prev = sol.x
             solve_s += sol.solve_s
             iters += sol.iterations
@@ -515,39 +521,25 @@ class ConvexTopp:
         return keep
 
     def _solve_lazy(self, g: _Grid, prob: socp.Problem, keep: np.ndarray | None, refine: bool,
-                    changed: np.ndarray | None, x_prev: np.ndarray) -> tuple[socp.Solution, int]:
+                    window: np.ndarray | None, x_prev: np.ndarray) -> tuple[socp.Solution, int]:
         """Solve ``prob`` (with the rows ``keep``, adding violated ones), locally where possible.
 
-        ``changed``: points whose limits changed since the solution ``x_prev``; the variables of
-        the points within ``WINDOW_S`` of them are solved for, the others stay at ``x_prev``
-        (a window that admits no motion, or whose answer raises the objective by more than
-        ``LOCAL_RISE``, is doubled, ``WINDOW_TRIES`` times, then the whole grid is solved).
-        Returns the solution on all variables and whether it was local.
+        ``window``, (N,) bool: the points solved for, the others stay at ``x_prev``; a window
+        that admits no motion, or whose answer raises the objective by more than ``LOCAL_RISE``,
+        gives way to the whole grid. Returns the solution on all variables and whether it was local.
         """
-        s = g.s
-        N = len(s)
+        N = len(g.s)
         nvar = len(prob.q)
         spent = [0.0, 0.0]
-        if changed is not None and changed.size:
-            half = WINDOW_S
-            for _ in range(WINDOW_TRIES):
-                lo = np.searchsorted(s, s[changed] - half, side="left")
-                hi = np.searchsorted(s, s[changed] + half, side="right")
-                cover = np.zeros(N + 1, int)
-                np.add.at(cover, lo, 1)
-                np.add.at(cover, hi, -1)
-                pts = np.cumsum(cover)[:N] > 0
-                if pts.all():
-                    break
-                seg = pts[:-1] | pts[1:]
-                free = np.concatenate([np.tile(pts, 4), np.repeat(seg, (nvar - 4 * N) // (N - 1))])
-                sol = self._lazy(prob, keep, refine, free, x_prev, spent)
-                # a repair moves the optimum a little; a large rise means the pinned window forced a poor answer
-                # (measured: a spike in the weakly determined a where h' ~ 0, +2.4 % in the objective)
-                rise = (prob.q @ sol.x - prob.q @ x_prev) / max(abs(prob.q @ x_prev), 1e-12)
-                if sol.status in ("Solved", "AlmostSolved") and rise <= LOCAL_RISE:
-                    return socp.Solution(sol.x, sol.status, int(spent[0]), spent[1]), 1
-                half *= 2
+        if window is not None:
+            seg = window[:-1] | window[1:]
+            free = np.concatenate([np.tile(window, 4), np.repeat(seg, (nvar - 4 * N) // (N - 1))])
+            sol = self._lazy(prob, keep, refine, free, x_prev, spent)
+            # a repair moves the optimum a little; a large rise means the pinned window forced a poor answer
+            # (measured: a spike in the weakly determined a where h' ~ 0, +2.4 % in the objective)
+            rise = (prob.q @ sol.x - prob.q @ x_prev) / max(abs(prob.q @ x_prev), 1e-12)
+            if sol.status in ("Solved", "AlmostSolved") and rise <= LOCAL_RISE:
+                return socp.Solution(sol.x, sol.status, int(spent[0]), spent[1]), 1
         sol = self._lazy(prob, keep, refine, np.ones(nvar, bool), np.zeros(nvar), spent)
         return socp.Solution(sol.x, sol.status, int(spent[0]), spent[1]), 0
 
@@ -634,6 +626,15 @@ class ConvexTopp:
         A_soc, rhs_soc = socp.cone_rows(N, nvar, P)
         sizes = {"variables": nvar, "equalities": A_eq.shape[0], "inequalities": M.shape[0], "cones": 2 * N}
         return socp.Problem(q, A_eq, np.zeros(A_eq.shape[0]), M, r, A_soc, rhs_soc), sizes
+
+
+def _window(s: np.ndarray, points: np.ndarray, half: float) -> np.ndarray:
+    """Grid points within ``half`` (in s) of any of ``points`` (indices), (N,) bool."""
+    N = len(s)
+    cover = np.zeros(N + 1, int)
+    np.add.at(cover, np.searchsorted(s, s[points] - half, side="left"), 1)
+    np.add.at(cover, np.searchsorted(s, s[points] + half, side="right"), -1)
+    return np.cumsum(cover)[:N] > 0
 
 
 def _end_rows(g: _Grid, scale: np.ndarray, acc_scale: np.ndarray, nvar: int,

@@ -60,7 +60,7 @@ class Spy:
 def _all_rows(monkeypatch: pytest.MonkeyPatch, whole_resolves: bool = True) -> None:
     monkeypatch.setattr(convex, "SCREEN_N", 10**9)  # no screening
     if whole_resolves:
-        monkeypatch.setattr(convex, "WINDOW_TRIES", 0)  # every re-solve on the whole grid
+        monkeypatch.setattr(convex, "WINDOW_S", 10.0)  # every re-solve on the whole grid
 
 
 @pytest.mark.parametrize("seed", SEEDS[:2])
@@ -134,8 +134,9 @@ def test_a_local_repair_is_close_to_a_whole_resolve(robot, seed, monkeypatch):
 
 
 def test_a_window_that_admits_no_motion_falls_back_to_the_whole_grid(robot, monkeypatch):
-    """A window of only the changed points cannot meet its fixed neighbours: it is widened, then the
-    whole grid is solved, which gives the plan of re-solving the whole grid from the start."""
+    """A window of only the changed points cannot meet its fixed neighbours: the whole grid is solved
+    instead, close to the plan of re-solving the whole grid from the start (the fallback keeps the
+    window's tangents and margin)."""
     p = suite_path(robot, SEEDS[0])
     monkeypatch.setattr(convex, "WINDOW_S", 1e-9)
     spy = Spy(monkeypatch)
@@ -144,7 +145,8 @@ def test_a_window_that_admits_no_motion_falls_back_to_the_whole_grid(robot, monk
     statuses = [st for nv, _, st in spy.calls if nv not in (whole_nv, coarse_nv)]  # the local attempts
     assert plan.repairs >= 1 and plan.sizes["local_resolves"] == 0
     assert any("Infeasible" in st for st in statuses)
-    monkeypatch.setattr(convex, "WINDOW_TRIES", 0)
+    monkeypatch.setattr(convex, "WINDOW_S", 10.0)
     whole = planners.make("jerk", n=1200).plan(p, robot)
-    assert plan.t_f == pytest.approx(whole.t_f, rel=1e-9)
+    assert whole.sizes["local_resolves"] == 0
+    assert objective(plan) == pytest.approx(objective(whole), rel=1e-4)
     assert max(servo_ratios(plan, robot)) <= 1 + TOL
