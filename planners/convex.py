@@ -310,9 +310,10 @@ class ConvexTopp:
         For the jerk variant on ``N >= 4 SCREEN_N`` points, a coarse plan picks the rows that
         can bind and the others are added only where the answer breaks them (the optimum of
         all rows); re-solves after a restoration or repair free only the points within
-        ``WINDOW_S`` of those it changed (measured: objective within 6e-8 of re-solving the whole
-        grid on the default path, 6e-6 on random paths), and the whole grid where a window admits
-        no motion or raises the objective by more than ``LOCAL_RISE``.
+        ``WINDOW_S`` of those it changed, ``LOCAL_MARGIN`` under the limits there (measured:
+        objective within 3e-5 of re-solving the whole grid, on the default path and two random
+        ones), and the whole grid where a window admits no motion or raises the objective by
+        more than ``LOCAL_RISE``.
 
         Raises
         ------
