@@ -311,9 +311,9 @@ class ConvexTopp:
         can bind and the others are added only where the answer breaks them (the optimum of
         all rows); re-solves after a restoration or repair free only the points within
         ``WINDOW_S`` of those it changed, ``LOCAL_MARGIN`` under the limits there (measured:
-        objective within 3e-5 of re-solving the whole grid, on the default path and two random
-        ones), and the whole grid where a window admits no motion or raises the objective by
-        more than ``LOCAL_RISE``.
+        objective within 3e-5 of re-solving the whole grid on the default path and two random
+        ones, 2e-4 on 30 held-out paths with half the torque), and the whole grid where a
+        window admits no motion or raises the objective by more than ``LOCAL_RISE``.
 
         Raises
         ------
