@@ -43,6 +43,7 @@ EQ_TOL = 1e-8  # max residual of eq. (2.21), relative to max(1, max b)
 TORQUE_TOL = 1e-6  # relative torque overrun accepted (solver feasibility tolerance)
 SERVO_TOL = 5e-7  # overrun that triggers a repair: a margin under the guaranteed 1 + TORQUE_TOL
 MAX_SOLVES = 12  # restorations plus servo-rate repairs
+ANSWERED = ("Solved", "AlmostSolved", "InsufficientProgress", "MaxIterations")  # Clarabel statuses the checks judge
 REPAIR_GAIN = 2.0  # a sample over its limit by r - 1 tightens the points around it by 2 (r - 1) ...
 REPAIR_MARGIN = 1e-4  # ... plus this fraction, so that a repair is not chased down in tiny steps
 REPAIR_REACH = 2  # points tightened on each side of a violating segment (the binding limit moves)
@@ -362,9 +363,7 @@ class ConvexTopp:
             over = None if cfg.servo_period is None else servo_violations(path, robot, g, cfg, a, b, linear=True)
             if over is None:
                 break
-            before = np.hstack([scale, acc_scale])
-            _tighten(scale, acc_scale, over, g.rest)
-            points = np.nonzero(np.any(np.hstack([scale, acc_scale]) != before, axis=1))[0]
+            points = _tighten(scale, acc_scale, over, g.rest)
             repairs += 1
         else:
             raise reach.ReachFailure(-1, f"limits broken at the servo rate after {MAX_SOLVES} passes")
@@ -449,7 +448,7 @@ class ConvexTopp:
                 if repairs:
                     why = f"after {repairs} servo-rate repairs the tightened limits admit no motion ({why})"
                 raise PlanningError(f"{self.variant} plan infeasible: {why}")
-            if sol.status not in ("Solved", "AlmostSolved", "InsufficientProgress", "MaxIterations"):
+            if sol.status not in ANSWERED:
                 raise PlanningError(f"{self.variant} plan failed: Clarabel status {sol.status} (N={N})")
             a, b, c, d = (sol.x[i * N:(i + 1) * N].copy() for i in range(4))
             b = np.maximum(b, 0.0)
@@ -462,14 +461,13 @@ class ConvexTopp:
             # so a restoration and a repair share the next solve
             over = None if cfg.servo_period is None else servo_violations(path, robot, g, cfg, a, b)
             if slack.any() or over is not None:
-                before = np.hstack([scale, acc_scale])
+                changed = np.nonzero(slack)[0]
                 if slack.any():
                     restored |= slack
                     restorations += 1
                 if over is not None:
-                    _tighten(scale, acc_scale, over, g.rest)
+                    changed = np.union1d(changed, _tighten(scale, acc_scale, over, g.rest))
                     repairs += 1
-                changed = np.nonzero(slack | np.any(np.hstack([scale, acc_scale]) != before, axis=1))[0]
                 b0 = np.where(restored, np.maximum(b, 1e-12), 0.0)
                 continue
             measures = _exactness(g, a, b, c)
@@ -509,9 +507,9 @@ class ConvexTopp:
         if N < 4 * SCREEN_N:
             return None
         coarse_cfg = replace(self.config, n=SCREEN_N, servo_period=None, method="socp")
+        planner = ConvexTopp(self.variant, coarse_cfg)
         try:
-            coarse = ConvexTopp(self.variant, coarse_cfg)._plan_socp(path, robot, ConvexTopp(
-                self.variant, coarse_cfg)._grid(path, robot, SCREEN_N))
+            coarse = planner._plan_socp(path, robot, planner._grid(path, robot, SCREEN_N))
         except PlanningError:
             return None
         x = np.zeros(len(prob.q))
@@ -527,40 +525,46 @@ class ConvexTopp:
 
         ``window``, (N,) bool: the points solved for, the others stay at ``x_prev``; a window
         that admits no motion, or whose answer raises the objective by more than ``LOCAL_RISE``,
-        gives way to the whole grid. Returns the solution on all variables and whether it was local.
+        gives way to the whole grid. Returns the solution on all variables (iterations and time
+        summed over its solves) and whether it was local.
         """
         N = len(g.s)
         nvar = len(prob.q)
-        spent = [0.0, 0.0]
+        tried = socp.Solution(np.zeros(0), "", 0, 0.0)
         if window is not None:
             seg = window[:-1] | window[1:]
             free = np.concatenate([np.tile(window, 4), np.repeat(seg, (nvar - 4 * N) // (N - 1))])
-            sol = self._lazy(prob, keep, refine, free, x_prev, spent)
+            tried = self._lazy(prob, keep, refine, free, x_prev)
             # a repair moves the optimum a little; a large rise means the pinned window forced a poor answer
             # (measured: a spike in the weakly determined a where h' ~ 0, +2.4 % in the objective)
-            rise = (prob.q @ sol.x - prob.q @ x_prev) / max(abs(prob.q @ x_prev), 1e-12)
-            if sol.status in ("Solved", "AlmostSolved") and rise <= LOCAL_RISE:
-                return socp.Solution(sol.x, sol.status, int(spent[0]), spent[1]), 1
-        sol = self._lazy(prob, keep, refine, np.ones(nvar, bool), np.zeros(nvar), spent)
-        return socp.Solution(sol.x, sol.status, int(spent[0]), spent[1]), 0
+            rise = (prob.q @ tried.x - prob.q @ x_prev) / max(abs(prob.q @ x_prev), 1e-12)
+            if tried.status in ("Solved", "AlmostSolved") and rise <= LOCAL_RISE:
+                return tried, 1
+        sol = self._lazy(prob, keep, refine, np.ones(nvar, bool), np.zeros(nvar))
+        return replace(sol, iterations=sol.iterations + tried.iterations, solve_s=sol.solve_s + tried.solve_s), 0
 
     @staticmethod
-    def _lazy(prob: socp.Problem, keep: np.ndarray | None, refine: bool, free: np.ndarray, x_fix: np.ndarray,
-              spent: list[float]) -> socp.Solution:
+    def _lazy(prob: socp.Problem, keep: np.ndarray | None, refine: bool, free: np.ndarray,
+              x_fix: np.ndarray) -> socp.Solution:
         """Solve the ``free`` variables with the rows ``keep``, adding the rows left out that the answer
-        breaks by more than ``LAZY_TOL`` (``keep`` is updated in place); ``spent``: iterations, seconds."""
-        touch = np.diff(prob.M[:, np.nonzero(free)[0]].tocsr().indptr) > 0  # rows the free variables can change
+        breaks by more than ``LAZY_TOL`` (``keep`` is updated in place). Returns the solution on all
+        variables, iterations and time summed over the rounds."""
+        whole = bool(free.all())
+        # rows the free variables can change (a row restrict drops can never be added)
+        touch = np.diff((prob.M if whole else prob.M[:, np.nonzero(free)[0]].tocsr()).indptr) > 0
+        iterations, seconds = 0, 0.0
         while True:
-            whole = keep is None and bool(free.all())
-            sub = prob if whole else socp.restrict(prob, free, x_fix, keep)
+            sub = prob if whole and keep is None else socp.restrict(prob, free, x_fix, keep)
             sol = socp.solve(sub, refine)
-            spent[0] += sol.iterations
-            spent[1] += sol.solve_s
-            x = sol.x if whole else np.where(free, 0.0, x_fix)
-            if not whole:
+            iterations += sol.iterations
+            seconds += sol.solve_s
+            if whole:
+                x = sol.x
+            else:
+                x = x_fix.copy()
                 x[free] = sol.x
-            out = socp.Solution(x, sol.status, sol.iterations, sol.solve_s)
-            if keep is None or sol.status not in ("Solved", "AlmostSolved", "InsufficientProgress", "MaxIterations"):
+            out = socp.Solution(x, sol.status, iterations, seconds)
+            if keep is None or sol.status not in ANSWERED:
                 return out
             broken = ~keep & touch & (prob.M @ x - prob.r > LAZY_TOL)
             if not broken.any():
@@ -749,14 +753,16 @@ def servo_violations(path: JointPath, robot: Robot, g: _Grid, cfg: TimeOptimalCo
     return out or None
 
 
-def _tighten(scale: np.ndarray, acc_scale: np.ndarray, over: Violations, floor: np.ndarray) -> None:
+def _tighten(scale: np.ndarray, acc_scale: np.ndarray, over: Violations, floor: np.ndarray) -> np.ndarray:
     """Tighten the limits of the ``2 REPAIR_REACH`` grid points around each violating sample by its overrun.
 
     ``floor``, (N, n): the torque a point needs at rest (gravity and Coulomb friction), as a fraction
     of ``tau_max``. Slowing down removes only the part of the torque above it, so one repair keeps
     at least ``REPAIR_KEEP`` of the room above it (a large overrun on a coarse grid would otherwise
     tighten a limit below what holding the path needs, and no motion would be left).
+    Returns the grid points whose limits changed (indices, sorted).
     """
+    before = np.hstack([scale, acc_scale])
     for kind, seg, joint, ratio in over:
         target = scale if kind == "torque" else acc_scale
         f = 1.0 / (1.0 + REPAIR_GAIN * (ratio - 1.0)) - REPAIR_MARGIN
@@ -766,6 +772,7 @@ def _tighten(scale: np.ndarray, acc_scale: np.ndarray, over: Violations, floor: 
             low = floor[k, joint] if kind == "torque" else 0.0
             keep = np.where(old > low, low + REPAIR_KEEP * (old - low), old)
             np.minimum.at(target, (k, joint), np.maximum(old * f, keep))
+    return np.nonzero(np.any(np.hstack([scale, acc_scale]) != before, axis=1))[0]
 
 
 def check_path(path: JointPath, robot: Robot, s: np.ndarray) -> None:

@@ -174,10 +174,11 @@ def restrict(p: Problem, free: np.ndarray, x_fix: np.ndarray, keep: np.ndarray |
     """
     F = np.nonzero(free)[0]
     x_out = np.where(free, 0.0, x_fix)
+    whole = len(F) == len(free)  # row selection only: no column copy, nothing moves to the right-hand side
 
     def part(A: sp.csr_matrix, rhs: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
-        A_F = A[:, F].tocsr()
-        return A_F, rhs - A @ x_out, np.diff(A_F.indptr) > 0
+        A_F = A if whole else A[:, F].tocsr()
+        return A_F, rhs if whole else rhs - A @ x_out, np.diff(A_F.indptr) > 0
 
     A_eq, rhs_eq, t_eq = part(p.A_eq, p.rhs_eq)
     M, r, t_in = part(p.M, p.r)
@@ -198,8 +199,9 @@ def solve(p: Problem, refine: bool = True) -> Solution:
     A = sp.vstack([p.A_eq, p.M, p.A_soc]).tocsc()
     rhs = np.concatenate([p.rhs_eq, p.r, p.rhs_soc])
     n_soc = p.A_soc.shape[0] // 3
-    cones = [c for c, m in ((clarabel.ZeroConeT(p.A_eq.shape[0]), p.A_eq.shape[0]),
-                            (clarabel.NonnegativeConeT(p.M.shape[0]), p.M.shape[0])) if m]
+    cones = [clarabel.ZeroConeT(p.A_eq.shape[0])] if p.A_eq.shape[0] else []  # a restricted problem may lack one
+    if p.M.shape[0]:
+        cones.append(clarabel.NonnegativeConeT(p.M.shape[0]))
     cones += [clarabel.SecondOrderConeT(3)] * n_soc
     settings = clarabel.DefaultSettings()
     settings.verbose = False
