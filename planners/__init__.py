@@ -78,15 +78,24 @@ def check_class(cls: object, name: str) -> None:
         raise ConfigError(f"planner {name!r}: {cls!r} must subclass planners.base.Planner and have a dataclass Config")
 
 
-def make(name: str, **config: Any) -> Planner:
+def make(name: str, constraints: tuple[Any, ...] = (), **config: Any) -> Planner:
     """Planner ``name`` with config fields ``config``, validated here (ranges, grid size, its memory
-    and time), not at ``.plan()``."""
+    and time), not at ``.plan()``.
+
+    ``constraints``: a user's :class:`planners.constraints.Constraint` objects, added to a built-in
+    variant's own limits (e.g. ``TcpSpeedLimit(v_max=1.0)``); other planners take none.
+    """
     if name in BUILTIN:
+        from planners.constraints import constraints_of
         from planners.convex import ConvexTopp, make_config, validate_config
 
         cfg = make_config(name, **config)
         validate_config(cfg)
-        return ConvexTopp(name, cfg)
+        extra = tuple(constraints)
+        constraints_of(cfg, extra)  # checks their types now
+        return ConvexTopp(name, cfg, extra)
+    if constraints:
+        raise ConfigError(f"planner {name!r} takes no constraint objects (only the built-in {', '.join(BUILTIN)} do)")
     cls = resolve(name)
     return cls(config_fields.build(cls.Config, dict(config), f"planner {name!r}"))
 

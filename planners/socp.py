@@ -103,6 +103,32 @@ def apply_sqrt_terms(rows: Rows, N: int, restored: np.ndarray, b0: np.ndarray) -
     return (rows.M + extra_c + extra_b).tocsr(), r
 
 
+def objective_weights(s: np.ndarray, alpha: float) -> tuple[np.ndarray, sp.csr_matrix]:
+    """Weights ``w`` with ``w @ d`` = eq. (2.22), and the map P from (c or d) to the cone points."""
+    N = len(s)
+    ds = np.diff(s)
+    w = np.zeros(N)
+    # 0.5 * sum_{k=2}^{N-2} ds_k (d_k + d_{k+1}), 1-based
+    for k in range(1, N - 2):
+        w[k] += 0.5 * ds[k]
+        w[k + 1] += 0.5 * ds[k]
+    e0, e1 = 0.5 * (1 - alpha) * ds[0], 0.5 * (1 - alpha) * ds[-1]
+    w[0] += e0 * (1 - alpha)
+    w[1] += e0 * alpha + e0
+    w[N - 1] += e1 * (1 - alpha)
+    w[N - 2] += e1 * alpha + e1
+    rows, cols, vals = [0, 0], [0, 1], [1 - alpha, alpha]
+    for k in range(1, N - 1):
+        rows.append(k)
+        cols.append(k)
+        vals.append(1.0)
+    rows += [N - 1, N - 1]
+    cols += [N - 2, N - 1]
+    vals += [alpha, 1 - alpha]
+    return w, sp.csr_matrix((vals, (rows, cols)), shape=(N, N))
+
+
+
 def equality_rows(s: np.ndarray, nvar: int) -> sp.csr_matrix:
     """Zero-cone rows: the four rest conditions and eq. (2.21)."""
     N = len(s)

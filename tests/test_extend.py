@@ -27,6 +27,7 @@ def outside(tmp_path_factory):
     d = tmp_path_factory.mktemp("outside")
     (d / "mypd.py").write_text(_block("example-controller"))
     (d / "margin.py").write_text(_block("example-planner"))
+    (d / "slow.py").write_text(_block("example-constraint"))
     return d
 
 
@@ -41,6 +42,24 @@ def _load(d, name):
 def test_readme_examples_are_short():
     assert len(_block("example-controller").strip().splitlines()) <= 35
     assert len(_block("example-planner").strip().splitlines()) <= 25
+    assert len(_block("example-constraint").strip().splitlines()) <= 25
+
+
+def test_readme_constraint_example_keeps_its_limits(outside, robot, path):
+    """The README's own constraint objects: wrist speeds (pinocchio-free, from the plan's motion) and the TCP
+    speed (pinocchio's frame Jacobian at 0.1 ms samples) stay under their limits, and they bind."""
+    from test_constraints import tcp_speed
+
+    import planners
+
+    plan = _load(outside, "slow").slow_planner().plan(path, robot)
+    free = planners.make("time-optimal").plan(path, robot)
+    wrist = planners.speed_ratio(plan, robot)[3:]
+    v = tcp_speed(plan, robot)
+    print("wrist / rated", wrist.round(7), "TCP peak", v.max().round(7), "t_f", free.t_f, "->", plan.t_f)
+    assert wrist.max() <= 0.5 * (1 + 1e-6) and v.max() <= 1.5 * (1 + 1e-6)
+    assert max(wrist.max() / 0.5, v.max() / 1.5) >= 1 - 1e-3  # one of them binds
+    assert plan.t_f > free.t_f
 
 
 def test_outside_controller_in_compare_equals_a_direct_run(outside):

@@ -140,6 +140,19 @@ def test_the_checkers_see_a_back_edge_and_a_cycle(tmp_path):
     assert find_cycle(graph(files[:1])) is None
 
 
+# the big files of issue 23 were split by responsibility; a module past this size mixes them again
+MAX_MODULE_LINES = 650
+
+
+def test_no_module_grows_past_the_split():
+    sizes = {m: len(p.read_text().splitlines()) for m, p in sources()}
+    big = {m: n for m, n in sizes.items() if n > MAX_MODULE_LINES}
+    assert not big, big
+    for gone in ("testbed/studies/identify.py", "testbed/studies/campaign.py", "testbed/cli.py"):
+        assert not (ROOT / gone).exists()
+    assert sizes["planners.convex"] < 500  # the driver only: constraints, grid, servo and configs live beside it
+
+
 def test_help_defaults_are_the_study_defaults():
     # the CLI repeats them so that --help imports nothing heavy
     import controllers

@@ -72,7 +72,7 @@ def _rows_of(robot, path, n):
     ct = ConvexTopp("time-optimal", cfg)
     g = ct._grid(path, robot, n)
     N, nj = g.A[0].shape
-    return ct, g, ct._reach_rows(g, np.ones((N, nj)), np.ones((N, nj)))
+    return ct, g, ct._reach_rows(g, ct._scales(g))
 
 
 def _step_violation(r: reach.SegmentRows, j: int, X: float, w_max: float) -> float:
@@ -122,7 +122,7 @@ def test_scalar_and_vectorized_step_intervals_agree(robot):
         ct = ConvexTopp(variant, cfg)
         g = ct._grid(p, robot, 400, graded=variant == "accel")
         N, nj = g.A[0].shape
-        solver = reach.Solver(ct._reach_rows(g, np.ones((N, nj)), np.ones((N, nj))))
+        solver = reach.Solver(ct._reach_rows(g, ct._scales(g)))
         js = rng.integers(0, N - 1, size=200)
         V = np.array(solver.V)
         X = V[js] * rng.uniform(0.0, 1.2, size=len(js))  # inside and above the sets
@@ -168,7 +168,7 @@ def test_a_local_replan_equals_a_full_one(robot):
     for _ in range(3):
         pts = np.unique(rng.integers(1, N - 1, size=6))
         scale[pts, rng.integers(0, nj, size=len(pts))] *= 0.97
-        r2 = ct._reach_rows(g, scale, np.ones((N, nj)))
+        r2 = ct._reach_rows(g, {**ct._scales(g), "torque": scale})
         b_local = solver.update(r2, pts)
         b_full = reach.Solver(r2).b
         assert np.allclose(b_local, b_full, rtol=1e-10, atol=1e-13)

@@ -158,9 +158,11 @@ def grid(sp: argparse.ArgumentParser) -> None:
 
 def path_file(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--path", dest="path_file", metavar="FILE",
-                    help="your own path: .csv (rows of n joint angles, rad; a header line is allowed) or .npz "
-                    "(q (N, n) rad, optional s (N,) in [0, 1]); splined like JointPath.from_samples (default: the "
-                    "thesis's Cartesian path through IK)")
+                    help="your own path: joint waypoints, .csv (rows of n joint angles, rad; a header line is "
+                    "allowed) or .npz (q (N, n) rad, optional s (N,) in [0, 1]), splined like JointPath.from_samples; "
+                    "or TCP waypoints through the IK, .csv with the header x,y,z (m; the tool keeps its home "
+                    "orientation) or x,y,z,psi,theta,phi (plus ZYX Euler angles, rad, world frame) or .npz (p (N, 3) "
+                    "m, optional euler (N, 3) rad, s (N,)) (default: the thesis's Cartesian path through IK)")
 
 
 def planning(sp: argparse.ArgumentParser) -> None:

@@ -1,0 +1,197 @@
+"""Planner configs of the convex TOPP (thesis Ch. 2-3): one frozen dataclass per variant, their checks,
+and the cost estimates that guard a request before any work (grid size, memory, planning time)."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from testbed.errors import ConfigError
+from testbed.reference import TS_DEFAULT
+
+QDD_MAX = (60.0, 60.0, 60.0, 30.0, 30.0, 30.0)  # rad/s^2, thesis Sec. 3.1.2
+# acceptance of a plan (planners.convex) and of its samples at the servo rate (planners.servo)
+GAP_TOL = 1e-6  # max sqrt(b) - c: restores a point, and accepts a plan (one criterion)
+EQ_TOL = 1e-8  # max residual of eq. (2.21), relative to max(1, max b)
+TORQUE_TOL = 1e-6  # relative torque overrun accepted (solver feasibility tolerance)
+SERVO_TOL = 5e-7  # overrun that triggers a repair: a margin under the guaranteed 1 + TORQUE_TOL
+MIN_N = 50  # coarsest grid accepted: t_f is 24-28 % off N = 4800 at N = 40 on the default path (README)
+# planning time per grid point at N = 1200, s, measured on 2 cores (benchmarks.planner; the slowest method
+# of a variant), and the growth exponent of the time per point beyond that
+SECONDS_PER_POINT = {"reach": 2.0e-4, "socp": 5.0e-4}
+TIME_GROWTH = 0.35
+
+
+@dataclass(frozen=True)
+class TimeOptimalConfig:
+    """Config of the pure time-optimal variant, eq. (2.23).
+
+    Attributes
+    ----------
+    n : int
+        Grid size N (>= :data:`MIN_N`).
+    viscous, coulomb : bool
+        Model viscous / Coulomb friction in the plan.
+    tau_max : tuple of float or None
+        Link-side torque limits, Nm (default: the robot's).
+    alpha : float
+        Position of ``0+`` / ``1-`` inside the end segments, eq. (2.22). The thesis
+        leaves it open ("small"); 0.5 places them mid-segment.
+    speed_limits : bool
+        Enforce the rated link speeds ``robot.drive.max_speed`` (default on: a real M-16iB cannot
+        run faster): ``b <= (max_speed / |h'|)^2``, with ``|h'|`` the largest over the point's two
+        adjacent segments (so the bound holds between grid points too).
+    grid_check : bool
+        On a grid coarser than :data:`GRID_CHECK_N`, plan again on half the points and report the
+        difference of the travel times as the grid's error estimate (``Plan.grid_error``), with a
+        :class:`TestbedWarning` above :data:`GRID_WARN`.
+    time_budget : float
+        Refuse (before any work) a grid whose estimated planning time exceeds this, s.
+    servo_period : float or None
+        Servo period (s) at which the sampled reference must keep the limits
+        (:meth:`planners.convex.ConvexTopp.plan`); None plans on the grid alone (the thesis's problem, as
+        toppra does), whose reference may exceed the limits between grid points.
+    method : {"reach", "socp"}
+        ``reach``: exact reachability (:mod:`planners.reach`; constant pseudo-acceleration per
+        segment, limits at both ends of every segment, viscous friction exact), falling back
+        to the SOCP where a step finds no feasible set; ``socp``: the convex problem (2.23) /
+        (3.5) with Clarabel. The jerk variant needs ``socp``.
+    """
+
+    n: int = 1200
+    viscous: bool = True
+    coulomb: bool = True
+    tau_max: tuple[float, ...] | None = None
+    alpha: float = 0.5
+    speed_limits: bool = True
+    servo_period: float | None = TS_DEFAULT
+    method: str = "reach"
+    grid_check: bool = True
+    time_budget: float = 120.0
+
+
+@dataclass(frozen=True)
+class AccelConfig(TimeOptimalConfig):
+    """Adds the acceleration-limit profile of Fig. 3.1, eq. (3.5).
+
+    Attributes
+    ----------
+    qdd_max : tuple of float
+        Mid-path acceleration limit per joint, rad/s^2.
+    s_lo, s_hi : float
+        Ends of the ramps.
+    ramp : {"cbrt", "linear"}
+        ``cbrt``: the bound grows like ``(s / s_lo)^(1/3)`` from exactly zero at
+        ``s = 0`` (and mirrored at ``s = 1``): zero acceleration at the ends, a
+        finite-time start (``s ~ t^3``) and a t_f that converges with N.
+        ``linear``: the literal ramp of Fig. 3.1, kept for comparison; near rest it
+        forces ``s_dot ~ s``, so t_f grows with N (ANCHORS.md, fact 5).
+    """
+
+    qdd_max: tuple[float, ...] = QDD_MAX
+    s_lo: float = 0.02
+    s_hi: float = 0.98
+    ramp: str = "cbrt"
+
+
+@dataclass(frozen=True)
+class JerkConfig(AccelConfig):
+    """Adds the total-jerk penalty with weight ``lam``, eq. (3.13) (an SOCP: ``method`` is ``socp``)."""
+
+    lam: float = 0.02
+    method: str = "socp"
+
+
+METHODS = ("reach", "socp")
+CONFIGS: dict[str, type[TimeOptimalConfig]] = {
+    "time-optimal": TimeOptimalConfig,
+    "accel": AccelConfig,
+    "jerk": JerkConfig,
+}
+
+BYTES_PER_POINT = 60_000  # peak memory per grid point of a jerk solve, bytes: 60 kB measured with cvxpy,
+# 41 kB with the native assembly at N = 4800; the larger figure is kept as the guard's bound
+
+
+def time_estimate(cfg: TimeOptimalConfig) -> float:
+    """Rough planning time of ``cfg`` on this class of machine, s (:data:`SECONDS_PER_POINT`)."""
+    n = float(cfg.n)
+    per = SECONDS_PER_POINT.get(cfg.method, max(SECONDS_PER_POINT.values()))
+    return per * n * max(1.0, n / 1200.0) ** TIME_GROWTH
+
+
+def memory_estimate(n: int) -> float:
+    """Rough peak memory of a solve on ``n`` grid points, bytes."""
+    return float(n) * BYTES_PER_POINT
+
+
+def _available_memory() -> float:
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - non-POSIX
+        return float("inf")
+
+
+def _positive_values(name: str, v: object, n_joints: int | None) -> None:
+    a = np.asarray(v, float)
+    if a.ndim != 1 or (n_joints is not None and a.shape != (n_joints,)) or not np.all(np.isfinite(a)) or np.any(
+            a <= 0):
+        count = f"{n_joints} " if n_joints is not None else ""
+        raise ConfigError(f"{name} must be {count}positive finite values, got {v!r}")
+
+
+def validate_config(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None:
+    """Check a planner config; ``n_joints`` also checks the per-joint lengths (at plan time)."""
+    if not isinstance(cfg.n, (int, np.integer)) or isinstance(cfg.n, bool) or cfg.n < MIN_N:
+        raise ConfigError(f"grid size n must be an integer >= {MIN_N} (coarser grids give travel times tens of "
+                          f"percent off), got {cfg.n!r}")
+    need, have = memory_estimate(cfg.n), _available_memory()
+    if need > 0.5 * have:
+        raise ConfigError(f"grid size n = {cfg.n} would need about {need / 2**30:.1f} GiB, more than half of the "
+                          f"machine's {have / 2**30:.1f} GiB; use n <= {int(0.5 * have / BYTES_PER_POINT)}")
+    b = cfg.time_budget
+    if isinstance(b, bool) or not isinstance(b, (int, float)) or not (np.isfinite(b) and b > 0):
+        raise ConfigError(f"time_budget must be a positive time in s, got {b!r}")
+    est = time_estimate(cfg)
+    if est > b:
+        n_ok = int(cfg.n)
+        while n_ok > MIN_N and time_estimate(replace(cfg, n=n_ok)) > b:
+            n_ok = int(n_ok * 0.9)
+        raise ConfigError(f"grid size n = {cfg.n} would take about {est:.0f} s to plan, over the time budget of "
+                          f"{b:g} s; use n <= {n_ok} or raise time_budget")
+    sp_ok = isinstance(cfg.servo_period, (int, float)) and not isinstance(cfg.servo_period, bool)
+    if cfg.servo_period is not None and not (sp_ok and np.isfinite(cfg.servo_period) and cfg.servo_period > 0):
+        raise ConfigError(f"servo_period must be a positive time in s or None, got {cfg.servo_period!r}")
+    if cfg.method not in METHODS:
+        raise ConfigError(f"method must be one of {', '.join(METHODS)}, got {cfg.method!r}")
+    if isinstance(cfg, JerkConfig) and cfg.method != "socp":
+        raise ConfigError(f"the jerk variant is an SOCP: method must be 'socp', got {cfg.method!r}")
+    if not (0.0 < cfg.alpha < 1.0):
+        raise ConfigError(f"alpha must lie in (0, 1), got {cfg.alpha!r}")
+    if cfg.tau_max is not None:
+        _positive_values("tau_max", cfg.tau_max, n_joints)
+    if isinstance(cfg, AccelConfig):
+        _positive_values("qdd_max", cfg.qdd_max, n_joints)
+        if not (0.0 < cfg.s_lo < cfg.s_hi < 1.0):
+            raise ConfigError(f"need 0 < s_lo < s_hi < 1, got s_lo={cfg.s_lo!r}, s_hi={cfg.s_hi!r}")
+        if cfg.ramp not in ("cbrt", "linear"):
+            raise ConfigError(f"ramp must be 'cbrt' or 'linear', got {cfg.ramp!r}")
+    if isinstance(cfg, JerkConfig):
+        if not np.isfinite(cfg.lam) or cfg.lam < 0:
+            raise ConfigError(f"lam must be a finite non-negative weight, got {cfg.lam!r}")
+
+
+def make_config(variant: str, **kwargs: object) -> TimeOptimalConfig:
+    """Build the config of ``variant`` from keyword fields, with clear errors."""
+    if variant not in CONFIGS:
+        raise ConfigError(f"unknown planner variant {variant!r}; choose from {', '.join(CONFIGS)}")
+    cls = CONFIGS[variant]
+    fields = set(cls.__dataclass_fields__)
+    bad = sorted(set(kwargs) - fields)
+    if bad:
+        raise ConfigError(f"planner variant {variant!r} has no option(s) {', '.join(bad)}")
+    if "tau_max" in kwargs and kwargs["tau_max"] is not None:
+        kwargs["tau_max"] = tuple(float(v) for v in kwargs["tau_max"])  # type: ignore[union-attr]
+    return replace(cls(), **kwargs)
