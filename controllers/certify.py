@@ -92,6 +92,7 @@ class Certificate:
 
     @property
     def certified(self) -> bool:
+        """Whether every condition held (``status == 'certified'``)."""
         return self.status == "certified"
 
     def as_dict(self) -> dict[str, Any]:

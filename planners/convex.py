@@ -152,7 +152,10 @@ class ConvexTopp(Planner):
             not exactly feasible after ``MAX_SOLVES`` solves (naming the measure).
         """
         validate_config(self.config, len(robot.G))
-        return self._check_grid(path, robot, self._plan_unchecked(path, robot))
+        plan = self._check_grid(path, robot, self._plan_unchecked(path, robot))
+        if self.constraints:  # the config does not hold them: the status says what the plan kept (and Plan.save)
+            plan = replace(plan, status=f"{plan.status}; constraints {', '.join(map(repr, self.constraints))}")
+        return plan
 
     def _plan_unchecked(self, path: JointPath, robot: Robot) -> Plan:
         """:meth:`plan` without the config checks and the grid-error estimate."""

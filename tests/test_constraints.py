@@ -53,6 +53,7 @@ def test_tcp_speed_limit_holds_between_the_grid_points_and_binds(robot, case, me
     assert peak >= v * (1 - 1e-3)  # it binds: the plan runs at the limit somewhere
     assert lim.t_f > free.t_f  # a binding limit costs time
     assert lim.torque_ratio <= 1 + 1e-6  # and the torque limits still hold
+    assert f"TcpSpeedLimit(v_max={v!r}, frame='tcp')" in lim.status  # the plan says what it kept
 
 
 def test_both_methods_plan_the_tcp_limit_alike(robot, case):

@@ -237,3 +237,44 @@ def test_every_name_the_readme_api_section_shows_exists():
         assert callable(obj), dotted
         checked += 1
     assert checked >= 5, used
+
+
+PLAIN_BASES = {"ABC", "Protocol", "Generic", "object", "Exception", "RuntimeError", "ValueError", "Warning",
+               "UserWarning", "NamedTuple", "TypedDict", "Enum"}
+
+
+def _documented_bases(cls: ast.ClassDef, classes: dict[str, ast.ClassDef]) -> set[str]:
+    """Methods with a docstring in the (same-module) bases of ``cls``, or every name for an outside base."""
+    out: set[str] = set()
+    for b in cls.bases:
+        name = b.id if isinstance(b, ast.Name) else b.attr if isinstance(b, ast.Attribute) else ""
+        if name in classes:
+            out |= {m.name for m in classes[name].body if isinstance(m, ast.FunctionDef) and ast.get_docstring(m)}
+            out |= _documented_bases(classes[name], classes)
+        elif name and name not in PLAIN_BASES:
+            out.add("*")  # a base from another module (an ABC of the package): its methods say what they do
+    return out
+
+
+def test_every_public_function_class_and_method_has_a_docstring():
+    """The Python API (every package but the CLI's argparse builders) documents each public name; a method
+    may rely on the docstring of the base method it overrides."""
+    missing = []
+    for mod, path in sources():
+        if mod.startswith(("testbed.cli", "scenarios")):
+            continue
+        tree = ast.parse(path.read_text())
+        if not ast.get_docstring(tree):
+            missing.append(mod)
+        classes = {n.name: n for n in tree.body if isinstance(n, ast.ClassDef)}
+        for node in tree.body:
+            if isinstance(node, (ast.FunctionDef, ast.ClassDef)) and not node.name.startswith("_"):
+                if not ast.get_docstring(node):
+                    missing.append(f"{mod}.{node.name}")
+            if isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
+                inherited = _documented_bases(node, classes)
+                for m in node.body:
+                    if (isinstance(m, ast.FunctionDef) and not m.name.startswith("_") and not ast.get_docstring(m)
+                            and m.name not in inherited and "*" not in inherited):
+                        missing.append(f"{mod}.{node.name}.{m.name}")
+    assert not missing, missing

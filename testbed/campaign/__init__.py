@@ -75,6 +75,7 @@ class CampaignResult:
     extra: dict[str, Any] = field(default_factory=dict)
 
     def json(self) -> dict[str, Any]:
+        """The result as a JSON-ready dict (row count, computed/reused/failed/retried, table, backend, wall s)."""
         return {"rows": len(self.rows), "computed": self.computed, "reused": self.reused, "failed": self.failed,
                 "retried": self.retried, "table": self.table, "backend": self.backend, "wall_s": self.wall_s}
 

@@ -31,6 +31,7 @@ class Progress:
                   end="", file=sys.stderr, flush=True)
 
     def update(self, k: int) -> None:
+        """Count ``k`` more runs done and redraw the progress line (stderr)."""
         self.done += k
         if not self.enabled:
             return
@@ -41,6 +42,7 @@ class Progress:
               end="", file=sys.stderr, flush=True)
 
     def close(self) -> None:
+        """End the progress line."""
         if self.enabled:
             print("", file=sys.stderr, flush=True)
 

@@ -59,6 +59,7 @@ class Start:
 
     @property
     def label(self) -> str:
+        """How this start leaves rest, in words (rest prefix in ms, time scale)."""
         return f"rest {1e3 * self.prefix:g} ms, time x{self.scale:g}"
 
 
@@ -126,12 +127,14 @@ class Coordinates:
         self.z0 = self.pack(prior)
 
     def pack(self, h: Home) -> np.ndarray:
+        """The unconstrained coordinates ``z`` of home quantities ``h`` (log-Cholesky of the scaled inertia, ...)."""
         L = np.linalg.cholesky(h.M_m / np.outer(self.S, self.S))
         L[np.diag_indices(self.n)] = np.log(np.diag(L))
         Kl = h.K_g * np.outer(self.G, self.G) / KG_SCALE
         return np.r_[L[self.tril], Kl[1:, 1:][self.iu], np.log(h.D_v), np.log(h.F_C)]
 
     def unpack(self, z: np.ndarray) -> Home:
+        """The home quantities of coordinates ``z`` (the inverse of :meth:`pack`)."""
         n = self.n
         a, b = n * (n + 1) // 2, n * (n + 1) // 2 + (n - 1) * n // 2
         L = np.zeros((n, n))
@@ -164,6 +167,7 @@ class Coordinates:
         return np.r_[h.M_m[iu6], Kl[1:, 1:][self.iu], h.D_v, h.F_C]
 
     def quantity_names(self) -> list[str]:
+        """Names of the home quantities in report order: ``M_m[i,j]``, ``K_g[i,j]``, ``D_v[i]``, ``F_C[i]``."""
         iu6 = np.triu_indices(self.n)
         return ([f"M_m[{i + 1},{j + 1}]" for i, j in zip(*iu6)] + [f"K_g[{i + 2},{j + 2}]" for i, j in zip(*self.iu)]
                 + [f"D_v[{i + 1}]" for i in range(self.n)] + [f"F_C[{i + 1}]" for i in range(self.n)])
@@ -357,6 +361,7 @@ class HomeEstimate:
 
     @property
     def home(self) -> Home:
+        """The home quantities of the first (nominal) start's fit."""
         return self.fits[0].home
 
 

@@ -72,6 +72,7 @@ class Prior:
 
     @property
     def names(self) -> list[str]:
+        """Parameter names in the prior's order."""
         return [p.name for p in self.params]
 
     def values(self, names: list[str] | None = None) -> np.ndarray:

@@ -50,9 +50,11 @@ class Scaling:
         self.width = (self.hi - self.lo) / 4.0
 
     def to_z(self, v: np.ndarray) -> np.ndarray:
+        """Fit coordinates of physical values ``v`` (log where the parameter is log-scaled)."""
         return self.f(np.asarray(v, float))
 
     def from_z(self, z: np.ndarray) -> np.ndarray:
+        """Physical values of fit coordinates ``z`` (the inverse of :meth:`to_z`)."""
         return np.where(self.log, np.exp(z), z)
 
     def position(self, z: np.ndarray) -> np.ndarray:

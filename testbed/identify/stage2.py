@@ -110,6 +110,7 @@ class PIDErrors:
         return rows.reshape(len(Ks), len(self.seeds), 9)
 
     def close(self) -> None:
+        """Stop the worker pool and remove its temporary model files."""
         self.pool.shutdown()
         self.dir.cleanup()
 
