@@ -4,7 +4,9 @@ Built-in (:data:`BUILTIN`): the convex near time-optimal TOPP of thesis Ch. 2-3 
 ``time-optimal``, ``accel`` and ``jerk`` (:mod:`planners.convex`). Names also resolve to classes
 added with :func:`register`, to entry points of the group ``testbed.planners``, and to
 ``module:Class`` / ``file.py:Class``. A planner is a :class:`planners.base.Planner` subclass whose
-``Config`` is the frozen dataclass of its options. Importing this package loads no solver.
+``Config`` is the frozen dataclass of its options. A limit of one's own joins the built-in variants'
+as a :class:`planners.constraints.Constraint` (``make(variant, constraints=(...))``). Importing this
+package loads no solver.
 """
 
 from __future__ import annotations

@@ -124,10 +124,10 @@ class Constraint(ABC):
 
 
 def _end_segment(g: Grid, side: int) -> tuple[int, int, float, float, np.ndarray]:
-    """First (0) or last (1) segment: inner point, rest point, sign of ``s_ddot``, length, ``tau`` (T, 1).
+    """First (0) or last (1) segment: inner point, rest point, sign of ``s_ddot``, length, ``frac`` (T, 1).
 
-    First segment: ``b = b_1 tau``, ``s_ddot = b_1 / (2 ds)``; last: ``b = b_{N-2} tau``,
-    ``s_ddot = -b_{N-2} / (2 ds)``, with ``tau`` the fraction from the rest end.
+    First segment: ``b = b_1 frac``, ``s_ddot = b_1 / (2 ds)``; last: ``b = b_{N-2} frac``,
+    ``s_ddot = -b_{N-2} / (2 ds)``, with ``frac`` the fraction from the rest end (``END_TAU``).
     """
     N = len(g.s)
     k_in, k_rest, sgn = ((1, 0, 1.0), (N - 2, N - 1, -1.0))[side]
@@ -163,11 +163,11 @@ class TorqueLimit(Constraint):
 
     def end_rows(self, g: Grid, scale: np.ndarray | None, nvar: int, side: int) -> list[socp.Rows]:
         N = len(g.s)
-        k_in, k_rest, sgn, ds, tau = _end_segment(g, side)
+        k_in, k_rest, sgn, ds, frac = _end_segment(g, side)
         A1, A2, A3, A4 = (v[side] for v in g.end[:4])
         L = g.tm * np.minimum(scale[k_in], scale[k_rest])
-        coef_b = (sgn * A1 / (2 * ds) + A2 * tau) / L  # (T, n)
-        gam = (A3 * np.sqrt(tau)) / L
+        coef_b = (sgn * A1 / (2 * ds) + A2 * frac) / L  # (T, n)
+        gam = (A3 * np.sqrt(frac)) / L
         T = coef_b.size
         Mb = sp.csr_matrix((coef_b.ravel(), (np.arange(T), np.full(T, N + k_in))), shape=(T, nvar))
         kk = np.full(T, k_in)
@@ -367,12 +367,12 @@ class AccelLimit(Constraint):
 
     def end_rows(self, g: Grid, scale: np.ndarray | None, nvar: int, side: int) -> list[socp.Rows]:
         N = len(g.s)
-        k_in, k_rest, sgn, ds, tau = _end_segment(g, side)
+        k_in, k_rest, sgn, ds, frac = _end_segment(g, side)
         dh, ddh = g.end[4][side], g.end[5][side]
         prof = g.of(self)
         qm = np.asarray(self.qdd_max, float)
         bound = max(prof[k_in], prof[k_rest]) * np.minimum(scale[k_in], scale[k_rest])
-        cq = (sgn * dh / (2 * ds) + ddh * tau) / qm
+        cq = (sgn * dh / (2 * ds) + ddh * frac) / qm
         T = cq.size
         Mq = sp.csr_matrix((cq.ravel(), (np.arange(T), np.full(T, N + k_in))), shape=(T, nvar))
         rb = np.broadcast_to(bound, cq.shape).ravel()

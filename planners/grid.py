@@ -95,10 +95,10 @@ def make_grid(path: JointPath, robot: Robot, s: np.ndarray, tau_max: np.ndarray,
     speed bounds (``bounds_b``) combine into ``b_max`` and the ``accel`` constraint's is ``prof``.
     """
     A = path_coefficients(path, robot, s, viscous, coulomb)
-    tau_e = np.asarray(END_TAU)
-    s_end = np.concatenate([s[0] + (s[1] - s[0]) * tau_e, s[-1] - (s[-1] - s[-2]) * tau_e])
+    frac = np.asarray(END_TAU)
+    s_end = np.concatenate([s[0] + (s[1] - s[0]) * frac, s[-1] - (s[-1] - s[-2]) * frac])
     Ae = path_coefficients(path, robot, s_end, viscous, coulomb)
-    end = tuple(v.reshape(2, len(tau_e), -1) for v in (*Ae, path.dh(s_end), path.ddh(s_end)))
+    end = tuple(v.reshape(2, len(frac), -1) for v in (*Ae, path.dh(s_end), path.ddh(s_end)))
     data = {id(c): c.on_grid(path, robot, s) for c in constraints}
     bounds = [data[id(c)] for c in constraints if c.bounds_b]
     b_max = None if not bounds else bounds[0] if len(bounds) == 1 else np.min(np.vstack(bounds), axis=0)
