@@ -110,3 +110,16 @@ def test_an_unreachable_tcp_file_exits_2_from_the_cli(tmp_path):
     f.write_text("x,y,z\n5,0,1\n5.1,0,1\n5.2,0,1\n5.3,0,1\n")
     r = cli("plan", "--path", str(f))
     assert r.returncode == 2 and "unreachable Cartesian point" in r.stderr and r.stderr.strip().count("\n") == 0
+
+
+def test_euler_angles_that_wrap_at_pi_are_unwrapped(robot, tmp_path):
+    """At home the tool's roll is pi: waypoints rolling through it are written wrapped (3.04, 3.14, -3.04,
+    -2.94 rad). Splined as written, the roll would swing by 2 pi between them; unwrapped it turns 0.3 rad,
+    and the wrist stays within 0.35 rad of home."""
+    p0 = robot.rigid.frame_pose(robot.home_q, "tcp")[0]
+    roll = np.angle(np.exp(1j * (np.pi + np.array([-0.1, 0.0, 0.1, 0.2]))))  # wrapped into (-pi, pi]
+    assert roll[2] < 0  # the file really holds the jump
+    rows = [[*(p0 + [0.0, 0.05 * k, 0.0]), 0.0, 0.0, roll[k]] for k in range(4)]
+    path = load_path(write_csv(tmp_path / "wrap.csv", rows, "x,y,z,psi,theta,phi"), robot)
+    q = path.h(np.linspace(0, 1, 400))
+    assert np.abs(q - robot.home_q).max() < 0.35
