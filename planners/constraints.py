@@ -112,7 +112,12 @@ class Constraint(ABC):
 
     @abstractmethod
     def conic_rows(self, g: Grid, scale: np.ndarray | None, nvar: int, col: int) -> list[socp.Rows]:
-        """Its inequality rows on the grid; ``col``: the column of its first extra variable."""
+        """Its inequality rows on the grid.
+
+        Each :class:`planners.socp.Rows` reads ``M x + gamma sqrt(b_k) <= r`` with ``x = [a, b, c, d,
+        extras]`` of length ``nvar`` (``a`` in columns 0..N-1, ``b`` N..2N-1); ``col`` is the column of
+        this constraint's first extra variable.
+        """
 
     def end_rows(self, g: Grid, scale: np.ndarray | None, nvar: int, side: int) -> list[socp.Rows]:
         """Its rows in the first (``side`` 0) or last (1) segment's constant-``s_ddot`` reading."""
