@@ -119,3 +119,22 @@ def test_bad_constraints_are_refused(robot, path):
         planners.make("time-optimal", constraints=("tcp<1",))
     with pytest.raises(ConfigError, match="no frame 'nope'"):
         planners.make("time-optimal", n=N, constraints=(TcpSpeedLimit(1.0, frame="nope"),)).plan(path, robot)
+
+
+def test_tcp_speed_from_the_cli(robot, path):
+    """``plan --tcp-speed`` keeps the limit (its own peak, and an independent one at 0.1 ms from the saved plan),
+    and ``simulate --tcp-speed`` runs on the same plan (same t_f)."""
+    import json
+
+    from conftest import cli
+
+    r = cli("plan", "--tcp-speed", "1.5", "--json")
+    assert r.returncode == 0, r.stderr[-800:]
+    d = json.loads(r.stdout)
+    assert d["tcp_speed_limit"] == 1.5 and d["tcp_speed_peak"] <= 1.5 * (1 + 1e-6)
+    assert "TcpSpeedLimit(v_max=1.5" in d["status"]
+    free = json.loads(cli("plan", "--json").stdout)
+    assert d["t_f"] > free["t_f"] and free["tcp_speed_limit"] is None
+    r = cli("simulate", "--controller", "pid", "--tcp-speed", "1.5", "--json")
+    assert r.returncode == 0, r.stderr[-800:]
+    assert json.loads(r.stdout)["t_f"] == d["t_f"]

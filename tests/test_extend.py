@@ -128,6 +128,11 @@ def test_outside_planner_plans_like_the_builtin_it_wraps(outside):
     assert r.returncode == 2 and "has no option 'n'" in r.stderr
 
 
+def test_a_users_planner_refuses_a_tcp_speed_limit(outside):
+    r = cli("plan", "--variant", "margin:Margin", "--tcp-speed", "1.0", cwd=outside)
+    assert r.returncode == 2 and "takes no constraint objects" in r.stderr and r.stderr.strip().count("\n") == 0
+
+
 def test_own_path_file_through_plan_and_simulate(outside):
     """A waypoint CSV (header line, six joints, rad) plans and simulates; its travel time equals the API's."""
     from testbed.defaults import setup

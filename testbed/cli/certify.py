@@ -4,7 +4,17 @@ from __future__ import annotations
 
 import argparse
 
-from testbed.cli.common import common, controller_arg, emit, log, model_of, option, planning, reference
+from testbed.cli.common import (
+    common,
+    controller_arg,
+    emit,
+    log,
+    model_of,
+    option,
+    planner_constraints,
+    planning,
+    reference,
+)
 
 
 def add(sub: argparse._SubParsersAction) -> None:
@@ -47,7 +57,8 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     if not (isinstance(cls, type) and issubclass(cls, PWA)):
         raise ConfigError(f"certify needs a PWA controller (controllers.pwa.PWA or a subclass); {args.controller!r} "
                           f"is {cls.__name__}")
-    st = setup(model_of(args), args.variant, args.lam, args.n, reference=args.reference, path=args.path_file)
+    st = setup(model_of(args), args.variant, args.lam, args.n, reference=args.reference, path=args.path_file,
+               **planner_constraints(args))
     log(f"synthesizing {args.controller} ...")
     ctl = controllers.make(args.controller, st.robot, st.reference, **options.get(args.controller, {}))
     log(f"certifying {ctl.L} regions (LMIs, Clarabel) ...")

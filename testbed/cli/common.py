@@ -79,6 +79,28 @@ def lam_arg(value: str) -> float:
     return v
 
 
+def tcp_speed_arg(value: str) -> float:
+    import math
+
+    try:
+        v = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"the TCP speed limit must be a speed in m/s, got {value!r}") from None
+    if not math.isfinite(v) or v <= 0:
+        raise argparse.ArgumentTypeError(f"the TCP speed limit must be a positive finite speed in m/s, got {value}")
+    return v
+
+
+def planner_constraints(args: argparse.Namespace) -> dict[str, Any]:
+    """The constraint objects the planning options ask for, as ``planners.make`` keywords (``{}``: none)."""
+    v = getattr(args, "tcp_speed", None)
+    if v is None:
+        return {}
+    from planners.constraints import TcpSpeedLimit
+
+    return {"constraints": (TcpSpeedLimit(v),)}
+
+
 def seed_arg(value: str) -> int:
     try:
         v = int(value)
@@ -173,6 +195,9 @@ def planning(sp: argparse.ArgumentParser) -> None:
                     help="jerk weight lambda, s: the time the objective trades for one unit of total jerk, "
                     "the sum of |change of ddq / qdd_max| between grid points, eq. (3.13) (jerk variant only; "
                     "default %(default)s)")
+    sp.add_argument("--tcp-speed", type=tcp_speed_arg, metavar="V",
+                    help="also keep the TCP's speed under V m/s (planners.constraints.TcpSpeedLimit; built-in "
+                    "variants only; default: no Cartesian limit, the rated joint speeds only)")
     grid(sp)
     path_file(sp)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from testbed.cli.common import DEFAULT_LAM, common, emit, fmt, log, model_of, planning
+from testbed.cli.common import DEFAULT_LAM, common, emit, fmt, log, model_of, planner_constraints, planning
 
 
 def add(sub: argparse._SubParsersAction) -> None:
@@ -49,6 +49,19 @@ def plan_data(plan: Any, robot: Any) -> dict:
     return data
 
 
+def tcp_speed_peak(plan: Any, robot: Any, Ts: float = 1e-3) -> float:
+    """Largest TCP speed of the plan sampled at ``Ts`` (``|J_p(q) dq|``, pinocchio's frame Jacobian), m/s."""
+    import numpy as np
+    import pinocchio as pin
+
+    rm = robot.rigid
+    data = rm.new_data()
+    q, dq = plan.motion(np.arange(0.0, plan.t_f, Ts))[:2]
+    return float(max(np.linalg.norm(pin.computeFrameJacobian(rm.model, data, qk, rm.tcp_frame,
+                                                             pin.LOCAL_WORLD_ALIGNED)[:3] @ wk)
+                     for qk, wk in zip(q, dq, strict=True)))
+
+
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     import numpy as np
 
@@ -78,13 +91,16 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
             kw["lam"] = args.lam
         elif args.lam != DEFAULT_LAM:
             raise TestbedError(f"--lam applies to the jerk variant only, not {args.variant!r}")
-    planner = planners.make(args.variant, **kw)  # config errors (grid size, memory, time) before any work
+    planner = planners.make(args.variant, **kw, **planner_constraints(args))  # config errors before any work
     robot = robot_of(model_of(args))
     path = path_of(model_of(args), args.path_file)
     log(f"planning {args.variant} on N = {args.n} ...")
     plan = planner.plan(path, robot)
     data = plan_data(plan, robot)
     data["path"] = args.path_file or "thesis"
+    data["tcp_speed_limit"] = args.tcp_speed
+    if args.tcp_speed is not None:
+        data["tcp_speed_peak"] = tcp_speed_peak(plan, robot)
     if np.max(data["speed_ratio"]) > 1 + 1e-6:
         j = int(np.argmax(data["speed_ratio"]))
         log(f"testbed: warning: the plan exceeds joint {j + 1}'s rated speed by "

@@ -13,6 +13,7 @@ from testbed.cli.common import (
     log,
     model_of,
     option,
+    planner_constraints,
     planning,
     plant,
     reference,
@@ -75,7 +76,8 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     if args.rrd is not None:
         record.check_writable(args.rrd)
     options, fields = study_options(args, [args.controller])
-    st = setup(model_of(args), args.variant, args.lam, args.n, reference=args.reference, path=args.path_file)
+    st = setup(model_of(args), args.variant, args.lam, args.n, reference=args.reference, path=args.path_file,
+               **planner_constraints(args))
     log(f"synthesizing {args.controller} ...")
     ctl, run_ = run_controller(st, args.controller, args.seed, options.get(args.controller, {}), fields, progress=True)
     for w in metrics.run_warnings(run_):

@@ -83,7 +83,7 @@ def setup(model: str | Path | None = None, variant: str = DEFAULT_VARIANT, lam: 
 
         kw["lam"] = lam
         own = set(field_names(planners.resolve(variant).Config))
-        kw = {k: v for k, v in kw.items() if k in own}
+        kw = {k: v for k, v in kw.items() if k in own or k == "constraints"}  # make() refuses constraints
     plan = planners.make(variant, **kw).plan(jp, robot)
     return Setup(robot, jp, plan, plan.sample(robot, flexible=reference == "flexible"))
 
