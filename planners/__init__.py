@@ -93,6 +93,9 @@ def make(name: str, constraints: tuple[Any, ...] = (), **config: Any) -> Planner
 
         cfg = make_config(name, **config)
         validate_config(cfg)
+        if not isinstance(constraints, (tuple, list)):
+            raise ConfigError(f"constraints must be a tuple of planners.constraints.Constraint objects, got "
+                              f"{constraints!r}")
         extra = tuple(constraints)
         constraints_of(cfg, extra)  # checks their types now
         return ConvexTopp(name, cfg, extra)

@@ -31,7 +31,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
-import pinocchio as pin
 import scipy.sparse as sp
 
 from planners import socp
@@ -303,17 +302,10 @@ class TcpSpeedLimit(SpeedBound):
             raise ConfigError(f"TcpSpeedLimit: v_max must be a positive speed in m/s, got {v!r}")
 
     def on_grid(self, path: JointPath, robot: Robot, s: np.ndarray) -> np.ndarray:
-        rm = robot.rigid
-        if not rm.model.existFrame(self.frame):
+        if not robot.rigid.model.existFrame(self.frame):
             raise ConfigError(f"TcpSpeedLimit: the model has no frame {self.frame!r}")
-        fid = rm.model.getFrameId(self.frame)
-        data = rm.new_data()
         fine = _segment_samples(s).ravel()
-        q, dh = path.h(fine), path.dh(fine)
-        v = np.empty(len(fine))
-        for k in range(len(fine)):
-            J = pin.computeFrameJacobian(rm.model, data, q[k], fid, pin.LOCAL_WORLD_ALIGNED)
-            v[k] = np.linalg.norm(J[:3] @ dh[k])
+        v = robot.rigid.frame_speed(path.h(fine), path.dh(fine), self.frame)  # |J_p h'|: per unit s_dot
         seg = v.reshape(len(s) - 1, SPEED_SAMPLES).max(axis=1, keepdims=True)
         return _speed_b_max(s, seg, np.array([float(self.v_max)]))
 
@@ -327,6 +319,13 @@ def accel_profile(s: np.ndarray, cfg: Any) -> np.ndarray:
     down = np.clip((1.0 - s) / (1.0 - cfg.s_hi), 0.0, 1.0)
     r = np.minimum(up, down)
     return np.cbrt(r) if cfg.ramp == "cbrt" else r
+
+
+def normalized_accel(g: Grid, qdd_max: tuple[float, ...], nvar: int) -> sp.csr_matrix:
+    """Rows of ``ddq / qdd_max = (h' a + h'' b) / qdd_max`` per point and joint, (N n, nvar)."""
+    N = len(g.s)
+    qm = np.asarray(qdd_max, float)
+    return socp.point_rows(g.dh / qm, 0, nvar) + socp.point_rows(g.ddh / qm, N, nvar)
 
 
 @dataclass(frozen=True)
@@ -356,16 +355,10 @@ class AccelLimit(Constraint):
         z = np.zeros_like(g.dh)
         return [("segment", (g.dh, g.ddh, z, z, lim * scale[:-1], lim * scale[1:]))]
 
-    def normalized(self, g: Grid, nvar: int) -> sp.csr_matrix:
-        """Rows of ``ddq / qdd_max`` per point and joint, (N n, nvar)."""
-        N = len(g.s)
-        qm = np.asarray(self.qdd_max, float)
-        return socp.point_rows(g.dh / qm, 0, nvar) + socp.point_rows(g.ddh / qm, N, nvar)
-
     def conic_rows(self, g: Grid, scale: np.ndarray | None, nvar: int, col: int) -> list[socp.Rows]:
         N, n = g.dh.shape
         K = np.repeat(np.arange(N), n)
-        Q = self.normalized(g, nvar)
+        Q = normalized_accel(g, self.qdd_max, nvar)
         bound = (g.of(self)[:, None] * scale).ravel()
         z = np.zeros(N * n)
         return [socp.Rows(Q, z, K, bound), socp.Rows(-Q, z, K, bound)]
@@ -417,7 +410,7 @@ class JerkPenalty(Constraint):
     def conic_rows(self, g: Grid, scale: np.ndarray | None, nvar: int, col: int) -> list[socp.Rows]:
         N, n = g.dh.shape
         m = (N - 1) * n
-        Q = AccelLimit(self.qdd_max).normalized(g, nvar)
+        Q = normalized_accel(g, self.qdd_max, nvar)
         blocks = [sp.csr_matrix((m, col)), sp.identity(m, format="csr")]
         if nvar > col + m:
             blocks.append(sp.csr_matrix((m, nvar - col - m)))

@@ -117,6 +117,8 @@ def test_bad_tcp_speed_limits_are_refused(v):
 def test_bad_constraints_are_refused(robot, path):
     with pytest.raises(ConfigError, match="Constraint"):
         planners.make("time-optimal", constraints=("tcp<1",))
+    with pytest.raises(ConfigError, match="must be a tuple"):
+        planners.make("time-optimal", constraints=TcpSpeedLimit(1.0))
     with pytest.raises(ConfigError, match="no frame 'nope'"):
         planners.make("time-optimal", n=N, constraints=(TcpSpeedLimit(1.0, frame="nope"),)).plan(path, robot)
 

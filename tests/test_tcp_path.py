@@ -91,6 +91,7 @@ def test_tcp_file_plans_and_simulates_from_the_cli(robot, tmp_path):
     ("x,y,z\n1,0,1\n1,0,1\n1.2,0,1\n1.3,0,1\n", "TCP waypoints 1 and 2 are equal"),
     ("x,y,z\n1,0,1\nnan,0,1\n1.2,0,1\n1.3,0,1\n", "waypoint 2, p column 1 is nan"),
     ("x,y,z\n1,0,1\n1.2,0,1\n", "at least 4 waypoints, got 2"),
+    ("x,y,z,psi,theta,phi\n1,0,1,0,0,180\n1.1,0,1,0,0,170\n1.2,0,1,0,0,160\n1.3,0,1,0,0,150\n", "degrees?"),
 ])
 def test_bad_tcp_files_are_refused_in_one_line(robot, tmp_path, text, match):
     f = tmp_path / "bad.csv"

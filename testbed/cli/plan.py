@@ -52,14 +52,9 @@ def plan_data(plan: Any, robot: Any) -> dict:
 def tcp_speed_peak(plan: Any, robot: Any, Ts: float = 1e-3) -> float:
     """Largest TCP speed of the plan sampled at ``Ts`` (``|J_p(q) dq|``, pinocchio's frame Jacobian), m/s."""
     import numpy as np
-    import pinocchio as pin
 
-    rm = robot.rigid
-    data = rm.new_data()
     q, dq = plan.motion(np.arange(0.0, plan.t_f, Ts))[:2]
-    return float(max(np.linalg.norm(pin.computeFrameJacobian(rm.model, data, qk, rm.tcp_frame,
-                                                             pin.LOCAL_WORLD_ALIGNED)[:3] @ wk)
-                     for qk, wk in zip(q, dq, strict=True)))
+    return float(robot.rigid.frame_speed(q, dq).max())
 
 
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:

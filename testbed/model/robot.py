@@ -209,6 +209,21 @@ class RigidModel:
         T = self.data.oMf[fid]
         return T.translation.copy(), T.rotation.copy()
 
+    def frame_speed(self, q: np.ndarray, dq: np.ndarray, frame: str = "tcp") -> np.ndarray:
+        """Speed of a frame's origin, ``|J_p(q_k) dq_k|`` (world axes), of m samples, (m,) m/s.
+
+        ``q``, ``dq``: (m, n) link-side positions (rad) and speeds (rad/s), or per unit of any path
+        parameter (then the result is per unit of it).
+        """
+        fid = self.model.getFrameId(frame)
+        data = self.new_data()
+        q, dq = np.atleast_2d(np.asarray(q, float)), np.atleast_2d(np.asarray(dq, float))
+        out = np.empty(len(q))
+        for k in range(len(q)):
+            J = pin.computeFrameJacobian(self.model, data, q[k], fid, pin.LOCAL_WORLD_ALIGNED)
+            out[k] = np.linalg.norm(J[:3] @ dq[k])
+        return out
+
     def tcp(self, q: np.ndarray) -> np.ndarray:
         """TCP world position, shape (3,), m."""
         return self.frame_pose(q, "tcp")[0]

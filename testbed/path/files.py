@@ -69,14 +69,25 @@ def _read_csv(p: Path) -> tuple[np.ndarray, tuple[str, ...] | None]:
     return np.array(rows, dtype=float), header
 
 
-def chord_s(q: np.ndarray) -> np.ndarray:
-    """Normalized cumulative chord length of waypoints ``q`` (N, n) in joint space, (N,)."""
-    d = np.linalg.norm(np.diff(q, axis=0), axis=1)
-    if np.any(d <= 0):
-        k = int(np.argmax(d <= 0))
-        raise PathError(f"waypoints {k + 1} and {k + 2} are equal: a path must move between waypoints")
+def _normalized_arc(d: np.ndarray, what: str, tol: float = 0.0) -> np.ndarray:
+    """``s`` (N,) from the lengths ``d`` (N-1,) between successive waypoints; a length ``<= tol`` is refused."""
+    if np.any(d <= tol):
+        k = int(np.argmax(d <= tol))
+        raise PathError(f"{what} {k + 1} and {k + 2} are equal: a path must move between waypoints")
     s = np.concatenate([[0.0], np.cumsum(d)])
     return s / s[-1]
+
+
+def _check_finite(p: Path, v: np.ndarray, column: str) -> None:
+    """Refuse the first non-finite entry of the waypoint table ``v`` (N, k), naming waypoint and ``column`` j."""
+    if not np.all(np.isfinite(v)):
+        k, j = (int(x) for x in np.argwhere(~np.isfinite(v))[0])
+        raise PathError(f"path file {p}: waypoint {k + 1}, {column} {j + 1} is {float(v[k, j])}: not finite")
+
+
+def chord_s(q: np.ndarray) -> np.ndarray:
+    """Normalized cumulative chord length of waypoints ``q`` (N, n) in joint space, (N,)."""
+    return _normalized_arc(np.linalg.norm(np.diff(q, axis=0), axis=1), "waypoints")
 
 
 def load_path(file: str | Path, robot: Robot) -> JointPath:
@@ -125,9 +136,7 @@ def load_path(file: str | Path, robot: Robot) -> JointPath:
         raise PathError(f"path file {p}: waypoints have {q.shape[1]} joint values, the robot has {robot.n} joints")
     if len(q) < MIN_SAMPLES:
         raise PathError(f"path file {p}: a path needs at least {MIN_SAMPLES} waypoints, got {len(q)}")
-    if not np.all(np.isfinite(q)):
-        k, j = (int(v) for v in np.argwhere(~np.isfinite(q))[0])
-        raise PathError(f"path file {p}: waypoint {k + 1}, joint {j + 1} is {float(q[k, j])}: not finite")
+    _check_finite(p, q, "joint")
     lo, hi = robot.q_range[:, 0], robot.q_range[:, 1]
     out = (q < lo) | (q > hi)
     if out.any():
@@ -156,9 +165,7 @@ def _finite_table(p: Path, name: str, v: np.ndarray, cols: int, unit: str) -> np
     v = np.asarray(v, dtype=float)
     if v.ndim != 2 or v.shape[1] != cols:
         raise PathError(f"path file {p}: {name} must be a table (N, {cols}) in {unit}, got shape {v.shape}")
-    if not np.all(np.isfinite(v)):
-        k, j = (int(x) for x in np.argwhere(~np.isfinite(v))[0])
-        raise PathError(f"path file {p}: waypoint {k + 1}, {name} column {j + 1} is {float(v[k, j])}: not finite")
+    _check_finite(p, v, f"{name} column")
     return v
 
 
@@ -169,11 +176,8 @@ def tcp_chord_s(pos: np.ndarray, R: np.ndarray) -> np.ndarray:
 
     turn = Rotation.from_matrix(np.einsum("kji,kjl->kil", R[:-1], R[1:])).magnitude()  # R_k^T R_{k+1}
     d = np.linalg.norm(np.diff(pos, axis=0), axis=1) + ORIENTATION_LENGTH * turn
-    if np.any(d <= 1e-12):
-        k = int(np.argmax(d <= 1e-12))
-        raise PathError(f"TCP waypoints {k + 1} and {k + 2} are equal: a path must move between waypoints")
-    s = np.concatenate([[0.0], np.cumsum(d)])
-    return s / s[-1]
+    # equal rotations give a product R_k^T R_{k+1} a rounding-noise angle (1e-16), not exactly 0
+    return _normalized_arc(d, "TCP waypoints", tol=1e-12)
 
 
 def load_tcp(file: str | Path, robot: Robot, pos: np.ndarray, euler: np.ndarray | None = None,
@@ -203,7 +207,13 @@ def load_tcp(file: str | Path, robot: Robot, pos: np.ndarray, euler: np.ndarray 
         euler = np.zeros_like(pos)
     else:
         R_base = np.eye(3)
-        euler = np.unwrap(_finite_table(p, "euler", euler, 3, "rad"), axis=0)
+        euler = _finite_table(p, "euler", euler, 3, "rad")
+        big = np.abs(euler) > 2 * np.pi  # a ZYX angle needs no more than a turn: degrees, not radians
+        if big.any():
+            k, j = (int(x) for x in np.argwhere(big)[0])
+            raise PathError(f"path file {p}: waypoint {k + 1}, euler column {j + 1} is {euler[k, j]:g}: the angles "
+                            "are in rad (|angle| <= 2 pi); degrees?")
+        euler = np.unwrap(euler, axis=0)
         if euler.shape != pos.shape:
             raise PathError(f"path file {p}: euler has {len(euler)} rows, p has {len(pos)}")
     R = R_base[None] @ Rotation.from_euler("ZYX", euler).as_matrix()
