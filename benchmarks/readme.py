@@ -64,6 +64,23 @@ def flexible_section() -> str:
     return "```\n$ python -m scenarios.flexible_reference --out docs\n" + out.rstrip() + "\n```"
 
 
+def pid_floor_section() -> str:
+    """``scenarios.pid_row_floor``: what holds PID's joint errors (the Identification findings' numbers)."""
+    return "```\n$ python -m scenarios.pid_row_floor\n" + _run(["-m", "scenarios.pid_row_floor"]).rstrip() + "\n```"
+
+
+def cartesian_floor_section() -> str:
+    """``scenarios.cartesian_floor``: what holds PID's TCP error (stiffness, the measurement's alignment)."""
+    out = _run(["-m", "scenarios.cartesian_floor", "--out", "docs"])
+    return "```\n$ python -m scenarios.cartesian_floor --out docs\n" + out.rstrip() + "\n```"
+
+
+def k0_floor_section() -> str:
+    """``scenarios.identify_k0_floor``: why the ATV K(0) pairs stay above 0.10 (minutes)."""
+    out = _run(["-m", "scenarios.identify_k0_floor"])
+    return "```\n$ python -m scenarios.identify_k0_floor\n" + out.rstrip() + "\n```"
+
+
 def planner_section() -> str:
     d = json.loads((RESULTS / "planner.json").read_text())
     lines = ["| N | variant | method | wall (solver, repairs) | t_f (s) | max \\|u\\|/u_max at 1 kHz | status |",
@@ -311,7 +328,7 @@ CHEAP = {"info": info_section, "conclusion": conclusion_section}
 FROM_TEXT = {"conclusion"}  # made from the README's own text (its ensemble block)
 # Every block main() writes (the docs test checks that each exists, so a partial write cannot drop one).
 SECTIONS = ("compare", "puma", "ensemble", "certify", "hinf", "budget", "ablation", "flexible", "planner", "sim",
-            "campaign", "identify", "info", "conclusion")
+            "campaign", "identify", "pid_floor", "cartesian_floor", "k0_floor", "info", "conclusion")
 
 
 def block(text: str, name: str) -> str | None:
