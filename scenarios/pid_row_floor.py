@@ -53,19 +53,23 @@ def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, l
     return name, (e / np.array(thesis.TABLE_5_1["pid"])).tolist(), float(metrics.u_peak_ratio(run).max())
 
 
+def cases() -> list[tuple[str, dict[str, Any], dict[str, Any], str]]:
+    """The module doc's cases: (name, plant fields, PID options, reference)."""
+    from testbed.defaults import setup
+
+    KP = np.asarray(setup().robot.defaults.K_P, float)  # the robot's K_P (robot.json); K_I defaults to 2 K_P
+    return [("default plant", {}, {}, "rigid"),
+            ("joints 2, 3 x10 stiffer", {"stiffer": True}, {}, "rigid"),
+            ("flexible reference", {}, {}, "flexible"),
+            ("K_I = K_P (half)", {}, {"K_I": tuple(KP)}, "rigid"),
+            ("K_I = 4 K_P (double)", {}, {"K_I": tuple(4 * KP)}, "rigid"),
+            ("payload error 0.1 %", {"payload_rel": 0.001}, {}, "rigid")]
+
+
 def study(jobs: int = 2) -> dict[str, Any]:
     """PID / thesis per axis for each case of the module doc."""
-    from controllers.pid import PIDConfig
-
-    KP = np.array(PIDConfig().K_P)
-    cases = [("default plant", {}, {}, "rigid"),
-             ("joints 2, 3 x10 stiffer", {"stiffer": True}, {}, "rigid"),
-             ("flexible reference", {}, {}, "flexible"),
-             ("K_I = K_P (half)", {}, {"K_I": tuple(KP)}, "rigid"),
-             ("K_I = 4 K_P (double)", {}, {"K_I": tuple(4 * KP)}, "rigid"),
-             ("payload error 0.1 %", {"payload_rel": 0.001}, {}, "rigid")]
     with ProcessPoolExecutor(max_workers=jobs) as ex:
-        res = list(ex.map(_case, cases))
+        res = list(ex.map(_case, cases()))
     return {"cases": {n: {"ratio": r, "u_peak": u} for n, r, u in res}}
 
 

@@ -260,3 +260,16 @@ def test_ensemble_robots_keep_the_thesis_pid_stable(tmp_path):
         saturated = int(np.any(run.sat[: run.H], axis=1).sum())
         print(factor, "saturated ticks", saturated, "joint 1 RMS", metrics.rms(run)["rms_theta"][0])
         assert (saturated > run.H // 4) == breaks, (factor, saturated)
+
+
+def test_the_pid_row_experiment_halves_and_doubles_the_robot_s_own_k_i():
+    """``scenarios.pid_row_floor``'s K_I cases are half and double the robot's default K_I (2 K_P, robot.json),
+    taken from the robot folder (the experiment once read a PIDConfig default that the robot folders removed)."""
+    from scenarios.pid_row_floor import cases
+    from testbed.defaults import setup
+
+    d = setup().robot.defaults
+    opts = {name: options for name, _, options, _ in cases()}
+    np.testing.assert_allclose(d.K_I, 2 * np.asarray(d.K_P), rtol=1e-12)
+    np.testing.assert_allclose(opts["K_I = K_P (half)"]["K_I"], 0.5 * np.asarray(d.K_I), rtol=1e-12)
+    np.testing.assert_allclose(opts["K_I = 4 K_P (double)"]["K_I"], 2 * np.asarray(d.K_I), rtol=1e-12)
