@@ -135,6 +135,10 @@ def test_summarize_counts_wins_per_seed(tmp_path):
             assert s["wins"][0]["wins"][key][n] == expect
     r = cli("campaign", "--summarize", str(tmp_path), "--json")
     assert r.returncode == 0 and json.loads(r.stdout)["stats"]["pid"]["runs"] == 3
+    # the text names each controller as given (a user's module:Class is case-sensitive)
+    renamed = [{**x, "controller": {"pid": "mypd:PD", "pwa": "pwa"}[x["controller"]]} for x in res.rows]
+    text = C.summary_table(C.summarize(renamed))
+    assert "mypd:PD " in text and "MYPD" not in text and "PWA" not in text, text
 
 
 @pytest.mark.parametrize("args, needle", [

@@ -76,3 +76,69 @@ def test_regenerating_the_cheap_blocks_is_what_the_readme_script_does(tmp_path):
                          cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     assert out.stdout.rstrip() == docs.block((ROOT / "README.md").read_text(), "info").rstrip()
+
+
+# Every number in the READMEs' prose (outside the generated blocks, code spans and fenced commands) is a constant
+# whose definition is named here and must still read so there, a name (a robot, a year, a port), or a small count.
+# A measured number belongs in a block that benchmarks.readme writes; one typed into the prose fails this test.
+CONSTANTS: dict[str, tuple[str, str] | None] = {
+    "0.02": ("planners/config.py", "lam: float = 0.02"),
+    "4.238": ("testbed/thesis.py", "0.02: 4.238"),
+    "18.37": ("models/m16ib/robot.json", "18.37 kg"),
+    "0.05": ("testbed/identify/stage2.py", "LOG_STEP = 0.05"),
+    "0.8": ("testbed/identify/home.py", "Start(0.0, 0.8)"),
+    "1.25": ("testbed/identify/home.py", "Start(0.0, 1.25)"),
+    "30": ("testbed/identify/home.py", "Start(0.030)"),
+    "100": ("scenarios/identify_k0_floor.py", "Start(0.100)"),
+    "0.10": ("scenarios/identify_k0_floor.py", "GOAL = 0.10"),
+    "0.1": ("scenarios/pid_row_floor.py", '"payload_rel": 0.001'),
+    "1.5": ("tests/test_delta.py", "(ratio <= 1.5)"),
+    "48": ("testbed/identify/home.py", "(48,)"),
+    "25": ("testbed/thesis.py", "eta = 25"),
+    "150": ("models/m16ib/prior.json", "150..220 kg"),
+    "220": ("models/m16ib/prior.json", "150..220 kg"),
+    "5e6": ("models/m16ib/prior.json", '"hi": 5000000.0'),
+    "50": ("testbed/reference/flexible.py", "END_S = 0.05"),
+    "500": ("scenarios/toys.py", "Q_pos=(500.0,)"),
+    "90": ("testbed/studies/ensemble.py", "HELD = 0.9"),
+    "95": ("testbed/studies/ensemble.py", "np.percentile(R, 95"),
+    "93": ("tests/test_robots.py", '("2dof", 93'),
+    "260": ("tests/test_bad_input.py", ">= 260"),
+    "3600": ("testbed/campaign/__init__.py", "TIME_BUDGET_S = 3600.0"),
+    # names, not quantities: FANUC M-16iB/20, the PUMA 560, the sources' years, Ray's port, a screenshot's size
+    **dict.fromkeys(("16", "20", "560", "1986", "1994", "2013", "6379", "1600"), None),
+}
+REFERENCE = re.compile(r"\b(?:[Ee]qs?\.|Tables?|Figs?\.|Sec\.|section|[Rr]ef\.|Ch\.|[Rr]ound|[Ss]tage|issue)\s*"
+                       r"\[?\d+(?:\.\d+)*\]?(?:-\d+(?:\.\d+)*)?(?:,\s*\d+(?:\.\d+)*)*")
+
+
+def prose_numbers(text: str) -> list[str]:
+    """The numbers of ``text``'s prose: outside generated blocks, fenced code, code spans and citations
+    (eq. (2.25), Table 5.1, Fig. 3.5, ref. [15]); small counts (0-10, joints and the like) are left out."""
+    text = re.sub(r"<!-- BEGIN (\S+) -->\n.*?<!-- END \1 -->", "", text, flags=re.S)
+    text = re.sub(r"```.*?```", "", text, flags=re.S)
+    text = re.sub(r"`[^`]*`", "", text)
+    text = re.sub(r"\((?:eqs?\. )?\d+\.\d+\)", "", text)
+    text = re.sub(r"\[\d+\]", "", REFERENCE.sub("", text))
+    found = (t.rstrip(".,") for t in re.findall(r"(?<![\w.])\d[\d.,]*(?:e-?\d+)?", text))
+    return [t for t in found if not re.fullmatch(r"(?:10|\d)", t)]
+
+
+@pytest.mark.parametrize("readme", ["README.md", "models/README.md"])
+def test_every_number_in_the_prose_is_a_named_constant(readme):
+    """A number typed into the prose is either a constant whose definition still reads so, or a name; the
+    measured ones live in the generated blocks."""
+    typed = sorted(set(prose_numbers((ROOT / readme).read_text())) - set(CONSTANTS))
+    assert not typed, f"{readme}: numbers in the prose that no code writes: {typed} (move them into a block)"
+
+
+@pytest.mark.parametrize("number", [k for k, v in CONSTANTS.items() if v is not None])
+def test_each_constant_the_prose_quotes_still_reads_so_in_the_code(number):
+    path, snippet = CONSTANTS[number]
+    assert snippet in (ROOT / path).read_text(), f"README quotes {number}, but {path} no longer has {snippet!r}"
+
+
+def test_a_planted_measurement_in_the_prose_is_caught():
+    text = (ROOT / "README.md").read_text().replace("## Identification\n", "## Identification\n\nPID lands at 1.48x.\n")
+    assert "1.48" in prose_numbers(text) and "1.48" not in CONSTANTS
+    assert prose_numbers("(eq. (2.25), Table 5.1, Fig. 3.5, ref. [15], `K = 7.5`)") == []

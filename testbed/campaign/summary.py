@@ -139,11 +139,11 @@ def summary_table(s: dict[str, Any]) -> str:
         nj = len(st["mean"]) - 3
         th = " ".join(f"{m:.4f}+-{d:.4f}" for m, d in zip(st["mean"][:nj], st["std"][:nj]))
         xyz = " ".join(f"{1e3 * m:.3f}+-{1e3 * d:.3f}" for m, d in zip(st["mean"][nj:], st["std"][nj:]))
-        lines.append(f"{label.upper():6s} ({st['runs']} runs) theta {th}  xyz {xyz}")
+        lines.append(f"{label:6s} ({st['runs']} runs) theta {th}  xyz {xyz}")
     for w in s["wins"]:
         where = "" if not w["inputs"] else " [" + ", ".join(f"{k}={v}" for k, v in w["inputs"].items()) + "]"
         for m, d in w["wins"].items():
-            lines.append(f"wins on {m:10s}{where}: " + ", ".join(f"{n.upper()} {c}" for n, c in d.items())
+            lines.append(f"wins on {m:10s}{where}: " + ", ".join(f"{n} {c}" for n, c in d.items())
                          + f" (of {w['seeds']} seeds)")
     if s["failed"]:
         lines.append(f"{s['failed']} run(s) failed (their error is in the table's 'error' column)")

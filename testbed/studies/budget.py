@@ -69,7 +69,7 @@ def table(data: dict[str, Any]) -> str:
              + " ".join(f"{c + ' mm':>7s}" for c in "xyz")]
     for name, d in data["controllers"].items():
         for step, th, xyz, err in zip(data["steps"], d["rms_theta"], d["rms_xyz"], d["error"]):
-            row = f"{name.upper():6s} {step:13s}" + " ".join(f"{v:7.4f}" for v in th) + "   " + " ".join(
+            row = f"{name:6s} {step:13s}" + " ".join(f"{v:7.4f}" for v in th) + "   " + " ".join(
                 f"{1e3 * v:7.3f}" for v in xyz)
             lines.append(row + (f"  ({err})" if err else ""))
     if data.get("comparison") == "thesis":
@@ -96,7 +96,7 @@ def plot(data: dict[str, Any], path: str | Path) -> Path:
         for step, d, c in zip(data["steps"], inc, colors):
             ax.bar(labels, d, bottom=bottom, color=c, label=step)
             bottom += d
-        ax.set_title(name.upper())
+        ax.set_title(name)
         ax.set_yscale("symlog", linthresh=1e-4)
     axes[0][0].set_ylabel("motor-side RMS error (rad), cumulative")
     axes[0][-1].legend(fontsize=8)
