@@ -1,4 +1,5 @@
-"""The main job end to end in fresh processes: ``testbed compare --json`` and ``--seeds 20``.
+"""The main job end to end in fresh processes: ``testbed compare --json`` fresh (``--no-cache``) and
+rerun with its cache, and ``--seeds 20``.
 
 Run: python -m benchmarks.compare
 """
@@ -26,17 +27,25 @@ def timed(args: list[str]) -> tuple[float, dict]:
 
 def main() -> None:
     with tempfile.TemporaryDirectory() as d:
-        walls = []
+        walls, cached = [], []
         data = {}
-        for _ in range(3):
-            w, data = timed(["compare", "--json", "--rrd", str(Path(d) / "c.rrd")])
+        for _ in range(3):  # fresh: --no-cache plans and synthesizes every time
+            w, data = timed(["compare", "--json", "--no-cache", "--rrd", str(Path(d) / "c.rrd")])
             walls.append(w)
-            print(f"compare: {w:.1f} s", flush=True)
+            print(f"compare, fresh: {w:.1f} s", flush=True)
+        timed(["compare", "--json", "--rrd", str(Path(d) / "c.rrd")])  # fills the cache
+        for _ in range(3):
+            w, hit = timed(["compare", "--json", "--rrd", str(Path(d) / "c.rrd")])
+            assert all(v == "reused" for k, v in hit["cache"].items() if k != "folder"), hit["cache"]
+            cached.append(w)
+            print(f"compare, rerun with the cache: {w:.1f} s", flush=True)
         walls.sort()
+        cached.sort()
         # a fresh folder: a rerun into one with rows reuses them (and takes seconds)
         w20, rob = timed(["compare", "--seeds", "20", "--json", "--out", str(Path(d) / "seeds")])
     print(f"compare --seeds 20: {w20:.1f} s", flush=True)
     print("wrote", save("compare", {"compare_wall_s_median": walls[1], "compare_walls": walls,
+                                    "compare_cached_wall_s_median": cached[1], "compare_cached_walls": cached,
                                     "robustness_20_wall_s": w20, "compare": data, "robustness": rob}))
 
 

@@ -144,8 +144,11 @@ def sim_section() -> str:
         lines.append(f"\n`testbed budget` (PID, ATV, PWA; 15 runs, fresh folder): {d['budget_3_controllers_s']:.1f} s "
                      "(median of 3).")
     if c:
-        lines.append(f"\n`testbed compare --json` in a fresh process: {c['compare_wall_s_median']:.1f} s "
-                     f"(median of 3); `testbed compare --seeds 20`: {c['robustness_20_wall_s']:.1f} s on "
+        rerun = (f"; rerun with its cache (the plan and every synthesis reused): "
+                 f"{c['compare_cached_wall_s_median']:.1f} s (median of 3)" if "compare_cached_wall_s_median" in c
+                 else "")
+        lines.append(f"\n`testbed compare --json` in a fresh process, `--no-cache`: {c['compare_wall_s_median']:.1f} s "
+                     f"(median of 3){rerun}; `testbed compare --seeds 20`: {c['robustness_20_wall_s']:.1f} s on "
                      f"{d['machine']['cpu_count']} cores.")
     return "\n".join(lines)
 

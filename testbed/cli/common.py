@@ -224,6 +224,7 @@ def plan_file(sp: argparse.ArgumentParser) -> None:
                     "or --tcp-speed (default: plan the default study)")
 
 
+CACHE_DIR = ".testbed-cache"  # testbed compare's cache folder, beside its recording (testbed.cache)
 PLANNING_OPTIONS = ("variant", "lam", "n", "path_file", "tcp_speed")
 
 

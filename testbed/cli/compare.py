@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from testbed.cli.common import (
+    CACHE_DIR,
     DEFAULT_COMPARE,
     RUNS_FILE,
     backend,
@@ -55,6 +56,11 @@ def add(sub: argparse._SubParsersAction) -> None:
     backend(sp, "--seeds / --ensemble")
     jobs(sp, "processes: the controllers run in parallel, or the --seeds campaign's workers")
     sp.add_argument("--spawn", action="store_true", help="open the rerun viewer on the recording (default off)")
+    sp.add_argument("--cache", metavar="DIR",
+                    help="folder of plans and syntheses by content hash: a rerun with the same inputs (robot, path, "
+                    "plan, controller options, code) reuses them and says so; a corrupt entry is recomputed "
+                    f"(default: {CACHE_DIR} beside the recording)")
+    sp.add_argument("--no-cache", action="store_true", help="plan and synthesize afresh, store nothing")
     reference(sp)
     duration(sp)
     time_budget(sp)
@@ -75,6 +81,13 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
 
     check_backend(args)
     options, fields = study_options(args, args.controllers)
+    if args.cache is not None and args.no_cache:
+        raise ConfigError("--cache DIR and --no-cache contradict each other: give one")
+    if args.cache == "":
+        raise ConfigError("--cache: empty path")
+    if (args.seeds is not None or args.ensemble is not None) and (args.cache is not None or args.no_cache):
+        raise ConfigError("--cache / --no-cache belong to the single-plant comparison: --seeds and --ensemble reuse "
+                          "their campaign's finished runs in --out")
     if args.rrd == "":
         raise ConfigError("--rrd: empty path")
     if (args.seeds is not None or args.ensemble is not None) and args.duration != "thesis":
@@ -111,8 +124,14 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     else:
         refuse_unused(args, parser, "without --seeds or --ensemble", ("backend", "address", "out", "time_budget",
                                                                         "allow_failures"))
+        if args.cache is not None:
+            c = Path(args.cache)
+            if c.exists() and not c.is_dir():
+                raise ConfigError(f"--cache {c} exists and is not a directory")
+        rrd = args.rrd or "compare.rrd"
+        cache = None if args.no_cache else args.cache or str(Path(rrd).parent / CACHE_DIR)
         data, human = compare.compare(model_of(args), DEFAULT_SEED if args.seed is None else args.seed,
-                                      args.rrd or "compare.rrd", args.controllers, args.spawn, options,
+                                      rrd, args.controllers, args.spawn, options,
                                       args.reference, fields, args.path_file, args.jobs,
-                                      args.duration, args.plan_file)
+                                      args.duration, args.plan_file, cache)
     emit(args, data, human)

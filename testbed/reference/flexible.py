@@ -30,7 +30,6 @@ from math import comb
 
 import numpy as np
 from numpy.polynomial import Polynomial
-from scipy.signal import oaconvolve
 
 from testbed.errors import TrajectoryError
 from testbed.model.dynamics import inverse_dynamics
@@ -120,6 +119,8 @@ def smoothed(phi: np.ndarray, h: float, i0: int, i1: int, w: float | None = None
     ks = _kernel(h, w)
     m = (len(ks[0]) - 1) // 2
     pad = np.vstack([np.repeat(phi[:1], m, 0), phi, np.repeat(phi[-1:], m, 0)])
+    from scipy.signal import oaconvolve  # here: scipy.signal costs most of a second to import, for this only
+
     ys = [oaconvolve(pad, k[:, None], mode="valid", axes=0) for k in ks]
     t = h * np.arange(len(phi))
     T = min(end, 0.25 * h * (i1 - i0))

@@ -7,13 +7,27 @@ every step is deterministic), and the parent writes the one recording.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 import controllers
 from testbed import metrics, sim, thesis
-from testbed.defaults import DEFAULT_DURATION, Setup, default_plant, log, path_name, path_of, setup
+from testbed.cache import Cache, code_digest, controller_from, controller_state, digest, robot_digest
+from testbed.defaults import (
+    DEFAULT_DURATION,
+    DEFAULT_LAM,
+    DEFAULT_N,
+    DEFAULT_VARIANT,
+    Setup,
+    default_plant,
+    log,
+    path_name,
+    path_of,
+    robot_of,
+    setup,
+)
 from testbed.metrics import record
 from testbed.procs import pool
 
@@ -21,11 +35,59 @@ THESIS_TABLE_5_1 = thesis.TABLE_5_1  # motor side rad (theta_1..6), Cartesian m 
 
 
 def run_controller(st: Setup, name: str, seed: int, options: dict[str, Any] | None = None,
-                   plant: dict[str, Any] | None = None, progress: bool = False) -> tuple[Any, sim.Run]:
+                   plant: dict[str, Any] | None = None, progress: bool = False,
+                   cache: Cache | None = None) -> tuple[Any, sim.Run]:
     """Synthesize controller ``name`` on ``st`` and run it on the default plant of ``seed`` (``plant``:
-    PlantConfig fields over the default). Returns the controller and its run."""
-    ctl = controllers.make(name, st.robot, st.reference, **(options or {}))
+    PlantConfig fields over the default). Returns the controller and its run. With ``cache`` (whose
+    ``setup_key`` names ``st``), a built-in controller's synthesis is taken from it when its inputs are the
+    same, and stored there otherwise; ``cache.said[name]`` records which."""
+    ctl = None
+    key = None
+    if cache is not None and name in controllers.BUILTIN and cache.setup_key is not None:
+        key = digest("synthesis", cache.setup_key, name, options or {})
+        state = cache.get("synthesis", key)
+        if state is not None:
+            ctl = controller_from(state, st.robot, st.reference)
+            cache.said[name] = "reused"
+            log(f"cache: {name}'s synthesis reused ({cache.folder})")
+    if ctl is None:
+        ctl = controllers.make(name, st.robot, st.reference, **(options or {}))
+        if key is not None:
+            cache.put("synthesis", key, controller_state(ctl))
+            cache.said[name] = "computed"
+        elif cache is not None:
+            cache.said[name] = "not cached (a user's controller: its code is not in the key)"
     return ctl, sim.run(default_plant(st.robot, seed, **(plant or {})), ctl, st.reference, progress=progress)
+
+
+def cached_setup(cache: Cache | None, model: str | None, reference: str, path: str | None,
+                 duration: float | str | None, plan_file: str | None) -> Setup:
+    """:func:`testbed.defaults.setup` of the comparison (the default plan), through ``cache``: the plan and
+    its 1 kHz reference are reused when the robot, the path (or the saved plan's file), the reference kind,
+    the travel time and the code are the same. Sets ``cache.setup_key``."""
+    def made() -> Setup:
+        if plan_file is None:
+            log(f"planning the near time-optimal trajectory (jerk, lam = {DEFAULT_LAM}; {reference} reference) ...")
+        return setup(model, reference=reference, path=path, duration=duration, plan_file=plan_file)
+
+    if cache is None:
+        return made()
+    robot = robot_of(None if model is None else str(model))
+    source = Path(plan_file).read_bytes() if plan_file is not None else path_of(
+        None if model is None else str(model), None if path is None else str(path))
+    cache.setup_key = digest("setup", code_digest(), robot_digest(robot), source, DEFAULT_VARIANT, DEFAULT_LAM,
+                             DEFAULT_N, reference, duration)
+    hit = cache.get("setup", cache.setup_key)
+    if hit is not None:
+        plan, ref = hit
+        cache.said["setup"] = "reused"
+        log(f"cache: the plan and its reference reused ({cache.folder})")
+        jp = plan.path if plan_file is not None else source
+        return Setup(robot, jp, plan, ref)
+    st = made()
+    cache.put("setup", cache.setup_key, (st.plan, st.reference))
+    cache.said["setup"] = "computed"
+    return st
 
 
 def ratios_to_pid(results: dict[str, dict], thesis_rows: bool = True) -> dict[str, dict[str, list[float] | None]]:
@@ -160,10 +222,10 @@ def table(results: dict[str, dict], title: str, thesis_rows: bool = True) -> str
 _JOB: dict[str, Any] = {}  # the set-up a forked worker inherits
 
 
-def _worker(name: str) -> tuple[dict[str, Any], sim.Run]:
-    st, seed, options, plant = _JOB["setup"], _JOB["seed"], _JOB["options"], _JOB["plant"]
-    ctl, run = run_controller(st, name, seed, options.get(name, {}), plant)
-    return _result(st, ctl, run), run
+def _worker(name: str) -> tuple[dict[str, Any], sim.Run, dict[str, str]]:
+    st, seed, options, plant, cache = _JOB["setup"], _JOB["seed"], _JOB["options"], _JOB["plant"], _JOB["cache"]
+    ctl, run = run_controller(st, name, seed, options.get(name, {}), plant, cache=cache)
+    return _result(st, ctl, run), run, {} if cache is None else cache.said
 
 
 def _result(st: Setup, ctl: Any, run: sim.Run) -> dict[str, Any]:
@@ -178,17 +240,20 @@ def _result(st: Setup, ctl: Any, run: sim.Run) -> dict[str, Any]:
 
 
 def run_all(st: Setup, names: list[str], seed: int, options: dict[str, dict[str, Any]], plant: dict[str, Any],
-            jobs: int = 1) -> tuple[dict[str, dict], list[sim.Run]]:
-    """Results and runs of every controller on the same set-up, in ``names``' order."""
+            jobs: int = 1, cache: Cache | None = None) -> tuple[dict[str, dict], list[sim.Run]]:
+    """Results and runs of every controller on the same set-up, in ``names``' order (``cache``: see
+    :func:`run_controller`)."""
     import multiprocessing as mp
 
     results: dict[str, dict] = {}
     runs: list[sim.Run] = []
     if jobs > 1 and len(names) > 1 and "fork" in mp.get_all_start_methods():
-        _JOB.update(setup=st, seed=seed, options=options, plant=plant)
+        _JOB.update(setup=st, seed=seed, options=options, plant=plant, cache=cache)
         log(f"synthesizing and running {', '.join(names)} on {min(jobs, len(names))} processes ...")
         with pool(min(jobs, len(names)), mp_context=mp.get_context("fork")) as ex:
-            for name, (res, run) in zip(names, ex.map(_worker, names)):
+            for name, (res, run, said) in zip(names, ex.map(_worker, names)):
+                if cache is not None:
+                    cache.said[name] = said.get(name, "")
                 results[name] = res
                 run.controller = name
                 runs.append(run)
@@ -196,7 +261,7 @@ def run_all(st: Setup, names: list[str], seed: int, options: dict[str, dict[str,
         return results, runs
     for name in names:
         log(f"synthesizing {name} ...")
-        ctl, run = run_controller(st, name, seed, options.get(name, {}), plant, progress=True)
+        ctl, run = run_controller(st, name, seed, options.get(name, {}), plant, progress=True, cache=cache)
         results[name] = _result(st, ctl, run)
         runs.append(run)
     return results, runs
@@ -205,12 +270,14 @@ def run_all(st: Setup, names: list[str], seed: int, options: dict[str, dict[str,
 def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spawn: bool = False,
             options: dict[str, dict[str, Any]] | None = None, reference: str = "rigid",
             plant: dict[str, Any] | None = None, path: str | None = None, jobs: int = 1,
-            duration: float | str | None = DEFAULT_DURATION, plan_file: str | None = None) -> tuple[dict, str]:
+            duration: float | str | None = DEFAULT_DURATION, plan_file: str | None = None,
+            cache: str | Path | None = None) -> tuple[dict, str]:
     """Plan (jerk, lam = 0.02) at ``duration`` (:func:`testbed.defaults.duration_of`), synthesize and run each
     controller on the same plant.
 
     ``options``: controller config fields per controller name (``-o CTL.FIELD=VALUE``); ``plant``:
-    PlantConfig fields over the default plant; ``path``: a waypoint file; ``jobs``: processes.
+    PlantConfig fields over the default plant; ``path``: a waypoint file; ``jobs``: processes; ``cache``: a
+    folder of plans and syntheses (:mod:`testbed.cache`; None: none), reused where their inputs are the same.
     """
     options = options or {}
     plant = plant or {}
@@ -218,9 +285,9 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
         record.check_writable(rrd)
     if plan_file is None:
         path_of(None if model is None else str(model), None if path is None else str(path))  # no path: one line first
-        log(f"planning the near time-optimal trajectory (jerk, lam = 0.02; {reference} reference) ...")
-    st = setup(model, reference=reference, path=path, duration=duration, plan_file=plan_file)
-    results, runs = run_all(st, names, seed, options, plant, jobs)
+    store = None if cache is None else Cache(cache)
+    st = cached_setup(store, model, reference, path, duration, plan_file)
+    results, runs = run_all(st, names, seed, options, plant, jobs, store)
     for run in runs:
         for w in metrics.run_warnings(run):
             log(f"testbed: warning: {w}")
@@ -230,6 +297,8 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
                             "path": path_name(st.robot, path) if plan_file is None else f"saved plan {plan_file}",
                             "plant": plant, "options": options, "H": st.reference.H,
                             "controllers": results}
+    if store is not None:
+        data["cache"] = {"folder": str(store.folder), **store.said}
     run_at = (f"t_f = {st.plan.t_f:.3f} s" if st.plan.time_scale == 1.0 else
               f"run at t_f = {st.plan.t_f:.3f} s, planned {st.plan.t_f / st.plan.time_scale:.3f} s")
     thesis_rows = st.robot.defaults.comparison == "thesis"
