@@ -89,7 +89,7 @@ def test_a_rerun_reuses_the_plan_and_syntheses_and_prints_the_same_numbers(tmp_p
     again, err = _compare(tmp_path)
     assert {k: v for k, v in again["cache"].items() if k != "folder"} == {"setup": "reused", "pid": "reused",
                                                                           "atv": "reused"}
-    assert "cache: the plan and its reference reused" in err and "planning" not in err
+    assert "cache: the path, the plan and its reference reused" in err and "planning" not in err
     assert _numbers(again) == _numbers(fresh)
     entries = sorted((tmp_path / ".testbed-cache").glob("synthesis-*.pkl"), key=lambda p: p.stat().st_size)
     assert len(entries) == 2

@@ -104,7 +104,7 @@ CONSTANTS: dict[str, tuple[str, str] | None] = {
     "95": ("testbed/studies/ensemble.py", "np.percentile(R, 95"),
     "93": ("tests/test_robots.py", '("2dof", 93'),
     "260": ("tests/test_bad_input.py", ">= 260"),
-    "3600": ("testbed/campaign/__init__.py", "TIME_BUDGET_S = 3600.0"),
+    "3600": ("testbed/time_budget.py", "TIME_BUDGET_S = 3600.0"),
     # names, not quantities: FANUC M-16iB/20, the PUMA 560, the sources' years, Ray's port, a screenshot's size
     **dict.fromkeys(("16", "20", "560", "1986", "1994", "2013", "6379", "1600"), None),
 }

@@ -259,7 +259,7 @@ def duration(sp: argparse.ArgumentParser) -> None:
 
 
 def time_budget(sp: argparse.ArgumentParser) -> None:
-    from testbed.campaign import RUN_ESTIMATE_S, TIME_BUDGET_S
+    from testbed.time_budget import RUN_ESTIMATE_S, TIME_BUDGET_S
 
     sp.add_argument("--time-budget", type=float, default=None, metavar="S",
                     help=f"refuse, before any run, a campaign estimated over S s ({RUN_ESTIMATE_S:g} s per run on one "

@@ -70,22 +70,23 @@ def cached_setup(cache: Cache | None, model: str | None, reference: str, path: s
             log(f"planning the near time-optimal trajectory (jerk, lam = {DEFAULT_LAM}; {reference} reference) ...")
         return setup(model, reference=reference, path=path, duration=duration, plan_file=plan_file)
 
-    if cache is None:
-        return made()
+    if cache is None or (plan_file is not None and not Path(plan_file).is_file()):
+        return made()  # (no plan file: refused there, in one line)
     robot = robot_of(None if model is None else str(model))
-    source = Path(plan_file).read_bytes() if plan_file is not None else path_of(
-        None if model is None else str(model), None if path is None else str(path))
-    cache.setup_key = digest("setup", code_digest(), robot_digest(robot), source, DEFAULT_VARIANT, DEFAULT_LAM,
-                             DEFAULT_N, reference, duration)
+    # the path by its source (the IK of the thesis's path is a good part of a second): the file's bytes, or the
+    # robot's default, which the robot's digest holds (its defaults) with the path file's bytes where it has one
+    default = robot.defaults.path
+    source: object = (Path(plan_file).read_bytes() if plan_file is not None else Path(path).read_bytes()
+                      if path is not None else default if default in (None, "thesis") else Path(default).read_bytes())
+    cache.setup_key = digest("setup", code_digest(), robot_digest(robot), source, plan_file is not None,
+                             path is not None, DEFAULT_VARIANT, DEFAULT_LAM, DEFAULT_N, reference, duration)
     hit = cache.get("setup", cache.setup_key)
     if hit is not None:
-        plan, ref = hit
         cache.said["setup"] = "reused"
-        log(f"cache: the plan and its reference reused ({cache.folder})")
-        jp = plan.path if plan_file is not None else source
-        return Setup(robot, jp, plan, ref)
+        log(f"cache: the path, the plan and its reference reused ({cache.folder})")
+        return Setup(robot, *hit)
     st = made()
-    cache.put("setup", cache.setup_key, (st.plan, st.reference))
+    cache.put("setup", cache.setup_key, (st.path, st.plan, st.reference))
     cache.said["setup"] = "computed"
     return st
 
@@ -283,8 +284,9 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
     plant = plant or {}
     if rrd:
         record.check_writable(rrd)
-    if plan_file is None:
-        path_of(None if model is None else str(model), None if path is None else str(path))  # no path: one line first
+    key = None if model is None else str(model)
+    if plan_file is None and (path is not None or robot_of(key).defaults.path is None):
+        path_of(key, None if path is None else str(path))  # a bad path file, or none: one line before any work
     store = None if cache is None else Cache(cache)
     st = cached_setup(store, model, reference, path, duration, plan_file)
     results, runs = run_all(st, names, seed, options, plant, jobs, store)
