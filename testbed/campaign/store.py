@@ -20,8 +20,10 @@ def read_rows(out: Path) -> list[dict[str, Any]]:
         return []
     try:  # one open file: a campaign replacing the file meanwhile cannot mix two versions
         with open(p, "rb") as f:
-            # no reader threads: a pyarrow thread pool alive at interpreter exit can abort the process
-            return pq.read_table(pa.BufferReader(f.read()), use_threads=False).to_pylist()
+            # no thread pool: pq.read_table (the dataset reader) starts a pool thread even with use_threads=False,
+            # and a pool thread alive at interpreter exit can abort the process ("terminate called without an
+            # active exception", apache/arrow#34314, open); ParquetFile.read starts none (measured: /proc/self/task)
+            return pq.ParquetFile(pa.BufferReader(f.read())).read(use_threads=False).to_pylist()
     except Exception as exc:  # pyarrow raises many kinds
         raise TestbedError(f"cannot read {p}: {exc}") from None
 
