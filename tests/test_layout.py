@@ -22,7 +22,7 @@ LAYERS = {"testbed.model": 1, "testbed.path": 2, "testbed.reference": 3, "planne
           "testbed.studies": 11, "scenarios": 11, "testbed.cli": 12}
 # modules every layer may use (they import no layer module, test below)
 SHARED = {"testbed", "testbed.errors", "testbed.util", "testbed.artifacts", "testbed.config", "testbed.plugins",
-          "testbed.thesis", "testbed.progress", "testbed.procs"}
+          "testbed.thesis", "testbed.progress", "testbed.procs", "testbed.cache", "testbed.time_budget"}
 
 
 def layer_of(module: str) -> int | None:

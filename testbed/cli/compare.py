@@ -60,7 +60,8 @@ def add(sub: argparse._SubParsersAction) -> None:
                     help="folder of plans and syntheses by content hash: a rerun with the same inputs (robot, path, "
                     "plan, controller options, code) reuses them and says so; a corrupt entry is recomputed "
                     f"(default: {CACHE_DIR} beside the recording)")
-    sp.add_argument("--no-cache", action="store_true", help="plan and synthesize afresh, store nothing")
+    sp.add_argument("--no-cache", action="store_true",
+                    help="plan and synthesize afresh, store nothing (default off: the cache is used)")
     reference(sp)
     duration(sp)
     time_budget(sp)

@@ -120,7 +120,7 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
     progress("stage 1a: the home quantities the printed gains fix (6 matrices, 5 starts) ...")
     t0 = time.perf_counter()
     plan0 = _plan(robot0)
-    est = estimate_home(plan0, robot0, starts)
+    est = estimate_home(plan0, robot0, starts, executor=workers)
     t1a = time.perf_counter() - t0
     progress(f"stage 1a done in {t1a:.1f} s; stage 1b: the physical parameters closest to the prior ...")
     s1 = fit_physical(mp, est, speed_profile(plan0, robot0, starts[0]))
@@ -147,7 +147,7 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
     errors = PIDErrors(xml1, lambda K: 2.0 * zeta * np.sqrt(np.asarray(K) * I1), jobs=jobs, like=path,
                        executor=workers)
     try:
-        s2 = fit_pid_row(errors, v1[kpos], lo, hi, progress)
+        s2 = fit_pid_row(errors, v1[kpos], lo, hi, progress, concurrent=jobs)
         s2.profiles = stiffness_profiles(errors, s2.K, s2.delta, lo, hi)
     finally:
         errors.close()

@@ -17,6 +17,7 @@ combines the fit's covariance with its spread over the family.
 
 from __future__ import annotations
 
+from concurrent.futures import Executor
 from dataclasses import dataclass
 
 import numpy as np
@@ -365,16 +366,24 @@ class HomeEstimate:
         return self.fits[0].home
 
 
-def estimate_home(plan: object, robot_prior: Robot, starts: tuple[Start, ...] = FAMILY) -> HomeEstimate:
+def _fit_from(args: tuple[Coordinates, np.ndarray, dict[str, float], np.ndarray]) -> HomeFit:
+    coords, dtheta, weights, z_start = args
+    return fit_home(coords, dtheta, weights, z_start=z_start)
+
+
+def estimate_home(plan: object, robot_prior: Robot, starts: tuple[Start, ...] = FAMILY,
+                  executor: Executor | None = None) -> HomeEstimate:
     """Fit the effective home model at every start; value and covariance at the first (nominal),
-    interval ``1.645 sigma + half the spread over the starts`` per quantity."""
+    interval ``1.645 sigma + half the spread over the starts`` per quantity. The other starts' fits begin at
+    the nominal fit and are independent of each other: with ``executor`` they run on its workers (the same
+    numbers: each fit is deterministic wherever it runs)."""
     prior = home_of(robot_prior)
     coords = Coordinates(prior)
     profiles = [speed_profile(plan, robot_prior, s) for s in starts]
     weights = target_weights(prior, profiles)
     fits = [fit_home(coords, profiles[0], weights)]
-    for d in profiles[1:]:
-        fits.append(fit_home(coords, d, weights, z_start=fits[0].z))
+    jobs = [(coords, d, weights, fits[0].z) for d in profiles[1:]]
+    fits += list(executor.map(_fit_from, jobs)) if executor is not None else [_fit_from(j) for j in jobs]
     q = np.array([coords.quantities(f.z) for f in fits])
     # the quantities' covariance: the map's Jacobian at the nominal fit
     z = fits[0].z

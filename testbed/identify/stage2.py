@@ -19,9 +19,10 @@ starts; each start reports the optimizer's status (converged by its step or cost
 from __future__ import annotations
 
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -113,6 +114,7 @@ class PIDErrors:
         self.own = executor is None  # a pool the caller passes is the caller's to shut down
         self.pool = pool(jobs) if executor is None else executor
         self.runs = 0
+        self._lock = threading.Lock()
         import mujoco
 
         self.n = int(mujoco.MjModel.from_xml_string(xml).nu)  # joints: one motor each
@@ -138,9 +140,11 @@ class PIDErrors:
             else:
                 plant += tuple((f, float(v)) for f, v in zip(DELTA_FIELDS, sizes))
             specs += [campaign.RunSpec(s, "pid", plant, (), "rigid", self.model) for s in self.seeds]
-        res = campaign.run_campaign(specs, Path(self.dir.name) / "runs", jobs=self.jobs, batch=1, progress=False,
-                                    executor=self.pool)
-        self.runs += len(specs)
+        # one campaign folder per calling thread: concurrent starts (fit_pid_row) never write one table together
+        out = Path(self.dir.name) / f"runs-{threading.get_ident()}"
+        res = campaign.run_campaign(specs, out, jobs=self.jobs, batch=1, progress=False, executor=self.pool)
+        with self._lock:
+            self.runs += len(specs)
         cols = campaign.axes(self.n)
         rows = np.array([[1.0] * len(cols) if r["error"] else [r[a] for a in cols] for r in res.rows])
         return rows.reshape(len(np.atleast_2d(P)), len(self.seeds), len(cols))
@@ -225,14 +229,15 @@ def stationary(r: np.ndarray, J: np.ndarray, x: np.ndarray, lo: np.ndarray, hi: 
 
 
 def fit_pid_row(evaluate: Callable[[np.ndarray], np.ndarray], K_prior: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                progress: Callable[[str], None] = print, n_starts: int = 5) -> Stage2Result:
+                progress: Callable[[str], None] = print, n_starts: int = 5, concurrent: int = 1) -> Stage2Result:
     """Stage 2 from ``n_starts`` starts: the stiffness at the prior, x2 and /2 and two mixed ones, the sizes of
     ``Delta`` at :data:`DELTA_STARTS`.
 
     The answer is the converged start with the smallest residual. The stiffness interval is what a
     :data:`TOL` change of the matched RMS allows (through the inverse Jacobian), widened to hold every
     converged start's answer; each size of ``Delta`` gets its interval from a profile (:func:`delta_profile`),
-    widened likewise.
+    widened likewise. ``concurrent``: starts solved at once (threads; ``evaluate`` must then be thread-safe,
+    as :class:`PIDErrors` is).
     """
     t0 = time.perf_counter()
     n = len(K_prior)
@@ -242,8 +247,13 @@ def fit_pid_row(evaluate: Callable[[np.ndarray], np.ndarray], K_prior: np.ndarra
     alt = np.where(np.arange(n) % 2 == 0, 0.7, -0.7)
     ks = (xk, xk + 0.7, xk - 0.7, xk + alt, xk - alt)
     starts = [np.r_[k, np.full(3, d)] for k, d in zip(ks, DELTA_STARTS)][:n_starts]
-    results = [_solve(evaluate, np.clip(s, L, U), L, U, xk, progress, f"start {k + 1}/{len(starts)}")
-               for k, s in enumerate(starts)]
+    def solve(k: int) -> StartResult:
+        return _solve(evaluate, np.clip(starts[k], L, U), L, U, xk, progress, f"start {k + 1}/{len(starts)}")
+
+    # the starts are independent: ``concurrent`` of them at once keep every worker of the evaluator's pool busy
+    # (a start alone leaves workers idle during its single-run steps); each start's numbers are the same
+    with ThreadPoolExecutor(max_workers=max(1, concurrent)) as ex:
+        results = list(ex.map(solve, range(len(starts))))
     conv = [r for r in results if r.converged] or results
     best = min(conv, key=lambda r: np.linalg.norm(r.residual))
     logs = np.log(np.array([r.K[:n] for r in conv]))
