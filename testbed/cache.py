@@ -8,7 +8,8 @@ A user's controller (``module:Class``) or planner is never cached: its code is n
 
 An entry is ``<kind>-<key>.pkl``: the SHA-256 of its payload in hex, a newline, then the payload (a
 pickle). A payload whose hash does not match (a truncated or edited file) is reported, deleted and
-recomputed, never used. Entries are written atomically, so parallel workers may share a folder. The
+recomputed, never used. Entries are written atomically when the study has finished (a failed study writes
+none), so parallel studies may share a folder. The
 pickles are the testbed's own objects written by this process's user: do not point ``--cache`` at a
 folder others can write.
 """
@@ -126,6 +127,7 @@ class Cache:
         self.folder = Path(folder)
         self.setup_key: str | None = None  # the key of the study's plan and reference, once known
         self.said: dict[str, str] = {}  # per entry of the study ("setup", a controller's name): reused or computed
+        self.pending: list[tuple[str, str, bytes]] = []  # entries :meth:`put` keeps until :meth:`flush`
 
     def _file(self, kind: str, key: str) -> Path:
         return self.folder / f"{kind}-{key}.pkl"
@@ -150,16 +152,22 @@ class Cache:
             return None
 
     def put(self, kind: str, key: str, value: Any) -> None:
-        """Store ``value`` under ``kind``/``key`` (atomically; a folder that cannot be written is reported,
-        and the study goes on without the entry)."""
+        """Keep ``value`` for ``kind``/``key``; :meth:`flush` writes it. A study flushes only when it has
+        finished, so that a failed one (a user's controller that raises, say) leaves no file behind."""
+        self.pending.append((kind, key, pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)))
+
+    def flush(self) -> None:
+        """Write the kept entries, each atomically (a folder that cannot be written is reported, and the study
+        stands without them)."""
         from testbed.artifacts import atomic_path
         from testbed.errors import TestbedError
 
-        payload = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+        pending, self.pending = self.pending, []
         try:
-            self.folder.mkdir(parents=True, exist_ok=True)
-            with atomic_path(self._file(kind, key)) as tmp:
-                tmp.write_bytes(hashlib.sha256(payload).hexdigest().encode() + b"\n" + payload)
+            for kind, key, payload in pending:
+                self.folder.mkdir(parents=True, exist_ok=True)
+                with atomic_path(self._file(kind, key)) as tmp:
+                    tmp.write_bytes(hashlib.sha256(payload).hexdigest().encode() + b"\n" + payload)
         except (OSError, TestbedError) as exc:
             log(f"testbed: cache {self.folder} not written ({exc}): the next run computes again")
 

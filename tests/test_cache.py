@@ -48,6 +48,8 @@ def test_an_entry_round_trips_and_a_corrupt_one_is_refused(tmp_path, capsys):
     c = Cache(tmp_path / "c")
     value = {"K": np.random.default_rng(0).normal(size=(4, 6, 12)), "L": 4}
     c.put("synthesis", "k1", value)
+    assert c.get("synthesis", "k1") is None and not (tmp_path / "c").exists()  # kept until the study is done
+    c.flush()
     got = c.get("synthesis", "k1")
     np.testing.assert_array_equal(got["K"], value["K"])
     assert c.get("synthesis", "absent") is None
@@ -58,6 +60,7 @@ def test_an_entry_round_trips_and_a_corrupt_one_is_refused(tmp_path, capsys):
     assert c.get("synthesis", "k1") is None and not f.exists()
     assert "corrupt" in capsys.readouterr().err
     c.put("synthesis", "k2", value)
+    c.flush()
     f2 = tmp_path / "c" / "synthesis-k2.pkl"
     f2.write_bytes(f2.read_bytes()[: 200])  # truncated
     assert c.get("synthesis", "k2") is None and not f2.exists()

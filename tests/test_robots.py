@@ -155,7 +155,7 @@ def test_certify_on_the_puma_gives_a_status_with_its_margin():
 def test_the_error_budget_runs_on_the_puma(tmp_path):
     r = cli("budget", "--robot", "puma560", "--controllers", "pid", "--out", str(tmp_path / "b"))
     assert r.returncode == 0, r.stderr
-    assert "thesis PID" not in r.stdout and r.stdout.count("PID ") >= 5, r.stdout
+    assert "thesis PID" not in r.stdout and r.stdout.count("pid ") >= 5, r.stdout  # names as given
 
 
 @pytest.mark.parametrize("backend", ["local", "ray"])

@@ -223,10 +223,14 @@ def table(results: dict[str, dict], title: str, thesis_rows: bool = True) -> str
 _JOB: dict[str, Any] = {}  # the set-up a forked worker inherits
 
 
-def _worker(name: str) -> tuple[dict[str, Any], sim.Run, dict[str, str]]:
+def _worker(name: str) -> tuple[dict[str, Any], sim.Run, dict[str, str], list[tuple[str, str, bytes]]]:
     st, seed, options, plant, cache = _JOB["setup"], _JOB["seed"], _JOB["options"], _JOB["plant"], _JOB["cache"]
+    kept = 0 if cache is None else len(cache.pending)  # the entries the parent kept before the fork are its own
     ctl, run = run_controller(st, name, seed, options.get(name, {}), plant, cache=cache)
-    return _result(st, ctl, run), run, {} if cache is None else cache.said
+    if cache is None:
+        return _result(st, ctl, run), run, {}, []
+    new, cache.pending = cache.pending[kept:], cache.pending[:kept]
+    return _result(st, ctl, run), run, cache.said, new  # the parent writes the entries once the study is done
 
 
 def _result(st: Setup, ctl: Any, run: sim.Run) -> dict[str, Any]:
@@ -252,9 +256,10 @@ def run_all(st: Setup, names: list[str], seed: int, options: dict[str, dict[str,
         _JOB.update(setup=st, seed=seed, options=options, plant=plant, cache=cache)
         log(f"synthesizing and running {', '.join(names)} on {min(jobs, len(names))} processes ...")
         with pool(min(jobs, len(names)), mp_context=mp.get_context("fork")) as ex:
-            for name, (res, run, said) in zip(names, ex.map(_worker, names)):
+            for name, (res, run, said, new) in zip(names, ex.map(_worker, names)):
                 if cache is not None:
                     cache.said[name] = said.get(name, "")
+                    cache.pending += new
                 results[name] = res
                 run.controller = name
                 runs.append(run)
@@ -323,6 +328,8 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
         out = record.record(runs, st.robot.mj_model, rrd, labels=names, spawn=spawn)
         data["rrd"] = str(out)
         lines.append(f"recording: {out}  (replay: rerun {out})")
+    if store is not None:
+        store.flush()  # the study has finished: its new plan and syntheses go to the cache
     if ratios:
         data["verdict"] = verdict(ratios)
         lines += ["", *verdict_lines(data["verdict"], f"on this plant (seed {seed})"),
