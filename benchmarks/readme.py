@@ -327,7 +327,10 @@ def conclusion_section(text: str | None = None) -> str:
 
 
 # Blocks cheap enough to regenerate in a test (tests/test_docs.py): their committed text must equal the code's.
-CHEAP = {"info": info_section, "conclusion": conclusion_section}
+# planner, sim, identify and campaign render the committed results (benchmarks/results/*.json): a table edited
+# by hand, or results rerun without rewriting the README, make them stale.
+CHEAP = {"info": info_section, "conclusion": conclusion_section, "planner": planner_section, "sim": sim_section,
+         "identify": identify_section, "campaign": campaign_section}
 FROM_TEXT = {"conclusion"}  # made from the README's own text (its ensemble block)
 # Every block main() writes (the docs test checks that each exists, so a partial write cannot drop one).
 SECTIONS = ("compare", "puma", "ensemble", "certify", "hinf", "budget", "ablation", "flexible", "planner", "sim",

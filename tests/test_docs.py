@@ -26,6 +26,17 @@ def test_the_cheap_blocks_equal_what_the_code_prints():
     assert docs.stale((ROOT / "README.md").read_text()) == []
 
 
+def test_a_planted_stale_number_in_the_planner_table_is_caught():
+    """The planner table renders benchmarks/results/planner.json: one digit of a t_f changed in the README is
+    found (the table is regenerated from the committed results and compared)."""
+    text = (ROOT / "README.md").read_text()
+    body = docs.block(text, "planner")
+    m = re.search(r"\| (\d+)\.(\d{4}) \|", body)  # the first t_f (s), four decimals
+    assert m, body
+    planted = body[:m.start(2)] + str((int(m.group(2)) + 1) % 10000).zfill(4) + body[m.end(2):]
+    assert docs.stale(text.replace(body, planted)) == ["planner"]
+
+
 def test_a_planted_stale_number_is_caught():
     text = (ROOT / "README.md").read_text()
     body = docs.block(text, "info")
