@@ -187,18 +187,15 @@ def test_rows_carry_one_column_per_plant_field(tmp_path):
     assert all(k in rows[0] for k in C.outputs(6) + ["seed", "controller", "options", "model_hash", "version", "error"])
 
 
+@pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="counts threads in /proc (Linux, as CI)")
 def test_reading_a_campaign_starts_no_arrow_thread(tmp_path):
     """A pool thread alive at exit can abort the interpreter (apache/arrow#34314): the reader starts none. In a
     fresh process: the threads after reading the table are those after importing pyarrow."""
-    from pathlib import Path
-
     C.write_rows(tmp_path, [{"seed": s, "controller": "pid", "rms_theta_1": 0.1 * s, "error": None} for s in range(50)])
     code = ("import os, pathlib, pyarrow, pyarrow.parquet\n"
             "from testbed.campaign.store import read_rows\n"
             "before = len(os.listdir('/proc/self/task'))\n"
             f"rows = read_rows(pathlib.Path({str(tmp_path)!r}))\n"
             "print(before, len(os.listdir('/proc/self/task')), len(rows))")
-    if not Path("/proc/self/task").is_dir():
-        pytest.skip("no /proc on this system")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out[0] == out[1] and out[2] == "50", out

@@ -62,8 +62,8 @@ def run_controller(st: Setup, name: str, seed: int, options: dict[str, Any] | No
 
 def cached_setup(cache: Cache | None, model: str | None, reference: str, path: str | None,
                  duration: float | str | None, plan_file: str | None) -> Setup:
-    """:func:`testbed.defaults.setup` of the comparison (the default plan), through ``cache``: the plan and
-    its 1 kHz reference are reused when the robot, the path (or the saved plan's file), the reference kind,
+    """:func:`testbed.defaults.setup` of the comparison (the default plan), through ``cache``: the path, the
+    plan and its 1 kHz reference are reused when the robot, the path (or the saved plan's file), the reference kind,
     the travel time and the code are the same. Sets ``cache.setup_key``."""
     def made() -> Setup:
         if plan_file is None:
@@ -223,14 +223,14 @@ def table(results: dict[str, dict], title: str, thesis_rows: bool = True) -> str
 _JOB: dict[str, Any] = {}  # the set-up a forked worker inherits
 
 
-def _worker(name: str) -> tuple[dict[str, Any], sim.Run, dict[str, str], list[tuple[str, str, bytes]]]:
+def _worker(name: str) -> tuple[dict[str, Any], sim.Run, str, list[tuple[str, str, bytes]]]:
     st, seed, options, plant, cache = _JOB["setup"], _JOB["seed"], _JOB["options"], _JOB["plant"], _JOB["cache"]
     kept = 0 if cache is None else len(cache.pending)  # the entries the parent kept before the fork are its own
     ctl, run = run_controller(st, name, seed, options.get(name, {}), plant, cache=cache)
     if cache is None:
-        return _result(st, ctl, run), run, {}, []
+        return _result(st, ctl, run), run, "", []
     new, cache.pending = cache.pending[kept:], cache.pending[:kept]
-    return _result(st, ctl, run), run, cache.said, new  # the parent writes the entries once the study is done
+    return _result(st, ctl, run), run, cache.said[name], new  # the parent writes the entries when the study is done
 
 
 def _result(st: Setup, ctl: Any, run: sim.Run) -> dict[str, Any]:
@@ -258,7 +258,7 @@ def run_all(st: Setup, names: list[str], seed: int, options: dict[str, dict[str,
         with pool(min(jobs, len(names)), mp_context=mp.get_context("fork")) as ex:
             for name, (res, run, said, new) in zip(names, ex.map(_worker, names)):
                 if cache is not None:
-                    cache.said[name] = said.get(name, "")
+                    cache.said[name] = said
                     cache.pending += new
                 results[name] = res
                 run.controller = name
