@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import testbed  # noqa: F401  first: it sets one BLAS thread per process before numpy loads
+
+# isort: split
 import os
 import subprocess
 import sys

@@ -136,7 +136,9 @@ def ensemble(model: str | None, n: int, names: list[str], out: str, backend: str
         plant = {k: v for k, v in f.items() if k not in ("seed", "model")}
         grid = {k: [v] for k, v in plant.items()}
         specs += campaign.expand([f["seed"]], names, grid, options=options, reference=reference, model=f["model"])
-    res = campaign.run_campaign(specs, out, backend=backend, jobs=jobs, address=address)
+    # one batch per member (its controllers in a row): the member's plan and reference are then made once, in
+    # the worker that runs all of its controllers (a batch across two members plans one of them twice)
+    res = campaign.run_campaign(specs, out, backend=backend, jobs=jobs, address=address, batch=len(names))
     rms: dict[str, dict[int, np.ndarray]] = {nm: {} for nm in names}
     cols = campaign.axes_of([r for r in res.rows if not r["error"]])
     for r in res.rows:
