@@ -81,6 +81,12 @@ def k0_floor_section() -> str:
     return "```\n$ python -m scenarios.identify_k0_floor\n" + out.rstrip() + "\n```"
 
 
+def rounding_section() -> str:
+    """``scenarios.identify_rounding``: stage 2 with one BLAS thread and with two (minutes)."""
+    out = _run(["-m", "scenarios.identify_rounding"])
+    return "```\n$ python -m scenarios.identify_rounding\n" + out.rstrip() + "\n```"
+
+
 def planner_section() -> str:
     d = json.loads((RESULTS / "planner.json").read_text())
     lines = ["| N | variant | method | wall (solver, repairs) | t_f (s) | max \\|u\\|/u_max at 1 kHz | status |",
@@ -140,6 +146,15 @@ def sim_section() -> str:
         ticks = ", ".join(f"{n.upper()} {k[n]['compiled_us']:.1f} us compiled against {k[n]['numpy_us']:.1f} us in "
                           "numpy" for n in ("pid", "atv", "pwa", "tvlqr") if n in k)
         lines.append(f"\nThe tick alone (`python -m benchmarks.tick`: per call, median of 5 over every tick): {ticks}.")
+    if (RESULTS / "blas.json").exists():
+        b = json.loads((RESULTS / "blas.json").read_text())
+        own = f"threads_{b['cores']}"
+        two, one = b["2_at_once"], b["1_at_once"]
+        lines.append(f"\nOne BLAS thread per process (`python -m benchmarks.blas`: fresh processes, median of "
+                     f"{b['repeats']}): two syntheses at once, as a 2-job campaign or the suite's two workers run "
+                     f"them, take ATV {two['threads_1']['atv']:.2f} s and PWA {two['threads_1']['pwa']:.2f} s with "
+                     f"one thread against {two[own]['atv']:.2f} s and {two[own]['pwa']:.2f} s with OpenBLAS's "
+                     f"{b['cores']}; alone, ATV {one['threads_1']['atv']:.2f} s against {one[own]['atv']:.2f} s.")
     if "budget_3_controllers_s" in d:
         lines.append(f"\n`testbed budget` (PID, ATV, PWA; 15 runs, fresh folder): {d['budget_3_controllers_s']:.1f} s "
                      "(median of 3).")
@@ -334,7 +349,7 @@ CHEAP = {"info": info_section, "conclusion": conclusion_section, "planner": plan
 FROM_TEXT = {"conclusion"}  # made from the README's own text (its ensemble block)
 # Every block main() writes (the docs test checks that each exists, so a partial write cannot drop one).
 SECTIONS = ("compare", "puma", "ensemble", "certify", "hinf", "budget", "ablation", "flexible", "planner", "sim",
-            "campaign", "identify", "pid_floor", "cartesian_floor", "k0_floor", "info", "conclusion")
+            "campaign", "identify", "pid_floor", "cartesian_floor", "k0_floor", "rounding", "info", "conclusion")
 
 
 def block(text: str, name: str) -> str | None:

@@ -113,7 +113,7 @@ def run_of():
 
 
 HANG_GUARD_S = 600  # a command's hang guard, s: 5x and more the slowest one's measured time but identify's
-IDENTIFY_GUARD_S = 2400  # identify's: 244-278 s measured unloaded on 2 cores (415 s before its stages ran in parallel)
+IDENTIFY_GUARD_S = 2400  # identify's: 79-91 s measured unloaded on 2 cores with one BLAS thread (244 s with two)
 
 
 def cli(*args: str, cwd: Path | None = None, timeout: float = HANG_GUARD_S) -> subprocess.CompletedProcess:

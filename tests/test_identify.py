@@ -281,9 +281,6 @@ def test_stage2_reports_convergence_and_its_starts_agree_within_the_intervals(re
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured: 3 of 5 stage-2 starts converge within MAX_ITER = 8 evaluations "
-                   "(the other two stop at the budget with answers inside the intervals); the issue asks 4 of 5; "
-                   "reported in the status, README and issue note")
 def test_most_stage2_starts_converge_within_the_budget(result):
     assert sum(st["converged"] for st in result["stage2"]["starts"]) >= 4
 

@@ -1,0 +1,81 @@
+"""How far stage 2's answer moves with the floating-point rounding: ``testbed identify`` with one BLAS thread
+(the testbed's setting) and with OpenBLAS at two threads, on the same code and prior.
+
+A thread count changes only the order of the sums inside OpenBLAS's products (the last bits). Stage 1
+moves by about 1e-7 relative with it; stage 2's objective is the PID row of a plant with stiction and
+20-bit encoders, rough at small steps, so its optimizer can take another path from there. This runs the
+whole identification in a fresh process per setting (a copy of the shipped model folder, the committed
+prior) and prints, per setting, stage 2's status, each stiffness with its interval, and whether the other
+setting's answer lies inside it: the intervals are the fit's own (a 2 % RMS change, the starts' spread),
+and this measures what they leave out.
+
+Run: python -m scenarios.identify_rounding [--json]   (two identifications: about 3 minutes on 2 cores)
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from scenarios._common import emit, parser
+from testbed import BLAS_THREADS
+from testbed.model.robot import DEFAULT_MODEL
+
+SETTINGS = (1, 2)  # BLAS threads per process: the testbed's, and OpenBLAS's own on a 2-core machine
+
+
+def identify_with(threads: int) -> dict[str, Any]:
+    """Stage 2 of ``testbed identify --json`` in a fresh process with ``threads`` BLAS threads."""
+    env = {**os.environ, **dict.fromkeys(BLAS_THREADS, str(threads))}
+    with tempfile.TemporaryDirectory() as d:
+        folder = Path(d) / DEFAULT_MODEL.parent.name
+        shutil.copytree(DEFAULT_MODEL.parent, folder)
+        r = subprocess.run([sys.executable, "-m", "testbed.cli", "identify", "--model",
+                            str(folder / DEFAULT_MODEL.name), "--prior", str(DEFAULT_MODEL.parent / "prior.json"),
+                            "--json"], env=env, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SystemExit(f"identify with {threads} BLAS thread(s) failed: {r.stderr.strip().splitlines()[-1:]}")
+    s2 = json.loads(r.stdout)["stage2"]
+    return {"status": s2["status"], "K": s2["K"], "interval": s2["interval"], "delta": s2["delta"],
+            "converged": sum(bool(st["converged"]) for st in s2["starts"]), "starts": len(s2["starts"])}
+
+
+def study() -> dict[str, Any]:
+    """Both settings' stage 2 and, per joint, whether each answer lies in the other's interval."""
+    res = {f"blas_threads_{t}": identify_with(t) for t in SETTINGS}
+    a, b = (res[f"blas_threads_{t}"] for t in SETTINGS)
+    for x, y in ((a, b), (b, a)):
+        iv = np.asarray(x["interval"])
+        k = np.asarray(y["K"])
+        x["holds_other"] = [bool(lo * (1 - 1e-9) <= v <= hi * (1 + 1e-9)) for v, (lo, hi) in zip(k, iv)]
+    res["log10_K_change"] = (np.log10(np.asarray(b["K"])) - np.log10(np.asarray(a["K"]))).tolist()
+    return res
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser("stage 2's answer against the BLAS thread count").parse_args(argv)
+    res = study()
+    lines = ["stage 2 of testbed identify, fresh process per setting (K in Nm/rad, [90 % interval], * : the other "
+             "setting's K lies outside it):"]
+    for t in SETTINGS:
+        r = res[f"blas_threads_{t}"]
+        lines.append(f"  {t} BLAS thread(s): {r['status']} ({r['converged']} of {r['starts']} starts); Delta sizes "
+                     + " ".join(f"{v:.2g}" for v in r["delta"]))
+        lines.append("    " + "  ".join(f"K{j + 1} {k:.4g} [{lo:.4g}, {hi:.4g}]{'' if ok else '*'}"
+                                        for j, (k, (lo, hi), ok) in enumerate(zip(r["K"], r["interval"],
+                                                                                  r["holds_other"]))))
+    lines.append("  log10 K change (2 threads against 1): " + " ".join(f"{v:+.3f}" for v in res["log10_K_change"]))
+    emit(res, "\n".join(lines), args.json)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
