@@ -43,8 +43,9 @@ def identify_with(threads: int) -> dict[str, Any]:
                             "--json"], env=env, capture_output=True, text=True)
     if r.returncode != 0:
         raise SystemExit(f"identify with {threads} BLAS thread(s) failed: {r.stderr.strip().splitlines()[-1:]}")
-    s2 = json.loads(r.stdout)["stage2"]
-    return {"status": s2["status"], "K": s2["K"], "interval": s2["interval"], "delta": s2["delta"],
+    out = json.loads(r.stdout)
+    s2 = out["stage2"]
+    return {"status": s2["status"], "K": s2["K"], "interval": s2["interval"], "delta": out["delta"]["value"],
             "converged": sum(bool(st["converged"]) for st in s2["starts"]), "starts": len(s2["starts"])}
 
 

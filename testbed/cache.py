@@ -132,10 +132,6 @@ class Cache:
     def _file(self, kind: str, key: str) -> Path:
         return self.folder / f"{kind}-{key}.pkl"
 
-    def has(self, kind: str, key: str) -> bool:
-        """Whether an entry is stored under ``kind``/``key`` (not checked: :meth:`get` checks its hash)."""
-        return self._file(kind, key).is_file()
-
     def get(self, kind: str, key: str) -> Any | None:
         """The value stored under ``kind``/``key``, or None (absent, or corrupt: then reported and deleted)."""
         p = self._file(kind, key)

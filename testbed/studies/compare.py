@@ -34,13 +34,6 @@ from testbed.procs import pool
 THESIS_TABLE_5_1 = thesis.TABLE_5_1  # motor side rad (theta_1..6), Cartesian m (x, y, z)
 
 
-def synthesis_key(cache: Cache | None, name: str, options: dict[str, Any] | None) -> str | None:
-    """The cache key of a built-in controller's synthesis on the study's set-up (None: not cached)."""
-    if cache is None or name not in controllers.BUILTIN or cache.setup_key is None:
-        return None
-    return digest("synthesis", cache.setup_key, name, options or {})
-
-
 def run_controller(st: Setup, name: str, seed: int, options: dict[str, Any] | None = None,
                    plant: dict[str, Any] | None = None, progress: bool = False,
                    cache: Cache | None = None) -> tuple[Any, sim.Run]:
@@ -49,8 +42,9 @@ def run_controller(st: Setup, name: str, seed: int, options: dict[str, Any] | No
     ``setup_key`` names ``st``), a built-in controller's synthesis is taken from it when its inputs are the
     same, and stored there otherwise; ``cache.said[name]`` records which."""
     ctl = None
-    key = synthesis_key(cache, name, options)
-    if key is not None:
+    key = None
+    if cache is not None and name in controllers.BUILTIN and cache.setup_key is not None:
+        key = digest("synthesis", cache.setup_key, name, options or {})
         state = cache.get("synthesis", key)
         if state is not None:
             ctl = controller_from(state, st.robot, st.reference)
@@ -258,11 +252,7 @@ def run_all(st: Setup, names: list[str], seed: int, options: dict[str, dict[str,
 
     results: dict[str, dict] = {}
     runs: list[sim.Run] = []
-    keys = [synthesis_key(cache, name, options.get(name)) for name in names]
-    # every synthesis in the cache: the runs alone (a fraction of a second each) cost less than starting
-    # workers, each of which loads the compiled ticks and sends its run back (benchmarks.compare times it)
-    cached = cache is not None and all(k is not None and cache.has("synthesis", k) for k in keys)
-    if jobs > 1 and len(names) > 1 and not cached and "fork" in mp.get_all_start_methods():
+    if jobs > 1 and len(names) > 1 and "fork" in mp.get_all_start_methods():
         _JOB.update(setup=st, seed=seed, options=options, plant=plant, cache=cache)
         log(f"synthesizing and running {', '.join(names)} on {min(jobs, len(names))} processes ...")
         with pool(min(jobs, len(names)), mp_context=mp.get_context("fork")) as ex:
