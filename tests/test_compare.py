@@ -29,9 +29,10 @@ def _wrist(r):
     return float(np.mean(r["rms_theta"][3:]))
 
 
-@pytest.mark.xfail(strict=True, reason="measured on the identified plant (round 4): ATV/PID x, y, z 0.89 / 0.97 / "
-                   "1.01, PWA/PID 0.88 / 0.97 / 1.00: the TCP error is the springs' deflection (0.44 of 0.47 mm, "
-                   "scenarios.cartesian_floor), which no controller's rigid model sees; README Identification")
+@pytest.mark.xfail(strict=True, reason="measured on the identified plant (re-identified 2026-12-20): ATV/PID x, y, "
+                   "z 0.89 / 0.97 / 1.01, PWA/PID 0.88 / 0.97 / 1.01: the TCP error is the springs' deflection "
+                   "(0.44 of 0.47 mm, scenarios.cartesian_floor), which no controller's rigid model sees; README "
+                   "Identification")
 def test_mimo_controllers_beat_pid_in_cartesian_space(result):
     """The thesis's main claim on the default plant (identified model, seed 0): ATV and PWA track the TCP
     better than PID on every Cartesian axis (measured 0.52-0.77x). Per joint the answer is mixed (README
