@@ -1,5 +1,5 @@
-"""The one registry of named classes (:class:`Registry`: controllers, planners) and the loading of a user's class
-from ``module:Class`` or ``path/to/file.py:Class``."""
+"""The one registry of named things (:class:`Registry`: controllers and planners, classes; robots, folders) and
+the loading of a user's object from ``module:Name`` or ``path/to/file.py:Name``."""
 
 from __future__ import annotations
 
@@ -43,9 +43,9 @@ def import_target(target: str, what: str = "controller") -> type:
 
 
 class Registry:
-    """One registry of named classes (controllers, planners, robots' loaders alike): built-ins (name to
-    ``module:Class``, imported on first use), classes added with :meth:`register`, entry points of an installed
-    package's group, and ``module:Class`` / ``file.py:Class`` for a one-off, resolved in that order.
+    """One registry of named things (controllers' and planners' classes, robots' folders): built-ins (name to
+    target, loaded on first use), things added with :meth:`register`, entry points of an installed package's
+    group, and ``module:Name`` / ``file.py:Name`` for a one-off, resolved in that order.
 
     Parameters
     ----------
@@ -59,11 +59,19 @@ class Registry:
         Raises :class:`ConfigError` unless ``cls`` is a valid class of this registry.
     forbidden : str
         Characters a registered name may not hold (``:`` always).
+    load_builtin : callable ``(target) -> object``
+        What a built-in's target becomes (default :func:`import_target`: a ``module:Class``; the robots' are
+        folders).
+    form : str
+        The one-off form named in the unknown-name message.
     """
 
-    def __init__(self, what: str, builtin: dict[str, str], group: str, check: Any, forbidden: str = "") -> None:
+    def __init__(self, what: str, builtin: dict[str, str], group: str, check: Any, forbidden: str = "",
+                 load_builtin: Any = None, form: str = "module:Class") -> None:
         self.what, self.builtin, self.group, self.check = what, dict(builtin), group, check
         self.forbidden = ":" + forbidden
+        self.load_builtin = load_builtin or (lambda target: import_target(target, what.split()[0]))
+        self.form = form
         self.registered: dict[str, tuple[type, dict[str, Any]]] = {}
         self.loaded: dict[str, type] = {}
 
@@ -94,7 +102,7 @@ class Registry:
         if not isinstance(name, str):
             raise ConfigError(f"a {self.what.split()[0]} name must be a string, got {name!r}")
         if name in self.builtin:
-            cls = self.loaded.get(name) or import_target(self.builtin[name], self.what.split()[0])
+            cls = self.loaded.get(name) or self.load_builtin(self.builtin[name])
             self.loaded[name] = cls
             return cls, {}
         if name in self.registered:
@@ -110,7 +118,7 @@ class Registry:
             cls = self.loaded.get(name) or import_target(name, self.what.split()[0])
         else:
             raise ConfigError(f"unknown {self.what} {name!r}; choose from {', '.join(self.names())} or give "
-                              "module:Class")
+                              f"{self.form}")
         self.check(cls, name)
         self.loaded[name] = cls
         return cls, {}

@@ -4,13 +4,16 @@ pipeline, the written rules for a bare MJCF, and a search of the source for the 
 from __future__ import annotations
 
 import json
+import os
 import re
 import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
-from conftest import ROOT, cli
+from conftest import HANG_GUARD_S, ROOT, cli
 from testbed import thesis
 from testbed.model import robots
 from testbed.model.defaults import W_PID
@@ -209,6 +212,61 @@ def test_a_users_robot_folder_outside_the_package(tmp_path):
     ours = robots.load(str(d)).defaults
     assert np.allclose(ours.K_P, json.loads(m.group(1))["K_P"])
     assert data["controllers"]["pid"]["rms_theta"][0] > 0
+
+
+def _toy_copy(tmp_path):
+    d = tmp_path / "arm"
+    shutil.copytree(robots.folder_of("toy_1dof"), d)
+    return d
+
+
+def test_robots_resolve_through_the_one_registry_class(tmp_path):
+    """Robots, controllers and planners share :class:`Registry`; a registered folder loads as by its path."""
+    import controllers
+    import planners
+    from testbed.plugins import Registry
+
+    assert all(isinstance(r, Registry) for r in (robots.REGISTRY, controllers.REGISTRY, planners.REGISTRY))
+    assert set(robots.names()) >= {"m16ib", "puma560", "toy_1dof", "toy_2dof"}
+    d = _toy_copy(tmp_path)
+    robots.register("arm_registered_here", d)
+    try:
+        a, b = robots.load("arm_registered_here"), robots.load(str(d))
+        assert a.path == b.path and np.array_equal(a.defaults.K_P, b.defaults.K_P)
+        with pytest.raises(Exception, match="taken"):
+            robots.register("arm_registered_here", d)
+        with pytest.raises(Exception, match="not a robot folder"):
+            robots.register("not_a_robot", tmp_path)
+    finally:
+        robots.REGISTRY.registered.pop("arm_registered_here", None)
+
+
+def test_an_installed_packages_entry_point_and_module_name_give_a_robot(tmp_path):
+    """A package's entry point in group testbed.robots (its object: the folder's path) and ``file.py:NAME``
+    name a robot on the command line, end to end in fresh processes; a ``module:NAME`` that holds no robot
+    folder is one line and exit 2."""
+    d = _toy_copy(tmp_path)
+    site = tmp_path / "site"
+    site.mkdir()
+    (site / "myrobots.py").write_text(f"ARM = {str(d)!r}\nNOT_A_FOLDER = {str(tmp_path)!r}\n")
+    info = site / "myrobots-1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: myrobots\nVersion: 1.0\n")
+    (info / "entry_points.txt").write_text(f"[{robots.ENTRY_POINT_GROUP}]\nmyarm = myrobots:ARM\n")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), os.environ.get("PYTHONPATH", "")])}
+
+    def info_of(name: str) -> subprocess.CompletedProcess:
+        return subprocess.run([sys.executable, "-m", "testbed.cli", "info", "--robot", name, "--json"], env=env,
+                              capture_output=True, text=True, cwd=tmp_path, timeout=HANG_GUARD_S)
+
+    by_path = info_of(str(d))
+    assert by_path.returncode == 0, by_path.stderr
+    for name in ("myarm", f"{site / 'myrobots.py'}:ARM", "myrobots:ARM"):
+        r = info_of(name)
+        assert r.returncode == 0, (name, r.stderr)
+        assert json.loads(r.stdout) == json.loads(by_path.stdout), name
+    bad = info_of("myrobots:NOT_A_FOLDER")
+    assert bad.returncode == 2 and "not a robot folder" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
 
 
 SOURCE_DIRS = ("testbed", "controllers", "planners")
