@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
              "setting's K lies outside it):"]
     for t in SETTINGS:
         r = res[f"blas_threads_{t}"]
-        lines.append(f"  {t} BLAS thread(s): {r['status']} ({r['converged']} of {r['starts']} starts); Delta sizes "
+        lines.append(f"  {t} BLAS thread(s): {r['converged']} of {r['starts']} starts converged; Delta sizes "
                      + " ".join(f"{v:.2g}" for v in r["delta"]))
         lines.append("    " + "  ".join(f"K{j + 1} {k:.4g} [{lo:.4g}, {hi:.4g}]{'' if ok else '*'}"
                                         for j, (k, (lo, hi), ok) in enumerate(zip(r["K"], r["interval"],
