@@ -10,6 +10,7 @@ import copy
 import json
 import re
 import shutil
+import warnings
 
 import numpy as np
 import pytest
@@ -222,6 +223,28 @@ def nominal_fit(robot, prior, mp, plan):
     coords = Coordinates(home_of(r0))
     weights = target_weights(coords.prior, [speed_profile(plan0, r0, s) for s in FAMILY])
     return r0, plan0, coords, weights
+
+
+def test_another_blas_thread_count_is_warned_before_the_work(tmp_path, monkeypatch):
+    """Stage 2's answer moves with the rounding (README, scenarios.identify_rounding): identify says so, naming
+    the variable and its value, when the environment asks for other than the one thread it was shipped with."""
+    from testbed import BLAS_THREADS, identify
+    from testbed.errors import TestbedWarning
+
+    assert identify.rounding_warning(dict(BLAS_THREADS)) is None
+    assert identify.rounding_warning({}) is None
+    msg = identify.rounding_warning({**BLAS_THREADS, "OPENBLAS_NUM_THREADS": "4"})
+    assert msg is not None and "OPENBLAS_NUM_THREADS=4" in msg and "OMP_NUM_THREADS" not in msg
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "4")
+    bad = tmp_path / "prior.json"
+    bad.write_text("{")
+    with pytest.warns(TestbedWarning, match="OPENBLAS_NUM_THREADS=4"), pytest.raises(TestbedError):
+        identify.identify(prior_file=bad, jobs=1)
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "1")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", TestbedWarning)  # no warning now: the prior's error is the first word
+        with pytest.raises(TestbedError):
+            identify.identify(prior_file=bad, jobs=1)
 
 
 # --- the whole identification on the shipped model (slow) ----------------------------------------------------

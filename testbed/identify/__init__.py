@@ -20,7 +20,8 @@ with its interval. Every plan is the default study's (the thesis's travel time).
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+import warnings
+from collections.abc import Callable, Mapping
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -28,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from testbed import thesis
+from testbed.errors import TestbedWarning
 from testbed.identify.gains import gain_table
 from testbed.identify.home import FAMILY, TARGETS, Start, estimate_home, speed_profile
 from testbed.identify.model_io import check_estimates, check_writable, update_readme, write_model_xml
@@ -83,6 +85,22 @@ def rows_report(robot: Robot, names: tuple[str, ...] = ("pid", "atv", "pwa"), se
     return out
 
 
+def rounding_warning(env: Mapping[str, str] | None = None) -> str | None:
+    """The warning for BLAS variables of ``env`` (default ``os.environ``) other than the testbed's one thread
+    (:data:`testbed.BLAS_THREADS`), or None: stage 2's answer moves with the rounding of another thread
+    count (``python -m scenarios.identify_rounding``), so the shipped model is reproduced under one thread."""
+    import os
+
+    from testbed import BLAS_THREADS
+
+    env = os.environ if env is None else env
+    other = [f"{k}={env[k]}" for k, v in BLAS_THREADS.items() if k in env and env[k] != v]
+    if not other:
+        return None
+    return (f"{', '.join(other)} in the environment: stage 2's answer moves with the rounding of another BLAS "
+            "thread count (python -m scenarios.identify_rounding); the shipped model was identified with one")
+
+
 def identify(model: str | Path | None = None, prior_file: str | Path | None = None,
              progress: Callable[[str], None] = print, jobs: int = 2,
              starts: tuple[Start, ...] = FAMILY) -> dict[str, Any]:
@@ -96,6 +114,8 @@ def identify(model: str | Path | None = None, prior_file: str | Path | None = No
         intervals), ``stage1``, ``stage2`` (status, iterations, starts, spread), ``widths``,
         ``consistency`` (violations; empty when consistent), ``timing`` and ``xml`` (the new model).
     """
+    if (message := rounding_warning()) is not None:
+        warnings.warn(message, TestbedWarning, stacklevel=2)
     # stage 2's workers start with the command (importing the simulation while stage 1 runs here); they die
     # with this process (testbed.procs), so a kill of identify at any stage leaves none behind
     workers = pool(jobs)
@@ -250,4 +270,4 @@ def parameter_table(prior: Prior, mp: ModelParams, values: np.ndarray, s1: Stage
 
 
 __all__ = ["DEFAULT_PRIOR", "DELTA_NAMES", "FAMILY", "ROLES", "Start", "check_estimates", "check_writable",
-           "delta_numerics", "identify", "load_prior", "posterior_path", "update_readme"]
+           "delta_numerics", "identify", "load_prior", "posterior_path", "rounding_warning", "update_readme"]
