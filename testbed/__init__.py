@@ -18,8 +18,9 @@ from typing import Any
 
 # One BLAS thread per process, set here, before numpy loads (a value the user set wins). Every matrix of the
 # testbed is small (at most 18 x 18, ATV's zero-order hold) and its parallel work runs in processes, so
-# OpenBLAS's own threads only oversubscribe the cores: on 2 busy cores ATV's synthesis took twice as long
-# with them (``python -m benchmarks.blas``). Entry points that import numpy first import testbed before it.
+# OpenBLAS's own threads only oversubscribe the cores: two ATV syntheses at once on 2 cores took about
+# seven times as long with them (``python -m benchmarks.blas``). Entry points that import numpy first
+# import testbed before it.
 BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 for _name, _value in BLAS_THREADS.items():
     os.environ.setdefault(_name, _value)

@@ -15,6 +15,7 @@ import pytest
 
 from conftest import HANG_GUARD_S, ROOT, cli
 from testbed import thesis
+from testbed.errors import ConfigError
 from testbed.model import robots
 from testbed.model.defaults import W_PID
 
@@ -233,9 +234,9 @@ def test_robots_resolve_through_the_one_registry_class(tmp_path):
     try:
         a, b = robots.load("arm_registered_here"), robots.load(str(d))
         assert a.path == b.path and np.array_equal(a.defaults.K_P, b.defaults.K_P)
-        with pytest.raises(Exception, match="taken"):
+        with pytest.raises(ConfigError, match="taken"):
             robots.register("arm_registered_here", d)
-        with pytest.raises(Exception, match="not a robot folder"):
+        with pytest.raises(ConfigError, match="not a robot folder"):
             robots.register("not_a_robot", tmp_path)
     finally:
         robots.REGISTRY.registered.pop("arm_registered_here", None)

@@ -19,6 +19,7 @@ with its interval. Every plan is the default study's (the thesis's travel time).
 
 from __future__ import annotations
 
+import os
 import time
 import warnings
 from collections.abc import Callable, Mapping
@@ -28,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from testbed import thesis
+from testbed import BLAS_THREADS, thesis
 from testbed.errors import TestbedWarning
 from testbed.identify.gains import gain_table
 from testbed.identify.home import FAMILY, TARGETS, Start, estimate_home, speed_profile
@@ -89,10 +90,6 @@ def rounding_warning(env: Mapping[str, str] | None = None) -> str | None:
     """The warning for BLAS variables of ``env`` (default ``os.environ``) other than the testbed's one thread
     (:data:`testbed.BLAS_THREADS`), or None: stage 2's answer moves with the rounding of another thread
     count (``python -m scenarios.identify_rounding``), so the shipped model is reproduced under one thread."""
-    import os
-
-    from testbed import BLAS_THREADS
-
     env = os.environ if env is None else env
     other = [f"{k}={env[k]}" for k, v in BLAS_THREADS.items() if k in env and env[k] != v]
     if not other:
