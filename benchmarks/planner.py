@@ -11,13 +11,14 @@ computes: limits at the grid points) and against our default plans, feasible at 
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import warnings
 
 import numpy as np
 
 import planners
-from benchmarks._util import median_time, save
+from benchmarks._util import RESULTS, median_time, save
 from planners.peers import toppra_time
 from testbed.model.robot import Robot
 from testbed.path import thesis_path
@@ -35,9 +36,16 @@ CASES = (("time-optimal", "reach"), ("time-optimal", "socp"), ("accel", "reach")
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="N up to 1200, fewer repeats")
+    ap.add_argument("--held-out", action="store_true",
+                    help="only the held-out paths against toppra (the committed rows of the other tables kept)")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
     robot = Robot.load()
+    if args.held_out:
+        old = json.loads((RESULTS / "planner.json").read_text())
+        old.update({f"held_out{suffix}": held_out(robot, 5, style) for style, suffix in HELD_OUT_STYLES.items()})
+        print("wrote", save("planner", old))
+        return
     path = thesis_path(robot)
     sizes = [300, 1200] if args.quick else [300, 1200, 4800]
     rows = []
@@ -81,17 +89,22 @@ def main() -> None:
         print(f"peer N={n}: toppra {top_tf:.4f} s in {top_t:.4f} s; " + ", ".join(
             f"{m} {tag} {entry[f'{m}_{tag}_t_f']:.4f} s in {entry[f'{m}_{tag}_wall_s']:.4f} s "
             f"({entry[f'ratio_{m}_{tag}']:.1f}x)" for m in ("reach", "socp") for tag in ("grid", "servo")), flush=True)
-    held = held_out(robot, 3 if args.quick else 5)
-    print("wrote", save("planner", {"rows": rows, "peer": peer, "held_out": held}))
+    reps = 3 if args.quick else 5
+    held = {f"held_out{suffix}": held_out(robot, reps, style) for style, suffix in HELD_OUT_STYLES.items()}
+    print("wrote", save("planner", {"rows": rows, "peer": peer, **held}))
 
 
 HELD_OUT_SEEDS = range(9000, 9030)  # never drawn by a test (their seeds stay below 2000)
 HELD_OUT_PATHS = 10
+# the two generators of testbed.path.random whose paths the ratio is measured on: "sines" (smooth waves on
+# every joint) and "wrist" (issue 42's second character: Gaussian bumps, light arm, wide wrist swings)
+HELD_OUT_STYLES = {"sines": "", "wrist": "_wrist"}
 
 
-def held_out(robot, reps: int) -> dict:
+def held_out(robot, reps: int, style: str = "sines") -> dict:
     """Ours (time-optimal, no friction, no rated speeds, N = 1200, feasible at 1 kHz) against toppra on the
-    same physics, end to end, on random paths no test draws: per-path medians of ``reps`` and their ratio."""
+    same physics, end to end, on random paths of ``style`` no test draws: per-path medians of ``reps`` and
+    their ratio."""
     from testbed.errors import PathError
     from testbed.path.random import random_path
 
@@ -101,7 +114,7 @@ def held_out(robot, reps: int) -> dict:
 
     rows = []
     for seed in HELD_OUT_SEEDS:
-        path = random_path(robot, seed)
+        path = random_path(robot, seed, style=style)
         try:
             mk().plan(path, robot)
         except PathError:  # the draw leaves a joint range
@@ -118,9 +131,9 @@ def held_out(robot, reps: int) -> dict:
         if len(rows) == HELD_OUT_PATHS:
             break
     ratios = [r["ratio"] for r in rows]
-    out = {"paths": rows, "median_ratio": statistics.median(ratios), "max_ratio": max(ratios),
+    out = {"style": style, "paths": rows, "median_ratio": statistics.median(ratios), "max_ratio": max(ratios),
            "median_ratio_grid": statistics.median(r["ratio_grid"] for r in rows)}
-    print(f"held-out: median {out['median_ratio']:.2f}x toppra (max {out['max_ratio']:.2f}x), grid only "
+    print(f"held-out {style}: median {out['median_ratio']:.2f}x toppra (max {out['max_ratio']:.2f}x), grid only "
           f"{out['median_ratio_grid']:.2f}x, over {len(rows)} paths", flush=True)
     return out
 

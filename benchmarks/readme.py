@@ -69,6 +69,11 @@ def pid_floor_section() -> str:
     return "```\n$ python -m scenarios.pid_row_floor\n" + _run(["-m", "scenarios.pid_row_floor"]).rstrip() + "\n```"
 
 
+def table_units_section() -> str:
+    """``scenarios.table_units``: the unit of Tables 4.1 / 5.1's joint entries, from their own CompuGauge rows."""
+    return "```\n$ python -m scenarios.table_units\n" + _run(["-m", "scenarios.table_units"]).rstrip() + "\n```"
+
+
 def cartesian_floor_section() -> str:
     """``scenarios.cartesian_floor``: what holds PID's TCP error (stiffness, the measurement's alignment)."""
     out = _run(["-m", "scenarios.cartesian_floor", "--out", "docs"])
@@ -116,10 +121,14 @@ def planner_section() -> str:
                          f"{r[m + '_servo_wall_s']:.3f} s, {r['ratio_' + m + '_grid']:.1f}x / "
                          f"{r['ratio_' + m + '_servo']:.1f}x")
         lines.append(f"| {r['n']} | {r['toppra_t_f']:.4f} s, {r['toppra_wall_s']:.4f} s | {cells[0]} | {cells[1]} |")
-    h = d.get("held_out")
-    if h:
+    for key, what in (("held_out", "random paths of the `sines` generator"),
+                      ("held_out_wrist", "random paths of the `wrist` generator (another character: Gaussian "
+                                         "bumps, light arm, wide wrist swings)")):
+        h = d.get(key)
+        if not h:
+            continue
         exact = max(r["exact_fraction"] for r in h["paths"])
-        lines.append(f"\nHeld-out random paths ({len(h['paths'])} paths no test draws, `time-optimal`, no friction, no "
+        lines.append(f"\nHeld-out {what} ({len(h['paths'])} paths no test draws, `time-optimal`, no friction, no "
                      f"rated speeds, N = 1200, end to end against toppra on the same physics, medians of "
                      f"{'3' if len(h['paths']) < 10 else '5'} per path): {h['median_ratio']:.2f}x toppra's time "
                      f"(largest {h['max_ratio']:.2f}x) feasible at 1 kHz, {h['median_ratio_grid']:.2f}x grid-only; "
@@ -184,7 +193,9 @@ def identify_section() -> str:
         lines.append(f"| `{name}` | {t['role']} | {t['error']:.3f} | [{t['band'][0]:.3f}, {t['band'][1]:.3f}] | "
                      f"{t['best_start']} | {signs} |")
     tg = d["targets"]
-    lines += ["", "Closed-loop rows, ratio ours / thesis Table 5.1:", "",
+    lines += ["", "Closed-loop rows, ratio ours / thesis Table 5.1, its joint entries read as motor rad (the reading "
+              "the shipped model was fitted under; `scenarios.table_units` refutes it: read at the joints they are "
+              "G times larger on the motor side):", "",
               "| row | role | " + " | ".join(AXES9) + " |", "|---|---" + "|---" * 9 + "|"]
     lines.append("| PID, stage 2's answer | fit (joints) | "
                  + " | ".join(f"{v:.2f}" for v in tg["row_pid"]["ratio_seeds_mean"]) + " | | | |")
@@ -346,11 +357,12 @@ def conclusion_section(text: str | None = None) -> str:
 # planner, sim, identify and campaign render the committed results (benchmarks/results/*.json): a table edited
 # by hand, or results rerun without rewriting the README, make them stale.
 CHEAP = {"info": info_section, "conclusion": conclusion_section, "planner": planner_section, "sim": sim_section,
-         "identify": identify_section, "campaign": campaign_section}
+         "identify": identify_section, "campaign": campaign_section, "table_units": table_units_section}
 FROM_TEXT = {"conclusion"}  # made from the README's own text (its ensemble block)
 # Every block main() writes (the docs test checks that each exists, so a partial write cannot drop one).
 SECTIONS = ("compare", "puma", "ensemble", "certify", "hinf", "budget", "ablation", "flexible", "planner", "sim",
-            "campaign", "identify", "pid_floor", "cartesian_floor", "k0_floor", "rounding", "info", "conclusion")
+            "campaign", "identify", "pid_floor", "cartesian_floor", "k0_floor", "rounding", "info", "conclusion",
+            "table_units")
 
 
 def block(text: str, name: str) -> str | None:

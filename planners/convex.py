@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
@@ -46,10 +46,10 @@ from planners.config import (
     make_config,
     validate_config,
 )
-from planners.constraints import Constraint, accel_profile, constraints_of, speed_bound
+from planners.constraints import Constraint, Overrun, accel_profile, constraints_of, speed_bound
 from planners.grid import Grid, check_path, graded_grid, make_grid, path_coefficients, window_of
 from planners.samples import check_summary
-from planners.servo import servo_violations, tighten
+from planners.servo import ServoUnchecked, servo_violations, tighten
 from testbed.errors import ConfigError, PlanningError, TestbedWarning
 from testbed.reference import Plan, grid_times
 
@@ -58,6 +58,8 @@ if TYPE_CHECKING:
     from testbed.path import JointPath
 
 MAX_SOLVES = 12  # restorations plus servo-rate repairs
+MAX_BACKOFFS = 4  # halvings of a careful repair that emptied the set (planners.convex.ConvexTopp._socp_loop)
+MAX_REPAIRS = 8  # servo-rate repairs before an overrun is reported instead (the shipped studies need at most 5)
 ANSWERED = ("Solved", "AlmostSolved", "InsufficientProgress", "MaxIterations")  # Clarabel statuses the checks judge
 SCREEN_N = 150  # grid of the coarse SOCP plan that predicts which rows can bind (for plans of N >= 4 SCREEN_N)
 SCREEN_MARGIN = 0.3  # rows whose slack in the coarse plan is within this (relative to max(1, |r|)) are solved with
@@ -81,8 +83,13 @@ def _diagnose_infeasible(s: np.ndarray, A1: np.ndarray, A4: np.ndarray, tm: np.n
     if bad.size:
         k = int(bad[0][0])
         i = int(np.argmax(ratio[k]))
-        return (f"joint {i + 1} needs |tau| = {abs(A4[k, i]):.1f} Nm at s = {s[k]:.4f} to hold against gravity "
-                f"and friction, above tau_max = {tm[i]:.1f} Nm")
+        over = ratio[:, i] > 1  # the run of grid points around k where joint i cannot hold the path
+        lo = k - int(np.argmin(over[k::-1])) + 1 if not over[:k + 1].all() else 0
+        hi = k + int(np.argmin(over[k:])) - 1 if not over[k:].all() else len(s) - 1
+        worst = lo + int(np.argmax(ratio[lo:hi + 1, i]))
+        return (f"the torque limit of joint {i + 1}: holding the path against gravity and Coulomb friction needs "
+                f"|tau| up to {abs(A4[worst, i]):.1f} Nm (at s = {s[worst]:.4f}) on s in [{s[lo]:.4f}, {s[hi]:.4f}] "
+                f"(grid points {lo}-{hi} of {len(s)}), above tau_max = {tm[i]:.1f} Nm")
     for k in (0, len(s) - 1):
         lo, hi = -np.inf, np.inf
         for i in range(A1.shape[1]):
@@ -95,6 +102,28 @@ def _diagnose_infeasible(s: np.ndarray, A1: np.ndarray, A4: np.ndarray, tm: np.n
     return "the torque (and acceleration) limits admit no motion along this path"
 
 
+
+
+class _RepairEmptied(Exception):  # noqa: N818 (a signal between ConvexTopp's loops, never seen by a caller)
+    """A repaired or restored SOCP admits no motion: :meth:`ConvexTopp._plan_socp` plans again, carefully."""
+
+
+class _RestorationEmptied(Exception):  # noqa: N818 (the same)
+    """The careful loop's restorations admit no motion: :meth:`ConvexTopp._plan_socp` restores about a feasible one."""
+
+
+def _binding(over: list[Overrun], s: np.ndarray) -> str:
+    """The limit, joint and grid interval of the worst overrun in ``over``, in words."""
+    if not over:
+        return "limits"
+    kind, seg, joint, ratio = max(over, key=lambda o: float(np.max(o[3])))
+    w = int(np.argmax(ratio))
+    j = int(joint[w])
+    segs = seg[joint == j]
+    lo, hi = int(segs.min()), int(segs.max()) + 1
+    what = "torque limit" if kind == "torque" else f"{kind} limit"
+    return (f"{what} of joint {j + 1} (sampled {100 * (float(ratio[w]) - 1):.2g} % over it, on s in "
+            f"[{s[lo]:.4f}, {s[hi]:.4f}], grid points {lo}-{hi})")
 
 
 @dataclass(frozen=True)
@@ -224,8 +253,7 @@ class ConvexTopp(Planner):
                     b = solver.update(rows, points)
             solve_s += time.perf_counter() - t0
             a = _segment_a(g.s, b)
-            over = None if cfg.servo_period is None else servo_violations(path, robot, g, cfg.servo_period, a, b,
-                                                                               linear=True)
+            over, unchecked = _servo_check(path, robot, g, cfg.servo_period, a, b, linear=True)
             if over is None:
                 break
             points = tighten(scales, over, g.rest)
@@ -243,7 +271,8 @@ class ConvexTopp(Planner):
             d = np.where(rb > 0, 1.0 / np.maximum(rb, 1e-300), np.inf)
         t = grid_times(g.s, a, b, linear=True)
         plan = Plan(path=path, variant=self.variant, config=cfg, s=g.s, a=a, b=b, c=rb, d=d, tau=tau, t=t,
-                    t_f=float(t[-1]), status="reach", solve_s=solve_s, compile_s=0.0, iterations=repairs + 1,
+                    t_f=float(t[-1]), status="reach" + _unchecked_note(unchecked), solve_s=solve_s, compile_s=0.0,
+                    iterations=repairs + 1,
                     restorations=0, gap_c_sqrt_b=0.0, feas_residual=float("nan"), torque_ratio=ratio,
                     sizes={"points": N, "rows_per_segment": 4 * rows.m0.shape[1]},
                     repairs=repairs, reading="linear", servo_check=check_summary(g))
@@ -267,12 +296,60 @@ class ConvexTopp(Planner):
         return reach.segment_rows(g.s, point, seg, g.b_max)
 
     def _plan_socp(self, path: JointPath, robot: Robot, g: Grid) -> Plan:
-        """The SOCP, restored and repaired until exactly feasible (see :meth:`plan`)."""
+        """The SOCP, restored and repaired until exactly feasible (see :meth:`plan`).
+
+        A repair that leaves no motion never makes the answer "infeasible": the plan is made again from the
+        untightened limits with the careful repair (:meth:`_socp_loop`), and only a problem infeasible
+        before any repair or restoration is called so.
+        """
+        try:
+            return self._socp_loop(path, robot, g, careful=False)
+        except _RepairEmptied:
+            pass
+        try:
+            plan = self._socp_loop(path, robot, g, careful=True)
+            return replace(plan, status=f"{plan.status} (careful repair)")
+        except _RestorationEmptied:
+            anchor = self._reach_anchor(path, robot, g)
+        plan = self._socp_loop(path, robot, g, careful=True, anchor=anchor)
+        return replace(plan, status=f"{plan.status} (restored about the reachability plan)")
+
+    def _socp_loop(self, path: JointPath, robot: Robot, g: Grid, careful: bool,
+                   anchor: np.ndarray | None = None) -> Plan:
+        """The restore-and-repair loop of :meth:`_plan_socp`.
+
+        ``careful=False``: a restoration and a repair share a solve, and a sample over its limit tightens
+        the points around it as :func:`planners.servo.tighten` does. ``careful=True`` (after the first way
+        emptied the set): samples beside a slack point wait for its restoration, each repair tightens from
+        the limits before it (:func:`planners.servo.tighten`'s ``compound=False``), and a repair that still
+        empties the set is halved (in the log of the limit) up to ``MAX_BACKOFFS`` times, then undone.
+        Where the repairs do not converge (``MAX_REPAIRS``: a sample over a limit that the points around it
+        cannot lower, e.g. where holding the path needs more than the limit and only the motion's own torque
+        keeps the grid points inside it) or the back-offs run out, the plan keeps its limits on the grid and
+        reports its overrun at the servo rate (status and a :class:`TestbedWarning`) instead of failing.
+
+        ``anchor``, (N,): ``b`` of a motion known to keep the limits (the reachability passes'): every inner point
+        starts restored, ``sqrt(b)`` bounded by its tangent there (a convex-concave step from a feasible point,
+        where the relaxation's own answer, which drops part of the viscous friction, may lie outside the set).
+
+        Raises
+        ------
+        _RepairEmptied
+            ``careful=False`` and a repaired or restored problem admits no motion.
+        _RestorationEmptied
+            ``careful=True``, no ``anchor``, and the restorations themselves admit no motion.
+        PlanningError
+            The problem itself admits no motion (before any repair or restoration; naming the limit, the joint
+            and the grid interval), a solver failure, or no exactly feasible plan after ``MAX_SOLVES`` solves.
+        """
         cfg = self.config
         N, n_j = g.A[0].shape
         scales = self._scales(g)  # limits per point, fractions (servo repairs)
         restored = np.zeros(N, bool)
         b0 = np.zeros(N)
+        if anchor is not None:
+            restored[1:-1] = True
+            b0 = np.maximum(anchor, 1e-12)
         solve_s = 0.0
         iters = restorations = repairs = locals_ = 0
         statuses: list[str] = []
@@ -286,7 +363,11 @@ class ConvexTopp(Planner):
         changed: np.ndarray | None = None  # points a restoration or repair changed: a local re-solve around them
         x_prev = np.zeros(0)
         b = np.zeros(N)
-        for _ in range(MAX_SOLVES):
+        backoffs = 0
+        last_ok: tuple[dict[str, np.ndarray], np.ndarray, np.ndarray] | None = None  # the last solvable limits
+        accept = False  # overruns at the servo rate reported, no longer repaired (the fallbacks above)
+        reported: list[Overrun] | None = None
+        for _ in range(MAX_SOLVES + (MAX_BACKOFFS if careful else 0)):
             window = None if not smooth or changed is None else window_of(g.s, changed, WINDOW_S)
             if window is not None and window.all():
                 window = None
@@ -309,10 +390,37 @@ class ConvexTopp(Planner):
             locals_ += local
             statuses.append(sol.status)
             if sol.status in ("PrimalInfeasible", "AlmostPrimalInfeasible"):
-                why = _diagnose_infeasible(g.s, g.A[0], g.A[3], g.tm, g.prof is not None)
-                if repairs:
-                    why = f"after {repairs} servo-rate repairs the tightened limits admit no motion ({why})"
-                raise PlanningError(f"{self.variant} plan infeasible: {why}")
+                if not (repairs or restorations):  # the problem as posed: infeasible
+                    why = _diagnose_infeasible(g.s, g.A[0], g.A[3], g.tm, g.prof is not None)
+                    raise PlanningError(f"{self.variant} plan infeasible: {why}")
+                if not careful:
+                    raise _RepairEmptied
+                if last_ok is None:  # the restorations of the first solves already leave no motion
+                    if anchor is None:
+                        raise _RestorationEmptied
+                    raise PlanningError(f"{self.variant} plan not found (N={N}): the reachability passes find a "
+                                        "motion on the grid, but the SOCP restored about it admits none (Clarabel "
+                                        f"status {sol.status}; method='reach' plans it)")
+                ok_scales, ok_restored, ok_b0 = last_ok
+                tightened = any(np.any(scales[k] != ok_scales[k]) for k in scales)
+                if backoffs < MAX_BACKOFFS:
+                    backoffs += 1
+                    for k in scales:  # halve the last tightening (in log), keep the points it did not touch
+                        scales[k] = np.sqrt(scales[k] * ok_scales[k])
+                    new = restored & ~ok_restored  # points restored by the last step: tangent further down
+                    b0 = np.where(new, 0.25 * b0, b0)
+                elif tightened and not accept:  # the last limits that admitted motion, and the overrun reported
+                    scales.update({k: v.copy() for k, v in ok_scales.items()})
+                    restored, b0, accept = ok_restored.copy(), ok_b0.copy(), True
+                elif anchor is None:  # the restorations themselves leave no motion: restore about a feasible one
+                    raise _RestorationEmptied
+                else:
+                    raise PlanningError(f"{self.variant} plan not found (N={N}): the reachability passes find a "
+                                        f"motion on the grid, but {restorations} restorations about it admit none "
+                                        f"(method='reach' plans it)")
+                changed = None
+                continue
+            last_ok = ({k: v.copy() for k, v in scales.items()}, restored.copy(), b0.copy())
             if sol.status not in ANSWERED:
                 raise PlanningError(f"{self.variant} plan failed: Clarabel status {sol.status} (N={N})")
             a, b, c, d = (sol.x[i * N:(i + 1) * N].copy() for i in range(4))
@@ -324,14 +432,20 @@ class ConvexTopp(Planner):
             slack[[0, -1]] = False
             # the servo check uses the real torque (s_dot = sqrt(b)), valid on a slack solve too,
             # so a restoration and a repair share the next solve
-            over = None if cfg.servo_period is None else servo_violations(path, robot, g, cfg.servo_period, a, b)
+            over, unchecked = _servo_check(path, robot, g, cfg.servo_period, a, b)
+            if careful and slack.any() and over is not None:  # over beside a slack point: the gap, not the rate
+                over = _away_from(over, slack)  # (the restoration closes it; a repair too counted it twice)
+            if over is not None and (accept or repairs >= MAX_REPAIRS):  # repairs that do not converge: the plan
+                accept = True  # keeps its limits on the grid, and its overrun at the servo rate is reported
+            reported = over if accept else None
+            over = None if accept else over
             if slack.any() or over is not None:
                 changed = np.nonzero(slack)[0]
                 if slack.any():
                     restored |= slack
                     restorations += 1
                 if over is not None:
-                    changed = np.union1d(changed, tighten(scales, over, g.rest))
+                    changed = np.union1d(changed, tighten(scales, over, g.rest, compound=not careful))
                     repairs += 1
                 b0 = np.where(restored, np.maximum(b, 1e-12), 0.0)
                 continue
@@ -352,13 +466,53 @@ class ConvexTopp(Planner):
                                 f"solves ({restorations} restorations, {repairs} repairs, N={N})")
         tau = measures["tau"]
         t = grid_times(g.s, a, b)
+        status = statuses[-1] + (" (polished)" if polished else "") + _unchecked_note(unchecked)
+        if reported:
+            why = (f"{self.variant} plan keeps its limits on the grid but not at the servo rate ({cfg.servo_period:g} "
+                   f"s) after {repairs} repairs and {backoffs} back-offs: the {_binding(reported, g.s)}")
+            warnings.warn(f"{why}; servo_period=None plans on the grid alone", TestbedWarning, stacklevel=4)
+            status += f"; servo-rate overrun: the {_binding(reported, g.s)}"
         plan = Plan(path=path, variant=self.variant, config=cfg, s=g.s, a=a, b=b, c=c, d=d, tau=tau, t=t,
-                    t_f=float(t[-1]), status=statuses[-1] + (" (polished)" if polished else ""),
+                    t_f=float(t[-1]), status=status,
                     solve_s=solve_s, compile_s=0.0, iterations=iters,
                     restorations=restorations, gap_c_sqrt_b=measures["gap"], feas_residual=float("nan"),
                     torque_ratio=measures["ratio"], sizes={**sizes, "local_resolves": locals_}, repairs=repairs,
                     servo_check=check_summary(g))
         return replace(plan, feas_residual=feasibility_residual(plan, robot))
+
+    def _reach_anchor(self, path: JointPath, robot: Robot, g: Grid) -> np.ndarray:
+        """``b`` on ``g.s`` of the reachability passes' plan of the same limits (grid only), (N,), for an SOCP
+        whose relaxation admits motion but whose restorations of ``c = sqrt(b)`` do not.
+
+        The relaxation drops part of the viscous friction, so its answer proves nothing; the reachability passes,
+        exact in it, decide on the grid: no motion from rest is an infeasibility (raised, naming the segment and
+        the joint whose torque cannot hold the path there); a motion is where the SOCP restores about.
+
+        Raises
+        ------
+        PlanningError
+            The passes find no motion ("infeasible"), or cannot decide (sets that are not intervals, a
+            constraint without a reachability form).
+        """
+        cfg = self.config
+        N = len(g.s)
+        base = AccelConfig if isinstance(cfg, AccelConfig) else TimeOptimalConfig  # jerk's set is accel's
+        kw = {f.name: getattr(cfg, f.name) for f in fields(base)}
+        peer = ConvexTopp(self.variant, base(**{**kw, "servo_period": None, "method": "reach"}), self.constraints)
+        gr = peer._grid(path, robot, N, graded=base is AccelConfig)
+        try:
+            plan = peer._plan_reach(path, robot, gr)
+        except reach.ReachFailure as exc:
+            if exc.j >= 0 and ("no feasible motion" in str(exc) or "empty step" in str(exc)):
+                k = exc.j
+                why = _diagnose_infeasible(gr.s, gr.A[0], gr.A[3], gr.tm, gr.prof is not None)
+                raise PlanningError(
+                    f"{self.variant} plan infeasible: no motion from rest keeps the limits with the viscous friction "
+                    f"(the reachability passes, exact in it, find none past segment {k}, s in [{gr.s[k]:.4f}, "
+                    f"{gr.s[k + 1]:.4f}]); {why}") from None
+            raise PlanningError(f"{self.variant} plan not found (N={N}): the SOCP's restorations admit no motion, and "
+                                f"the reachability passes cannot decide ({exc})") from None
+        return np.interp(g.s, plan.s, plan.b)
 
     def _screen(self, path: JointPath, robot: Robot, g: Grid, prob: socp.Problem) -> np.ndarray | None:
         """Inequality rows that can bind, predicted by a coarse plan: (m,) bool, or None (all rows).
@@ -480,6 +634,39 @@ class ConvexTopp(Planner):
         A_soc, rhs_soc = socp.cone_rows(N, nvar, P)
         sizes = {"variables": nvar, "equalities": A_eq.shape[0], "inequalities": M.shape[0], "cones": 2 * N}
         return socp.Problem(q, A_eq, np.zeros(A_eq.shape[0]), M, r, A_soc, rhs_soc), sizes
+
+
+def _servo_check(path: JointPath, robot: Robot, g: Grid, period: float | None, a: np.ndarray, b: np.ndarray,
+                 linear: bool = False) -> tuple[list[Overrun] | None, ServoUnchecked | None]:
+    """:func:`planners.servo.servo_violations` (None without a servo period), and the reason a plan was too long to
+    check (it all but stops inside), warned about."""
+    if period is None:
+        return None, None
+    try:
+        return servo_violations(path, robot, g, period, a, b, linear), None
+    except ServoUnchecked as exc:
+        warnings.warn(str(exc), TestbedWarning, stacklevel=5)
+        return None, exc
+
+
+def _unchecked_note(unchecked: ServoUnchecked | None) -> str:
+    """The status's note of a plan too long to check at the servo rate ("" where it was checked)."""
+    return "" if unchecked is None else f"; not checked at the servo rate (t_f = {unchecked.t_f:.4g} s)"
+
+
+def _away_from(over: list[Overrun], slack: np.ndarray) -> list[Overrun] | None:
+    """The overruns of ``over`` whose segment has no slack point (``sqrt(b) - c > GAP_TOL``) at either end.
+
+    The servo check reads the torque with ``s_dot = sqrt(b)``; next to a slack point the solve's own rows
+    used ``c < sqrt(b)``, so the overrun there is the relaxation's gap, which the restoration closes. Tightening
+    the limit as well would count it twice. Returns None where none is left.
+    """
+    out = []
+    for kind, seg, joint, ratio in over:
+        ok = ~(slack[seg] | slack[seg + 1])
+        if ok.any():
+            out.append((kind, seg[ok], joint[ok], ratio[ok]))
+    return out or None
 
 
 def _segment_a(s: np.ndarray, b: np.ndarray) -> np.ndarray:

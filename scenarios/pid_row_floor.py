@@ -50,7 +50,7 @@ def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, l
     run = sim.run(p, controllers.make("pid", robot, ref, **options), ref)
     r = metrics.rms(run)
     e = np.concatenate([r["rms_theta"], r["rms_xyz"]])
-    return name, (e / np.array(thesis.TABLE_5_1["pid"])).tolist(), float(metrics.u_peak_ratio(run).max())
+    return name, (e / thesis.fit_row("pid")).tolist(), float(metrics.u_peak_ratio(run).max())
 
 
 def cases() -> list[tuple[str, dict[str, Any], dict[str, Any], str]]:

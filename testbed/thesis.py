@@ -1,10 +1,12 @@
 """Numbers published in the thesis (Reynoso-Mora 2013), the one place they are typed in.
 
-Gains are motor side (Nm/rad, Nm s/rad); RMS errors are motor-side rad (theta_1..6)
-and Cartesian m (x, y, z).
+Gains are motor side (Nm/rad, Nm s/rad). RMS error tables carry their units (:class:`PublishedTable`): the
+joint entries in :data:`JOINT_UNIT` (radians at the joints, decided by ``scenarios.table_units``), Cartesian in m.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -27,12 +29,76 @@ def bryson(V: tuple[float, ...]) -> tuple[float, ...]:
 DEFAULTS: dict[str, object] = {"servo_period": SERVO_PERIOD, "K_P": K_P, "K_V": K_V, "R_atv": bryson(V_ATV),
                                "R_pwa": bryson(V_PWA), "qdd_max": QDD_MAX}
 
-# Tables 4.1 / 5.1: RMS tracking errors on the robot (theta_1..6 rad, x y z m).
-TABLE_5_1: dict[str, list[float]] = {
-    "pid": [.0024, .0008, .0012, .0054, .0089, .0050, .0022, .0038, .0019],
-    "atv": [.0020, .0008, .0007, .0036, .0042, .0036, .0014, .0027, .0013],
-    "pwa": [.0020, .0006, .0009, .0016, .0016, .0016, .0007, .0021, .0011],
-}
+JOINT_UNITS = ("joint rad", "motor rad")  # the two readings of a table's joint entries (scenarios.table_units)
+# The reading the evidence supports (scenarios.table_units, README block table_units): the joint entries of
+# Tables 4.1 and 5.1 are radians at the joints (motor angle / G). Read as motor radians, their errors through the
+# TCP Jacobian give 0.02-0.05 of the same tables' CompuGauge rows; read at the joints, 0.6-1.5 of them.
+JOINT_UNIT = "joint rad"
+# The reading the shipped model's stage 2 was fitted under (models/m16ib/m16ib.xml, identified before the unit was
+# settled): its joint targets are the entries read as motor radians. Superseded by JOINT_UNIT; kept, named, until
+# the model is refitted (issue 39), so that `testbed identify` still reproduces the shipped model.
+FIT_READING = "motor rad"
+
+
+@dataclass(frozen=True)
+class PublishedTable:
+    """A table of RMS tracking errors as printed: rows of six joint entries then x, y, z, with their units.
+
+    Attributes
+    ----------
+    source : str
+        Where it is printed (``"Table 5.1"``).
+    joint_unit : str
+        The unit of the six joint entries, one of :data:`JOINT_UNITS`; required (a table without one is
+        refused: the unit is what the last rounds got wrong).
+    tcp_unit : str
+        The unit of the Cartesian entries (``"m"``).
+    rows : dict of str to tuple of float
+        Per controller, (n + 3,) entries.
+    """
+
+    source: str
+    joint_unit: str
+    tcp_unit: str
+    rows: dict[str, tuple[float, ...]]
+
+    def __post_init__(self) -> None:
+        if self.joint_unit not in JOINT_UNITS:
+            raise ValueError(f"{self.source}: joint_unit must be one of {JOINT_UNITS}, got {self.joint_unit!r}")
+        if self.tcp_unit != "m":
+            raise ValueError(f"{self.source}: tcp_unit must be 'm', got {self.tcp_unit!r}")
+        for name, row in self.rows.items():
+            if len(row) < 4 or not all(np.isfinite(row)) or min(row) <= 0:
+                raise ValueError(f"{self.source}: row {name!r} must hold positive finite joint entries and x, y, z, "
+                                 f"got {row!r}")
+
+    def __getitem__(self, name: str) -> list[float]:
+        """Row ``name`` as printed (joint entries in :attr:`joint_unit`, then x, y, z in m)."""
+        return list(self.rows[name])
+
+    def motor_side(self, name: str, G: np.ndarray, reading: str | None = None) -> np.ndarray:
+        """Row ``name`` with its joint entries in motor-side rad under ``reading`` (default: the table's own
+        unit), x, y, z in m, (n + 3,)."""
+        reading = self.joint_unit if reading is None else reading
+        if reading not in JOINT_UNITS:
+            raise ValueError(f"reading must be one of {JOINT_UNITS}, got {reading!r}")
+        v = np.array(self.rows[name], float)
+        n = len(v) - 3
+        if reading == "joint rad":
+            v[:n] = v[:n] * np.asarray(G, float)
+        return v
+
+
+# Tables 4.1 / 5.1: RMS tracking errors on the robot (theta_1..6, x y z), one experiment (lambda = 0.02, 4.238 s).
+TABLE_4_1 = PublishedTable("Table 4.1", JOINT_UNIT, "m", {
+    "pid": (.0024, .0008, .0012, .0054, .0089, .0050, .0022, .0038, .0019),
+    "atv": (.0020, .0008, .0007, .0036, .0042, .0036, .0014, .0027, .0013),
+})
+TABLE_5_1 = PublishedTable("Table 5.1", JOINT_UNIT, "m", {
+    "pid": (.0024, .0008, .0012, .0054, .0089, .0050, .0022, .0038, .0019),
+    "atv": (.0020, .0008, .0007, .0036, .0042, .0036, .0014, .0027, .0013),
+    "pwa": (.0020, .0006, .0009, .0016, .0016, .0016, .0007, .0021, .0011),
+})
 
 # Sec. 4.3.2: ATV K1(0), K2(0) with the Ch. 4 weights. The first pair was synthesized
 # with eta = 25 (Fig. 4.4), the second with eta = 5 (Fig. 4.5), which the experiments of
@@ -125,3 +191,9 @@ def travel_time(variant: str, lam: float) -> float | None:
 # the wrist turning up to 0.6 rad while joint 5 stays about 1 rad from its singularity q5 = 0.
 PATH_POSITION = ((-0.35, 0.20, 6, True), (0.0, 0.80, 2, False), (-0.45, 0.30, 4, True))
 PATH_EULER = ((0.0, 0.90, 2, False), (0.35, 0.25, 6, True), (0.0, 0.50, 4, True))
+
+
+def fit_row(name: str) -> np.ndarray:
+    """Row ``name`` of Table 5.1 as the shipped model's stage 2 read it (:data:`FIT_READING`: the joint entries
+    as motor-side rad), x, y, z in m, (9,). Superseded by :data:`JOINT_UNIT`: for the fit and its checks only."""
+    return TABLE_5_1.motor_side(name, np.ones(len(TABLE_5_1[name]) - 3), FIT_READING)

@@ -82,7 +82,7 @@ def rows_report(robot: Robot, names: tuple[str, ...] = ("pid", "atv", "pwa"), se
         run = sim.run(default_plant(robot, seed), controllers.make(name, robot, ref), ref)
         r = metrics.rms(run)
         e = np.concatenate([r["rms_theta"], r["rms_xyz"]])
-        out[name] = {"rms": e, "ratio": e / np.array(thesis.TABLE_5_1[name])}
+        out[name] = {"rms": e, "ratio": e / thesis.fit_row(name)}
     return out
 
 

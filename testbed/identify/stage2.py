@@ -158,7 +158,7 @@ class PIDErrors:
 
 def residual(errors: np.ndarray) -> np.ndarray:
     """Log ratio of the seeds' geometric-mean joint RMS to the thesis's PID row, (..., n)."""
-    target = np.log(np.array(thesis.TABLE_5_1["pid"][:-3]))  # the joint entries (x, y, z last)
+    target = np.log(thesis.fit_row("pid")[:-3])  # the joint entries (x, y, z last), as the model was fitted
     return np.mean(np.log(errors[..., :-3]), axis=-2) - target
 
 

@@ -21,6 +21,7 @@ from testbed.path.joint import MIN_SAMPLES, JointPath, check_s
 
 if TYPE_CHECKING:
     from testbed.model.robot import Robot
+    from testbed.path.shape import PathShape
 
 N_CONTROL = 33  # control points of the default path (thesis Fig. 2.1)
 IK_SAMPLES = 1200  # IK points of the default joint path (its cubic spline's knots)
@@ -68,16 +69,20 @@ def _wave(s: np.ndarray, env: np.ndarray, a: float, b: float, k: int, windowed: 
     return w if a == 0.0 else a * env + w
 
 
-def default_cartesian_path(robot: Robot) -> CartesianPath:
+def default_cartesian_path(robot: Robot, shape: PathShape | None = None) -> CartesianPath:
     """The study's Cartesian path (thesis Sec. 2.5), :data:`N_CONTROL` control points starting and ending at
-    home; its shape is typed in :mod:`testbed.thesis` (``PATH_POSITION``, ``PATH_EULER``)."""
+    home; its shape is typed in :mod:`testbed.thesis` (``PATH_POSITION``, ``PATH_EULER``), each group of terms
+    scaled by ``shape`` (:class:`testbed.path.shape.PathShape`; None: all ones, the shape as typed)."""
     from testbed import thesis
 
+    k = (1.0, 1.0, 1.0, 1.0) if shape is None else shape.as_tuple()  # swing, reach, lift, turn
+    scale_p = (k[1], k[0], k[2])  # x: reach, y: swing, z: lift
     s = np.linspace(0.0, 1.0, N_CONTROL)
     p0, R0 = robot.rigid.frame_pose(robot.home_q, "tcp")
     env = np.sin(np.pi * s) ** 2  # zero with zero slope at both ends
-    dp = np.stack([_wave(s, env, *c) for c in thesis.PATH_POSITION], axis=1)
-    euler = np.stack([_wave(s, env, *c) for c in thesis.PATH_EULER], axis=1)
+    dp = np.stack([_wave(s, env, f * a, f * b, w, win) for f, (a, b, w, win) in zip(scale_p, thesis.PATH_POSITION,
+                                                                                    strict=True)], axis=1)
+    euler = np.stack([_wave(s, env, k[3] * a, k[3] * b, w, win) for a, b, w, win in thesis.PATH_EULER], axis=1)
     return CartesianPath(s, p0 + dp, euler, R0)
 
 
@@ -156,6 +161,30 @@ def joint_path_from_cartesian(robot: Robot, path: CartesianPath, n: int = IK_SAM
     return JointPath.from_samples(s, solve_ik(robot, p, R, robot.home_q, s))
 
 
-def thesis_path(robot: Robot, n: int = IK_SAMPLES) -> JointPath:
-    """The default joint path: :func:`default_cartesian_path` through IK at ``n`` points."""
-    return joint_path_from_cartesian(robot, default_cartesian_path(robot), n)
+def thesis_path(robot: Robot, n: int = IK_SAMPLES, shape: PathShape | None = None) -> JointPath:
+    """The default joint path: :func:`default_cartesian_path` (of ``shape``) through IK at ``n`` points, kept
+    :data:`~testbed.path.shape.Q5_MARGIN` away from the wrist singularity.
+
+    Raises
+    ------
+    PathError
+        A pose out of reach or out of the joint ranges (:func:`solve_ik`), or within the singularity margin.
+    """
+    path = joint_path_from_cartesian(robot, default_cartesian_path(robot, shape), n)
+    if shape is not None:
+        check_wrist(robot, path)
+    return path
+
+
+def check_wrist(robot: Robot, path: JointPath, n: int = IK_SAMPLES) -> None:
+    """Refuse a 6-joint path that comes within :data:`~testbed.path.shape.Q5_MARGIN` of ``q5 = 0`` (PathError)."""
+    from testbed.path.shape import Q5_MARGIN
+
+    if robot.n != 6:
+        return
+    s = np.linspace(0.0, 1.0, n)
+    q5 = path.h(s)[:, 4]
+    k = int(np.argmin(np.abs(q5)))
+    if abs(q5[k]) < Q5_MARGIN:
+        raise PathError(f"the path comes within {Q5_MARGIN} rad of the wrist singularity q5 = 0: q5 = {q5[k]:.4f} rad "
+                        f"at s = {s[k]:.4f}")

@@ -11,7 +11,12 @@ Four families, each a function of its seed alone; the one generator of the tests
   offset up to 0.3 rad, 25 samples, under a ``sin^2`` envelope for even seeds (zero slope at both ends) and a
   ``sin`` envelope for odd ones (a path that starts and stops with a slope);
 - ``"knots"``: 4-8 random knots within a random amplitude of 0.1-0.9 rad of home (``amp`` refused) under a
-  ``sin`` or ``sin^2`` envelope, kept 0.05 rad inside the joint ranges: coarse paths with sharp turns.
+  ``sin`` or ``sin^2`` envelope, kept 0.05 rad inside the joint ranges: coarse paths with sharp turns;
+- ``"wrist"``: a different character (issue 42's second generator): every joint one to three Gaussian
+  bumps in s of random place, width (0.06-0.25) and sign, sampled at 33 points (the thesis's count), under a
+  ``sin^2`` envelope; the arm joints (the first half) move 0.05-0.35 rad from home, the wrist joints (the
+  rest) 0.6-1.6 rad, each shrunk to stay ``WRIST_MARGIN`` inside its range (``amp`` refused): light arm
+  loads, wrist-dominated timing.
 
 Tests and benchmarks draw disjoint seeds (the benchmarks' paths are held out from the tests).
 """
@@ -28,11 +33,12 @@ from testbed.path.joint import JointPath
 if TYPE_CHECKING:
     from testbed.model.robot import Robot
 
-STYLES = ("sines", "waypoints", "ends", "knots")
+STYLES = ("sines", "waypoints", "ends", "knots", "wrist")
 
 
 DEFAULT_AMP = {"sines": 0.8, "waypoints": 0.6}  # rad; "ends" and "knots" draw their own
 RANGE_MARGIN = 0.05  # rad: "knots" keeps its knots this far inside the joint ranges
+WRIST_MARGIN = 0.1  # rad: "wrist" keeps its samples this far inside the joint ranges
 
 
 def random_path(robot: Robot, seed: int, amp: float | None = None, style: str = "sines") -> JointPath:
@@ -58,6 +64,19 @@ def random_path(robot: Robot, seed: int, amp: float | None = None, style: str = 
         q = robot.home_q + rng.uniform(-amp, amp, (m, n)) * np.sin(np.pi * s)[:, None] ** int(rng.integers(1, 3))
         lo, hi = robot.q_range[:, 0] + RANGE_MARGIN, robot.q_range[:, 1] - RANGE_MARGIN
         return JointPath.from_samples(s, np.clip(q, lo, hi))
+    if style == "wrist":
+        s = np.linspace(0, 1, 33)
+        arm = n // 2 if n > 1 else n
+        amp = np.concatenate([rng.uniform(0.05, 0.35, arm), rng.uniform(0.6, 1.6, n - arm)])
+        k = int(rng.integers(1, 4))  # bumps per joint, at random places and widths
+        mid, width = rng.uniform(0.15, 0.85, (k, n)), rng.uniform(0.06, 0.25, (k, n))
+        bumps = np.sum(rng.uniform(-1, 1, (k, n))[None] * np.exp(-0.5 * ((s[:, None, None] - mid[None])
+                                                                         / width[None]) ** 2), axis=1)
+        dq = amp * (bumps / np.maximum(np.max(np.abs(bumps), axis=0), 1e-12)) * (np.sin(np.pi * s) ** 2)[:, None]
+        room = np.where(dq > 0, robot.q_range[:, 1] - WRIST_MARGIN - robot.home_q,
+                        robot.home_q - robot.q_range[:, 0] - WRIST_MARGIN)
+        shrink = np.min(np.where(np.abs(dq) > 0, np.clip(room / np.maximum(np.abs(dq), 1e-12), 0, 1), 1.0), axis=0)
+        return JointPath.from_samples(s, robot.home_q + dq * shrink)
     amp = DEFAULT_AMP[style] if amp is None else float(amp)
     if style == "waypoints":
         s = np.linspace(0, 1, 7)

@@ -55,8 +55,9 @@ def budget(names: list[str], out: str | Path, seed: int = 0, options: dict[str, 
         ctl[s.controller]["error"].append(r["error"])
     from testbed.defaults import robot_of
 
-    return {"steps": [s for s, _ in STEPS], "seed": seed, "controllers": ctl,
-            "comparison": robot_of(model).defaults.comparison, **res.json()}
+    robot = robot_of(model)
+    return {"steps": [s for s, _ in STEPS], "seed": seed, "controllers": ctl, "G": robot.G.tolist(),
+            "comparison": robot.defaults.comparison, **res.json()}
 
 
 def table(data: dict[str, Any]) -> str:
@@ -73,8 +74,8 @@ def table(data: dict[str, Any]) -> str:
                 f"{1e3 * v:7.3f}" for v in xyz)
             lines.append(row + (f"  ({err})" if err else ""))
     if data.get("comparison") == "thesis":
-        t = thesis.TABLE_5_1["pid"]
-        lines.append(f"{'thesis PID':20s}" + " ".join(f"{v:7.4f}" for v in t[:-3]) + "   "
+        t = thesis.TABLE_5_1.motor_side("pid", np.asarray(data["G"]))  # its joint entries times G: motor side
+        lines.append(f"{'thesis PID (x G)':20s}" + " ".join(f"{v:7.4f}" for v in t[:-3]) + "   "
                      + " ".join(f"{1e3 * v:7.3f}" for v in t[-3:]))
     return "\n".join(lines)
 

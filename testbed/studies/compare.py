@@ -31,7 +31,7 @@ from testbed.defaults import (
 from testbed.metrics import record
 from testbed.procs import pool
 
-THESIS_TABLE_5_1 = thesis.TABLE_5_1  # motor side rad (theta_1..6), Cartesian m (x, y, z)
+THESIS_TABLE_5_1 = thesis.TABLE_5_1  # joint entries in thesis.JOINT_UNIT (rad at the joints), Cartesian m (x, y, z)
 
 
 def run_controller(st: Setup, name: str, seed: int, options: dict[str, Any] | None = None,
@@ -201,9 +201,10 @@ def comparability_table(results: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
-def table(results: dict[str, dict], title: str, thesis_rows: bool = True) -> str:
-    """Thesis Table 5.1 layout: rows controllers, columns theta_1..n (rad), x y z (mm); the thesis's rows under
-    them where ``thesis_rows``."""
+def table(results: dict[str, dict], title: str, thesis_rows: bool = True, G: np.ndarray | None = None) -> str:
+    """Thesis Table 5.1 layout: rows controllers, columns theta_1..n (motor-side rad), x y z (mm); the thesis's
+    rows under them where ``thesis_rows``, their joint entries (:data:`testbed.thesis.JOINT_UNIT`) taken to the
+    motor side with the gear ratios ``G`` (n,) so that they read in our unit."""
     n = len(next(iter(results.values()))["rms_theta"]) if results else 0
     head = "            " + " ".join(f"{'th' + str(i):>7s}" for i in range(1, n + 1)) + "   " + " ".join(
         f"{c + ' mm':>7s}" for c in "xyz")
@@ -213,10 +214,14 @@ def table(results: dict[str, dict], title: str, thesis_rows: bool = True) -> str
         xyz = " ".join(f"{1e3 * v:7.3f}" for v in r["rms_xyz"])
         lines.append(f"{name:10s}  {th}   {xyz}")
     rows = [controllers.thesis_row(c) for c in results] if thesis_rows else []
-    for name in dict.fromkeys(r for r in rows if r is not None):
-        t = THESIS_TABLE_5_1[name]
+    shown = list(dict.fromkeys(r for r in rows if r is not None))
+    for name in shown:
+        t = THESIS_TABLE_5_1.motor_side(name, np.ones(n) if G is None else G)
         lines.append(f"{'thesis ' + name:10s}  " + " ".join(f"{v:7.4f}" for v in t[:-3]) + "   "
                      + " ".join(f"{1e3 * v:7.3f}" for v in t[-3:]))
+    if shown:
+        lines.append(f"(thesis rows: {THESIS_TABLE_5_1.source}, joint entries in {THESIS_TABLE_5_1.joint_unit} "
+                     "(python -m scenarios.table_units) times G: motor side, as ours)")
     return "\n".join(lines)
 
 
@@ -310,7 +315,7 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
               f"run at t_f = {st.plan.t_f:.3f} s, planned {st.plan.t_f / st.plan.time_scale:.3f} s")
     thesis_rows = st.robot.defaults.comparison == "thesis"
     what = f"{st.plan.variant} plan" if plan_file is None else f"saved {st.plan.variant} plan {plan_file}"
-    lines = [table(results, f"RMS tracking errors, {what} ({run_at}), plant seed {seed}", thesis_rows)]
+    lines = [table(results, f"RMS tracking errors, {what} ({run_at}), plant seed {seed}", thesis_rows, st.robot.G)]
     ratios = ratios_to_pid(results, thesis_rows)
     if ratios:
         data["ratios_to_pid"] = ratios

@@ -35,7 +35,7 @@ def test_default_controllers_track_their_own_model(st, name):
     model's own error, README Findings.)"""
     ctl = controllers.make(name, st.robot, st.reference, velocity="exact")
     e = metrics.rms(sim.run(Plant(st.robot, EXACT), ctl, st.reference))["rms_theta"]
-    ratio = e / np.array(thesis.TABLE_5_1["pid"][:6])
+    ratio = e / thesis.fit_row("pid")[:6]
     print(name, ratio.round(3))
     assert np.all(ratio <= 0.25), ratio
 
@@ -43,7 +43,7 @@ def test_default_controllers_track_their_own_model(st, name):
 def test_thesis_atv_variant_carries_the_euler_artifact(st):
     ctl = controllers.make("atv-thesis", st.robot, st.reference, velocity="exact")
     e = metrics.rms(sim.run(Plant(st.robot, EXACT), ctl, st.reference))["rms_theta"]
-    assert np.max(e / np.array(thesis.TABLE_5_1["pid"][:6])) > 1.0
+    assert np.max(e / thesis.fit_row("pid")[:6]) > 1.0
 
 
 def _feasible_reference(robot: Robot, H: int = 250, Ts: float = 1e-3) -> Reference:

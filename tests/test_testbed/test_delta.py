@@ -143,9 +143,9 @@ def test_default_plants_pid_row_is_within_the_fit_tolerance(default_pid):
     factor 1.5 (the Cartesian entries are validation: printed, see scenarios.cartesian_floor)."""
     _, run = default_pid
     r = metrics.rms(run)
-    ratio = r["rms_theta"] / np.array(thesis.TABLE_5_1["pid"][:6])
+    ratio = r["rms_theta"] / thesis.fit_row("pid")[:6]
     print("PID / thesis, joints:", np.round(ratio, 3), "x y z:",
-          np.round(r["rms_xyz"] / np.array(thesis.TABLE_5_1["pid"][6:]), 3))
+          np.round(r["rms_xyz"] / thesis.fit_row("pid")[6:], 3))
     assert np.all((ratio >= 1 / 1.5) & (ratio <= 1.5)), ratio
 
 

@@ -1,0 +1,85 @@
+"""The shape parameters of the study's Cartesian path family (issue 38), and their file.
+
+The thesis prints no control points of its Sec. 2.5 path, only what it keeps: 33 control points, cubic splines in
+position and ZYX Euler angles, home at both ends, a non-constant orientation, one IK branch away from singularities
+inside the joint ranges. The family keeps all of it: the shape of :mod:`testbed.thesis`'s ``PATH_POSITION`` and
+``PATH_EULER`` with each group of terms scaled by one number,
+
+- ``swing``: the y excursion (joint 1's swing about the base), 0.80 m at 1;
+- ``reach``: the x terms (in and out along the arm), -0.35 m and 0.20 m at 1;
+- ``lift``: the z terms (joints 2 and 3 lifting), -0.45 m and 0.30 m at 1;
+- ``turn``: every Euler term (the wrist's turning), up to 0.9 rad at 1.
+
+All ones is the default path of earlier rounds, bit for bit. A shape file is JSON with these four fields
+(``scenarios.path_fit`` writes the fitted one beside the robot's model).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+from testbed.errors import ConfigError
+
+SHAPE_BOUNDS = (0.3, 3.0)  # each scale's allowed range (beyond it the loop leaves the M-16iB's workspace)
+Q5_MARGIN = 0.15  # rad: least |q5| along a path (the wrist singularity of the M-16iB is q5 = 0)
+
+
+@dataclass(frozen=True)
+class PathShape:
+    """Scales of the default path's terms (module doc); each in :data:`SHAPE_BOUNDS`."""
+
+    swing: float = 1.0
+    reach: float = 1.0
+    lift: float = 1.0
+    turn: float = 1.0
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ConfigError(f"path shape field {f.name!r} must be a finite number, got {v!r}")
+            if not SHAPE_BOUNDS[0] <= v <= SHAPE_BOUNDS[1]:
+                raise ConfigError(f"path shape field {f.name!r} = {v!r} is outside {list(SHAPE_BOUNDS)}")
+
+    def as_tuple(self) -> tuple[float, ...]:
+        return tuple(getattr(self, f.name) for f in fields(self))
+
+
+NAMES = tuple(f.name for f in fields(PathShape))
+
+
+def load_shape(path: str | Path) -> PathShape:
+    """A :class:`PathShape` from a JSON file with its four fields (a ``"shape"`` object, or the fields at the top).
+
+    Raises
+    ------
+    ConfigError
+        The file is missing or not JSON, or a field is missing, unknown, non-finite or out of range (the message
+        names the file, the field and the value).
+    """
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text())
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"path shape file {p}: cannot read it as JSON ({exc})") from None
+    data = data.get("shape", data) if isinstance(data, dict) else data
+    if not isinstance(data, dict):
+        raise ConfigError(f"path shape file {p}: expected an object with fields {', '.join(NAMES)}")
+    missing = [k for k in NAMES if k not in data]
+    if missing:
+        raise ConfigError(f"path shape file {p}: field {missing[0]!r} is missing (fields: {', '.join(NAMES)})")
+    unknown = [k for k in data if k not in NAMES]
+    if unknown:
+        raise ConfigError(f"path shape file {p}: unknown field {unknown[0]!r} (fields: {', '.join(NAMES)})")
+    try:
+        return PathShape(**{k: data[k] for k in NAMES})
+    except ConfigError as exc:
+        raise ConfigError(f"path shape file {p}: {exc}") from None
+
+
+def shape_json(shape: PathShape) -> dict[str, float]:
+    """The four fields of ``shape``, for a shape file."""
+    return asdict(shape)
