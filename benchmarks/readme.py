@@ -74,6 +74,11 @@ def table_units_section() -> str:
     return "```\n$ python -m scenarios.table_units\n" + _run(["-m", "scenarios.table_units"]).rstrip() + "\n```"
 
 
+def path_fit_section() -> str:
+    """``scenarios.path_fit``: the committed path shape fitted to the thesis's travel times, and its validation."""
+    return "```\n$ python -m scenarios.path_fit\n" + _run(["-m", "scenarios.path_fit"]).rstrip() + "\n```"
+
+
 def cartesian_floor_section() -> str:
     """``scenarios.cartesian_floor``: what holds PID's TCP error (stiffness, the measurement's alignment)."""
     out = _run(["-m", "scenarios.cartesian_floor", "--out", "docs"])
@@ -362,7 +367,7 @@ FROM_TEXT = {"conclusion"}  # made from the README's own text (its ensemble bloc
 # Every block main() writes (the docs test checks that each exists, so a partial write cannot drop one).
 SECTIONS = ("compare", "puma", "ensemble", "certify", "hinf", "budget", "ablation", "flexible", "planner", "sim",
             "campaign", "identify", "pid_floor", "cartesian_floor", "k0_floor", "rounding", "info", "conclusion",
-            "table_units")
+            "table_units", "path_fit")
 
 
 def block(text: str, name: str) -> str | None:

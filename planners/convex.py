@@ -18,7 +18,7 @@ The layers below this driver: :mod:`planners.config` (options and their checks),
 
 The jerk variant (the one only the SOCP plans) is solved with the rows a coarse plan predicts
 can bind, adding any the answer breaks (the same optimum as with all rows), and re-solved after
-a restoration or servo-rate repair only near the points it changed (:meth:`ConvexTopp._solve_lazy`).
+a restoration or servo-rate repair only near the points it changed (:func:`planners.socp.solve_lazy`).
 """
 
 
@@ -47,9 +47,20 @@ from planners.config import (
     validate_config,
 )
 from planners.constraints import Constraint, Overrun, accel_profile, constraints_of, speed_bound
+from planners.fallback import (
+    MAX_BACKOFFS,
+    MAX_REPAIRS,
+    RepairEmptied,
+    RestorationEmptied,
+    away_from,
+    binding,
+    diagnose_infeasible,
+    servo_check,
+    unchecked_note,
+)
 from planners.grid import Grid, check_path, graded_grid, make_grid, path_coefficients, window_of
 from planners.samples import check_summary
-from planners.servo import ServoUnchecked, servo_violations, tighten
+from planners.servo import tighten
 from testbed.errors import ConfigError, PlanningError, TestbedWarning
 from testbed.reference import Plan, grid_times
 
@@ -58,15 +69,10 @@ if TYPE_CHECKING:
     from testbed.path import JointPath
 
 MAX_SOLVES = 12  # restorations plus servo-rate repairs
-MAX_BACKOFFS = 4  # halvings of a careful repair that emptied the set (planners.convex.ConvexTopp._socp_loop)
-MAX_REPAIRS = 8  # servo-rate repairs before an overrun is reported instead (the shipped studies need at most 5)
-ANSWERED = ("Solved", "AlmostSolved", "InsufficientProgress", "MaxIterations")  # Clarabel statuses the checks judge
 SCREEN_N = 150  # grid of the coarse SOCP plan that predicts which rows can bind (for plans of N >= 4 SCREEN_N)
 SCREEN_MARGIN = 0.3  # rows whose slack in the coarse plan is within this (relative to max(1, |r|)) are solved with
-LAZY_TOL = 1e-8  # a row left out and violated by more than this is added and the problem solved again
 WINDOW_S = 0.05  # half-width in s of a local re-solve around the points a repair changed (0.02 and 3 widenings:
 # 24 % more time over 150 held-out plans, seeds 500-529 of another generator)
-LOCAL_RISE = 1e-3  # a local re-solve that raises the objective by more (relative) gives way to the whole grid
 LOCAL_MARGIN = 1e-4  # fraction of the limits a local re-solve keeps free in its window
 GRID_CHECK_N = 1200  # grids coarser than this estimate their error by a plan on half the points
 GRID_WARN = 0.01  # relative grid-error estimate above which a plan warns
@@ -74,56 +80,6 @@ GRID_WARN = 0.01  # relative grid-error estimate above which a plan warns
 __all__ = ["CONFIGS", "METHODS", "MIN_N", "AccelConfig", "ConvexTopp", "JerkConfig", "TimeOptimalConfig",
            "accel_profile", "check_path", "feasibility_residual", "full_model_torque", "graded_grid", "make_config",
            "path_coefficients", "speed_bound", "speed_ratio", "validate_config"]
-
-
-def _diagnose_infeasible(s: np.ndarray, A1: np.ndarray, A4: np.ndarray, tm: np.ndarray, at_rest_a_zero: bool) -> str:
-    """Name the joint and s where even the slowest motion breaks a torque limit."""
-    ratio = np.abs(A4) / tm  # gravity and Coulomb friction: what creeping along the path needs
-    bad = np.argwhere(ratio > 1)
-    if bad.size:
-        k = int(bad[0][0])
-        i = int(np.argmax(ratio[k]))
-        over = ratio[:, i] > 1  # the run of grid points around k where joint i cannot hold the path
-        lo = k - int(np.argmin(over[k::-1])) + 1 if not over[:k + 1].all() else 0
-        hi = k + int(np.argmin(over[k:])) - 1 if not over[k:].all() else len(s) - 1
-        worst = lo + int(np.argmax(ratio[lo:hi + 1, i]))
-        return (f"the torque limit of joint {i + 1}: holding the path against gravity and Coulomb friction needs "
-                f"|tau| up to {abs(A4[worst, i]):.1f} Nm (at s = {s[worst]:.4f}) on s in [{s[lo]:.4f}, {s[hi]:.4f}] "
-                f"(grid points {lo}-{hi} of {len(s)}), above tau_max = {tm[i]:.1f} Nm")
-    for k in (0, len(s) - 1):
-        lo, hi = -np.inf, np.inf
-        for i in range(A1.shape[1]):
-            if at_rest_a_zero or abs(A1[k, i]) < 1e-12:
-                continue
-            r = sorted(((-tm[i] - A4[k, i]) / A1[k, i], (tm[i] - A4[k, i]) / A1[k, i]))
-            lo, hi = max(lo, r[0]), min(hi, r[1])
-        if lo > hi:
-            return f"no pseudo-acceleration leaves rest within the torque limits at s = {s[k]:.4f}"
-    return "the torque (and acceleration) limits admit no motion along this path"
-
-
-
-
-class _RepairEmptied(Exception):  # noqa: N818 (a signal between ConvexTopp's loops, never seen by a caller)
-    """A repaired or restored SOCP admits no motion: :meth:`ConvexTopp._plan_socp` plans again, carefully."""
-
-
-class _RestorationEmptied(Exception):  # noqa: N818 (the same)
-    """The careful loop's restorations admit no motion: :meth:`ConvexTopp._plan_socp` restores about a feasible one."""
-
-
-def _binding(over: list[Overrun], s: np.ndarray) -> str:
-    """The limit, joint and grid interval of the worst overrun in ``over``, in words."""
-    if not over:
-        return "limits"
-    kind, seg, joint, ratio = max(over, key=lambda o: float(np.max(o[3])))
-    w = int(np.argmax(ratio))
-    j = int(joint[w])
-    segs = seg[joint == j]
-    lo, hi = int(segs.min()), int(segs.max()) + 1
-    what = "torque limit" if kind == "torque" else f"{kind} limit"
-    return (f"{what} of joint {j + 1} (sampled {100 * (float(ratio[w]) - 1):.2g} % over it, on s in "
-            f"[{s[lo]:.4f}, {s[hi]:.4f}], grid points {lo}-{hi})")
 
 
 @dataclass(frozen=True)
@@ -253,7 +209,7 @@ class ConvexTopp(Planner):
                     b = solver.update(rows, points)
             solve_s += time.perf_counter() - t0
             a = _segment_a(g.s, b)
-            over, unchecked = _servo_check(path, robot, g, cfg.servo_period, a, b, linear=True)
+            over, unchecked = servo_check(path, robot, g, cfg.servo_period, a, b, linear=True)
             if over is None:
                 break
             points = tighten(scales, over, g.rest)
@@ -271,7 +227,7 @@ class ConvexTopp(Planner):
             d = np.where(rb > 0, 1.0 / np.maximum(rb, 1e-300), np.inf)
         t = grid_times(g.s, a, b, linear=True)
         plan = Plan(path=path, variant=self.variant, config=cfg, s=g.s, a=a, b=b, c=rb, d=d, tau=tau, t=t,
-                    t_f=float(t[-1]), status="reach" + _unchecked_note(unchecked), solve_s=solve_s, compile_s=0.0,
+                    t_f=float(t[-1]), status="reach" + unchecked_note(unchecked), solve_s=solve_s, compile_s=0.0,
                     iterations=repairs + 1,
                     restorations=0, gap_c_sqrt_b=0.0, feas_residual=float("nan"), torque_ratio=ratio,
                     sizes={"points": N, "rows_per_segment": 4 * rows.m0.shape[1]},
@@ -304,39 +260,25 @@ class ConvexTopp(Planner):
         """
         try:
             return self._socp_loop(path, robot, g, careful=False)
-        except _RepairEmptied:
+        except RepairEmptied:
             pass
         try:
             plan = self._socp_loop(path, robot, g, careful=True)
             return replace(plan, status=f"{plan.status} (careful repair)")
-        except _RestorationEmptied:
+        except RestorationEmptied:
             anchor = self._reach_anchor(path, robot, g)
         plan = self._socp_loop(path, robot, g, careful=True, anchor=anchor)
         return replace(plan, status=f"{plan.status} (restored about the reachability plan)")
 
     def _socp_loop(self, path: JointPath, robot: Robot, g: Grid, careful: bool,
                    anchor: np.ndarray | None = None) -> Plan:
-        """The restore-and-repair loop of :meth:`_plan_socp`.
-
-        ``careful=False``: a restoration and a repair share a solve, and a sample over its limit tightens
-        the points around it as :func:`planners.servo.tighten` does. ``careful=True`` (after the first way
-        emptied the set): samples beside a slack point wait for its restoration, each repair tightens from
-        the limits before it (:func:`planners.servo.tighten`'s ``compound=False``), and a repair that still
-        empties the set is halved (in the log of the limit) up to ``MAX_BACKOFFS`` times, then undone.
-        Where the repairs do not converge (``MAX_REPAIRS``: a sample over a limit that the points around it
-        cannot lower, e.g. where holding the path needs more than the limit and only the motion's own torque
-        keeps the grid points inside it) or the back-offs run out, the plan keeps its limits on the grid and
-        reports its overrun at the servo rate (status and a :class:`TestbedWarning`) instead of failing.
-
-        ``anchor``, (N,): ``b`` of a motion known to keep the limits (the reachability passes'): every inner point
-        starts restored, ``sqrt(b)`` bounded by its tangent there (a convex-concave step from a feasible point,
-        where the relaxation's own answer, which drops part of the viscous friction, may lie outside the set).
+        """The restore-and-repair loop of :meth:`_plan_socp`; ``careful`` and ``anchor``: :mod:`planners.fallback`.
 
         Raises
         ------
-        _RepairEmptied
+        RepairEmptied
             ``careful=False`` and a repaired or restored problem admits no motion.
-        _RestorationEmptied
+        RestorationEmptied
             ``careful=True``, no ``anchor``, and the restorations themselves admit no motion.
         PlanningError
             The problem itself admits no motion (before any repair or restoration; naming the limit, the joint
@@ -377,13 +319,13 @@ class ConvexTopp(Planner):
                 # restorations and up to 3 % longer plans on held-out paths); and it keeps LOCAL_MARGIN below the
                 # limits in the window, where its answer moves and would otherwise break them anew by a little
                 keep_off = np.where(window[:, None], 1.0 - LOCAL_MARGIN, 1.0)
-                prob, sizes = self._assemble(g, {k: v * keep_off for k, v in scales.items()}, np.ones(N, bool),
+                prob, sizes = socp.assemble(cfg, g, {k: v * keep_off for k, v in scales.items()}, np.ones(N, bool),
                                              np.maximum(b, 1e-12))
             else:
-                prob, sizes = self._assemble(g, scales, restored, b0)
+                prob, sizes = socp.assemble(cfg, g, scales, restored, b0)
             if not x_prev.size and smooth:  # the first solve
                 keep = self._screen(path, robot, g, prob)
-            sol, local = self._solve_lazy(g, prob, keep, refine, window, x_prev)
+            sol, local = socp.solve_lazy(N, prob, keep, refine, window, x_prev)
             x_prev = sol.x
             solve_s += sol.solve_s
             iters += sol.iterations
@@ -391,13 +333,13 @@ class ConvexTopp(Planner):
             statuses.append(sol.status)
             if sol.status in ("PrimalInfeasible", "AlmostPrimalInfeasible"):
                 if not (repairs or restorations):  # the problem as posed: infeasible
-                    why = _diagnose_infeasible(g.s, g.A[0], g.A[3], g.tm, g.prof is not None)
+                    why = diagnose_infeasible(g.s, g.A[0], g.A[3], g.tm, g.prof is not None)
                     raise PlanningError(f"{self.variant} plan infeasible: {why}")
                 if not careful:
-                    raise _RepairEmptied
+                    raise RepairEmptied
                 if last_ok is None:  # the restorations of the first solves already leave no motion
                     if anchor is None:
-                        raise _RestorationEmptied
+                        raise RestorationEmptied
                     raise PlanningError(f"{self.variant} plan not found (N={N}): the reachability passes find a "
                                         "motion on the grid, but the SOCP restored about it admits none (Clarabel "
                                         f"status {sol.status}; method='reach' plans it)")
@@ -413,7 +355,7 @@ class ConvexTopp(Planner):
                     scales.update({k: v.copy() for k, v in ok_scales.items()})
                     restored, b0, accept = ok_restored.copy(), ok_b0.copy(), True
                 elif anchor is None:  # the restorations themselves leave no motion: restore about a feasible one
-                    raise _RestorationEmptied
+                    raise RestorationEmptied
                 else:
                     raise PlanningError(f"{self.variant} plan not found (N={N}): the reachability passes find a "
                                         f"motion on the grid, but {restorations} restorations about it admit none "
@@ -421,7 +363,7 @@ class ConvexTopp(Planner):
                 changed = None
                 continue
             last_ok = ({k: v.copy() for k, v in scales.items()}, restored.copy(), b0.copy())
-            if sol.status not in ANSWERED:
+            if sol.status not in socp.ANSWERED:
                 raise PlanningError(f"{self.variant} plan failed: Clarabel status {sol.status} (N={N})")
             a, b, c, d = (sol.x[i * N:(i + 1) * N].copy() for i in range(4))
             b = np.maximum(b, 0.0)
@@ -432,9 +374,9 @@ class ConvexTopp(Planner):
             slack[[0, -1]] = False
             # the servo check uses the real torque (s_dot = sqrt(b)), valid on a slack solve too,
             # so a restoration and a repair share the next solve
-            over, unchecked = _servo_check(path, robot, g, cfg.servo_period, a, b)
+            over, unchecked = servo_check(path, robot, g, cfg.servo_period, a, b)
             if careful and slack.any() and over is not None:  # over beside a slack point: the gap, not the rate
-                over = _away_from(over, slack)  # (the restoration closes it; a repair too counted it twice)
+                over = away_from(over, slack)  # (the restoration closes it; a repair too counted it twice)
             if over is not None and (accept or repairs >= MAX_REPAIRS):  # repairs that do not converge: the plan
                 accept = True  # keeps its limits on the grid, and its overrun at the servo rate is reported
             reported = over if accept else None
@@ -466,12 +408,12 @@ class ConvexTopp(Planner):
                                 f"solves ({restorations} restorations, {repairs} repairs, N={N})")
         tau = measures["tau"]
         t = grid_times(g.s, a, b)
-        status = statuses[-1] + (" (polished)" if polished else "") + _unchecked_note(unchecked)
+        status = statuses[-1] + (" (polished)" if polished else "") + unchecked_note(unchecked)
         if reported:
             why = (f"{self.variant} plan keeps its limits on the grid but not at the servo rate ({cfg.servo_period:g} "
-                   f"s) after {repairs} repairs and {backoffs} back-offs: the {_binding(reported, g.s)}")
+                   f"s) after {repairs} repairs and {backoffs} back-offs: the {binding(reported, g.s)}")
             warnings.warn(f"{why}; servo_period=None plans on the grid alone", TestbedWarning, stacklevel=4)
-            status += f"; servo-rate overrun: the {_binding(reported, g.s)}"
+            status += f"; servo-rate overrun: the {binding(reported, g.s)}"
         plan = Plan(path=path, variant=self.variant, config=cfg, s=g.s, a=a, b=b, c=c, d=d, tau=tau, t=t,
                     t_f=float(t[-1]), status=status,
                     solve_s=solve_s, compile_s=0.0, iterations=iters,
@@ -505,7 +447,7 @@ class ConvexTopp(Planner):
         except reach.ReachFailure as exc:
             if exc.j >= 0 and ("no feasible motion" in str(exc) or "empty step" in str(exc)):
                 k = exc.j
-                why = _diagnose_infeasible(gr.s, gr.A[0], gr.A[3], gr.tm, gr.prof is not None)
+                why = diagnose_infeasible(gr.s, gr.A[0], gr.A[3], gr.tm, gr.prof is not None)
                 raise PlanningError(
                     f"{self.variant} plan infeasible: no motion from rest keeps the limits with the viscous friction "
                     f"(the reachability passes, exact in it, find none past segment {k}, s in [{gr.s[k]:.4f}, "
@@ -519,7 +461,7 @@ class ConvexTopp(Planner):
 
         The coarse plan (``SCREEN_N`` points, same limits) is interpolated onto the grid; rows
         within ``SCREEN_MARGIN`` of binding there, and every jerk row, are kept. The rest are
-        only a prediction: :meth:`_solve_lazy` adds any that the solution violates, so the
+        only a prediction: :func:`planners.socp.solve_lazy` adds any that the solution violates, so the
         plan is the optimum of the whole problem (an optimum of fewer rows that keeps all of
         them is one of all).
         """
@@ -539,58 +481,6 @@ class ConvexTopp(Planner):
         keep |= np.diff(prob.M[:, 4 * N:].tocsr().indptr) > 0  # the jerk rows: one of each pair binds
         return keep
 
-    def _solve_lazy(self, g: Grid, prob: socp.Problem, keep: np.ndarray | None, refine: bool,
-                    window: np.ndarray | None, x_prev: np.ndarray) -> tuple[socp.Solution, int]:
-        """Solve ``prob`` (with the rows ``keep``, adding violated ones), locally where possible.
-
-        ``window``, (N,) bool: the points solved for, the others stay at ``x_prev``; a window
-        that admits no motion, or whose answer raises the objective by more than ``LOCAL_RISE``,
-        gives way to the whole grid. Returns the solution on all variables (iterations and time
-        summed over its solves) and whether it was local.
-        """
-        N = len(g.s)
-        nvar = len(prob.q)
-        tried = socp.Solution(np.zeros(0), "", 0, 0.0)
-        if window is not None:
-            seg = window[:-1] | window[1:]
-            free = np.concatenate([np.tile(window, 4), np.repeat(seg, (nvar - 4 * N) // (N - 1))])
-            tried = self._lazy(prob, keep, refine, free, x_prev)
-            # a repair moves the optimum a little; a large rise means the pinned window forced a poor answer
-            # (measured: a spike in the weakly determined a where h' ~ 0, +2.4 % in the objective)
-            rise = (prob.q @ tried.x - prob.q @ x_prev) / max(abs(prob.q @ x_prev), 1e-12)
-            if tried.status in ("Solved", "AlmostSolved") and rise <= LOCAL_RISE:
-                return tried, 1
-        sol = self._lazy(prob, keep, refine, np.ones(nvar, bool), np.zeros(nvar))
-        return replace(sol, iterations=sol.iterations + tried.iterations, solve_s=sol.solve_s + tried.solve_s), 0
-
-    @staticmethod
-    def _lazy(prob: socp.Problem, keep: np.ndarray | None, refine: bool, free: np.ndarray,
-              x_fix: np.ndarray) -> socp.Solution:
-        """Solve the ``free`` variables with the rows ``keep``, adding the rows left out that the answer
-        breaks by more than ``LAZY_TOL`` (``keep`` is updated in place). Returns the solution on all
-        variables, iterations and time summed over the rounds."""
-        whole = bool(free.all())
-        # rows the free variables can change (a row restrict drops can never be added)
-        touch = np.diff((prob.M if whole else prob.M[:, np.nonzero(free)[0]].tocsr()).indptr) > 0
-        iterations, seconds = 0, 0.0
-        while True:
-            sub = prob if whole and keep is None else socp.restrict(prob, free, x_fix, keep)
-            sol = socp.solve(sub, refine)
-            iterations += sol.iterations
-            seconds += sol.solve_s
-            if whole:
-                x = sol.x
-            else:
-                x = x_fix.copy()
-                x[free] = sol.x
-            out = socp.Solution(x, sol.status, iterations, seconds)
-            if keep is None or sol.status not in ANSWERED:
-                return out
-            broken = ~keep & touch & (prob.M @ x - prob.r > LAZY_TOL)
-            if not broken.any():
-                return out
-            keep |= broken
-
     def _grid(self, path: JointPath, robot: Robot, N: int, graded: bool = False) -> Grid:
         """The :class:`~planners.grid.Grid` of ``N`` points (graded ends for the acceleration ramp)."""
         cfg = self.config
@@ -598,75 +488,6 @@ class ConvexTopp(Planner):
         tm = robot.tau_max if cfg.tau_max is None else np.asarray(cfg.tau_max, float)
         return make_grid(path, robot, s, tm, self.all_constraints, cfg.viscous, cfg.coulomb)
 
-    def _assemble(self, g: Grid, scales: dict[str, np.ndarray], restored: np.ndarray,
-                  b0: np.ndarray) -> tuple[socp.Problem, dict[str, int]]:
-        """The SOCP of the grid's constraints in Clarabel's form, and its sizes.
-
-        Rows: the first constraint's (the torque limit), the end segments' rows of every constraint
-        (first segment, then last), then the other constraints' grid rows, in the constraints' order.
-        """
-        cfg = self.config
-        s = g.s
-        N, n = g.A[0].shape
-        cons = g.constraints
-        cols, nvar = [], 4 * N  # the extra variables of each constraint follow a, b, c, d
-        for c in cons:
-            cols.append(nvar)
-            nvar += c.n_extra(N, n)
-        grid_rows = [c.conic_rows(g, scales.get(c.kind), nvar, col) for c, col in zip(cons, cols, strict=True)]
-        parts = list(grid_rows[0])
-        if cfg.servo_period is not None:
-            for side in (0, 1):
-                for c in cons:
-                    parts += c.end_rows(g, scales.get(c.kind), nvar, side)
-        for rows in grid_rows[1:]:
-            parts += rows
-        q = np.zeros(nvar)
-        w, P = socp.objective_weights(s, cfg.alpha)
-        q[3 * N:4 * N] = w
-        for c, col in zip(cons, cols, strict=True):
-            cost = c.cost(N, n)
-            if cost is not None:
-                q[col:col + len(cost)] = cost
-        rows = socp.stack_rows(parts)
-        M, r = socp.apply_sqrt_terms(rows, N, restored, b0)
-        A_eq = socp.equality_rows(s, nvar)
-        A_soc, rhs_soc = socp.cone_rows(N, nvar, P)
-        sizes = {"variables": nvar, "equalities": A_eq.shape[0], "inequalities": M.shape[0], "cones": 2 * N}
-        return socp.Problem(q, A_eq, np.zeros(A_eq.shape[0]), M, r, A_soc, rhs_soc), sizes
-
-
-def _servo_check(path: JointPath, robot: Robot, g: Grid, period: float | None, a: np.ndarray, b: np.ndarray,
-                 linear: bool = False) -> tuple[list[Overrun] | None, ServoUnchecked | None]:
-    """:func:`planners.servo.servo_violations` (None without a servo period), and the reason a plan was too long to
-    check (it all but stops inside), warned about."""
-    if period is None:
-        return None, None
-    try:
-        return servo_violations(path, robot, g, period, a, b, linear), None
-    except ServoUnchecked as exc:
-        warnings.warn(str(exc), TestbedWarning, stacklevel=5)
-        return None, exc
-
-
-def _unchecked_note(unchecked: ServoUnchecked | None) -> str:
-    """The status's note of a plan too long to check at the servo rate ("" where it was checked)."""
-    return "" if unchecked is None else f"; not checked at the servo rate (t_f = {unchecked.t_f:.4g} s)"
-
-
-def _away_from(over: list[Overrun], slack: np.ndarray) -> list[Overrun] | None:
-    """The overruns of ``over`` whose segment has no slack point (``sqrt(b) - c > GAP_TOL``) at either end.
-
-    The servo check reads the torque with ``s_dot = sqrt(b)``; next to a slack point the solve's own rows
-    used ``c < sqrt(b)``, so the overrun there is the relaxation's gap, which the restoration closes. Tightening
-    the limit as well would count it twice. Returns None where none is left.
-    """
-    out = []
-    for kind, seg, joint, ratio in over:
-        ok = ~(slack[seg] | slack[seg + 1])
-        if ok.any():
-            out.append((kind, seg[ok], joint[ok], ratio[ok]))
-    return out or None
 
 
 def _segment_a(s: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -30,16 +30,24 @@ linear in the inner point's ``c``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import clarabel
 import numpy as np
 import scipy.sparse as sp
 
+if TYPE_CHECKING:
+    from planners.config import TimeOptimalConfig
+    from planners.grid import Grid
+
 END_TAU = (0.0, 0.25, 0.5, 0.75, 1.0)  # collocation inside an end segment, fraction from its rest end
 SETTINGS = {"tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-10, "max_iter": 300}
 # Feasibility tighter than the gap: near rest c ~ sqrt(b) is small, and an error e in
 # c^2 <= b shows up as e / (2c) in c.
+ANSWERED = ("Solved", "AlmostSolved", "InsufficientProgress", "MaxIterations")  # Clarabel statuses the checks judge
+LAZY_TOL = 1e-8  # a row left out and violated by more than this is added and the problem solved again
+LOCAL_RISE = 1e-3  # a local re-solve that raises the objective by more (relative) gives way to the whole grid
 
 
 @dataclass(frozen=True)
@@ -237,3 +245,90 @@ def solve(p: Problem, refine: bool = True) -> Solution:
     solver = clarabel.DefaultSolver(sp.csc_matrix((nvar, nvar)), p.q, A, rhs, cones, settings)
     sol = solver.solve()
     return Solution(np.asarray(sol.x, float), str(sol.status), int(sol.iterations), float(sol.solve_time))
+
+
+def solve_lazy(N: int, prob: Problem, keep: np.ndarray | None, refine: bool,
+           window: np.ndarray | None, x_prev: np.ndarray) -> tuple[Solution, int]:
+    """Solve ``prob`` (with the rows ``keep``, adding violated ones), locally where possible.
+
+    ``window``, (N,) bool: the points solved for, the others stay at ``x_prev``; a window
+    that admits no motion, or whose answer raises the objective by more than ``LOCAL_RISE``,
+    gives way to the whole grid. Returns the solution on all variables (iterations and time
+    summed over its solves) and whether it was local.
+    """
+    nvar = len(prob.q)
+    tried = Solution(np.zeros(0), "", 0, 0.0)
+    if window is not None:
+        seg = window[:-1] | window[1:]
+        free = np.concatenate([np.tile(window, 4), np.repeat(seg, (nvar - 4 * N) // (N - 1))])
+        tried = lazy(prob, keep, refine, free, x_prev)
+        # a repair moves the optimum a little; a large rise means the pinned window forced a poor answer
+        # (measured: a spike in the weakly determined a where h' ~ 0, +2.4 % in the objective)
+        rise = (prob.q @ tried.x - prob.q @ x_prev) / max(abs(prob.q @ x_prev), 1e-12)
+        if tried.status in ("Solved", "AlmostSolved") and rise <= LOCAL_RISE:
+            return tried, 1
+    sol = lazy(prob, keep, refine, np.ones(nvar, bool), np.zeros(nvar))
+    return replace(sol, iterations=sol.iterations + tried.iterations, solve_s=sol.solve_s + tried.solve_s), 0
+
+def lazy(prob: Problem, keep: np.ndarray | None, refine: bool, free: np.ndarray, x_fix: np.ndarray) -> Solution:
+    """Solve the ``free`` variables with the rows ``keep``, adding the rows left out that the answer
+    breaks by more than ``LAZY_TOL`` (``keep`` is updated in place). Returns the solution on all
+    variables, iterations and time summed over the rounds."""
+    whole = bool(free.all())
+    # rows the free variables can change (a row restrict drops can never be added)
+    touch = np.diff((prob.M if whole else prob.M[:, np.nonzero(free)[0]].tocsr()).indptr) > 0
+    iterations, seconds = 0, 0.0
+    while True:
+        sub = prob if whole and keep is None else restrict(prob, free, x_fix, keep)
+        sol = solve(sub, refine)
+        iterations += sol.iterations
+        seconds += sol.solve_s
+        if whole:
+            x = sol.x
+        else:
+            x = x_fix.copy()
+            x[free] = sol.x
+        out = Solution(x, sol.status, iterations, seconds)
+        if keep is None or sol.status not in ANSWERED:
+            return out
+        broken = ~keep & touch & (prob.M @ x - prob.r > LAZY_TOL)
+        if not broken.any():
+            return out
+        keep |= broken
+
+
+def assemble(cfg: TimeOptimalConfig, g: Grid, scales: dict[str, np.ndarray], restored: np.ndarray,
+         b0: np.ndarray) -> tuple[Problem, dict[str, int]]:
+    """The SOCP of the grid's constraints in Clarabel's form, and its sizes.
+
+    Rows: the first constraint's (the torque limit), the end segments' rows of every constraint
+    (first segment, then last), then the other constraints' grid rows, in the constraints' order.
+    """
+    s = g.s
+    N, n = g.A[0].shape
+    cons = g.constraints
+    cols, nvar = [], 4 * N  # the extra variables of each constraint follow a, b, c, d
+    for c in cons:
+        cols.append(nvar)
+        nvar += c.n_extra(N, n)
+    grid_rows = [c.conic_rows(g, scales.get(c.kind), nvar, col) for c, col in zip(cons, cols, strict=True)]
+    parts = list(grid_rows[0])
+    if cfg.servo_period is not None:
+        for side in (0, 1):
+            for c in cons:
+                parts += c.end_rows(g, scales.get(c.kind), nvar, side)
+    for rows in grid_rows[1:]:
+        parts += rows
+    q = np.zeros(nvar)
+    w, P = objective_weights(s, cfg.alpha)
+    q[3 * N:4 * N] = w
+    for c, col in zip(cons, cols, strict=True):
+        cost = c.cost(N, n)
+        if cost is not None:
+            q[col:col + len(cost)] = cost
+    rows = stack_rows(parts)
+    M, r = apply_sqrt_terms(rows, N, restored, b0)
+    A_eq = equality_rows(s, nvar)
+    A_soc, rhs_soc = cone_rows(N, nvar, P)
+    sizes = {"variables": nvar, "equalities": A_eq.shape[0], "inequalities": M.shape[0], "cones": 2 * N}
+    return Problem(q, A_eq, np.zeros(A_eq.shape[0]), M, r, A_soc, rhs_soc), sizes

@@ -15,7 +15,7 @@ saturate in the accel plan (the thesis: joint 4 only, Sec. 3.1.2); whether tau_1
 lambda = 0.02 (the thesis: at some instants, Sec. 3.2); and whether the fitted plans pass the rated joint speeds.
 
 Run: python -m scenarios.path_fit [--fit] [--json] [--shape FILE]
-(without --fit: the committed fit, ``models/m16ib/path_shape.json``, and its validation)
+(without --fit: the committed fit, ``models/m16ib/path.json``, and its validation)
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ from testbed.model.robot import Robot
 from testbed.path import thesis_path
 from testbed.path.shape import NAMES, SHAPE_BOUNDS, PathShape, load_shape, shape_json
 
-SHAPE_FILE = Path(__file__).resolve().parent.parent / "models" / "m16ib" / "path_shape.json"
+SHAPE_FILE = Path(__file__).resolve().parent.parent / "models" / "m16ib" / "path.json"  # DESIGN: the folder's path.json
 FIT_N = 600  # grid of the fit's plans (the answer is checked at N = 1200: t_f moves < 0.3 %)
 CHECK_N = 1200
 STARTS = ((1.0, 1.0, 1.0, 1.0), (0.8, 1.3, 0.8, 1.6), (1.15, 0.8, 1.1, 1.3))
@@ -106,6 +106,7 @@ def fit(robot: Robot, progress: bool = True) -> dict[str, Any]:
                   f"{res.nfev} evaluations, {res.message} ({time.perf_counter() - t0:.0f} s)", file=sys.stderr,
                   flush=True)
     best = min(starts, key=lambda s: s["cost"])
+    edge = _edges(robot, np.array(best["shape"]))
     J = np.array(best["jacobian"])
     U, sv, Vt = np.linalg.svd(J, full_matrices=False)
     good = [s for s in starts if s["cost"] <= 2 * best["cost"] + 1e-6]
@@ -113,7 +114,35 @@ def fit(robot: Robot, progress: bool = True) -> dict[str, Any]:
     return {"shape": dict(zip(NAMES, best["shape"], strict=True)), "starts": starts, "seconds":
             time.perf_counter() - t0, "singular_values": sv.tolist(), "directions": Vt.tolist(),
             "converged_starts": sum(s["success"] for s in starts), "near_best_starts": len(good),
-            "spread": dict(zip(NAMES, spread.tolist(), strict=True)), "fit_n": FIT_N}
+            "spread": dict(zip(NAMES, spread.tolist(), strict=True)), "fit_n": FIT_N, "edges": edge}
+
+
+EDGE_STEP = 0.02  # relative step that tests whether a scale sits at the edge of the reachable family
+PROFILE = (0.90, 0.94, 0.97, 1.0)  # the profile of a scale at an edge: these fractions of its fitted value
+
+
+def _edges(robot: Robot, shape: np.ndarray) -> dict[str, Any]:
+    """The scales of ``shape`` whose step of ``EDGE_STEP`` up or down leaves the reachable family (a bound that
+    the box does not state: the workspace, the joint ranges, the singularity margin), each with its profile: the
+    fit's cost at ``PROFILE`` fractions of it, the others held."""
+    goal = np.log(np.array([tt for _, _, tt in targets()]))
+    out: dict[str, Any] = {}
+    for k, name in enumerate(NAMES):
+        for sign in (1.0, -1.0):
+            x = shape.copy()
+            x[k] *= 1.0 + sign * EDGE_STEP
+            try:
+                thesis_path(robot, shape=PathShape(*np.clip(x, *SHAPE_BOUNDS)))
+            except PathError as exc:
+                prof = []
+                for f in PROFILE:
+                    y = shape.copy()
+                    y[k] = shape[k] * (f if sign > 0 else 2.0 - f)
+                    t = travel_times(robot, PathShape(*np.clip(y, *SHAPE_BOUNDS)))
+                    prof.append([float(y[k]), None if t is None else float(0.5 * np.sum((np.log(t) - goal) ** 2))])
+                out[name] = {"side": "up" if sign > 0 else "down", "why": str(exc), "profile": prof}
+                break
+    return out
 
 
 def validate(robot: Robot, shape: PathShape) -> dict[str, Any]:
@@ -170,8 +199,12 @@ def report(d: dict[str, Any]) -> str:
                      + ", ".join(f"{k} {v:.3g}" for k, v in f["spread"].items())
                      + f"; singular values of the log-time Jacobian {np.round(f['singular_values'], 4).tolist()}")
         best = min(f["starts"], key=lambda s: s["cost"])
-        lines.append(f"best start {best['start']}: cost {best['cost']:.3g}, {best['message']}; at a bound: "
+        lines.append(f"best start {best['start']}: cost {best['cost']:.3g}, {best['message']}; at a box bound: "
                      f"{', '.join(best['at_bound']) or 'none'}")
+        for name, e in f.get("edges", {}).items():
+            prof = ", ".join(f"{x:.3f}: {c:.3g}" if c is not None else f"{x:.3f}: -" for x, c in e["profile"])
+            lines.append(f"at the edge of the reachable family: {name} ({EDGE_STEP:.0%} {e['side']} leaves it: "
+                         f"{e['why']}); the cost's profile along it: {prof}")
         v0 = np.array(f["directions"][0])
         lines.append("best-fixed combination (log scales): " + " ".join(f"{c:+.2f} {k}" for c, k in zip(v0, NAMES,
                                                                                                       strict=True)))

@@ -45,6 +45,7 @@ class PathShape:
                 raise ConfigError(f"path shape field {f.name!r} = {v!r} is outside {list(SHAPE_BOUNDS)}")
 
     def as_tuple(self) -> tuple[float, ...]:
+        """``(swing, reach, lift, turn)``."""
         return tuple(getattr(self, f.name) for f in fields(self))
 
 

@@ -74,9 +74,13 @@ def table(data: dict[str, Any]) -> str:
                 f"{1e3 * v:7.3f}" for v in xyz)
             lines.append(row + (f"  ({err})" if err else ""))
     if data.get("comparison") == "thesis":
-        t = thesis.TABLE_5_1.motor_side("pid", np.asarray(data["G"]))  # its joint entries times G: motor side
-        lines.append(f"{'thesis PID (x G)':20s}" + " ".join(f"{v:7.4f}" for v in t[:-3]) + "   "
+        t = thesis.TABLE_5_1["pid"]  # joint entries in rad at the joints: ours there are motor-side / G
+        G = np.asarray(data["G"], float)
+        ours = np.asarray(data["controllers"].get("pid", {}).get("rms_theta", [[np.nan] * len(G)])[-1]) / G
+        lines.append(f"{'thesis PID (joint)':20s}" + " ".join(f"{v:7.4f}" for v in t[:-3]) + "   "
                      + " ".join(f"{1e3 * v:7.3f}" for v in t[-3:]))
+        lines.append(f"{'pid, last step / G':20s}" + " ".join(f"{v:7.1e}" for v in ours)
+                     + "   (rad at the joints: the thesis's unit, python -m scenarios.table_units)")
     return "\n".join(lines)
 
 

@@ -202,26 +202,30 @@ def comparability_table(results: dict[str, dict]) -> str:
 
 
 def table(results: dict[str, dict], title: str, thesis_rows: bool = True, G: np.ndarray | None = None) -> str:
-    """Thesis Table 5.1 layout: rows controllers, columns theta_1..n (motor-side rad), x y z (mm); the thesis's
-    rows under them where ``thesis_rows``, their joint entries (:data:`testbed.thesis.JOINT_UNIT`) taken to the
-    motor side with the gear ratios ``G`` (n,) so that they read in our unit."""
+    """Thesis Table 5.1 layout: rows controllers, columns theta_1..n, x y z (mm); the thesis's rows under them
+    where ``thesis_rows``. With the gear ratios ``G`` (n,), the joint columns are our motor-side RMS over ``G``,
+    radians at the joints: the unit of the thesis's entries (:data:`testbed.thesis.JOINT_UNIT`; our runs are
+    converted to the published unit, never the reverse); without, motor-side rad."""
     n = len(next(iter(results.values()))["rms_theta"]) if results else 0
-    head = "            " + " ".join(f"{'th' + str(i):>7s}" for i in range(1, n + 1)) + "   " + " ".join(
+    w = 7 if G is None else 8
+    head = "            " + " ".join(f"{'th' + str(i):>{w}s}" for i in range(1, n + 1)) + "   " + " ".join(
         f"{c + ' mm':>7s}" for c in "xyz")
     lines = [title, head]
+    per = np.ones(n) if G is None else np.asarray(G, float)
     for name, r in results.items():
-        th = " ".join(f"{v:7.4f}" for v in r["rms_theta"])
+        th = " ".join(f"{v:8.2e}" if G is not None else f"{v:7.4f}" for v in np.asarray(r["rms_theta"]) / per)
         xyz = " ".join(f"{1e3 * v:7.3f}" for v in r["rms_xyz"])
         lines.append(f"{name:10s}  {th}   {xyz}")
     rows = [controllers.thesis_row(c) for c in results] if thesis_rows else []
     shown = list(dict.fromkeys(r for r in rows if r is not None))
     for name in shown:
-        t = THESIS_TABLE_5_1.motor_side(name, np.ones(n) if G is None else G)
-        lines.append(f"{'thesis ' + name:10s}  " + " ".join(f"{v:7.4f}" for v in t[:-3]) + "   "
+        t = THESIS_TABLE_5_1[name] if G is not None else THESIS_TABLE_5_1.motor_side(name, np.ones(n))
+        lines.append(f"{'thesis ' + name:10s}  " + " ".join(f"{v:8.2e}" if G is not None else f"{v:7.4f}"
+                                                           for v in t[:-3]) + "   "
                      + " ".join(f"{1e3 * v:7.3f}" for v in t[-3:]))
-    if shown:
-        lines.append(f"(thesis rows: {THESIS_TABLE_5_1.source}, joint entries in {THESIS_TABLE_5_1.joint_unit} "
-                     "(python -m scenarios.table_units) times G: motor side, as ours)")
+    if G is not None:
+        lines.append("(joint columns: rad at the joints, ours = motor-side RMS / G; the thesis's entries are in that "
+                     "unit: python -m scenarios.table_units)")
     return "\n".join(lines)
 
 

@@ -102,7 +102,7 @@ def test_restrict_keeps_the_optimum(robot):
     pl = planners.make("jerk", n=200, servo_period=None).for_robot(robot)
     g = pl._grid(p, robot, 200)
     N, n = g.A[0].shape
-    prob, _ = pl._assemble(g, pl._scales(g), np.zeros(N, bool), np.zeros(N))
+    prob, _ = socp.assemble(pl.config, g, pl._scales(g), np.zeros(N, bool), np.zeros(N))
     whole = socp.solve(prob)
     pts = np.zeros(N, bool)
     pts[70:131] = True
