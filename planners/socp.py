@@ -31,7 +31,7 @@ linear in the inner point's ``c``.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import clarabel
 import numpy as np
@@ -39,7 +39,6 @@ import scipy.sparse as sp
 
 if TYPE_CHECKING:
     from planners.config import TimeOptimalConfig
-    from planners.grid import Grid
 
 END_TAU = (0.0, 0.25, 0.5, 0.75, 1.0)  # collocation inside an end segment, fraction from its rest end
 SETTINGS = {"tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-10, "max_iter": 300}
@@ -297,9 +296,9 @@ def lazy(prob: Problem, keep: np.ndarray | None, refine: bool, free: np.ndarray,
         keep |= broken
 
 
-def assemble(cfg: TimeOptimalConfig, g: Grid, scales: dict[str, np.ndarray], restored: np.ndarray,
+def assemble(cfg: TimeOptimalConfig, g: Any, scales: dict[str, np.ndarray], restored: np.ndarray,
          b0: np.ndarray) -> tuple[Problem, dict[str, int]]:
-    """The SOCP of the grid's constraints in Clarabel's form, and its sizes.
+    """The SOCP of the grid's constraints (``g``: a :class:`planners.grid.Grid`) in Clarabel's form, and its sizes.
 
     Rows: the first constraint's (the torque limit), the end segments' rows of every constraint
     (first segment, then last), then the other constraints' grid rows, in the constraints' order.

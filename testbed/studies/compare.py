@@ -319,7 +319,8 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
               f"run at t_f = {st.plan.t_f:.3f} s, planned {st.plan.t_f / st.plan.time_scale:.3f} s")
     thesis_rows = st.robot.defaults.comparison == "thesis"
     what = f"{st.plan.variant} plan" if plan_file is None else f"saved {st.plan.variant} plan {plan_file}"
-    lines = [table(results, f"RMS tracking errors, {what} ({run_at}), plant seed {seed}", thesis_rows, st.robot.G)]
+    lines = [table(results, f"RMS tracking errors, {what} ({run_at}), plant seed {seed}", thesis_rows,
+                   st.robot.G if thesis_rows else None)]
     ratios = ratios_to_pid(results, thesis_rows)
     if ratios:
         data["ratios_to_pid"] = ratios

@@ -220,3 +220,23 @@ def test_the_issue_s_case_plans_every_variant():
                 p = planners.make(variant, speed_limits=speed, **kw).plan(path, robot)
             assert 2.5 < p.t_f < 6.0, (variant, kw, speed, p.t_f)
             assert certify(p, path, robot, robot.tau_max) <= 1 + 10 * TORQUE_TOL
+
+
+def test_a_truly_infeasible_model_gives_one_line_naming_joint_and_interval_with_exit_2(tmp_path):
+    """Bad input through the CLI: a model whose joint 2 motor cannot hold the default path against gravity
+    (``--model``, its torque limit a quarter of the shipped one) is refused in one line that names the joint and the
+    grid interval, with exit 2, and nothing is written."""
+    from conftest import M16IB, cli, m16ib_defaults
+
+    folder = m16ib_defaults(tmp_path)
+    text = M16IB.read_text()
+    old = 'joint="theta2" gear="1" ctrlrange="-10.21 10.21"'
+    assert old in text
+    (folder / "m16ib.xml").write_text(text.replace(old, 'joint="theta2" gear="1" ctrlrange="-2.5 2.5"'))
+    before = set(tmp_path.rglob("*"))
+    r = cli("plan", "--model", str(folder / "m16ib.xml"), "--out", str(tmp_path / "plan.npz"), cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    errors = [x for x in r.stderr.splitlines() if "error" in x]
+    assert len(errors) == 1, r.stderr
+    assert "infeasible" in errors[0] and "joint 2" in errors[0] and "grid points" in errors[0] and "s in [" in errors[0]
+    assert set(tmp_path.rglob("*")) == before
