@@ -289,9 +289,8 @@ class ConvexTopp(Planner):
         scales = self._scales(g)  # limits per point, fractions (servo repairs)
         restored = np.zeros(N, bool)
         b0 = np.zeros(N)
-        if anchor is not None:
-            restored[1:-1] = True
-            b0 = np.maximum(anchor, 1e-12)
+        if anchor is not None:  # restored about a feasible motion (planners.fallback)
+            restored[1:-1], b0 = True, np.maximum(anchor, 1e-12)
         solve_s = 0.0
         iters = restorations = repairs = locals_ = 0
         statuses: list[str] = []
@@ -362,9 +361,12 @@ class ConvexTopp(Planner):
                                         f"(method='reach' plans it)")
                 changed = None
                 continue
-            last_ok = ({k: v.copy() for k, v in scales.items()}, restored.copy(), b0.copy())
             if sol.status not in socp.ANSWERED:
+                if not refine:  # a numerical failure: the same problem once more with iterative refinement
+                    refine, changed, polished = True, None, polished + 1
+                    continue
                 raise PlanningError(f"{self.variant} plan failed: Clarabel status {sol.status} (N={N})")
+            last_ok = ({k: v.copy() for k, v in scales.items()}, restored.copy(), b0.copy())
             a, b, c, d = (sol.x[i * N:(i + 1) * N].copy() for i in range(4))
             b = np.maximum(b, 0.0)
             b[[0, -1]] = 0.0  # fixed by equality constraints; drop the solver's 1e-12 residue
