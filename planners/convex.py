@@ -447,7 +447,7 @@ class ConvexTopp(Planner):
         try:
             plan = peer._plan_reach(path, robot, gr)
         except reach.ReachFailure as exc:
-            if exc.j >= 0 and ("no feasible motion" in str(exc) or "empty step" in str(exc)):
+            if exc.empty:
                 k = exc.j
                 why = diagnose_infeasible(gr.s, gr.A[0], gr.A[3], gr.tm, gr.prof is not None)
                 raise PlanningError(

@@ -50,9 +50,10 @@ from planners.reach_kernels import BISECT, FEAS_TOL, TINY  # noqa: F401  the pas
 class ReachFailure(RuntimeError):
     """A step of the reachability passes found no feasible ``b``."""
 
-    def __init__(self, j: int, what: str) -> None:
+    def __init__(self, j: int, what: str, empty: bool = False) -> None:
         super().__init__(f"reachability: {what} at segment {j}")
         self.j = j
+        self.empty = empty  # the passes found no motion (an infeasibility), not a set they cannot represent
 
 
 @dataclass(frozen=True)
@@ -342,7 +343,7 @@ def forward(r: SegmentRows, V: np.ndarray, ps: _Passes | None = None) -> np.ndar
     b = np.zeros(ps.N)
     j = rk.forward(ps.arr0, ps.arr1, V, lo_v, hi_v, b)
     if j >= 0:
-        raise ReachFailure(j, f"empty step from b = {b[j]:.6g} (V_next = {V[j + 1]:.6g})")
+        raise ReachFailure(j, f"empty step from b = {b[j]:.6g} (V_next = {V[j + 1]:.6g})", empty=True)
     return b
 
 
@@ -391,7 +392,7 @@ def _backward_from(ps: _Passes, ccap: np.ndarray, V: np.ndarray, j_top: int) -> 
     for j0 in np.nonzero(_empty(lo, hi))[0][::-1]:
         j = rk.backward_verified(ps.arr0, ps.arr1, ps.dec_arr, ps.upx_arr, ccap, V, int(j0), int(j0))
         if j >= 0:
-            raise ReachFailure(j, "no feasible motion from rest")
+            raise ReachFailure(j, "no feasible motion from rest", empty=True)
     return V
 
 

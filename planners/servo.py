@@ -89,13 +89,13 @@ def tighten(scales: dict[str, np.ndarray], over: list[Overrun], floor: np.ndarra
     Returns the grid points whose limits changed (indices, sorted).
     """
     before = np.hstack(list(scales.values()))
-    start = {k: v.copy() for k, v in scales.items()}
+    start = scales if compound else {k: v.copy() for k, v in scales.items()}  # the careful way reads the limits before
     for kind, seg, joint, ratio in over:
         target = scales[kind]
         f = 1.0 / (1.0 + REPAIR_GAIN * (ratio - 1.0)) - REPAIR_MARGIN
         for d in range(-REPAIR_REACH + 1, REPAIR_REACH + 1):
             k = np.clip(seg + d, 0, len(target) - 1)
-            old = (target if compound else start[kind])[k, joint]
+            old = start[kind][k, joint]
             low = floor[k, joint] if kind == "torque" else 0.0
             keep = np.where(old > low, low + REPAIR_KEEP * (old - low), old)
             np.minimum.at(target, (k, joint), np.maximum(old * f, keep))
