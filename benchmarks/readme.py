@@ -69,6 +69,17 @@ def pid_floor_section() -> str:
     return "```\n$ python -m scenarios.pid_row_floor\n" + _run(["-m", "scenarios.pid_row_floor"]).rstrip() + "\n```"
 
 
+def error_mechanism_section() -> str:
+    """``scenarios.error_mechanism``: each controller's error bands, J x joint errors against the TCP, springs."""
+    return ("```\n$ python -m scenarios.error_mechanism\n" + _run(["-m", "scenarios.error_mechanism"]).rstrip()
+            + "\n```")
+
+
+def error_types_section() -> str:
+    """``scenarios.error_types``: the ensemble's verdict per kind of model error."""
+    return "```\n$ python -m scenarios.error_types\n" + _run(["-m", "scenarios.error_types"]).rstrip() + "\n```"
+
+
 def table_units_section() -> str:
     """``scenarios.table_units``: the unit of Tables 4.1 / 5.1's joint entries, from their own CompuGauge rows."""
     return "```\n$ python -m scenarios.table_units\n" + _run(["-m", "scenarios.table_units"]).rstrip() + "\n```"
@@ -198,14 +209,13 @@ def identify_section() -> str:
         lines.append(f"| `{name}` | {t['role']} | {t['error']:.3f} | [{t['band'][0]:.3f}, {t['band'][1]:.3f}] | "
                      f"{t['best_start']} | {signs} |")
     tg = d["targets"]
-    lines += ["", "Closed-loop rows, ratio ours / thesis Table 5.1, its joint entries read as motor rad (the reading "
-              "the shipped model was fitted under; `scenarios.table_units` refutes it: read at the joints they are "
-              "G times larger on the motor side):", "",
+    lines += ["", "Closed-loop rows, ratio ours / thesis Table 5.1, its joint entries in rad at the joint (the "
+              "thesis's unit, `scenarios.table_units`):", "",
               "| row | role | " + " | ".join(AXES9) + " |", "|---|---" + "|---" * 9 + "|"]
-    lines.append("| PID, stage 2's answer | fit (joints) | "
-                 + " | ".join(f"{v:.2f}" for v in tg["row_pid"]["ratio_seeds_mean"]) + " | | | |")
-    lines.append("| PID, default plant (seed 0) | fit (joints), validation (x, y, z) | "
-                 + " | ".join(f"{v:.2f}" for v in [*tg["row_pid"]["ratio_seed0"], *tg["row_pid_xyz"]["ratio"]]) + " |")
+    lines.append("| PID, stage 2's answer (exact encoders) | fit | "
+                 + " | ".join(f"{v:.2f}" for v in tg["row_pid"]["ratio_seeds_mean"]) + " |")
+    lines.append("| PID, default plant (seed 0) | fit, on the full plant | "
+                 + " | ".join(f"{v:.2f}" for v in tg["row_pid"]["ratio_seed0"]) + " |")
     for n in ("atv", "pwa"):
         lines.append(f"| {n.upper()}, default plant (seed 0) | validation | "
                      + " | ".join(f"{v:.2f}" for v in tg[f"row_{n}"]["ratio"]) + " |")
@@ -221,7 +231,7 @@ def identify_section() -> str:
     for k, st in enumerate(s2["starts"]):
         lines.append(f"- start {k + 1}: {'converged' if st['converged'] else 'not converged'} after "
                      f"{st['iterations']} evaluations, K = " + ", ".join(f"{v:.3g}" for v in st["K"])
-                     + ", Delta sizes " + ", ".join(f"{v:.3g}" for v in st["delta"])
+                     + ", Delta factors " + ", ".join(f"{v:+.3g}" for v in st["delta"])
                      + (f"; pressing on a bound: joint(s) {[i + 1 for i in st['at_bound']]}" if st["at_bound"] else ""))
     at = [p["name"] for p in d["parameters"] if p["at_bound"]]
     tm = d["timing"]
@@ -352,9 +362,11 @@ def conclusion_section(text: str | None = None) -> str:
         count = len(words["better"].split(", ")) if "better" in words else 0
         thesis = f"; the thesis: {m.group(4)} of {m.group(5)}, Table 5.1" if m.group(4) else ""
         parts.append(f"{label} is {said} ({count} of {m.group(5) or 9} axes better{thesis})")
+    from testbed.studies.ensemble import HELD
+
     return (f"**The conclusion, from the ensemble's verdict** (not from one seed): over {members} robots drawn from "
-            "the identification's uncertainty, each with its own plan and syntheses, where at least 90 % of the "
-            "members agree: " + "; ".join(parts) + ".")
+            "the identification's uncertainty, each with its own plan and syntheses, decided where the 95 % "
+            f"interval of the members' share clears {HELD:.0%}: " + "; ".join(parts) + ".")
 
 
 # Blocks cheap enough to regenerate in a test (tests/test_benchmarks/test_docs.py): their committed text must
@@ -367,7 +379,7 @@ FROM_TEXT = {"conclusion"}  # made from the README's own text (its ensemble bloc
 # Every block main() writes (the docs test checks that each exists, so a partial write cannot drop one).
 SECTIONS = ("compare", "puma", "ensemble", "certify", "hinf", "budget", "ablation", "flexible", "planner", "sim",
             "campaign", "identify", "pid_floor", "cartesian_floor", "k0_floor", "rounding", "info", "conclusion",
-            "table_units", "path_fit")
+            "table_units", "path_fit", "error_mechanism", "error_types")
 
 
 def block(text: str, name: str) -> str | None:

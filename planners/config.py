@@ -21,6 +21,10 @@ MIN_N = 50  # coarsest grid accepted: t_f is 24-28 % off N = 4800 at N = 40 on t
 # of a variant), and the growth exponent of the time per point beyond that
 SECONDS_PER_POINT = {"reach": 2.0e-4, "socp": 5.0e-4}
 TIME_GROWTH = 0.35
+MAX_TRAVEL_S = 600.0  # s: the longest travel time a constraint may force (a 1 kHz run of it: 600 000 ticks)
+# lambda's range where Clarabel solves eq. (3.13) to its tolerances on the default path: at lambda 1e6 the jerk
+# term swamps t_f by 7 decades and the solver stops at AlmostSolved (issue 41); Table 3.1 goes to 1.
+LAM_MAX = 10.0
 
 
 @dataclass(frozen=True)
@@ -182,6 +186,9 @@ def validate_config(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None
     if isinstance(cfg, JerkConfig):
         if not np.isfinite(cfg.lam) or cfg.lam < 0:
             raise ConfigError(f"lam must be a finite non-negative weight, got {cfg.lam!r}")
+        if cfg.lam > LAM_MAX:
+            raise ConfigError(f"lambda {cfg.lam:g} is outside the range where the solver is accurate, [0, {LAM_MAX:g}] "
+                              "(planners.config.LAM_MAX; Table 3.1's largest is 1)")
 
 
 def make_config(variant: str, **kwargs: object) -> TimeOptimalConfig:

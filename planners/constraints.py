@@ -34,7 +34,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from planners import socp
-from planners.config import SERVO_TOL, TORQUE_TOL
+from planners.config import MAX_TRAVEL_S, SERVO_TOL, TORQUE_TOL
 from planners.samples import ServoSamples, torque_ratio
 from planners.socp import END_TAU
 from testbed.errors import ConfigError
@@ -288,6 +288,11 @@ class TcpSpeedLimit(SpeedBound):
         fine = _segment_samples(s).ravel()
         v = robot.rigid.frame_speed(path.h(fine), path.dh(fine), self.frame)  # |J_p h'|: per unit s_dot
         seg = v.reshape(len(s) - 1, SPEED_SAMPLES).max(axis=1, keepdims=True)
+        length = float(np.sum(v.reshape(len(s) - 1, SPEED_SAMPLES).mean(axis=1) * np.diff(s)))  # m, of the frame
+        if length / self.v_max > MAX_TRAVEL_S:  # an answer before the solves: no plan can be shorter
+            raise ConfigError(f"the TCP limit {self.v_max:g} m/s makes the plan at least {length / self.v_max:.0f} s "
+                              f"long (the {self.frame} moves {length:.3f} m along the path): over the travel-time "
+                              f"budget of {MAX_TRAVEL_S:g} s (planners.config.MAX_TRAVEL_S); raise the limit")
         return _speed_b_max(s, seg, np.array([float(self.v_max)]))
 
 

@@ -8,13 +8,10 @@ splits the simulated TCP error ``tcp - FK(q_d)`` into its two sources,
   angles): motor-side RMS errors of about 1e-3 rad through gears of 23-192 are microradians at the links;
 - the springs' deflection, ``tcp - FK(theta / G)`` (what the links do that the motors do not),
 
-and measures what each candidate parameter can do to the Cartesian row:
-
-1. **Joint stiffness** at the lower end of its cited range (``models/m16ib/prior.json``), one group of joints at a
-   time and all together: the RMS per axis and what it does to the joint entries (the fit's targets).
-2. **The TCP measurement's time alignment**: the error against a reference ``d`` ms late, ``tcp(t) -
-   tcp_d(t - d)``, for d = 1, 2, 4 ms (at the path's TCP speeds of up to 2 m/s, 1 ms is up to 2 mm). Not a
-   parameter of the model: the thesis gives no synchronization detail, so it is reported, not fitted.
+and measures what the joint stiffness can do to the Cartesian row: each group of springs at the lower end of its
+cited range (``models/m16ib/prior.json``), one group of joints at a time and all together, the RMS per axis and
+what it does to the joint entries. (A CompuGauge time lag is no candidate: one lag applies to all three
+controllers' runs, and PWA's x entry, 0.7 mm at the path's TCP speeds, caps it near 1 ms.)
 
 Run: python -m scenarios.cartesian_floor [--json] [--out DIR]
 """
@@ -28,12 +25,10 @@ import numpy as np
 import controllers
 from scenarios._common import emit, out_dir, parser
 from testbed import metrics, sim, thesis
-from testbed.defaults import setup
+from testbed.defaults import default_plant, setup
 from testbed.identify import load_prior
 from testbed.metrics.plots import pyplot, save_png
-from testbed.model.plant import Plant, PlantConfig
 
-LAGS_MS = (0, 1, 2, 4)
 STRIDE = 5  # ticks between the forward-kinematics samples of the split (every 5 ms)
 
 
@@ -48,22 +43,14 @@ def split(robot: Any, run: Any, stride: int = STRIDE) -> dict[str, np.ndarray]:
             "spring": rms(run.tcp[ks] - motor)}
 
 
-def lagged(run: Any, lag_ticks: int) -> np.ndarray:
-    """RMS per axis (3,) m of ``tcp(t) - tcp_d(t - lag)`` over the trajectory."""
-    H = run.H
-    k = np.arange(lag_ticks, H)
-    e = run.tcp[k] - run.tcp_ref[k - lag_ticks]
-    return np.sqrt(np.mean(e**2, axis=0))
-
-
 def study(seed: int = 0) -> dict[str, Any]:
-    """PID on the default plant, on softer springs, and the lagged measurement (see the module doc)."""
+    """PID on the default plant and on softer springs (see the module doc)."""
     st = setup()
     robot, ref = st.robot, st.reference
     prior = load_prior()
     K_lo = np.array([prior[f"spring{i + 1}.K"].lo for i in range(robot.n)])
     K0 = robot.drive.K.copy()
-    T = thesis.fit_row("pid")
+    T = thesis.TABLE_5_1.motor_side("pid", robot.G)  # joints in rad at the joint, on the motor side
     D0 = robot.drive.D_k.copy()
     cases: dict[str, np.ndarray | None] = {"identified springs": None}
     groups = {"joints 1-3": [0, 1, 2], "joints 4-6": [3, 4, 5], "all joints": list(range(robot.n))}
@@ -71,17 +58,16 @@ def study(seed: int = 0) -> dict[str, Any]:
         K = K0.copy()
         K[js] = K_lo[js]
         cases[f"{name} at the cited lower bound"] = K
-    out: dict[str, Any] = {"cases": {}, "lags_ms": list(LAGS_MS), "thesis_xyz_mm": (1e3 * T[6:]).tolist()}
+    out: dict[str, Any] = {"cases": {}, "thesis_xyz_mm": (1e3 * T[6:]).tolist()}
     for name, K in cases.items():
         kw = {} if K is None else {"joint_stiffness": tuple(K), "joint_damping": tuple(D0 * np.sqrt(K / K0))}
-        run = sim.run(Plant(robot, PlantConfig(seed=seed, **kw)), controllers.make("pid", robot, ref), ref)
+        run = sim.run(default_plant(robot, seed, **kw), controllers.make("pid", robot, ref), ref)
         r = metrics.rms(run)
         e = np.concatenate([r["rms_theta"], r["rms_xyz"]])
         parts = split(robot, run)
         case = {"ratio": (e / T).tolist(), "split_mm": {k: (1e3 * v).tolist() for k, v in parts.items()},
                 "saturated_ticks": int(np.any(run.sat[: run.H], axis=1).sum())}
         if K is None:
-            case["lagged_ratio_xyz"] = {str(d): (lagged(run, d) / T[6:]).tolist() for d in LAGS_MS}
             tcp_speed = np.linalg.norm(np.diff(run.tcp_ref[: run.H], axis=0), axis=1) / ref.Ts
             out["tcp_speed_rms"] = float(np.sqrt(np.mean(tcp_speed**2)))
             out["tcp_speed_max"] = float(tcp_speed.max())
@@ -91,31 +77,23 @@ def study(seed: int = 0) -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = parser("what holds PID's TCP error on the plant (stiffness, measurement alignment)")
+    p = parser("what holds PID's TCP error on the plant (motors against springs, and softer springs)")
     args = p.parse_args(argv)
     out = out_dir(args.out)
     res = study(args.seed)
     run = res.pop("run")
     plt = pyplot()
-    fig, ax = plt.subplots(1, 2, figsize=(13, 4.2))
+    fig, ax = plt.subplots(1, 1, figsize=(7, 4.2))
     names = list(res["cases"])
     x = np.arange(3)
     for j, nm in enumerate(names):
-        ax[0].bar(x + 0.2 * j, res["cases"][nm]["ratio"][6:], width=0.2, label=nm)
-    ax[0].axhline(1.0, color="k", lw=0.8)
-    ax[0].set_xticks(x + 0.3, ["x", "y", "z"])
-    ax[0].set_yscale("log")
-    ax[0].set_ylabel("PID TCP RMS / thesis Table 5.1")
-    ax[0].set_title("stiffness at its cited lower bound")
-    ax[0].legend(fontsize=7)
-    lag = res["cases"]["identified springs"]["lagged_ratio_xyz"]
-    for a, axis in enumerate("xyz"):
-        ax[1].plot(res["lags_ms"], [lag[str(d)][a] for d in res["lags_ms"]], "o-", label=axis)
-    ax[1].axhline(1.0, color="k", lw=0.8)
-    ax[1].set_xlabel("measurement lag d (ms)")
-    ax[1].set_ylabel("RMS of tcp(t) - tcp_d(t - d) / thesis")
-    ax[1].set_title("TCP measurement's time alignment (identified plant)")
-    ax[1].legend()
+        ax.bar(x + 0.2 * j, res["cases"][nm]["ratio"][6:], width=0.2, label=nm)
+    ax.axhline(1.0, color="k", lw=0.8)
+    ax.set_xticks(x + 0.3, ["x", "y", "z"])
+    ax.set_yscale("log")
+    ax.set_ylabel("PID TCP RMS / thesis Table 5.1")
+    ax.set_title("stiffness at its cited lower bound")
+    ax.legend(fontsize=7)
     fig.tight_layout()
     png = save_png(fig, out / "cartesian_floor.png")
     del run
@@ -127,9 +105,6 @@ def main(argv: list[str] | None = None) -> int:
                      + " | x y z " + " ".join(f"{v:5.3f}" for v in c["ratio"][6:])
                      + f" | TCP mm: motors {np.linalg.norm(sp['motor']):.3f}, "
                      f"springs {np.linalg.norm(sp['spring']):.3f}, saturated ticks {c['saturated_ticks']}")
-    lag = res["cases"]["identified springs"]["lagged_ratio_xyz"]
-    lines.append("measurement lag d (ms) -> x y z ratio: " + "; ".join(
-        f"{d}: " + " ".join(f"{v:.2f}" for v in lag[str(d)]) for d in res["lags_ms"]))
     lines.append(f"wrote {png}")
     res["png"] = str(png)
     emit(res, "\n".join(lines), args.json)

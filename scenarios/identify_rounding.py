@@ -2,12 +2,11 @@
 (the testbed's setting) and with OpenBLAS at two threads, on the same code and prior.
 
 A thread count changes only the order of the sums inside OpenBLAS's products (the last bits). Stage 1
-moves by about 1e-7 relative with it; stage 2's objective is the PID row of a plant with stiction and
-20-bit encoders, rough at small steps, so its optimizer can take another path from there. This runs the
-whole identification in a fresh process per setting (a copy of the shipped model folder, the committed
-prior) and prints, per setting, stage 2's status, each stiffness with its interval, and whether the other
-setting's answer lies inside it: the intervals are the fit's own (a 2 % RMS change, the starts' spread),
-and this measures what they leave out.
+moves by about 1e-7 relative with it; stage 2 fits closed-loop runs from there, and its optimizer could take
+another path. This runs the whole identification in a fresh process per setting (a copy of the shipped model
+folder, the committed prior) and prints, per setting, stage 2's status, each stiffness with its interval, and
+whether the other setting's answer lies inside it, and for every fitted number (each ``log K``, each factor of
+``Delta``) how far it moved against its own interval's half-width (issue 39 asks for under one).
 
 Run: python -m scenarios.identify_rounding [--json]   (two identifications: about 3 minutes on 2 cores)
 """
@@ -46,6 +45,7 @@ def identify_with(threads: int) -> dict[str, Any]:
     out = json.loads(r.stdout)
     s2 = out["stage2"]
     return {"status": s2["status"], "K": s2["K"], "interval": s2["interval"], "delta": out["delta"]["value"],
+            "delta_interval": out["delta"]["interval"], "delta_names": out["delta"]["names"],
             "converged": sum(bool(st["converged"]) for st in s2["starts"]), "starts": len(s2["starts"])}
 
 
@@ -58,6 +58,16 @@ def study() -> dict[str, Any]:
         k = np.asarray(y["K"])
         x["holds_other"] = [bool(lo * (1 - 1e-9) <= v <= hi * (1 + 1e-9)) for v, (lo, hi) in zip(k, iv)]
     res["log10_K_change"] = (np.log10(np.asarray(b["K"])) - np.log10(np.asarray(a["K"]))).tolist()
+    # every fitted number's move against its own (the one-thread answer's) interval half-width
+    ivk = np.log(np.asarray(a["interval"]))
+    move_k = np.abs(np.log(np.asarray(b["K"])) - np.log(np.asarray(a["K"]))) / np.maximum((ivk[:, 1] - ivk[:, 0]) / 2,
+                                                                                          1e-300)
+    ivd = np.asarray(a["delta_interval"])
+    move_d = np.abs(np.asarray(b["delta"]) - np.asarray(a["delta"])) / np.maximum((ivd[:, 1] - ivd[:, 0]) / 2, 1e-300)
+    names = [f"spring{j + 1}.K" for j in range(len(move_k))] + list(a["delta_names"])
+    moves = np.r_[move_k, move_d]
+    res["moves_over_half_width"] = dict(zip(names, moves.tolist(), strict=True))
+    res["largest_move"] = {"name": names[int(np.argmax(moves))], "over_half_width": float(moves.max())}
     return res
 
 
@@ -68,12 +78,15 @@ def main(argv: list[str] | None = None) -> int:
              "setting's K lies outside it):"]
     for t in SETTINGS:
         r = res[f"blas_threads_{t}"]
-        lines.append(f"  {t} BLAS thread(s): {r['converged']} of {r['starts']} starts converged; Delta sizes "
-                     + " ".join(f"{v:.2g}" for v in r["delta"]))
+        lines.append(f"  {t} BLAS thread(s): {r['converged']} of {r['starts']} starts converged; Delta factors "
+                     + " ".join(f"{v:+.3f}" for v in r["delta"]))
         lines.append("    " + "  ".join(f"K{j + 1} {k:.4g} [{lo:.4g}, {hi:.4g}]{'' if ok else '*'}"
                                         for j, (k, (lo, hi), ok) in enumerate(zip(r["K"], r["interval"],
                                                                                   r["holds_other"]))))
     lines.append("  log10 K change (2 threads against 1): " + " ".join(f"{v:+.3f}" for v in res["log10_K_change"]))
+    big = res["largest_move"]
+    lines.append(f"  every fitted number's move / its 90 % half-width: largest {big['over_half_width']:.3f} "
+                 f"({big['name']}); " + ("all under 1" if big["over_half_width"] < 1 else "NOT all under 1"))
     emit(res, "\n".join(lines), args.json)
     return 0
 

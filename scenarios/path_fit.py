@@ -155,7 +155,8 @@ def validate(robot: Robot, shape: PathShape) -> dict[str, Any]:
         rows.append({"variant": v, "lam": lam, "t_f": p.t_f, "thesis": goal, "ratio": p.t_f / goal,
                      "role": "validation" if (v, lam, goal) == VALIDATION else "fit",
                      "t_f_rated_speeds": fast.t_f, "rated_speeds_bind": bool(fast.t_f > p.t_f * (1 + 1e-3))})
-    tor = _saturation(robot, plan_of(robot, path, "time-optimal", None, CHECK_N))
+    topt = plan_of(robot, path, "time-optimal", None, CHECK_N)
+    tor = _saturation(robot, topt) | {"joint1_inertial": _joint1_inertial(robot, topt)}
     acc_plan = plan_of(robot, path, "accel", None, CHECK_N)
     jerk = _saturation(robot, plan_of(robot, path, "jerk", 0.02, CHECK_N))
     return {"rows": rows, "time_optimal": tor, "accel_saturated_joints": _accel_saturated(acc_plan),
@@ -170,6 +171,18 @@ def _saturation(robot: Robot, plan: Any) -> dict[str, Any]:
     return {"share_per_joint": sat[inner].mean(axis=0).tolist(), "share_j1_or_j2": float((sat[inner, 0] |
                                                                                          sat[inner, 1]).mean()),
             "peak_ratio": r.max(axis=0).tolist()}
+
+
+def _joint1_inertial(robot: Robot, plan: Any) -> dict[str, float]:
+    """Why joint 1 is not at its limit: the largest share of ``tau_max_1`` its own inertia's torque
+    ``|M_11(q) qdd_1|`` takes along the plan, and the acceleration that would take all of it at home."""
+    s = plan.s
+    q, dh, ddh = plan.path.h(s), plan.path.dh(s), plan.path.ddh(s)
+    qdd1 = dh[:, 0] * plan.a + ddh[:, 0] * plan.b
+    M11 = np.array([robot.rigid.M(qk)[0, 0] for qk in q])
+    return {"peak_share": float(np.max(np.abs(M11 * qdd1)) / robot.tau_max[0]),
+            "peak_qdd1": float(np.max(np.abs(qdd1))),
+            "qdd1_at_limit_home": float(robot.tau_max[0] / robot.rigid.M(robot.home_q)[0, 0])}
 
 
 def _accel_saturated(plan: Any) -> list[int]:
@@ -218,6 +231,11 @@ def report(d: dict[str, Any]) -> str:
     lines.append(f"time-optimal: joint 1 or 2 within 2 % of its limit on {100 * tor['share_j1_or_j2']:.0f} % of the "
                  f"grid (the thesis: all); per joint "
                  + " ".join(f"{100 * x:.0f}%" for x in tor["share_per_joint"]))
+    if "joint1_inertial" in tor:
+        j1 = tor["joint1_inertial"]
+        lines.append(f"time-optimal, joint 1: its inertia's torque |M11 qdd1| peaks at {j1['peak_share']:.3f} of "
+                     f"tau_max_1 (peak |qdd1| {j1['peak_qdd1']:.2f} rad/s^2; the limit alone at home needs "
+                     f"{j1['qdd1_at_limit_home']:.1f} rad/s^2)")
     lines.append(f"accel: accelerations within 2 % of their bound on joints {v['accel_saturated_joints']} (the "
                  f"thesis: joint 4 only)")
     jk = v["jerk_002"]

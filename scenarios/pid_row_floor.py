@@ -32,8 +32,7 @@ STIFF_STEP = 2.5e-4  # s: the physics step of the stiffer plant
 def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, list[float], float]:
     import controllers
     from testbed import metrics, sim, thesis
-    from testbed.defaults import setup
-    from testbed.model.plant import Plant, PlantConfig
+    from testbed.defaults import default_plant, setup
 
     name, plant, options, reference = case
     st = setup(reference=reference)
@@ -44,13 +43,13 @@ def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, l
         K0, D0 = robot.drive.K, robot.drive.D_k
         K = K0 * STIFFER
         kw.update(joint_stiffness=tuple(K), joint_damping=tuple(D0 * np.sqrt(K / K0)))
-    p = Plant(robot, PlantConfig(seed=0, **kw))
+    p = default_plant(robot, 0, **kw)
     if stiffer:  # 10x stiffer springs ring 3x faster: RK4 at the model's 1 ms diverges (the step rule's caveat)
         p.model.opt.timestep = STIFF_STEP
     run = sim.run(p, controllers.make("pid", robot, ref, **options), ref)
     r = metrics.rms(run)
     e = np.concatenate([r["rms_theta"], r["rms_xyz"]])
-    return name, (e / thesis.fit_row("pid")).tolist(), float(metrics.u_peak_ratio(run).max())
+    return name, (e / thesis.TABLE_5_1.motor_side("pid", robot.G)).tolist(), float(metrics.u_peak_ratio(run).max())
 
 
 def cases() -> list[tuple[str, dict[str, Any], dict[str, Any], str]]:

@@ -32,6 +32,17 @@ PACKAGES = ("testbed", "planners", "controllers")  # the code a plan or a synthe
 LIBRARIES = ("numpy", "scipy", "mujoco", "pinocchio", "clarabel", "cvxpy", "numba")
 CONTROLLER_LINKS = ("robot", "ref", "_kernel", "_tick")  # re-attached on load (reset() rebuilds the tick's)
 ROOT = Path(__file__).resolve().parent.parent
+CACHE_ENV = "XDG_CACHE_HOME"  # the XDG base-directory variable; unset: ~/.cache
+
+
+def user_cache_dir() -> Path:
+    """The testbed's user cache folder, ``$XDG_CACHE_HOME/testbed`` (``~/.cache/testbed`` where unset): where
+    ``testbed compare`` keeps its recording, its cache and its campaigns unless ``--rrd`` / ``--cache`` /
+    ``--out`` name a place, so that a run leaves the working folder (the repository, in the Quickstart) clean."""
+    import os
+
+    base = os.environ.get(CACHE_ENV) or str(Path.home() / ".cache")
+    return Path(base) / "testbed"
 
 
 def _feed(h: Any, obj: Any, depth: int = 0) -> None:

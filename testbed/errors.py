@@ -75,5 +75,7 @@ def user_call(what: str, phase: str, fn, *args, **kwargs):  # noqa: ANN001, ANN2
         return fn(*args, **kwargs)
     except TestbedError:
         raise
+    except SystemExit as exc:  # a user's sys.exit(): reported as theirs, in one line, not as the testbed's exit
+        raise user_code_error(what, phase, exc) from exc
     except Exception as exc:
         raise user_code_error(what, phase, exc) from exc

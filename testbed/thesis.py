@@ -19,6 +19,14 @@ K_V = (0.4255, 0.3910, 0.0810, 0.0622, 0.0025, 0.0069)  # Nm s/rad
 V_ATV = (5.06, 4.63, 0.93, 1.55, 0.06, 0.21)
 V_PWA = (4.51, 4.22, 0.86, 1.51, 0.05, 0.15)
 QDD_MAX = (60.0, 60.0, 60.0, 30.0, 30.0, 30.0)  # rad/s^2, Sec. 3.1.2
+TAU_MAX = (1782.4, 1789.7, 1647.2, 97.2, 108.5, 79.1)  # Nm, link side, Sec. 2.5: the thesis's robot's limits
+
+
+def is_thesis_robot(tau_max: np.ndarray) -> bool:
+    """Whether a robot with link-side torque limits ``tau_max`` (n,) Nm is the thesis's M-16iB (its six limits
+    of Sec. 2.5 within 0.1 %): the only robot the thesis's numbers ("thesis" in a robot.json) belong to."""
+    t = np.asarray(tau_max, float)
+    return t.shape == (len(TAU_MAX),) and bool(np.allclose(t, TAU_MAX, rtol=1e-3, atol=0.0))
 
 
 def bryson(V: tuple[float, ...]) -> tuple[float, ...]:
@@ -34,10 +42,6 @@ JOINT_UNITS = ("joint rad", "motor rad")  # the two readings of a table's joint 
 # Tables 4.1 and 5.1 are radians at the joints (motor angle / G). Read as motor radians, their errors through the
 # TCP Jacobian give 0.02-0.05 of the same tables' CompuGauge rows; read at the joints, 0.6-1.5 of them.
 JOINT_UNIT = "joint rad"
-# The reading the shipped model's stage 2 was fitted under (models/m16ib/m16ib.xml, identified before the unit was
-# settled): its joint targets are the entries read as motor radians. Superseded by JOINT_UNIT; kept, named, until
-# the model is refitted (issue 39), so that `testbed identify` still reproduces the shipped model.
-FIT_READING = "motor rad"
 
 
 @dataclass(frozen=True)
@@ -191,9 +195,3 @@ def travel_time(variant: str, lam: float) -> float | None:
 # the wrist turning up to 0.6 rad while joint 5 stays about 1 rad from its singularity q5 = 0.
 PATH_POSITION = ((-0.35, 0.20, 6, True), (0.0, 0.80, 2, False), (-0.45, 0.30, 4, True))
 PATH_EULER = ((0.0, 0.90, 2, False), (0.35, 0.25, 6, True), (0.0, 0.50, 4, True))
-
-
-def fit_row(name: str) -> np.ndarray:
-    """Row ``name`` of Table 5.1 as the shipped model's stage 2 read it (:data:`FIT_READING`: the joint entries
-    as motor-side rad), x, y, z in m, (9,). Superseded by :data:`JOINT_UNIT`: for the fit and its checks only."""
-    return TABLE_5_1.motor_side(name, np.ones(len(TABLE_5_1[name]) - 3), FIT_READING)

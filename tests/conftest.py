@@ -6,9 +6,11 @@ import testbed  # noqa: F401  first: it sets one BLAS thread per process before 
 
 # isort: split
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
+from collections.abc import Iterator
 from functools import lru_cache
 from pathlib import Path
 
@@ -37,17 +39,20 @@ def m16ib_defaults(folder: Path) -> Path:
 
 
 @pytest.fixture(scope="session", autouse=True)
-def temp_under_pytest(tmp_path_factory) -> Path:
+def temp_under_pytest(tmp_path_factory) -> Iterator[Path]:
     """Every temporary file of the run under pytest's own temp folder: the testbed's (tempfile), Ray's (it
     reads TMPDIR on Linux) and those of the commands the tests start (they inherit the environment)."""
     # short: Ray's socket paths below it must stay under the 107 bytes of AF_UNIX (the xdist workers share
     # their run's folder, /tmp/pytest-of-USER/pytest-N)
     base = tmp_path_factory.getbasetemp()
-    d = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / "t"
+    worker = os.environ.get("PYTEST_XDIST_WORKER")
+    d = (base.parent / f"t{worker}") if worker else base / "t"  # one per worker: each removes its own at the end
     d.mkdir(exist_ok=True)
     os.environ["TMPDIR"] = str(d)
+    os.environ["XDG_CACHE_HOME"] = str(d / "cache")  # testbed compare's default recording and cache
     tempfile.tempdir = None  # gettempdir() reads TMPDIR again
-    return d
+    yield d
+    shutil.rmtree(d, ignore_errors=True)  # the suite removes what it wrote (pytest's own folders: its policy)
 
 
 SKIP_DIRS = {".git", ".venv", "venv", "__pycache__", ".pytest_cache", ".ruff_cache", "out"}  # caches; out/ a user's

@@ -69,12 +69,17 @@ def parse_seeds(text: str) -> list[int]:
     bad = ConfigError(f"seeds must be A-B, A or a comma list of non-negative integers, got {text!r}")
     for part in str(text).split(","):
         part = part.strip()
+        if part.startswith("-"):
+            raise ConfigError(f"seeds {text!r}: a seed is a non-negative integer, and {part!r} starts with a minus")
         a, sep, b = part.partition("-")
         if not (a.isdigit() and (not sep or b.isdigit())):
             raise bad
         lo, hi = int(a), int(b) if sep else int(a)
         if lo > hi:
             raise ConfigError(f"seed range {part!r} is empty (start {lo} > end {hi})")
+        if any(lo <= s <= hi for s in out):
+            raise ConfigError(f"seeds {text!r}: seed {max(lo, min(s for s in out if lo <= s <= hi))} is given twice "
+                              "(each seed once)")
         count += hi - lo + 1
         if count > MAX_SEEDS:
             raise ConfigError(f"seeds {text!r}: {count if sep else 'over'} seeds, more than {MAX_SEEDS} (a campaign of "

@@ -55,13 +55,33 @@ def _warning(message: Warning | str, category: type[Warning], filename: str, lin
     log(f"testbed: warning: {message}")
 
 
+VALUE_FLAGS = ("--seeds", "--seed", "--ensemble", "--duration", "--lam", "--n", "--tcp-speed", "--jobs")
+
+
+def glued(argv: list[str]) -> list[str]:
+    """``--seeds -3-2`` as ``--seeds=-3-2``: argparse takes a value that starts with a minus and is not a plain
+    negative number for an option, and says "expected one argument"; glued, the value reaches its own check."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if a in VALUE_FLAGS and i + 1 < len(argv) and argv[i + 1][:2].startswith("-") and argv[i + 1][1:2].isdigit():
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``testbed`` console script."""
     parser = build_parser()
-    if not (sys.argv[1:] if argv is None else argv):
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv:
         parser.print_help(sys.stderr)
         return 2
-    args = parser.parse_args(argv)
+    args = parser.parse_args(glued(argv))
     warnings.showwarning = _warning
     try:
         code = args.func(args, args.parser)

@@ -68,13 +68,22 @@ def checked(model: str | None) -> str | None:
     return model
 
 
+def flag_of(parser: argparse.ArgumentParser, dest: str) -> str:
+    """The flag a user types for the option stored as ``dest`` (its longest option string: ``--path`` for
+    ``path_file``)."""
+    for action in parser._actions:
+        if action.dest == dest and action.option_strings:
+            return max(action.option_strings, key=len)
+    return "--" + dest.replace("_", "-")
+
+
 def refuse_unused(args: argparse.Namespace, parser: argparse.ArgumentParser, when: str, names: tuple[str, ...]) -> None:
     """Raise a one-line error for options given that ``when`` ignores (compared with their defaults)."""
     from testbed.errors import ConfigError
 
     given = [n for n in names if getattr(args, n, None) != parser.get_default(n)]
     if given:
-        flags = ", ".join("--" + n.replace("_", "-") if n != "option" else "-o" for n in given)
+        flags = ", ".join(flag_of(parser, n) for n in given)
         raise ConfigError(f"{flags} {'is' if len(given) == 1 else 'are'} not used {when}; drop "
                           f"{'it' if len(given) == 1 else 'them'}")
 
@@ -147,7 +156,9 @@ def controllers_arg(value: str) -> list[str]:
     """A comma list of controller names or ``module:Class`` (resolved later, with the work)."""
     import controllers
 
-    names = [v.strip() for v in value.split(",") if v.strip()]
+    names = [v.strip() for v in value.split(",")]
+    if any(not n for n in names):
+        raise argparse.ArgumentTypeError(f"empty controller name in {value!r} (a comma list of names, none empty)")
     if len(set(names)) != len(names):
         raise argparse.ArgumentTypeError(f"controller listed twice in {value!r}")
     known = controllers.names()
@@ -251,11 +262,14 @@ def planning(sp: argparse.ArgumentParser) -> None:
 
 
 def duration(sp: argparse.ArgumentParser) -> None:
-    sp.add_argument("--duration", default="thesis", metavar="T",
-                    help="travel time the plan is run at: 'thesis' (for the jerk variant on the thesis's path, the "
-                    "thesis's own at that lambda, Table 3.1: 4.238 s for the default, slower than ours, by a uniform "
-                    "time scaling; the other variants as planned), 'planned' (as the planner solved it) or a time in "
-                    "s no shorter than the plan's (default %(default)s)")
+    from testbed.defaults import DEFAULT_DURATION
+
+    sp.add_argument("--duration", default=DEFAULT_DURATION, metavar="T",
+                    help="travel time the plan is run at: 'planned' (as the planner solved it: on the M-16iB's path "
+                    "fitted to the thesis's travel times, within 2 %% of the thesis's), 'thesis' (for the jerk variant "
+                    "on the thesis's path, the thesis's own at that lambda, Table 3.1, by a uniform time scaling where "
+                    "that is slower than the plan; the other variants as planned) or a time in s no shorter than the "
+                    "plan's (default %(default)s)")
 
 
 def time_budget(sp: argparse.ArgumentParser) -> None:

@@ -31,13 +31,15 @@ from testbed.cli.common import (
 def add(sub: argparse._SubParsersAction) -> None:
     sp = sub.add_parser("compare", help="the main job: PID vs ATV vs PWA (thesis Table 5.1)",
                         description="Runs each controller on the default plan and plant and prints the RMS table "
-                        "per joint (rad, motor side) and TCP axis (mm) with the ratios to PID, next to the thesis's "
+                        "per joint (rad at the joint) and TCP axis (mm) with the ratios to PID, next to the thesis's "
                         "rows, and the gain-comparability table; writes one rerun recording of all runs (--rrd, "
-                        "default compare.rrd). With --seeds A-B: a robustness campaign over those plants into "
+                        "default compare.rrd in the user cache folder, $XDG_CACHE_HOME/testbed or "
+                        "~/.cache/testbed). With --seeds A-B: a robustness campaign over those plants into "
                         f"--out/{RUNS_FILE}, mean +- std and win counts, no recording.")
     common(sp)
     seed(sp, unset=True)
-    sp.add_argument("--rrd", help="recording of the runs (default compare.rrd)")
+    sp.add_argument("--rrd", help="recording of the runs (default compare.rrd in the user cache folder, "
+                    "$XDG_CACHE_HOME/testbed or ~/.cache/testbed; its cache beside it)")
     sp.add_argument("--controllers", type=controllers_arg, default=list(DEFAULT_COMPARE),
                     help=f"comma-separated names or module:Class (default {','.join(DEFAULT_COMPARE)})")
     sp.add_argument("--seeds", help="robustness study over the plants of these seeds (model error and stiffness "
@@ -48,8 +50,8 @@ def add(sub: argparse._SubParsersAction) -> None:
                     "(robots from stage 1, model error, joint stiffness, damping ratio), every controller on each; "
                     "prints each controller's ratio to PID per axis with a 90 %% interval next to the thesis's and a "
                     "verdict per axis, a campaign into --out (default: none)")
-    sp.add_argument("--out", help="campaign folder for --seeds / --ensemble (default out/compare-seeds, "
-                    "out/compare-ensemble)")
+    sp.add_argument("--out", help="campaign folder for --seeds / --ensemble (default compare-seeds, "
+                    "compare-ensemble in the user cache folder)")
     sp.add_argument("--allow-failures", action="store_true",
                     help="--ensemble: summarize the members that finished when some runs fail (default off: a failed "
                     "run exits non-zero, naming the count and the first error)")
@@ -75,6 +77,7 @@ def add(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     from pathlib import Path
 
+    from testbed.cache import user_cache_dir
     from testbed.cli.simulate import study_options
     from testbed.defaults import DEFAULT_SEED
     from testbed.errors import ConfigError
@@ -91,7 +94,9 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
                           "their campaign's finished runs in --out")
     if args.rrd == "":
         raise ConfigError("--rrd: empty path")
-    if (args.seeds is not None or args.ensemble is not None) and args.duration != "thesis":
+    from testbed.defaults import DEFAULT_DURATION
+
+    if (args.seeds is not None or args.ensemble is not None) and args.duration != DEFAULT_DURATION:
         raise ConfigError("--duration sets the single-plant comparison's plan; campaigns run the default study")
     if args.ensemble is not None:
         from testbed import campaign
@@ -103,7 +108,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
                               "--path and --plan")
         if fields:
             raise ConfigError("--ensemble draws the plants itself: drop --plant")
-        out = args.out or "out/compare-ensemble"
+        out = args.out or str(user_cache_dir() / "compare-ensemble")
         campaign.check_out(Path(out))
         data, human = ensemble.ensemble(model_of(args), args.ensemble, args.controllers, out, args.backend, args.jobs,
                                         args.address, options, args.reference, args.time_budget,
@@ -118,7 +123,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         if args.path_file or args.plan_file:
             raise ConfigError("--seeds runs on the default path and plan; drop --path and --plan")
         seeds = campaign.parse_seeds(args.seeds)
-        out = args.out or "out/compare-seeds"
+        out = args.out or str(user_cache_dir() / "compare-seeds")
         campaign.check_out(Path(out))
         data, human = compare.robustness(model_of(args), seeds, args.jobs, args.controllers, out, args.backend,
                                          args.address, options, args.reference, fields, args.time_budget)
@@ -129,8 +134,11 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
             c = Path(args.cache)
             if c.exists() and not c.is_dir():
                 raise ConfigError(f"--cache {c} exists and is not a directory")
-        rrd = args.rrd or "compare.rrd"
-        cache = None if args.no_cache else args.cache or str(Path(rrd).parent / CACHE_DIR)
+        if args.rrd is None:
+            user_cache_dir().mkdir(parents=True, exist_ok=True)
+        rrd = args.rrd or str(user_cache_dir() / "compare.rrd")
+        cache = None if args.no_cache else args.cache or str(
+            (Path(rrd).parent if args.rrd else user_cache_dir()) / CACHE_DIR)
         data, human = compare.compare(model_of(args), DEFAULT_SEED if args.seed is None else args.seed,
                                       rrd, args.controllers, args.spawn, options,
                                       args.reference, fields, args.path_file, args.jobs,

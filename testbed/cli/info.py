@@ -12,8 +12,8 @@ def add(sub: argparse._SubParsersAction) -> None:
     sp = sub.add_parser("info", help="model facts",
                         description="Prints the model's facts: DOF, gear ratios, torque and speed limits, the joint "
                         "ranges, masses, home TCP, the natural modes (rotors locked), the springs' damping ratios, the "
-                        "model error's sizes and the physics step. --check-step also measures the step's accuracy "
-                        "rule (every RMS axis of every built-in controller within 1 %% of RK4 at 0.1 ms). Writes "
+                        "model error's factors and the physics step. --check-step also measures the step's accuracy "
+                        "rule (every RMS axis of every built-in controller within 1 % of RK4 at 0.1 ms). Writes "
                         "nothing.")
     common(sp)
     sp.add_argument("--check-step", action="store_true",

@@ -16,8 +16,12 @@ def add(sub: argparse._SubParsersAction) -> None:
         "speeds and, on grids coarser than 1200, the grid-error estimate. Writes the plan only with --out.")
     common(sp)
     planning(sp)
-    sp.add_argument("--no-speed-limits", action="store_true",
-                    help="let the plan exceed the model's rated joint speeds (default off: rated speeds enforced)")
+    speed = sp.add_mutually_exclusive_group()
+    speed.add_argument("--speed-limits", dest="speed_limits", action="store_true", default=None,
+                       help="keep the plan within the model's rated joint speeds")
+    speed.add_argument("--no-speed-limits", dest="speed_limits", action="store_false",
+                       help="let the plan exceed the model's rated joint speeds (default: the robot's study setting, "
+                       "robot.json speed_limits; the M-16iB's is off, as the thesis plans with torque limits alone)")
     sp.add_argument("--no-viscous", action="store_true",
                     help="drop viscous friction from the plan, as Verscheure et al. do (default on)")
     sp.add_argument("--no-coulomb", action="store_true", help="drop Coulomb friction from the plan (default on)")
@@ -81,7 +85,8 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
             elif value != default:
                 raise TestbedError(f"planner {args.variant!r} has no option {key!r} (--{key})")
     if builtin:
-        kw.update(viscous=not args.no_viscous, coulomb=not args.no_coulomb, speed_limits=not args.no_speed_limits)
+        speed = args.speed_limits if args.speed_limits is not None else robot_of(model_of(args)).defaults.speed_limits
+        kw.update(viscous=not args.no_viscous, coulomb=not args.no_coulomb, speed_limits=speed)
         if args.variant == "jerk":
             kw["lam"] = args.lam
     planner = planners.make(args.variant, **kw, **planner_constraints(args))  # config errors before any work
@@ -115,6 +120,6 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         f"max |tau|/tau_max  {plan.torque_ratio:.6f} (plan's model)"
         + (f", {data['full_model_torque_ratio']:.4f} (full model)" if "full_model_torque_ratio" in data else ""),
         f"max |dq|/max_speed {fmt(data['speed_ratio'], 4)} (1 kHz samples"
-        + ("; rated speeds not enforced)" if args.no_speed_limits else ", rated speeds enforced)"),
+        + (", rated speeds enforced)" if data.get("speed_limits", True) else "; rated speeds not enforced)"),
     ] + ([f"plan written to   {data['file']}"] if args.out else []))
     emit(args, data, human)

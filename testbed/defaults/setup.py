@@ -18,18 +18,19 @@ from testbed.errors import ConfigError
 from testbed.model.plant import Plant, PlantConfig
 from testbed.model.robot import Robot
 from testbed.path import JointPath, thesis_path
-from testbed.reference import FLEX_MARGIN, Plan, Reference
+from testbed.reference import FLEX_MARGIN, TS_DEFAULT, Plan, Reference
 
 DEFAULT_VARIANT = "jerk"
 DEFAULT_LAM = 0.02
 DEFAULT_N = 1200  # planner grid size (the planners' default, planners.convex.TimeOptimalConfig.n)
 DEFAULT_SEED = 0
 REFERENCES = ("rigid", "flexible")
+REFERENCE_ROWS = 4  # float64 arrays per joint and tick of a 1 kHz reference (q_d, dq_d, ddq_d, tau_d)
 SAVED_PLAN_TOL = 1e-6  # of the largest torque limit: a saved plan's torques against the robot's inverse dynamics
-# The default study runs the thesis's plan at the thesis's travel time: our model plans the jerk variant
-# 24 % faster (3.23 s against 4.238 s, Sec. 4.3), and the experiment of Tables 4.1 / 5.1 ran at 4.238 s
-# (see duration_of).
-DEFAULT_DURATION = "thesis"
+# The default study runs its plan as planned: on the M-16iB's path (its folder's shape, fitted to the thesis's
+# travel times by scenarios.path_fit) the jerk plan at lambda 0.02 comes out at the thesis's travel time
+# without a time scaling (issue 38). "thesis" (duration_of) stays an option: it stretches a faster plan.
+DEFAULT_DURATION = "planned"
 
 
 @lru_cache(maxsize=4)
@@ -53,11 +54,23 @@ def path_of(model: str | None, path_file: str | None = None) -> JointPath:
     robot = robot_of(model)
     if path_file is not None:
         return load_path(path_file, robot)
+    return default_path(robot)
+
+
+def default_path(robot: Robot) -> JointPath:
+    """The robot's own default path (``robot.defaults.path``): the thesis's path family of its folder's shape
+    (``path_shape``; the typed shape without one), or its folder's path file. Not cached (:func:`path_of` is)."""
+    from testbed.path.files import load_path
+    from testbed.path.shape import load_shape
+
     default = robot.defaults.path
     if default is None:
         raise ConfigError(f"robot {robot.path} has no default path (no robot.json beside it names one, and no rule "
                           "derives one): give --path FILE (joint or TCP waypoints)")
-    return thesis_path(robot) if default == "thesis" else load_path(default, robot)
+    if default != "thesis":
+        return load_path(default, robot)
+    shape = robot.defaults.path_shape
+    return thesis_path(robot, shape=None if shape is None else load_shape(shape))
 
 
 def path_name(robot: Robot, path_file: str | Path | None) -> str:
@@ -102,6 +115,13 @@ def duration_of(duration: float | str | None, variant: str, lam: float, path: st
         raise ConfigError(f"duration must be 'thesis', 'planned' or a travel time in s, got {duration!r}") from None
     if not (np.isfinite(t) and t > 0):
         raise ConfigError(f"duration must be a positive travel time in s, got {duration!r}")
+    from planners.config import MAX_TRAVEL_S
+
+    if t > MAX_TRAVEL_S:  # an answer before the work: the 1 kHz reference alone would need this much memory
+        n = 6 if robot is None else robot.n
+        gb = t / TS_DEFAULT * REFERENCE_ROWS * n * 8 / 1e9
+        raise ConfigError(f"duration {t:g} s needs about {gb:.1f} GB for its 1 kHz reference alone: over the "
+                          f"travel-time budget of {MAX_TRAVEL_S:g} s (planners.config.MAX_TRAVEL_S)")
     return t
 
 
@@ -123,7 +143,8 @@ def setup(model: str | Path | None = None, variant: str = DEFAULT_VARIANT, lam: 
     if plan_file is not None:
         return saved_setup(robot, plan_file, reference, duration)
     jp = path_of(key, None if path is None else str(path))
-    kw: dict[str, object] = {"n": n, "viscous": viscous, **planner_options}
+    kw: dict[str, object] = {"n": n, "viscous": viscous, "speed_limits": robot.defaults.speed_limits,
+                             **planner_options}
     if reference == "flexible":  # keep the flexible feedforward within the motor limits
         kw["tau_max"] = tuple((1.0 - FLEX_MARGIN) * robot.tau_max)
     if variant == "jerk":
@@ -136,10 +157,10 @@ def setup(model: str | Path | None = None, variant: str = DEFAULT_VARIANT, lam: 
         kw = {k: v for k, v in kw.items() if k in own or k == "constraints"}  # make() refuses constraints
     from testbed.errors import user_call
 
+    t_f = duration_of(duration, variant, lam, path, robot)  # refused before the planning where it must be
     planner = user_call(f"planner {variant!r}", "its set-up", planners.make, variant, **kw)
     plan = user_call(f"planner {variant!r}", "planning", planner.plan, jp, robot)
-    t_f = duration_of(duration, variant, lam, path, robot)
-    if t_f is not None and (duration != DEFAULT_DURATION or t_f > plan.t_f):
+    if t_f is not None and (duration != "thesis" or t_f > plan.t_f):  # "thesis" only ever slows a plan
         plan = plan.time_scaled(t_f, robot)
     return Setup(robot, jp, plan, plan.sample(robot, robot.defaults.servo_period, flexible=reference == "flexible"))
 
@@ -183,4 +204,10 @@ def default_plant(robot: Robot, seed: int = DEFAULT_SEED, **overrides: object) -
     """The default plant: flexible joints, the model error of ``seed`` (0: the identified one), 20-bit encoders,
     with the robot's own plant fields (``robot.defaults.plant``: the toy arms are rigid) and then ``overrides``
     (PlantConfig fields)."""
-    return Plant(robot, PlantConfig(seed=seed, **robot.defaults.plant), **overrides)
+    from dataclasses import replace
+
+    from testbed.model.plant import check_loop
+
+    cfg = replace(PlantConfig(seed=seed, **robot.defaults.plant), **overrides)
+    check_loop(robot, cfg, f"the plant of {robot.path}")
+    return Plant(robot, cfg)

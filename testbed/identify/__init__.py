@@ -38,35 +38,48 @@ from testbed.identify.params import YAW_NUMERIC, ModelParams, consistency, link_
 from testbed.identify.posterior import posterior_json, posterior_path
 from testbed.identify.prior import DEFAULT_PRIOR, Prior, load_prior
 from testbed.identify.stage1 import Stage1Result, combinations, fit_physical
-from testbed.identify.stage2 import DELTA_BOUNDS, PIDErrors, Stage2Result, fit_pid_row
+from testbed.identify.stage2 import (
+    FIT_RANGE,
+    SMOOTH_PLANT,
+    PIDErrors,
+    Stage2Result,
+    factor_names,
+    fit_pid_row,
+    prior_scales,
+)
 from testbed.model.robot import DEFAULT_MODEL, Robot
 from testbed.procs import pool, warm
 
-ROLES = {t: "fit" for t in TARGETS} | {"row_pid": "fit", "row_pid_xyz": "validation", "row_atv": "validation",
-                                        "row_pwa": "validation"}
+ROLES = {t: "fit" for t in TARGETS} | {"row_pid": "fit", "row_atv": "validation", "row_pwa": "validation"}
 DELTA_NAMES = ("delta_payload", "delta_links", "delta_friction")  # the model file's numerics of Delta's sizes
 
 
 def _plan(robot: Robot) -> Any:
-    """The default study's plan (jerk, lambda 0.02, N = 1200, rated speeds) of the thesis's path on ``robot``,
-    run at the default duration (the thesis's travel time, :func:`testbed.defaults.duration_of`)."""
+    """The default study's plan (jerk, lambda 0.02, N = 1200, the robot's own speed-limit setting) of its
+    default path on ``robot``, run at the default duration (:func:`testbed.defaults.duration_of`)."""
     import planners
     from testbed.defaults import DEFAULT_DURATION, DEFAULT_LAM, DEFAULT_N, DEFAULT_VARIANT, duration_of
-    from testbed.path import thesis_path
+    from testbed.defaults.setup import default_path
 
-    plan = planners.make(DEFAULT_VARIANT, lam=DEFAULT_LAM, n=DEFAULT_N).plan(thesis_path(robot), robot)
+    plan = planners.make(DEFAULT_VARIANT, lam=DEFAULT_LAM, n=DEFAULT_N,
+                         speed_limits=robot.defaults.speed_limits).plan(default_path(robot), robot)
     t_f = duration_of(DEFAULT_DURATION, DEFAULT_VARIANT, DEFAULT_LAM, None)
     return plan.time_scaled(t_f, robot) if t_f is not None and t_f > plan.t_f else plan
 
 
-def delta_numerics(s2: Stage2Result | None) -> dict[str, float]:
-    """The model file's numerics of ``Delta``: each size and its interval (zeros before stage 2)."""
+def delta_numerics(s2: Stage2Result | None, n: int) -> dict[str, Any]:
+    """The model file's numerics of ``Delta``: the payload's factor and the links' and friction's per joint (n),
+    each with its interval (zeros before stage 2)."""
     if s2 is None:
-        return {f"{nm}{sfx}": 0.0 for nm in DELTA_NAMES for sfx in ("", "_lo", "_hi")}
-    out: dict[str, float] = {}
-    for k, nm in enumerate(DELTA_NAMES):
-        out |= {nm: float(s2.delta[k]), f"{nm}_lo": float(s2.delta_interval[k, 0]),
-                f"{nm}_hi": float(s2.delta_interval[k, 1])}
+        return {f"{nm}{sfx}": (0.0 if nm == "delta_payload" else np.zeros(n)) for nm in DELTA_NAMES
+                for sfx in ("", "_lo", "_hi")}
+    parts = {"delta_payload": slice(0, 1), "delta_links": slice(1, n + 1), "delta_friction": slice(n + 1, 2 * n + 1)}
+    out: dict[str, Any] = {}
+    for nm, sl in parts.items():
+        one = nm == "delta_payload"
+        out |= {nm: float(s2.delta[sl][0]) if one else s2.delta[sl],
+                f"{nm}_lo": float(s2.delta_interval[sl, 0][0]) if one else s2.delta_interval[sl, 0],
+                f"{nm}_hi": float(s2.delta_interval[sl, 1][0]) if one else s2.delta_interval[sl, 1]}
     return out
 
 
@@ -82,7 +95,7 @@ def rows_report(robot: Robot, names: tuple[str, ...] = ("pid", "atv", "pwa"), se
         run = sim.run(default_plant(robot, seed), controllers.make(name, robot, ref), ref)
         r = metrics.rms(run)
         e = np.concatenate([r["rms_theta"], r["rms_xyz"]])
-        out[name] = {"rms": e, "ratio": e / thesis.fit_row(name)}
+        out[name] = {"rms": e, "ratio": e / thesis.TABLE_5_1.motor_side(name, robot.G)}
     return out
 
 
@@ -140,7 +153,10 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
     est = estimate_home(plan0, robot0, starts, executor=workers)
     t1a = time.perf_counter() - t0
     progress(f"stage 1a done in {t1a:.1f} s; stage 1b: the physical parameters closest to the prior ...")
-    s1 = fit_physical(mp, est, speed_profile(plan0, robot0, starts[0]))
+    from testbed.identify.posterior import rotor_floor
+
+    floor = dict(zip([f"theta{i + 1}.J_m" for i in range(robot.n)], rotor_floor(robot).tolist()))
+    s1 = fit_physical(mp, est, speed_profile(plan0, robot0, starts[0]), floor=floor)
     v1 = v0.copy()
     v1[mp.positions(s1.names)] = s1.value
     progress(f"stage 1b done in {s1.wall_s:.1f} s (status {s1.status}); stage 2: joint stiffness and model error "
@@ -154,7 +170,7 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
 
     def numerics(s2: Stage2Result | None, v: np.ndarray, K_lo: np.ndarray, K_hi: np.ndarray) -> dict[str, Any]:
         """The model's ``<custom>`` numbers: Delta's sizes, payload yaw, stiffness interval, damping ratio."""
-        return delta_numerics(s2) | {
+        return delta_numerics(s2, robot.n) | {
             YAW_NUMERIC: v[mp.index["payload.yaw"]], "stiffness_lo": K_lo, "stiffness_hi": K_hi,
             "damping_ratio": zeta, "damping_ratio_lo": prior.damping_ratio.lo,
             "damping_ratio_hi": prior.damping_ratio.hi}
@@ -164,8 +180,8 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
     errors = PIDErrors(xml1, lambda K: 2.0 * zeta * np.sqrt(np.asarray(K) * I1), jobs=jobs, like=path,
                        executor=workers)
     try:
-        s2 = fit_pid_row(errors, v1[kpos], lo, hi, progress, concurrent=jobs)
-        s2.profiles = stiffness_profiles(errors, s2.K, s2.delta, lo, hi)
+        s2 = fit_pid_row(errors, v1[kpos], lo, hi, robot.G, progress, concurrent=jobs)
+        s2.profiles = stiffness_profiles(errors, s2.K, s2.delta, lo, hi, robot.G)
     finally:
         errors.close()
     v2 = v1.copy()
@@ -188,10 +204,7 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
         if name == "pid":
             targets["row_pid"] = {"role": "fit", "error": float(np.max(np.abs(np.log(pid_ratio)))),
                                   "band": [float(pid_ratio.min()), float(pid_ratio.max())],
-                                  "ratio_seeds_mean": pid_ratio, "ratio_seed0": ratio[:-3]}
-            xyz = ratio[-3:]
-            targets["row_pid_xyz"] = {"role": "validation", "error": float(np.max(np.abs(np.log(xyz)))),
-                                      "band": [float(xyz.min()), float(xyz.max())], "ratio": xyz}
+                                  "ratio_seeds_mean": pid_ratio, "ratio_seed0": ratio}
         else:
             targets[f"row_{name}"] = {"role": "validation", "error": float(np.max(np.abs(np.log(ratio)))),
                                       "band": [float(ratio.min()), float(ratio.max())], "ratio": ratio}
@@ -207,12 +220,19 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
                    "of": len(s1.names), "at_bound": s1.at_bound, "profiles": s1.profiles},
         "stage2": {"status": s2.status, "iterations": s2.iterations, "evaluations": s2.evaluations,
                    "starts": [{"start": r.start, "K": r.K, "delta": r.delta, "converged": r.converged,
-                               "iterations": r.iterations, "residual": r.residual, "at_bound": r.at_bound}
+                               "iterations": r.iterations, "residual": r.residual, "at_bound": r.at_bound,
+                               "status": r.status, "cost": r.cost}
                               for r in s2.starts],
                    "spread": s2.spread, "K": s2.K, "interval": s2.interval, "ratio": s2.ratio,
-                   "profiles": s2.profiles, "rows": s2.rows},
-        "delta": {"names": list(DELTA_NAMES), "value": s2.delta, "interval": s2.delta_interval,
-                  "bounds": list(DELTA_BOUNDS), "starts": [r.delta for r in s2.starts]},
+                   "profiles": s2.profiles, "rows": s2.rows, "smooth_plant": dict(SMOOTH_PLANT),
+                   "identifiability": {"names": s2.names, "singular_values": s2.singular,
+                                       "directions": s2.directions,
+                                       "fixed": int(np.sum(s2.singular > 1.0))}},
+        "delta": {"names": factor_names(robot.n), "value": s2.delta, "interval": s2.delta_interval,
+                  "bounds": list(FIT_RANGE), "prior_scale": prior_scales(robot.n), "spread": s2.delta_spread,
+                  "starts": [r.delta for r in s2.starts],
+                  "at_bound": [nm for nm, v in zip(factor_names(robot.n), s2.delta)
+                               if v <= FIT_RANGE[0] + 1e-6 or v >= FIT_RANGE[1] - 1e-6]},
         "damping_ratio": {"value": zeta, "lo": prior.damping_ratio.lo, "hi": prior.damping_ratio.hi,
                                         "per_joint": robot2.damping_ratios()},
         "consistency": consistency(robot2, prior),
@@ -224,7 +244,7 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
 
 
 def stiffness_profiles(errors: PIDErrors, K: np.ndarray, delta: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                       points: int = 7) -> dict[str, list[tuple[float, float]]]:
+                       G: np.ndarray, points: int = 7) -> dict[str, list[tuple[float, float]]]:
     """The stage-2 cost ``0.5 |log ratio|^2`` (joint entries) along the log range of every stiffness within
     :data:`~testbed.identify.stage1.AT_BOUND` of a bound, the others and the model error held (a conditional
     profile): ``{"springI.K": [(K_i, cost), ...]}``, all runs in one batch."""
@@ -242,7 +262,7 @@ def stiffness_profiles(errors: PIDErrors, K: np.ndarray, delta: np.ndarray, lo: 
             k = K.copy()
             k[i] = np.exp(np.log(lo[i]) + u * (np.log(hi[i]) - np.log(lo[i])))
             Ks.append(k)
-    r = residual(errors(np.column_stack([np.array(Ks), np.tile(delta, (len(Ks), 1))])))
+    r = residual(errors(np.column_stack([np.array(Ks), np.tile(delta, (len(Ks), 1))])), G)
     cost = 0.5 * np.sum(r**2, axis=1)
     return {f"spring{i + 1}.K": [(float(Ks[a * points + j][i]), float(cost[a * points + j])) for j in range(points)]
             for a, i in enumerate(at)}

@@ -6,12 +6,12 @@ mean, covariance and bounds. An ensemble member is a robot drawn from it (a Gaus
 coordinates, truncated to the prior's bounds; the correlations keep the combinations the printed gains fix),
 written as a model file of its own so that every controller is synthesized on that member's rigid model.
 
-A draw is kept only where the thesis's own experiment could have run: its PID (printed ``K_V``, 1 kHz) was
-stable on the robot, and the sampled velocity loop of a rotor, which the spring decouples from its link at
-the loop's frequencies, is stable only for ``J_m > K_V Ts / 2`` (forward Euler: ``|1 - K_V Ts / J_m| < 1``).
-Measured before this rule (32 members): the 12 with ``J_m,1`` at or under 2.1e-4 kg m^2 (the bound: 2.13e-4)
-saturated PID on 2361-3205 of 4739 ticks with joint-1 errors of 0.14-1.2 rad, the 19 above it tracked like
-member 0. The stage-1 covariance does not know this (its rotor intervals reach 1.1e-4).
+A draw is kept only where the thesis's own experiment could have run: its PID (printed ``K_V``, 1 kHz, with the
+plant's computation delay) was stable on the robot, with the velocity loop's gain margin of
+:func:`testbed.model.servo_loop.rotor_floor` (stage 1 fits inside the same floor). Measured before this rule,
+without a delay (32 members): the 12 with ``J_m,1`` at or under 2.1e-4 kg m^2 (the bare bound ``K_V Ts / 2``:
+2.13e-4) saturated PID on 2361-3205 of 4739 ticks with joint-1 errors of 0.14-1.2 rad, the 19 above it tracked
+like member 0. The stage-1 covariance does not know the floor (its intervals reach below it).
 """
 
 from __future__ import annotations
@@ -65,22 +65,22 @@ def load(model: Path) -> dict[str, Any]:
     return d
 
 
-def rotor_floor(Ts: float | None = None) -> np.ndarray:
-    """The lightest rotor the thesis's PID is stable on, per joint, kg m^2: ``K_V Ts / 2`` (module doc)."""
-    from testbed.reference.reference import TS_DEFAULT
-    from testbed.thesis import K_V
+def rotor_floor(robot: Any) -> np.ndarray:
+    """The lightest rotor per joint (kg m^2) the robot's default PID is stable on with its default plant's delay,
+    at the velocity loop's gain margin (:func:`testbed.model.servo_loop.rotor_floor`)."""
+    from testbed.model import servo_loop
 
-    return 0.5 * np.asarray(K_V) * (TS_DEFAULT if Ts is None else Ts)
+    d = robot.defaults
+    return servo_loop.rotor_floor(d.K_V, d.servo_period, int(d.plant.get("delay", 0)))
 
 
-def draw(post: dict[str, Any], rng: np.random.Generator) -> np.ndarray:
+def draw(post: dict[str, Any], rng: np.random.Generator, floor: np.ndarray) -> np.ndarray:
     """One robot: the values of every prior parameter with the stage-1 ones drawn (see the module doc), redrawn
-    until every rotor is above :func:`rotor_floor`."""
+    until every rotor is above ``floor`` (n,) kg m^2 (:func:`rotor_floor`)."""
     s1 = post["stage1"]
     z, cov = np.asarray(s1["z"]), np.asarray(s1["cov"])
     w, V = np.linalg.eigh(0.5 * (cov + cov.T))
     pos = [post["parameters"].index(nm) for nm in s1["names"]]
-    floor = rotor_floor()
     rotors = [post["parameters"].index(f"theta{i + 1}.J_m") for i in range(len(floor))]
     for _ in range(MAX_TRIES):
         zk = z + V @ (np.sqrt(np.maximum(w, 0.0)) * rng.standard_normal(len(z)))
@@ -90,7 +90,7 @@ def draw(post: dict[str, Any], rng: np.random.Generator) -> np.ndarray:
         if np.all(values[rotors] > floor):
             return values
     raise ConfigError(f"no robot drawn from the posterior in {MAX_TRIES} tries has every rotor inertia above the "
-                      f"thesis's PID stability floor K_V Ts / 2 = {floor}")
+                      f"thesis's PID stability floor (testbed.model.servo_loop) {floor}")
 
 
 def write_member(model: Path, post: dict[str, Any], values: np.ndarray, target: Path) -> Path:

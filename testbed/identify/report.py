@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from testbed.identify.model_io import PROVENANCE_BEGIN, PROVENANCE_END
 
 
@@ -23,13 +25,13 @@ def human(res: dict[str, Any]) -> str:
         out.append(f"  {name:14s} {t['role']:10s} {t['error']:.3f} [{t['band'][0]:.3f}, {t['band'][1]:.3f}] "
                    f"best: {t['best_start']:22s} signs {t['sign_mismatches'] or 'ok'}")
     lab = "th1 th2 th3 th4 th5 th6 x y z".split()
-    out.append("closed-loop rows, ratio ours / thesis:  " + " ".join(f"{c:>6s}" for c in lab))
+    out.append("closed-loop rows, ratio ours / Table 5.1 (joints in rad at the joint): "
+               + " ".join(f"{c:>6s}" for c in lab))
     t = res["targets"]["row_pid"]
-    out.append("  PID (fit, stage 2's plant)           " + " ".join(f"{v:6.2f}" for v in t["ratio_seeds_mean"]))
-    out.append("  PID (default plant, seed 0)          " + " ".join(f"{v:6.2f}" for v in t["ratio_seed0"])
-               + " " + " ".join(f"{v:6.2f}" for v in res["targets"]["row_pid_xyz"]["ratio"]))
+    out.append("  PID (fit, stage 2's plant: exact encoders) " + " ".join(f"{v:6.2f}" for v in t["ratio_seeds_mean"]))
+    out.append("  PID (default plant, seed 0)                " + " ".join(f"{v:6.2f}" for v in t["ratio_seed0"]))
     for n in ("atv", "pwa"):
-        out.append(f"  {n.upper()} (validation, default plant)     " + " ".join(
+        out.append(f"  {n.upper()} (validation, default plant)           " + " ".join(
             f"{v:6.2f}" for v in res["targets"][f"row_{n}"]["ratio"]))
     h = res["home"]
     out.append("stage 1a, home quantities (value +- 90 % half-width), fits per start (status, evaluations):")
@@ -48,9 +50,21 @@ def human(res: dict[str, Any]) -> str:
     s2 = res["stage2"]
     out.append(f"stage 2: {s2['status']}, {s2['iterations']} evaluations over {len(s2['starts'])} starts; spread of "
                "the starts' log K: " + " ".join(f"{v:.3f}" for v in s2["spread"]))
+    for st in s2["starts"]:
+        out.append(f"  start: cost {st['cost']:.4g}, {st['iterations']} evaluations, "
+                   f"{'converged' if st['converged'] else 'not converged'} ({st['status']})")
     for i, (k, iv) in enumerate(zip(s2["K"], s2["interval"])):
         out.append(f"  spring{i + 1}.K {k:10.4g} Nm/rad [{iv[0]:.4g}, {iv[1]:.4g}]")
     out.append(delta_line(res))
+    idf = s2.get("identifiability")
+    if idf:
+        sv = np.asarray(idf["singular_values"])
+        out.append(f"identifiability: the nine entries fix {idf['fixed']} of {len(idf['names'])} combinations better "
+                   "than their priors (singular values of the prior-scaled Jacobian: "
+                   + " ".join(f"{v:.3g}" for v in sv) + "); the largest:")
+        for s, v in list(zip(sv, idf["directions"]))[:4]:
+            k = np.argsort(-np.abs(np.asarray(v)))[:3]
+            out.append(f"  sigma {s:8.3g}: " + ", ".join(f"{idf['names'][i]} {v[i]:+.2f}" for i in k))
     out.append("parameters at a bound (with their conditional profiles in the JSON): "
                + (", ".join(p["name"] for p in res["parameters"] if p["at_bound"]) or "none"))
     out.append("physical consistency: " + ("ok" if not res["consistency"] else "; ".join(res["consistency"])))
@@ -79,20 +93,21 @@ def provenance_table(res: dict[str, Any]) -> str:
     d = res["damping_ratio"]
     lines += ["", f"Spring damping: `D_k = 2 zeta sqrt(K I_link)` with zeta = {d['value']:.4g} (range "
               f"{d['lo']:.4g}..{d['hi']:.4g}, `models/m16ib/prior.json`). " + delta_line(res) + " (stage 2, "
-              "fitted with the stiffness to the PID row's joint entries; the default plant applies each with a "
-              "positive sign, a seed k >= 1 draws each in its interval with a random sign).",
+              "fitted with the stiffness to PID's whole row of Table 5.1; the default plant applies each as it is, a "
+              "seed k >= 1 draws each uniformly in its interval).",
               PROVENANCE_END]
     return "\n".join(lines)
 
 
 def delta_line(res: dict[str, Any]) -> str:
-    """Delta's sizes with their 90 % intervals, in words."""
+    """Delta's factors with their 90 % intervals and prior scales, in words."""
     dl = res["delta"]
-    words = {"delta_payload": "payload mass and inertia", "delta_links": "links' mass and inertia (density)",
-             "delta_friction": "friction"}
-    parts = [f"{words[nm]} {100 * v:.3g} % [{100 * a:.3g}, {100 * b:.3g}]"
-             for nm, v, (a, b) in zip(dl["names"], dl["value"], dl["interval"])]
-    return "Model error Delta (relative size, 90 % interval): " + ", ".join(parts)
+    scales = dl.get("prior_scale", [None] * len(dl["names"]))
+    parts = [f"{nm} {100 * v:+.3g} % [{100 * a:+.3g}, {100 * b:+.3g}]" + (f" (prior {100 * s:.0f} %)" if s else "")
+             for nm, v, (a, b), s in zip(dl["names"], dl["value"], dl["interval"], scales)]
+    bound = dl.get("at_bound") or []
+    return ("Model error Delta (signed relative factor, 90 % interval): " + ", ".join(parts)
+            + ("; at a bound: " + ", ".join(bound) if bound else ""))
 
 
 def jsonable_result(res: dict[str, Any]) -> dict[str, Any]:

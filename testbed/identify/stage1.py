@@ -101,13 +101,21 @@ class Stage1Result:
     z_hi: np.ndarray
 
 
-def fit_physical(mp: ModelParams, est: HomeEstimate, dtheta: np.ndarray, max_nfev: int = 60) -> Stage1Result:
+def fit_physical(mp: ModelParams, est: HomeEstimate, dtheta: np.ndarray, max_nfev: int = 60,
+                 floor: dict[str, float] | None = None) -> Stage1Result:
     """Fit the rigid model's parameters to the printed gains, through the effective home model of the
     model's home quantities (:func:`~testbed.identify.home.home_of`, :func:`~testbed.identify.home.predict`)
-    along the nominal start's speeds ``dtheta``, with ``est``'s target weights (see the module doc)."""
+    along the nominal start's speeds ``dtheta``, with ``est``'s target weights (see the module doc).
+    ``floor``: lower bounds that tighten the prior's (by name, physical units), such as the rotor inertias the
+    thesis's PID is stable on (:func:`testbed.identify.posterior.rotor_floor`)."""
     prior = mp.prior
     names = stage1_names(prior)
     sc = Scaling(prior, names)
+    for name, v in (floor or {}).items():
+        k = names.index(name)
+        sc.lo[k] = max(sc.lo[k], float(np.log(v) if sc.log[k] else v))
+        if sc.lo[k] >= sc.hi[k]:
+            raise TestbedError(f"stage 1b: the floor {v:g} of {name} is above its prior's upper bound")
     pos = mp.positions(names)
     full0 = prior.values()
     arm = prior.arm_mass

@@ -1,19 +1,26 @@
-"""Stage 2: the joint stiffnesses and the size of the model error from the PID row of Table 4.1.
+"""Stage 2: the joint stiffnesses and the model error ``Delta`` from the whole PID row of Table 5.1.
 
-The plant of stage 2 is the default plant: the synthesis model of stage 1 with its springs and the model
-error ``Delta`` (:class:`testbed.model.plant.Delta`: payload, arm density and friction, three relative
-sizes), the flexible plant with stiction and 20-bit encoders, on the default study's plan (the thesis's
-travel time). The unknowns are ``log K`` (n) and ``log`` of the three sizes; the residual is ``log`` of
-the PID RMS minus ``log`` of the printed row on the joint entries, plus a weak pull of ``log K`` towards
-the prior (:data:`REG`: nine unknowns for six numbers). The Cartesian entries are not fitted: joint
-compliance inside its cited range cannot reach them (``python -m scenarios.cartesian_floor``), and a fit
-that chased them would trade the joints away for a floor it cannot move; they are reported. The spring
-damping follows the cited damping ratio (:mod:`testbed.identify.params`), not fitted.
+The plant of stage 2 is the default plant (the synthesis model of stage 1 with its springs, the model error,
+the computation delay, stiction) on the default study's plan, with one change that makes the objective
+smooth: its runs read the encoders exactly (no quantization chatter; the answer is rerun on the full plant,
+20-bit encoders, and reported beside it). The data are the nine entries of PID's row, the joints in the
+thesis's unit (rad at the joint: :data:`testbed.thesis.JOINT_UNIT`, ``python -m scenarios.table_units``)
+and x y z; the residual is ``log`` of the simulated RMS minus ``log`` of the entry over :data:`SIGMA_ROW`.
 
-The objective is non-smooth at small steps (stiction, encoder quantization), so the method is bounded
-least squares with a finite-difference Jacobian of a fixed log-step (:data:`LOG_STEP`), from several
-starts; each start reports the optimizer's status (converged by its step or cost tolerance, or stopped at
-:data:`MAX_ITER` evaluations) and the starts' spread is reported.
+The unknowns are ``log K`` (n springs, free inside their cited range, a pull to the prior over :data:`LOG_K_SHARE`
+of its cited log range, as stage 1's priors) and the signed, percent-sized model error the thesis names for its
+joints 4-6 ("modeling errors and parameter uncertainty", Sec. 3.3.1): the payload's mass and inertia (one factor),
+each link's mass and inertia and each joint's viscous and Coulomb friction (one factor each per joint), each with a
+Gaussian prior about 0 of scale :data:`PRIOR_SCALE` (its reason there). The spring damping follows the cited damping
+ratio (:mod:`testbed.identify.params`), not fitted. ``K_I`` is not printed in the thesis: it stays at the rule
+(``K_I = 2 K_P``, ``testbed/model/defaults.py``), not fitted here.
+
+Bounded least squares (scipy's TRF) with a fixed-step finite-difference Jacobian (:data:`LOG_STEP` in
+``log K``, :data:`FACTOR_STEP` in a factor) from several starts; each start reports its status, and the
+answer is the converged start of least cost. The intervals (90 %) come from the Gauss-Newton covariance of
+the normalized residual at the answer (data and prior rows), widened to hold every converged start's answer.
+The singular values of the data rows' Jacobian (scaled by the prior) say which combinations the nine entries
+fix (above 1) and which stay at their prior.
 """
 
 from __future__ import annotations
@@ -31,23 +38,50 @@ import numpy as np
 from testbed import thesis
 from testbed.procs import pool
 
-LOG_STEP = 0.05  # finite-difference step in log K (a 5 % change: above the stiction/quantization roughness)
-DELTA_STEP = 1e-3  # finite-difference step of a size of Delta (0.1 %: measured to move joint 5's PID RMS by ~30 %)
-TOL = 0.02  # the step tolerance in log K, and the RMS change (2 %) behind the intervals
-TRUST = (0.5, 0.01)  # the stationarity test's trust region: log K (a factor 1.65), a size of Delta (1 %)
-FTOL = 1e-2  # converged when no trusted step lowers the cost by 1 %: the RMS by 0.5 %, below TOL
-MAX_ITER = 8  # residual evaluations of one start (each Jacobian costs n + 3 more runs, in one batch)
+LOG_STEP = 0.05  # finite-difference step in log K (a 5 % change)
+FACTOR_STEP = 0.01  # finite-difference step of a factor of Delta (1 %)
+XTOL = 1e-6  # scipy's step tolerance, relative to |x|
+FTOL = 1e-2  # relative cost change that ends a start (1 %: below what a 2 % RMS change of one entry moves)
+MAX_ITER = 15  # residual evaluations of one start (each Jacobian costs 3n + 2 more runs, in one batch)
 SEEDS = (0,)  # seed 0: the identified model error itself, no draw
-REG = 0.1  # weight of log(K / K_prior) beside the log RMS ratios (a factor e in K costs as a 10 % RMS change)
-DELTA_BOUNDS = (0.0, 0.3)  # sizes of Delta (relative), in linear coordinates: none up to 30 %
-DELTA_STARTS = (1e-3, 0.0, 3e-3, 3e-3, 0.0)  # per start: 0.1 % (the feedforward accuracy the PID row suggests),
-# none, and 0.3 %
-PROFILE = (0.0, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2)  # the sizes of a Delta profile (its interval)
+SIGMA_ROW = 0.10  # log scale of a PID entry's mismatch: the row is printed to one or two digits (0.0006..0.0089:
+# up to +-8 % rounding) and the path is a reconstruction; a 10 % RMS change counts as one standard deviation
+LOG_K_SHARE = 0.25  # the stiffness prior's scale: a quarter of each spring's cited log range (as stage 1's)
+TRUST = (0.25, 0.05)  # the stationarity test's trust region: log K, a factor of Delta
+# Prior scales of the model error (one standard deviation of the factor), with their reasons:
+PRIOR_SCALE = {
+    # weighed by the thesis (18.37 kg to four digits); its inertia from the L-shape's geometry: a few percent
+    "payload": 0.05,
+    # the links' masses and inertias are the round-1 estimate fitted to the printed gains at home (stage 1), which
+    # fix only some combinations: a scale of our choosing for what cables, motors and reducers add
+    "links": 0.20,
+    # an industrial joint's friction moves with its temperature and load torque (Bittencourt, Wernholt,
+    # Sander-Tavallaey, Brogardh, IROS 2010: an ABB robot's joint, where modelling both cut the friction model's
+    # error six-fold); the thesis gives neither, so the scale is wide: a scale of our choosing
+    "friction": 0.50,
+}
+FIT_RANGE = (-0.45, 1.4)  # each factor's bounds in the fit (inside PlantConfig's FACTOR_RANGE)
+SMOOTH_PLANT = (("encoder_bits", None),)  # the fit's runs: exact encoders (the module doc)
+def factor_names(n: int) -> list[str]:
+    """Names of the model error's factors in the fit's order: the payload, then per joint the links, then the
+    friction (``links1`` .. ``linksn``, ``friction1`` .. ``frictionn``)."""
+    return ["payload"] + [f"links{i + 1}" for i in range(n)] + [f"friction{i + 1}" for i in range(n)]
+
+
+def prior_scales(n: int) -> np.ndarray:
+    """:data:`PRIOR_SCALE` per factor, in :func:`factor_names`' order, (2n + 1,)."""
+    return np.array([PRIOR_SCALE["payload"]] + [PRIOR_SCALE["links"]] * n + [PRIOR_SCALE["friction"]] * n)
+
+
+def split(delta: np.ndarray, n: int) -> dict[str, float | tuple[float, ...]]:
+    """The PlantConfig fields of factors ``delta`` (2n + 1,) (:func:`factor_names`' order)."""
+    return {"payload_rel": float(delta[0]), "links_rel": tuple(float(v) for v in delta[1:n + 1]),
+            "friction_rel": tuple(float(v) for v in delta[n + 1:])}
 
 
 @dataclass
 class StartResult:
-    """One start of stage 2: where it began and ended (stiffness ``K``, sizes ``delta``), how, and its residuals."""
+    """One start of stage 2: where it began and ended (stiffness ``K``, factors ``delta``), how, its residuals."""
 
     start: np.ndarray
     K: np.ndarray
@@ -57,13 +91,15 @@ class StartResult:
     iterations: int
     evaluations: int
     jacobian: np.ndarray
-    rows: np.ndarray  # the nine RMS of the answer (rad, m)
-    delta: np.ndarray = field(default_factory=lambda: np.zeros(0))  # sizes of Delta (after the split)
+    rows: np.ndarray  # the nine RMS of the answer (rad motor side, m)
+    status: str = ""
+    cost: float = 0.0
+    delta: np.ndarray = field(default_factory=lambda: np.zeros(0))  # the factors of Delta (after the split)
 
 
 @dataclass
 class Stage2Result:
-    """The stiffnesses (Nm/rad) and model-error sizes, their intervals, and every start's report."""
+    """The stiffnesses (Nm/rad) and model-error factors, their intervals, and every start's report."""
 
     K: np.ndarray
     interval: np.ndarray
@@ -76,9 +112,13 @@ class Stage2Result:
     wall_s: float
     ratio: np.ndarray = field(default_factory=lambda: np.zeros(0))
     profiles: dict[str, list[tuple[float, float]]] = field(default_factory=dict)  # parameters at a bound
-    delta: np.ndarray = field(default_factory=lambda: np.zeros(0))  # sizes (payload, links, friction)
+    delta: np.ndarray = field(default_factory=lambda: np.zeros(0))  # factors (factor_names' order)
     delta_interval: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     rows: np.ndarray = field(default_factory=lambda: np.zeros(0))  # the nine RMS of the answer (rad, m)
+    singular: np.ndarray = field(default_factory=lambda: np.zeros(0))  # of the data rows' scaled Jacobian
+    directions: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # their right singular vectors
+    names: list[str] = field(default_factory=list)  # the unknowns: springI.K, then factor_names
+    delta_spread: np.ndarray = field(default_factory=lambda: np.zeros(0))  # half-range of the starts' factors
 
 
 class PIDErrors:
@@ -86,7 +126,7 @@ class PIDErrors:
     process pool).
 
     The stage-1 model is written to a temporary folder; one call evaluates a batch of candidates
-    ``(K (n), sizes (3))`` on every seed (one campaign), each run a row.
+    ``(K (n), factors (2n + 1))`` on every seed (one campaign), each run a row.
 
     Parameters
     ----------
@@ -94,20 +134,23 @@ class PIDErrors:
         MJCF text of the model after stage 1 (its widths already set).
     damping : callable
         ``K (n,) -> D_k (n,)``, the spring damping of a stiffness vector.
+    smooth : bool
+        Run the fit's plant (:data:`SMOOTH_PLANT`: exact encoders) instead of the default plant.
     executor : ProcessPoolExecutor, optional
         A pool to run on, the caller's (it stays open at :meth:`close`); default a pool of ``jobs`` workers.
     """
 
     def __init__(self, xml: str, damping: Callable[[np.ndarray], np.ndarray], seeds: Sequence[int] = SEEDS,
-                 jobs: int = 2, like: str | Path | None = None,
+                 jobs: int = 2, like: str | Path | None = None, smooth: bool = True,
                  executor: ProcessPoolExecutor | None = None) -> None:
         self.seeds = list(seeds)
         self.jobs = jobs
         self.damping = damping
+        self.smooth = smooth
         self.dir = tempfile.TemporaryDirectory(prefix="testbed-identify-")
         self.model = str(Path(self.dir.name) / "stage1.xml")
         Path(self.model).write_text(xml)
-        if like is not None:  # the runs use the robot's own gains and path (its robot.json)
+        if like is not None:  # the runs use the robot's own gains, path and plant (its robot.json)
             from testbed.model.defaults import copy_defaults
 
             copy_defaults(like, self.dir.name)
@@ -119,33 +162,34 @@ class PIDErrors:
 
         self.n = int(mujoco.MjModel.from_xml_string(xml).nu)  # joints: one motor each
 
-    def __call__(self, P: np.ndarray) -> np.ndarray:
-        """RMS errors (b, seeds, 9) of candidates ``P`` (b, n + 3): theta_1..n rad, x y z m (a diverged run:
-        1 rad, 1 m). Columns: the stiffness (Nm/rad), then the sizes of ``Delta`` (payload, links,
-        friction); a candidate of n columns has no model error."""
+    def __call__(self, P: np.ndarray, smooth: bool | None = None) -> np.ndarray:
+        """RMS errors (b, seeds, 9) of candidates ``P`` (b, 3n + 1): theta_1..n rad (motor side), x y z m (a
+        diverged run: 1 rad, 1 m). Columns: the stiffness (Nm/rad), then the factors of ``Delta``
+        (:func:`factor_names`); a candidate of n columns has no model error. ``smooth``: this call's plant
+        (default: the evaluator's)."""
         from testbed import campaign
         from testbed.identify.model_io import fmt
-        from testbed.model.plant import DELTA_FIELDS
 
+        n = self.n
+        smooth = self.smooth if smooth is None else smooth
         specs = []
         for row in np.atleast_2d(P):
-            # as the model file holds them: the runs are sensitive to the last bits of their inputs
-            # (stiction, encoder quantization), so the candidates' rounding noise must not reach them
+            # as the model file holds them: the candidates' last bits must not reach the runs
             row = np.array([float(fmt(v)) for v in row])
-            K, sizes = (row[: self.n], row[self.n:]) if len(row) > self.n else (row, None)
-            plant = (("joint_damping", tuple(float(fmt(v)) for v in self.damping(K))),
-                     ("joint_stiffness", tuple(float(v) for v in K)))
-            if sizes is None:
-                plant += (("perturb", False),)
-            else:
-                plant += tuple((f, float(v)) for f, v in zip(DELTA_FIELDS, sizes))
+            K, delta = (row[:n], row[n:]) if len(row) > n else (row, None)
+            plant: tuple[tuple[str, object], ...] = (
+                ("joint_damping", tuple(float(fmt(v)) for v in self.damping(K))),
+                ("joint_stiffness", tuple(float(v) for v in K)))
+            plant += (("perturb", False),) if delta is None else tuple(split(delta, n).items())
+            if smooth:
+                plant += SMOOTH_PLANT
             specs += [campaign.RunSpec(s, "pid", plant, (), "rigid", self.model) for s in self.seeds]
         # one campaign folder per calling thread: concurrent starts (fit_pid_row) never write one table together
         out = Path(self.dir.name) / f"runs-{threading.get_ident()}"
         res = campaign.run_campaign(specs, out, jobs=self.jobs, batch=1, progress=False, executor=self.pool)
         with self._lock:
             self.runs += len(specs)
-        cols = campaign.axes(self.n)
+        cols = campaign.axes(n)
         rows = np.array([[1.0] * len(cols) if r["error"] else [r[a] for a in cols] for r in res.rows])
         return rows.reshape(len(np.atleast_2d(P)), len(self.seeds), len(cols))
 
@@ -156,21 +200,26 @@ class PIDErrors:
         self.dir.cleanup()
 
 
-def residual(errors: np.ndarray) -> np.ndarray:
-    """Log ratio of the seeds' geometric-mean joint RMS to the thesis's PID row, (..., n)."""
-    target = np.log(thesis.fit_row("pid")[:-3])  # the joint entries (x, y, z last), as the model was fitted
-    return np.mean(np.log(errors[..., :-3]), axis=-2) - target
+def target(G: np.ndarray) -> np.ndarray:
+    """PID's row of Table 5.1 on the motor side (9,): the joint entries (rad at the joint) times ``G``, x y z m."""
+    return thesis.TABLE_5_1.motor_side("pid", np.asarray(G, float))
+
+
+def residual(errors: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """Log ratio of the seeds' geometric-mean RMS to PID's row (all nine entries), (..., 9)."""
+    return np.mean(np.log(errors), axis=-2) - np.log(target(G))
 
 
 def _solve(evaluate: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-           x_prior: np.ndarray, progress: Callable[[str], None], label: str) -> StartResult:
-    """One start: bounded least squares (scipy's TRF) on ``x = (log K, sizes of Delta)`` with a fixed-step
-    finite-difference Jacobian (:data:`LOG_STEP` in log K, :data:`DELTA_STEP` in a size; the perturbed runs
-    in one batch); the residual is the joint entries' log ratios and ``REG (log K - log K_prior)``."""
+           x_prior: np.ndarray, G: np.ndarray, progress: Callable[[str], None], label: str) -> StartResult:
+    sigma_log_k = LOG_K_SHARE * (hi[:len(G)] - lo[:len(G)])
+    """One start: bounded least squares (scipy's TRF) on ``x = (log K, factors of Delta)`` with a fixed-step
+    finite-difference Jacobian (the perturbed runs in one batch); the residual is the nine entries' log ratios
+    over :data:`SIGMA_ROW`, then the priors' rows (:func:`prior_rows`)."""
     from scipy.optimize import least_squares
 
-    n = len(x_prior)
-    steps = np.r_[np.full(n, LOG_STEP), np.full(len(x0) - n, DELTA_STEP)]
+    n = len(G)
+    steps = np.r_[np.full(n, LOG_STEP), np.full(len(x0) - n, FACTOR_STEP)]
     evals = 0
     cache: dict[bytes, np.ndarray] = {}
     rows: dict[bytes, np.ndarray] = {}
@@ -181,13 +230,13 @@ def _solve(evaluate: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lo: np.
         if todo:
             evals += len(todo)
             e = evaluate(np.array([params(x, n) for x in todo]))
-            for x, r, row in zip(todo, residual(e), np.exp(np.mean(np.log(e), axis=-2))):
-                cache[x.tobytes()], rows[x.tobytes()] = r, row
-        return np.array([np.concatenate([cache[x.tobytes()], REG * (x[:n] - x_prior)]) for x in X])
+            for x, r, row in zip(todo, residual(e, G), np.exp(np.mean(np.log(e), axis=-2))):
+                cache[x.tobytes()], rows[x.tobytes()] = r / SIGMA_ROW, row
+        return np.array([np.concatenate([cache[x.tobytes()], prior_rows(x, x_prior, sigma_log_k)]) for x in X])
 
     def fun(x: np.ndarray) -> np.ndarray:
         r = f(x[None])[0]
-        progress(f"  stage 2, {label}: {evals} runs, max |log ratio| {np.abs(r[:-n]).max():.3f}")
+        progress(f"  stage 2, {label}: {evals} runs, max |log ratio| {SIGMA_ROW * np.abs(r[:9]).max():.3f}")
         return r
 
     def jac(x: np.ndarray) -> np.ndarray:
@@ -195,32 +244,37 @@ def _solve(evaluate: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lo: np.
         F = f(np.vstack([x[None], x[None] + np.diag(h)]))
         return (F[1:] - F[0]).T / h[None, :]
 
-    x = np.clip(x0, lo + 1e-12, hi - 1e-9)
+    x = np.clip(x0, lo + 1e-9, hi - 1e-9)
+    # xtol compares a step with |x| (log K is about 14 in every coordinate): a small one, so that the cost
+    # decides when a start has finished, not the size of the stiffness
     sol = least_squares(fun, x, jac=jac, bounds=(lo, hi), method="trf", max_nfev=MAX_ITER,
-                        xtol=TOL / 4, ftol=FTOL, x_scale=steps)
+                        xtol=XTOL, ftol=FTOL, x_scale=steps)
     fx = f(sol.x[None])[0]
     J = jac(sol.x)
     pressing = ((sol.x <= lo + 1e-6 * steps) & (sol.grad > 0)) | ((sol.x >= hi - 1e-6 * steps) & (sol.grad < 0))
     trust = np.r_[np.full(n, TRUST[0]), np.full(len(x0) - n, TRUST[1])]
     ok = bool(sol.status > 0) or stationary(fx, J, sol.x, lo, hi, trust)
     return StartResult(params(x0, n), params(sol.x, n), fx, ok, [int(i) for i in np.flatnonzero(pressing)],
-                       int(sol.nfev), evals, J, rows[sol.x.tobytes()])
+                       int(sol.nfev), evals, J, rows[sol.x.tobytes()], str(sol.message), float(sol.cost))
+
+
+def prior_rows(x: np.ndarray, x_prior: np.ndarray, sigma_log_k: np.ndarray) -> np.ndarray:
+    """The priors' residual rows at ``x`` (the fit's coordinates): ``(log K - log K_prior) / sigma_log_k`` (n,),
+    then each factor over its :data:`PRIOR_SCALE`."""
+    n = len(x_prior)
+    return np.r_[(x[:n] - x_prior) / sigma_log_k, x[n:] / prior_scales(n)]
 
 
 def params(x: np.ndarray, n: int) -> np.ndarray:
-    """Physical candidate ``(K (n) Nm/rad, sizes (3))`` of the optimizer coordinates ``(log K, sizes)``."""
+    """Physical candidate ``(K (n) Nm/rad, factors (2n + 1))`` of the optimizer coordinates ``(log K, factors)``."""
     return np.r_[np.exp(x[:n]), x[n:]]
 
 
 def stationary(r: np.ndarray, J: np.ndarray, x: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                trust: np.ndarray) -> bool:
-    """Whether the local linear model promises no step worth taking: the best step inside the bounds and the
-    trust region ``trust`` (per coordinate, :data:`TRUST`) lowers ``0.5 |r|^2`` by under :data:`FTOL` of it.
-
-    The stopping test of a noisy objective: scipy's own tests compare successive costs, which the stiction
-    and encoder noise keep from settling, so a start that has reached the optimum can still run out of
-    evaluations; this asks the model at the answer instead (a first-order stationarity test with bounds).
-    """
+    """Whether the local linear model promises no step worth taking: the best Gauss-Newton step inside the bounds
+    and the trust region ``trust`` (per coordinate, :data:`TRUST`) lowers ``0.5 |r|^2`` by under :data:`FTOL` of
+    it (a start that ran out of evaluations at its optimum; scipy's own test compares successive costs)."""
     from scipy.optimize import lsq_linear
 
     step = lsq_linear(J, -r, bounds=(np.maximum(lo - x, -trust), np.minimum(hi - x, trust))).x
@@ -229,70 +283,57 @@ def stationary(r: np.ndarray, J: np.ndarray, x: np.ndarray, lo: np.ndarray, hi: 
 
 
 def fit_pid_row(evaluate: Callable[[np.ndarray], np.ndarray], K_prior: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                progress: Callable[[str], None] = print, n_starts: int = 5, concurrent: int = 1) -> Stage2Result:
-    """Stage 2 from ``n_starts`` starts: the stiffness at the prior, x2 and /2 and two mixed ones, the sizes of
-    ``Delta`` at :data:`DELTA_STARTS`.
+                G: np.ndarray, progress: Callable[[str], None] = print, n_starts: int = 5,
+                concurrent: int = 1) -> Stage2Result:
+    """Stage 2 from ``n_starts`` starts: the stiffness at the prior, x2 and /2 and two mixed ones; the factors
+    at 0, and at plus and minus half their prior scale (friction with links against it).
 
-    The answer is the converged start with the smallest residual. The stiffness interval is what a
-    :data:`TOL` change of the matched RMS allows (through the inverse Jacobian), widened to hold every
-    converged start's answer; each size of ``Delta`` gets its interval from a profile (:func:`delta_profile`),
-    widened likewise. ``concurrent``: starts solved at once (threads; ``evaluate`` must then be thread-safe,
-    as :class:`PIDErrors` is).
+    The answer is the converged start of least cost. The intervals (90 %) are the Gauss-Newton covariance's at
+    the answer, widened to hold every converged start's answer. ``concurrent``: starts solved at once (threads;
+    ``evaluate`` must then be thread-safe, as :class:`PIDErrors` is).
     """
     t0 = time.perf_counter()
     n = len(K_prior)
     xk = np.log(K_prior)
-    L = np.r_[np.log(lo), np.full(3, DELTA_BOUNDS[0])]
-    U = np.r_[np.log(hi), np.full(3, DELTA_BOUNDS[1])]
+    nf = 2 * n + 1
+    L = np.r_[np.log(lo), np.full(nf, FIT_RANGE[0])]
+    U = np.r_[np.log(hi), np.full(nf, FIT_RANGE[1])]
     alt = np.where(np.arange(n) % 2 == 0, 0.7, -0.7)
     ks = (xk, xk + 0.7, xk - 0.7, xk + alt, xk - alt)
-    starts = [np.r_[k, np.full(3, d)] for k, d in zip(ks, DELTA_STARTS)][:n_starts]
+    sc = prior_scales(n)
+    mixed = np.r_[sc[0], sc[1:n + 1], -sc[n + 1:]] / 2
+    ds = (np.zeros(nf), sc / 2, -sc / 2, mixed, -mixed)
+    starts = [np.r_[k, d] for k, d in zip(ks, ds)][:n_starts]
+
     def solve(k: int) -> StartResult:
-        return _solve(evaluate, np.clip(starts[k], L, U), L, U, xk, progress, f"start {k + 1}/{len(starts)}")
+        return _solve(evaluate, np.clip(starts[k], L, U), L, U, xk, G, progress, f"start {k + 1}/{len(starts)}")
 
     # the starts are independent: ``concurrent`` of them at once keep every worker of the evaluator's pool busy
-    # (a start alone leaves workers idle during its single-run steps); each start's numbers are the same
     with ThreadPoolExecutor(max_workers=max(1, concurrent)) as ex:
         results = list(ex.map(solve, range(len(starts))))
     conv = [r for r in results if r.converged] or results
-    best = min(conv, key=lambda r: np.linalg.norm(r.residual))
-    logs = np.log(np.array([r.K[:n] for r in conv]))
-    spread = 0.5 * (logs.max(0) - logs.min(0))
-    # what the tolerance allows: a TOL change of each matched log RMS through the inverse Jacobian, around
-    # the answer, widened to hold every converged start's answer (their spread is part of the uncertainty)
-    Jinv = np.linalg.pinv(best.jacobian[:-n])
-    half = TOL * np.sqrt(np.sum(Jinv**2, axis=1))[:n]
-    xb = np.log(best.K[:n])
-    interval = np.column_stack([np.exp(np.maximum(np.minimum(xb - half, logs.min(0)), L[:n])),
-                                np.exp(np.minimum(np.maximum(xb + half, logs.max(0)), U[:n]))])
+    best = min(conv, key=lambda r: r.cost)
+    xb = np.r_[np.log(best.K[:n]), best.K[n:]]
+    xs = np.array([np.r_[np.log(r.K[:n]), r.K[n:]] for r in conv])
+    J = best.jacobian
+    cov = np.linalg.pinv(J.T @ J)
+    half = 1.645 * np.sqrt(np.maximum(np.diag(cov), 0.0))
+    lo_x = np.maximum(np.minimum(xb - half, xs.min(0)), L)
+    hi_x = np.minimum(np.maximum(xb + half, xs.max(0)), U)
+    # identifiability: the data rows' Jacobian in units of each unknown's prior scale (a singular value above 1:
+    # the entries fix that combination better than its prior does)
+    scale = np.r_[LOG_K_SHARE * (U[:n] - L[:n]), sc]
+    _, sv, Vt = np.linalg.svd(J[:9] * scale[None, :], full_matrices=False)
     status = ("converged" if all(r.converged for r in results)
               else f"{sum(r.converged for r in results)} of {len(results)} starts converged")
-    d_iv = delta_profile(evaluate, best.K[:n], best.K[n:], np.array([r.K[n:] for r in conv]))
     for r in results:  # the answers split into their parts
         r.delta, r.K = r.K[n:], r.K[:n]
         r.start = r.start[:n]
-    ratio = np.exp(best.residual[:-n])
-    return Stage2Result(best.K, interval, best.residual[:-n], results, spread, status,
-                        sum(r.iterations for r in results), sum(r.evaluations for r in results),
-                        time.perf_counter() - t0, ratio, delta=best.delta, delta_interval=d_iv, rows=best.rows)
-
-
-def delta_profile(evaluate: Callable[[np.ndarray], np.ndarray], K: np.ndarray, delta: np.ndarray,
-                  answers: np.ndarray) -> np.ndarray:
-    """Each size's interval (3, 2): the sizes of :data:`PROFILE` (and the answer's) at which no joint entry's
-    log RMS moves by more than :data:`TOL` from the answer's, the other sizes and the stiffness held, widened
-    to hold every converged start's size (``answers``, (m, 3)). The Jacobian cannot give it: near a size of 0
-    the RMS is flat in it (quadratic), and a finite difference there measures the stiction noise."""
-    cands = []
-    for j in range(3):
-        for v in PROFILE:
-            d = delta.copy()
-            d[j] = v
-            cands.append(np.r_[K, d])
-    base = residual(evaluate(np.r_[K, delta][None]))[0]
-    r = residual(evaluate(np.array(cands))).reshape(3, len(PROFILE), -1)
-    out = np.zeros((3, 2))
-    for j in range(3):
-        ok = [v for v, rr in zip(PROFILE, r[j]) if np.max(np.abs(rr - base)) <= TOL] + [float(delta[j])]
-        out[j] = [min(min(ok), answers[:, j].min()), max(max(ok), answers[:, j].max())]
-    return out
+    spread = 0.5 * (xs.max(0) - xs.min(0))
+    return Stage2Result(best.K, np.column_stack([np.exp(lo_x[:n]), np.exp(hi_x[:n])]), best.residual[:9] * SIGMA_ROW,
+                        results, spread[:n], status, sum(r.iterations for r in results),
+                        sum(r.evaluations for r in results), time.perf_counter() - t0,
+                        np.exp(best.residual[:9] * SIGMA_ROW), delta=best.delta,
+                        delta_interval=np.column_stack([lo_x[n:], hi_x[n:]]), rows=best.rows, singular=sv,
+                        directions=Vt, names=[f"spring{i + 1}.K" for i in range(n)] + factor_names(n),
+                        delta_spread=spread[n:])

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from testbed.errors import ModelError
+from testbed.model.model_error import FACTOR_RANGE
 
 MASS_MAX = 1e5  # kg: a heavier body is a unit error (the M-16iB's moving arm is about 200 kg)
 NON_NUMERIC = {"name", "joint", "site", "objname", "objtype", "type", "model", "angle", "autolimits", "integrator",
@@ -73,27 +74,31 @@ def check_values(path: Path) -> None:
     _check_numerics(path, {e.get("name", ""): _numbers(e, "data") or [] for e in root.iter("numeric")})
 
 
-# the identification's numerics: (name, lowest, upper bound excluded or None); lo/hi pairs are checked too
-BOUNDED_NUMERICS = (("delta_payload", 0.0, 1.0), ("delta_links", 0.0, 1.0), ("delta_friction", 0.0, 1.0),
-                    ("damping_ratio", 0.0, None), ("stiffness", 0.0, None))
+# the identification's numerics: (name, lowest, upper bound excluded or None, whether the lowest is allowed);
+# lo/hi pairs are checked too. Delta's factors: testbed.model.model_error.FACTOR_RANGE, open at both ends.
+_F_LO, _F_HI = FACTOR_RANGE
+BOUNDED_NUMERICS = (("delta_payload", _F_LO, _F_HI, False), ("delta_links", _F_LO, _F_HI, False),
+                    ("delta_friction", _F_LO, _F_HI, False), ("damping_ratio", 0.0, None, True),
+                    ("stiffness", 0.0, None, True))
 
 
 def _check_numerics(path: Path, num: dict[str, list[float]]) -> None:
-    """The ``<custom>`` numbers of the identification: model-error sizes in [0, 1) (a size of 1 is a 100 %
-    error), damping ratios and stiffness intervals non-negative, every ``_lo`` <= value <= ``_hi``."""
+    """The ``<custom>`` numbers of the identification: model-error factors inside ``FACTOR_RANGE`` (a factor of -1
+    is a 100 % error: no mass), damping ratios and stiffness intervals non-negative, every ``_lo`` <= value <=
+    ``_hi``."""
     def bad(name: str, v: list[float], why: str) -> ModelError:
         shown = v[0] if len(v) == 1 else v
         return ModelError(f"model {path}: <numeric name={name!r}> data={shown!r} {why}")
 
-    for base, low, high in BOUNDED_NUMERICS:
+    for base, low, high, closed in BOUNDED_NUMERICS:
         for name in (base, f"{base}_lo", f"{base}_hi"):
             v = num.get(name)
             if v is None:
                 continue
             if not v:
                 raise bad(name, v, "has no value")
-            if min(v) < low or (high is not None and max(v) >= high):
-                rng = f"[{low:g}, {high:g})" if high is not None else f">= {low:g}"
+            if (min(v) < low if closed else min(v) <= low) or (high is not None and max(v) >= high):
+                rng = (f"{'[' if closed else '('}{low:g}, {high:g})" if high is not None else f">= {low:g}")
                 raise bad(name, v, f"must lie in {rng}")
         lo, hi, v = num.get(f"{base}_lo"), num.get(f"{base}_hi"), num.get(base)
         if lo is not None and hi is not None:

@@ -43,7 +43,8 @@ RULE = "rule"
 THESIS = "thesis"  # a field's value typed in testbed/thesis.py (the M-16iB's)
 W_PID = 20.0  # rad/s, PID pole pair of the rule (the thesis's PD corners K_P / K_V: 10-23 rad/s)
 TS_RULE = 1e-3  # s, servo period of the rule
-FIELDS = ("servo_period", "K_P", "K_V", "K_I", "R_atv", "R_pwa", "qdd_max", "path", "comparison", "plant")
+FIELDS = ("servo_period", "K_P", "K_V", "K_I", "R_atv", "R_pwa", "qdd_max", "path", "path_shape", "speed_limits",
+          "comparison", "plant")
 VECTORS = ("K_P", "K_V", "K_I", "R_atv", "R_pwa", "qdd_max")
 COMPARISONS = ("thesis",)
 
@@ -65,6 +66,13 @@ class RobotDefaults:
     path : str or None
         ``"thesis"`` (the thesis's Cartesian path, :mod:`testbed.thesis`), a path file (absolute), or None
         (no default path: the user names one).
+    path_shape : str or None
+        With ``path = "thesis"``: the shape file (absolute) of the path family's scales
+        (:mod:`testbed.path.shape`), fitted to the thesis's travel times by ``scenarios.path_fit``; None: the
+        family's typed shape.
+    speed_limits : bool
+        Whether the default study's plan keeps the rated joint speeds (``planners`` ``speed_limits``). The
+        thesis plans with the torque limits alone (Sec. 2.5, 3.1, 3.2): the M-16iB's folder says false.
     comparison : str or None
         ``"thesis"`` where the robot has the thesis's published rows (Tables 4.1, 5.1), else None.
     plant : dict
@@ -84,6 +92,8 @@ class RobotDefaults:
     comparison: str | None
     source: dict[str, str]
     plant: dict[str, Any]
+    path_shape: str | None = None
+    speed_limits: bool = True
 
 
 def _home_inertia(robot: Robot) -> np.ndarray:
@@ -159,6 +169,7 @@ def load_defaults(robot: Robot) -> RobotDefaults:
 
             if key not in thesis.DEFAULTS:
                 raise ModelError(f"{where}: the thesis gives no {key} (give the value or 'rule')")
+            check_thesis(robot, where, key)
             src[key] = "testbed/thesis.py"
             return thesis.DEFAULTS[key]
         src[key] = RULE if (isinstance(v, str) and v == RULE) else str(file)
@@ -181,6 +192,8 @@ def load_defaults(robot: Robot) -> RobotDefaults:
         out[k] = bryson_rule(out["K_P"]) if vec[k] is None else _bryson(file, k, vec[k], n)
     out["qdd_max"] = qdd_rule(robot) if vec["qdd_max"] is None else _vector(file, "qdd_max", vec["qdd_max"], n)
     path = data.get("path")
+    if path == THESIS:
+        check_thesis(robot, where, "path")
     src["path"] = str(file) if path is not None else "none"
     if path is not None:
         if not isinstance(path, str) or not path:
@@ -190,7 +203,18 @@ def load_defaults(robot: Robot) -> RobotDefaults:
             if not p.is_file():
                 raise ModelError(f"{where}: path file {path!r} not found in {file.parent}")
             path = str(p)
+    shape = data.get("path_shape")
+    if shape is not None:
+        if path != THESIS or not isinstance(shape, str) or not (file.parent / shape).is_file():
+            raise ModelError(f"{where}: path_shape must name a shape file in {file.parent}, with path 'thesis'; got "
+                             f"{shape!r} (path {data.get('path')!r})")
+        shape = str((file.parent / shape).resolve())
+    speed = data.get("speed_limits", True)
+    if not isinstance(speed, bool):
+        raise ModelError(f"{where}: speed_limits must be true or false, got {speed!r}")
     comparison = data.get("comparison")
+    if comparison == THESIS:
+        check_thesis(robot, where, "comparison")
     if comparison is not None and comparison not in COMPARISONS:
         raise ModelError(f"{where}: comparison must be one of {COMPARISONS} or null, got {comparison!r}")
     src["comparison"] = str(file) if comparison is not None else "none"
@@ -198,7 +222,17 @@ def load_defaults(robot: Robot) -> RobotDefaults:
     if not isinstance(plant, dict):
         raise ModelError(f"{where}: plant must be an object of PlantConfig fields, got {plant!r}")
     return RobotDefaults(float(Ts), out["K_P"], out["K_V"], out["K_I"], out["R_atv"], out["R_pwa"],
-                         out["qdd_max"], path, comparison, src, dict(plant))
+                         out["qdd_max"], path, comparison, src, dict(plant), shape, speed)
+
+
+def check_thesis(robot: Robot, where: str, key: str) -> None:
+    """Refuse ``"thesis"`` for ``key`` unless the robot is the thesis's M-16iB (its torque limits,
+    :func:`testbed.thesis.is_thesis_robot`): the thesis's gains, path and tables belong to no other robot."""
+    from testbed import thesis
+
+    if not thesis.is_thesis_robot(robot.tau_max):
+        raise ModelError(f"{where}: {key} 'thesis' names the FANUC M-16iB's number (testbed/thesis.py), and this "
+                         "robot is not the thesis's (its torque limits are not Sec. 2.5's): give the value or 'rule'")
 
 
 def _bryson(file: Path, key: str, value: Any, n: int) -> np.ndarray:
@@ -218,8 +252,9 @@ def copy_defaults(model: str | Path, folder: str | Path) -> None:
     dest = Path(folder)
     dest.mkdir(parents=True, exist_ok=True)
     data = read_defaults(src)
-    path = data.get("path")
-    if isinstance(path, str) and path != THESIS and (src.parent / path).is_file():
-        (dest / Path(path).name).write_bytes((src.parent / path).read_bytes())
-        data["path"] = Path(path).name
+    for key in ("path", "path_shape"):
+        path = data.get(key)
+        if isinstance(path, str) and path != THESIS and (src.parent / path).is_file():
+            (dest / Path(path).name).write_bytes((src.parent / path).read_bytes())
+            data[key] = Path(path).name
     (dest / DEFAULTS_FILE).write_text(json.dumps(data, indent=2) + "\n")

@@ -3,15 +3,16 @@
 The default plant differs from the controllers' rigid model (the synthesis model ``theta_M``) by
 
 - joint compliance (the tendon springs of ``models/m16ib/m16ib.xml``),
-- the model error ``Delta`` (:class:`Delta`): a payload mass and inertia error, an arm density error
-  (the links' gravity and inertia torques together) and a friction error, each one relative number
-  whose size the identification fits to the thesis's PID row (stage 2), and
+- the model error ``Delta`` (:class:`Delta`): signed relative factors of the payload's mass and inertia
+  (one), of each link's mass and inertia (one per joint) and of each joint's viscous and Coulomb friction
+  (one per joint), which the identification fits to the thesis's PID row (stage 2),
+- a computation delay of ``delay`` ticks between the measurement and the torque it gives (the M-16iB's
+  folder: one, ``models/m16ib/robot.json``), and
 - encoder quantization, with velocity from encoder differences.
 
-Seed 0 is the identified plant: ``Delta`` at its identified sizes, the identified stiffness. A seed
-``k >= 1`` draws from the identification's intervals: each size uniform in its interval with a random
-sign (the PID row fixes a size, not a direction), each stiffness log-uniform in its interval with the
-spring damping at the same damping ratio.
+Seed 0 is the identified plant: ``Delta`` at its identified factors, the identified stiffness. A seed
+``k >= 1`` draws from the identification's intervals: each factor uniform in its (signed) interval, each
+stiffness log-uniform in its interval with the spring damping at the same damping ratio.
 
 ``PlantConfig(rigid=True, perturb=False, encoder_bits=None, velocity="exact")`` is the
 rigid, exactly-modelled variant: rotors removed, rotor inertia as link armature
@@ -29,6 +30,7 @@ import mujoco
 import numpy as np
 
 from testbed.errors import ConfigError, ModelError, TestbedError
+from testbed.model.model_error import DELTA_FIELDS, FACTOR_RANGE, check_factor  # noqa: F401 (re-exported)
 from testbed.model.robot import Robot
 
 
@@ -44,13 +46,14 @@ class PlantConfig:
         Apply the model error ``Delta`` (False: the plant is the synthesis model with its springs).
     seed : int
         Seed of the model error (0: the identified one).
-    payload_rel, links_rel, friction_rel : float or None
-        Sizes of the model error ``Delta`` (relative, in [0, 1)): payload mass and inertia, the links'
-        masses and inertias together (a density error: gravity and inertia torques of the arm), every
-        viscous and Coulomb friction coefficient together. ``None`` (default): the model's identified
-        ``delta_*`` numerics (``Robot.plant_defaults``). Seed 0 applies them with a positive sign; a seed
-        ``k >= 1`` draws each in the model's interval (``delta_*_lo``, ``delta_*_hi``; an explicit size
-        is its own interval) with a random sign.
+    payload_rel : float or None
+        Signed relative error of the payload's mass and inertia (its CoM kept), in :data:`FACTOR_RANGE`.
+    links_rel, friction_rel : float, tuple of float or None
+        Signed relative errors per joint (n values, or one for every joint), in :data:`FACTOR_RANGE`: link
+        ``i``'s mass and inertia (gravity and inertia torques), joint ``i``'s viscous and Coulomb friction
+        (link and rotor side). ``None`` (default): the model's identified ``delta_*`` numerics
+        (``Robot.plant_defaults``). Seed 0 applies them as they are; a seed ``k >= 1`` draws each factor
+        uniformly in the model's interval (``delta_*_lo``, ``delta_*_hi``; an explicit value is its own).
     draw_stiffness : bool
         Seeds ``k >= 1`` also draw the joint stiffness log-uniformly in the model's identified interval
         (``stiffness_lo``, ``stiffness_hi``), the spring damping following at the same damping ratio; a spring
@@ -61,7 +64,11 @@ class PlantConfig:
     velocity : {"difference", "exact"}
         Controller speed from encoder differences over one tick, or the true speed.
     delay : int
-        Ticks between computing a torque and applying it (0 or 1).
+        Ticks between the measurement and the torque computed from it being applied (0 or 1): the
+        computation delay of a digital servo that outputs at the next sample (Franklin, Powell & Workman,
+        Digital Control of Dynamic Systems, 3rd ed., 1998, Sec. 4.3.4). The M-16iB's folder sets 1 (the
+        thesis's xPC Target computes at 1 kHz and writes the amplifiers' commands); a delay the robot's
+        default velocity gains are unstable under is refused (:func:`testbed.model.servo_loop.check_delay`).
     joint_stiffness, joint_damping : tuple of float or None
         Spring stiffness (Nm/rad) and damping (Nm s/rad) per joint, replacing the model's
         before the model error (``None``: the model's; no stiffness draw then). Lets a campaign sweep them.
@@ -75,8 +82,8 @@ class PlantConfig:
     perturb: bool = True
     seed: int = 0
     payload_rel: float | None = None
-    links_rel: float | None = None
-    friction_rel: float | None = None
+    links_rel: float | tuple[float, ...] | None = None
+    friction_rel: float | tuple[float, ...] | None = None
     draw_stiffness: bool = True
     encoder_bits: int | None = 20
     velocity: str = "difference"
@@ -105,47 +112,52 @@ class PlantConfig:
             raise ConfigError(f"encoder_bits must lie in 8..40, got {self.encoder_bits!r}")
         for name in DELTA_FIELDS:
             v = getattr(self, name)
-            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float, np.floating))
-                                  or not (np.isfinite(v) and 0 <= v < 1)):
-                raise ConfigError(f"{name} must lie in [0, 1), got {v!r}")
-
-
-DELTA_FIELDS = ("payload_rel", "links_rel", "friction_rel")  # the model error's sizes (PlantConfig, model file)
+            if v is not None:
+                object.__setattr__(self, name, check_factor(name, v, scalar=name == "payload_rel"))
 
 
 @dataclass(frozen=True)
 class Delta:
-    """The model error of a plant: relative changes (signed) against the synthesis model.
+    """The model error of a plant: signed relative changes against the synthesis model.
 
     Attributes
     ----------
     payload : float
         Payload mass and inertia factor minus 1 (its CoM kept).
-    links : float
-        Common factor minus 1 of every link's mass and inertia (rotors excluded).
-    friction : float
-        Common factor minus 1 of every viscous and Coulomb friction coefficient (links and rotors).
+    links : ndarray, shape (n,)
+        Per link: mass and inertia factor minus 1 (rotors excluded).
+    friction : ndarray, shape (n,)
+        Per joint: viscous and Coulomb friction factor minus 1 (link and rotor side).
     stiffness : ndarray or None
         Joint stiffness factors (n,) (None: the model's stiffness).
     """
 
     payload: float = 0.0
-    links: float = 0.0
-    friction: float = 0.0
+    links: np.ndarray | float = 0.0
+    friction: np.ndarray | float = 0.0
     stiffness: np.ndarray | None = None
 
     @classmethod
     def draw(cls, robot: Robot, cfg: PlantConfig) -> Delta:
         """The model error of ``cfg``'s seed (see the module doc)."""
-        sizes = [getattr(cfg, f) for f in DELTA_FIELDS]
+        n = robot.n
+        for f in DELTA_FIELDS:
+            if f != "payload_rel" and np.ndim(getattr(cfg, f)) == 1 and len(getattr(cfg, f)) != n:
+                raise ConfigError(f"{f} needs one value or {n} (one per joint), got {len(getattr(cfg, f))}")
+        given = {f: np.broadcast_to(np.asarray(getattr(cfg, f), float), () if f == "payload_rel" else (n,))
+                 for f in DELTA_FIELDS}
         if cfg.seed == 0:
-            return cls(*sizes)
+            return cls(*(np.array(v) if np.ndim(v) else float(v) for v in given.values()))
         rng = np.random.default_rng(cfg.seed)
         iv = robot.delta_intervals
+        defaults = robot.plant_defaults
         out = []
-        for f, size in zip(DELTA_FIELDS, sizes):
-            lo, hi = iv[f] if robot.plant_defaults[f] == size else (size, size)
-            out.append(float(rng.choice((-1.0, 1.0)) * rng.uniform(lo, hi)))
+        for f in DELTA_FIELDS:
+            own = np.array_equal(np.asarray(defaults[f], float), given[f])
+            lo, hi = (np.broadcast_to(iv[f][0], given[f].shape), np.broadcast_to(iv[f][1], given[f].shape)) \
+                if own else (given[f], given[f])
+            v = rng.uniform(lo, hi)
+            out.append(float(v) if np.ndim(v) == 0 else np.asarray(v))
         K = robot.stiffness_interval
         f_k = None
         if cfg.draw_stiffness and cfg.joint_stiffness is None and not cfg.rigid and K is not None:
@@ -211,6 +223,15 @@ def check_plant_defaults(robot: Robot) -> None:
         raise ModelError(f"{where}: plant: {exc}") from None
 
 
+def check_loop(robot: Robot, cfg: PlantConfig, where: str) -> None:
+    """Refuse a plant whose delay makes a rotor's velocity loop unstable at the robot's default gains
+    (:func:`testbed.model.servo_loop.check_delay`; the rigid variant has no rotors of its own)."""
+    from testbed.model.servo_loop import check_delay
+
+    if not cfg.rigid:
+        check_delay(cfg.delay, robot.J_m, robot.defaults.K_V, robot.defaults.servo_period, where)
+
+
 class Plant:
     """A MuJoCo plant with motor-side torque input and encoder output.
 
@@ -271,14 +292,17 @@ class Plant:
     def _apply(self, delta: Delta) -> None:
         """Change the model by ``delta``: payload, links, friction and (if drawn) the springs."""
         m = self.model
-        names = body_names(m, self.n)
-        for name, f in ((n_, 1 + delta.payload if n_ == "payload" else 1 + delta.links) for n_ in names):
+        links = np.broadcast_to(np.asarray(delta.links, float), (self.n,))
+        for name in body_names(m, self.n):
+            f = 1 + delta.payload if name == "payload" else 1 + links[int(name[4:]) - 1]  # "link<i>"
             b = m.body(name).id
             m.body_mass[b] *= f
             m.body_inertia[b] *= f
-        dofs = list(self.q_dof) + (list(self.theta_dof) if not self.config.rigid else [])
-        m.dof_damping[dofs] *= 1 + delta.friction
-        m.dof_frictionloss[dofs] *= 1 + delta.friction
+        fr = 1 + np.broadcast_to(np.asarray(delta.friction, float), (self.n,))
+        for dofs in (self.q_dof, None if self.config.rigid else self.theta_dof):
+            if dofs is not None:
+                m.dof_damping[dofs] *= fr
+                m.dof_frictionloss[dofs] *= fr
         if delta.stiffness is not None:
             # the damping ratio is kept: D = 2 zeta sqrt(K I) moves with sqrt(K)
             m.tendon_stiffness[: self.n] *= delta.stiffness

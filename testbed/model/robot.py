@@ -32,8 +32,8 @@ MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
 DEFAULT_ROBOT = "m16ib"
 DEFAULT_MODEL = MODELS_DIR / DEFAULT_ROBOT / f"{DEFAULT_ROBOT}.xml"
 
-# Model mismatch of the default plant: ``<numeric name="mismatch_<field>">`` in the MJCF,
-# these values where a model has none (the toy arms).
+# Model error of the default plant: ``<numeric name="delta_<part>">`` in the MJCF (the payload's one factor, the
+# links' and the friction's one per joint; 0 where a model has none: the toy arms).
 DELTA_NUMERICS = {"payload_rel": "delta_payload", "links_rel": "delta_links", "friction_rel": "delta_friction"}
 
 def _required(n: int) -> dict[str, list[str]]:
@@ -330,25 +330,36 @@ class Robot:
             return None
 
     @property
-    def plant_defaults(self) -> dict[str, float]:
-        """Sizes of the default plant's model error ``Delta`` (``payload_rel``, ``links_rel``,
-        ``friction_rel``), read from the model's ``delta_*`` numerics (0 where the model has none: a model
-        that was not identified is its own plant)."""
-        out = {}
+    def plant_defaults(self) -> dict[str, float | tuple[float, ...]]:
+        """The default plant's model error ``Delta``: ``payload_rel`` (one signed factor), ``links_rel`` and
+        ``friction_rel`` (one per joint, tuples of n), read from the model's ``delta_*`` numerics (a numeric of
+        one value holds for every joint; 0 where the model has none: a model that was not identified is its own
+        plant)."""
+        from testbed.model.model_error import check_factor
+
+        out: dict[str, float | tuple[float, ...]] = {}
         for key, name in DELTA_NUMERICS.items():
             v = self._numeric(name)
-            out[key] = 0.0 if v is None else float(v[0])
+            out[key] = check_factor(name, self._delta_value(key, 0.0 if v is None else v), key == "payload_rel",
+                                    where=f"{self.path} (numeric {name})")
         return out
 
+    def _delta_value(self, key: str, v: float | np.ndarray) -> float | tuple[float, ...]:
+        a = np.atleast_1d(np.asarray(v, float))
+        if key == "payload_rel":
+            return float(a[0])
+        return tuple(float(x) for x in np.broadcast_to(a, (self.n,)))
+
     @property
-    def delta_intervals(self) -> dict[str, tuple[float, float]]:
-        """The identified interval of each size of ``Delta`` (``delta_*_lo``, ``delta_*_hi``; the size itself
-        where the model has none)."""
+    def delta_intervals(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """The identified interval of each factor of ``Delta`` (``delta_*_lo``, ``delta_*_hi``; the factor
+        itself where the model has none): per key, its lower and upper bounds (shape () or (n,))."""
         out = {}
         for key, name in DELTA_NUMERICS.items():
             lo, hi = self._numeric(f"{name}_lo"), self._numeric(f"{name}_hi")
-            v = self.plant_defaults[key]
-            out[key] = (v if lo is None else float(lo[0]), v if hi is None else float(hi[0]))
+            v = np.asarray(self.plant_defaults[key], float)
+            out[key] = (v if lo is None else np.asarray(self._delta_value(key, lo)),
+                        v if hi is None else np.asarray(self._delta_value(key, hi)))
         return out
 
     @property

@@ -68,6 +68,9 @@ def model_of(name: str) -> Path:
     model = read_defaults(f / DEFAULTS_FILE).get("model", f"{f.name}.xml")
     if not isinstance(model, str) or not (f / model).is_file():
         raise ModelError(f"{f / DEFAULTS_FILE}: model {model!r} not found in {f}")
+    if (f / model).resolve().parent != f.resolve():  # its defaults would be the other folder's robot.json
+        raise ModelError(f"{f / DEFAULTS_FILE}: model {model!r} lies outside the folder {f}: a robot folder holds "
+                         "its own MJCF (copy the file in), so that its robot.json is the one its robot uses")
     return f / model
 
 

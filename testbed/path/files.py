@@ -116,6 +116,10 @@ def load_path(file: str | Path, robot: Robot) -> JointPath:
                 raise PathError(f"path file {p}: the header names {len(header)} columns, the rows have {q.shape[1]}")
             return load_tcp(p, robot, q[:, :3], q[:, 3:] if q.shape[1] == len(TCP_HEADERS[1]) else None)
     else:
+        with open(p, "rb") as fh:
+            if fh.read(4) != b"PK\x03\x04":  # an .npz is a zip archive of .npy arrays
+                raise PathError(f"path file {p} is not an .npz archive: a path file is a .csv table or an .npz "
+                                "with 'q' (joint waypoints) or 'p' (TCP waypoints)")
         try:
             with np.load(p, allow_pickle=False) as z:
                 arrays = {k: np.asarray(z[k], dtype=float) for k in z.files if k in ("q", "s", "p", "euler")}

@@ -223,7 +223,18 @@ class Plan:
         from testbed.path import JointPath
 
         data = read_npz(path, ("meta", "path_x", "path_c", *cls.ARRAYS), "plan")
-        meta = json.loads(str(data["meta"]))
+        for k in ("path_x", "path_c", *cls.ARRAYS):
+            if data[k].dtype.kind not in "fiu" or not np.all(np.isfinite(data[k])):
+                raise TrajectoryError(f"plan file {path}: field {k!r} holds non-finite or non-numeric values")
+        for k in ("s", "t"):
+            v = data[k]
+            if v.ndim != 1 or len(v) < 2 or v[0] < 0 or np.any(np.diff(v) <= 0):
+                raise TrajectoryError(f"plan file {path}: field {k!r} must start at 0 or later and increase "
+                                      f"strictly (got {v[:3].tolist()} ... {v[-1:].tolist()})")
+        try:
+            meta = json.loads(str(data["meta"]))
+        except ValueError:
+            raise TrajectoryError(f"plan file {path}: field 'meta' is not the JSON Plan.save() writes") from None
         mod, _, name = str(meta.pop("config_class")).partition(":")
         try:
             cfg_cls = getattr(importlib.import_module(mod), name)

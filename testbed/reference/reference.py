@@ -148,6 +148,12 @@ def read_npz(path: str | Path, keys: tuple[str, ...], what: str) -> dict[str, np
     p = Path(path)
     if not p.is_file():
         raise TrajectoryError(f"{what} file not found: {p}")
+    with open(p, "rb") as fh:
+        magic = fh.read(4)
+    if magic != b"PK\x03\x04":  # an .npz is a zip archive of .npy arrays
+        raise TrajectoryError(f"{p} is not a {what} file: a {what} file is the .npz archive that {what}.save() "
+                              f"writes ({'testbed plan --out FILE.npz' if what == 'plan' else 'numpy arrays'}), "
+                              "not a text, CSV or pickle file")
     try:
         with np.load(p, allow_pickle=False) as z:
             missing = [k for k in keys if k not in z.files]

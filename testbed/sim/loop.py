@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from testbed.errors import ConfigError, SimulationDiverged, TestbedError, TrajectoryError, user_code_error
+from testbed.errors import ConfigError, SimulationDiverged, TestbedError, TrajectoryError, user_call, user_code_error
 from testbed.model.mjutil import warning_count, warning_names
 from testbed.progress import end_line
 from testbed.progress import progress as progress_line
@@ -129,7 +129,9 @@ def run(plant: Plant, controller: Controller, reference: Reference, progress: bo
     name = getattr(controller, "name", type(controller).__name__)
     u_ff = np.array(getattr(controller, "u_ff", None) if getattr(controller, "u_ff", None) is not None
                     else reference.u_d, dtype=float)
-    controller.reset()  # a reused controller starts like a fresh one (integrators, regions, diagnostics)
+    # a reused controller starts like a fresh one (integrators, regions, diagnostics); a user's reset() that raises
+    # is reported in one line, as its __call__ is
+    user_call(f"controller {name!r}", "reset()", controller.reset)
     plant.reset(reference.theta_d[0])
     u_max = plant.robot.u_max
     u_prev = np.minimum(np.maximum(reference.u_d[0], -u_max), u_max)

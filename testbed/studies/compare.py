@@ -143,6 +143,17 @@ def verdict(ratios: dict[str, dict[str, list[float] | None]]) -> dict[str, dict[
     return out
 
 
+def shown_path(path: str | Path) -> str:
+    """``path`` as a table prints it: under the home folder as ``~/...`` (the same line on every machine)."""
+    p, home = Path(path).expanduser(), Path.home()
+    if not p.is_absolute():
+        return str(path)
+    try:
+        return "~/" + str(p.resolve().relative_to(home.resolve()))
+    except ValueError:
+        return str(path)
+
+
 def verdict_lines(v: dict[str, dict[str, Any]], where: str) -> list[str]:
     """The verdict in words, one line per controller."""
     lines = []
@@ -158,13 +169,23 @@ def gain_info(ctl: Any) -> dict[str, Any]:
     """Gain storage, sigma_max ranges and per-joint diagonal ratios to PID's K_P, K_V (eq. 5.27
     comparability, and the diagonal comparison it hides), from the controller's ``gains()``; empty
     for a controller that reports none."""
+    from testbed.errors import ConfigError, user_call
+
     robot = getattr(ctl, "robot", None)
     K_P, K_V = (robot.defaults.K_P, robot.defaults.K_V) if robot is not None else ((), ())
+    name = getattr(ctl, "name", type(ctl).__name__)
     try:
-        pos, vel = ctl.gains()
-    except NotImplementedError:
-        return {}
-    pos, vel = np.asarray(pos), np.asarray(vel)
+        pos, vel = user_call(f"controller {name!r}", "gains()", ctl.gains)
+    except Exception as exc:
+        if isinstance(exc.__cause__, NotImplementedError) or isinstance(exc, NotImplementedError):
+            return {}
+        raise
+    pos, vel = np.asarray(pos, dtype=float), np.asarray(vel, dtype=float)
+    n_j = len(K_P) if robot is None else robot.n
+    for what, g in (("position", pos), ("speed", vel)):
+        if g.ndim != 3 or g.shape[1:] != (n_j, n_j) or len(g) < 1 or not np.all(np.isfinite(g)):
+            raise ConfigError(f"controller {name!r}: gains() returned {what} gains of shape {g.shape}; expected "
+                              f"finite (m, {n_j}, {n_j}) matrices, one per stored gain")
     sp = np.linalg.svd(pos, compute_uv=False)[:, 0]
     sv = np.linalg.svd(vel, compute_uv=False)[:, 0]
     n = pos.shape[-1]
@@ -201,6 +222,9 @@ def comparability_table(results: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
+DEGRADED_SHARE = 0.05  # a scheduled controller on its PD fallback for more than this share of the ticks is not itself
+
+
 def table(results: dict[str, dict], title: str, thesis_rows: bool = True, G: np.ndarray | None = None) -> str:
     """Thesis Table 5.1 layout: rows controllers, columns theta_1..n, x y z (mm); the thesis's rows under them
     where ``thesis_rows``. With the gear ratios ``G`` (n,), the joint columns are our motor-side RMS over ``G``,
@@ -215,7 +239,8 @@ def table(results: dict[str, dict], title: str, thesis_rows: bool = True, G: np.
     for name, r in results.items():
         th = " ".join(f"{v:8.2e}" if G is not None else f"{v:7.4f}" for v in np.asarray(r["rms_theta"]) / per)
         xyz = " ".join(f"{1e3 * v:7.3f}" for v in r["rms_xyz"])
-        lines.append(f"{name:10s}  {th}   {xyz}")
+        mark = (f"   degraded: PD on {100 * r['fallback_fraction']:.0f} % of the ticks" if r.get("degraded") else "")
+        lines.append(f"{name:10s}  {th}   {xyz}{mark}")
     rows = [controllers.thesis_row(c) for c in results] if thesis_rows else []
     shown = list(dict.fromkeys(r for r in rows if r is not None))
     for name in shown:
@@ -248,6 +273,7 @@ def _result(st: Setup, ctl: Any, run: sim.Run) -> dict[str, Any]:
     if "fallback" in run.diagnostics:  # a scheduled controller: how the regions were used
         H = run.H
         res["fallback_fraction"] = float(run.diagnostics["fallback"][:H].mean())
+        res["degraded"] = bool(res["fallback_fraction"] > DEGRADED_SHARE)
         region = run.diagnostics["region"][:H]
         res["regions_visited"] = int(len(np.unique(region[region >= 0])))
     return res
@@ -337,7 +363,8 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
     if rrd:
         out = record.record(runs, st.robot.mj_model, rrd, labels=names, spawn=spawn)
         data["rrd"] = str(out)
-        lines.append(f"recording: {out}  (replay: rerun {out})")
+        shown = shown_path(out)
+        lines.append(f"recording: {shown}  (replay: rerun {shown})")
     if store is not None:
         store.flush()  # the study has finished: its new plan and syntheses go to the cache
     if ratios:

@@ -30,7 +30,8 @@ from testbed.defaults import log, robot_of
 from testbed.errors import ConfigError, TestbedError
 
 ENSEMBLE_SEED = 20261215  # the members' robots and damping ratios (Delta and the stiffness use each member's seed)
-HELD = 0.9  # the thesis's direction holds on an axis when it does on at least this fraction of the members
+HELD = 0.8  # a direction holds on an axis when the 95 % interval of its members' share clears this fraction
+Z95 = 1.959963984540054  # two-sided 95 % standard normal quantile (Wilson's score interval)
 EQUAL = 0.1  # a thesis ratio of exactly 1 (no direction): held when the member's ratio is within 1 +- this
 
 
@@ -62,11 +63,12 @@ def members(model: str | None, n: int, out: str | Path) -> list[dict[str, Any]]:
     if n == 1:
         return out_
     post = posterior.load(path)
+    floor = posterior.rotor_floor(r)
     folder = Path(out) / "members"
     folder.mkdir(parents=True, exist_ok=True)
     for k in range(1, n):
         rng = np.random.default_rng([ENSEMBLE_SEED, k])  # member k is the same whatever n
-        target = posterior.write_member(path, post, posterior.draw(post, rng), folder / f"member{k:04d}.xml")
+        target = posterior.write_member(path, post, posterior.draw(post, rng, floor), folder / f"member{k:04d}.xml")
         zeta = rng.uniform(z_lo, z_hi)
         D_k = Robot.load(target).drive.D_k
         out_.append({"seed": k, "model": str(target), "joint_damping": tuple(float(v) for v in D_k * zeta / z0)})
@@ -81,13 +83,48 @@ def thesis_ratio(name: str) -> np.ndarray | None:
     return np.array(thesis.TABLE_5_1[row]) / np.array(thesis.TABLE_5_1["pid"])
 
 
+def wilson(k: int | np.ndarray, n: int, z: float = Z95) -> tuple[np.ndarray, np.ndarray]:
+    """Wilson's score interval of a binomial share: ``k`` of ``n`` members, at the normal quantile ``z``.
+
+    Returns
+    -------
+    lo, hi : ndarray, shape of ``k``
+        The interval's bounds, in [0, 1].
+    """
+    if n < 1:
+        raise ConfigError(f"a share needs at least one member, got n = {n}")
+    k = np.asarray(k, float)
+    p, z2 = k / n, z * z
+    centre = (p + z2 / (2 * n)) / (1 + z2 / n)
+    half = z * np.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n)
+    return np.clip(centre - half, 0.0, 1.0), np.clip(centre + half, 0.0, 1.0)
+
+
+def members_needed(n: int) -> int | None:
+    """The fewest of ``n`` members whose share's Wilson interval clears :data:`HELD` (None: no count does)."""
+    k = np.arange(n + 1)
+    ok = np.flatnonzero(wilson(k, n)[0] >= HELD)
+    return int(ok[0]) if len(ok) else None
+
+
+def decide(k_better: np.ndarray, k_worse: np.ndarray, n: int) -> list[str]:
+    """Per axis ``better`` / ``worse`` where the Wilson interval of that side's count (of ``n``) lies wholly
+    at or above :data:`HELD`, else ``undecided``."""
+    lo_b, lo_w = wilson(k_better, n)[0], wilson(k_worse, n)[0]
+    return ["better" if b >= HELD else "worse" if w >= HELD else "undecided" for b, w in zip(lo_b, lo_w)]
+
+
 def verdict(ratios: np.ndarray, th: np.ndarray | None) -> dict[str, Any]:
-    """Per axis of members' ratios to PID ``ratios`` (N, 9): ``better`` or ``worse`` than PID where at least
-    :data:`HELD` of the members agree, ``undecided`` otherwise; the counts, and the thesis's side per axis."""
-    better, worse = (ratios < 1).mean(0), (ratios > 1).mean(0)
-    words = ["better" if b >= HELD else "worse" if w >= HELD else "undecided" for b, w in zip(better, worse)]
-    out: dict[str, Any] = {"axes": words, "share_better": better, **{w: words.count(w) for w in
-                                                                      ("better", "worse", "undecided")}}
+    """Per axis of members' ratios to PID ``ratios`` (N, 9): ``better`` or ``worse`` than PID where the 95 %
+    Wilson interval of the members' share on that side clears :data:`HELD` (:func:`decide`), ``undecided``
+    otherwise; the shares with their intervals, the counts, and the thesis's side per axis."""
+    N = len(ratios)
+    k_b, k_w = (ratios < 1).sum(0), (ratios > 1).sum(0)
+    words = decide(k_b, k_w, N)
+    lo, hi = wilson(k_b, N)
+    out: dict[str, Any] = {"axes": words, "share_better": k_b / N, "share_better_ci95": np.stack([lo, hi], 1),
+                           "members_needed": members_needed(N),
+                           **{w: words.count(w) for w in ("better", "worse", "undecided")}}
     if th is not None:
         out["thesis"] = ["better" if t < 1 else "worse" if t > 1 else "equal" for t in th]
         out["agrees_with_thesis"] = sum(a == b for a, b in zip(words, out["thesis"]))
@@ -105,23 +142,30 @@ def verdict_lines(v: dict[str, dict[str, Any]], members: int) -> list[str]:
         th = "" if "thesis" not in r else (f" (thesis: better on {r['thesis'].count('better')} of {of}; this agrees "
                                            f"with the thesis on {r['agrees_with_thesis']} of {of})")
         lines.append(f"Verdict over {members} members: {name} vs PID: {'; '.join(parts)}{th}.")
+    need = members_needed(members)
+    lines.append(f"(a verdict is decided where the 95 % Wilson interval of the members' share clears {HELD:.0%}: "
+                 + (f"at least {need} of {members} members on one side)" if need is not None else
+                    f"no count of {members} members does; more members are needed)"))
     return lines
 
 
-def held(ratios: np.ndarray, th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per axis: the fraction of members (rows of ``ratios``, (N, 9)) on the thesis's side of 1, and whether
-    it reaches :data:`HELD`."""
-    frac = np.where(th < 1, (ratios < 1).mean(0), np.where(th > 1, (ratios > 1).mean(0),
-                                                            (np.abs(ratios - 1) <= EQUAL).mean(0)))
-    return frac, frac >= HELD
+def held(ratios: np.ndarray, th: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per axis: the fraction of members (rows of ``ratios``, (N, 9)) on the thesis's side of 1, whether its
+    95 % Wilson interval clears :data:`HELD`, and that interval (9, 2)."""
+    side = np.where(th < 1, ratios < 1, np.where(th > 1, ratios > 1, np.abs(ratios - 1) <= EQUAL))
+    k = side.sum(0)
+    lo, hi = wilson(k, len(ratios))
+    return k / len(ratios), lo >= HELD, np.stack([lo, hi], 1)
 
 
 def ensemble(model: str | None, n: int, names: list[str], out: str, backend: str = "local", jobs: int = 2,
              address: str | None = None, options: dict[str, dict[str, Any]] | None = None,
              reference: str = "rigid", time_budget: float | None = None,
-             allow_failures: bool = False) -> tuple[dict[str, Any], str]:
+             allow_failures: bool = False, plant: dict[str, Any] | None = None) -> tuple[dict[str, Any], str]:
     """Run the ensemble (see the module doc); JSON ``{"ensemble": {...}}`` and the table. Refused before any
-    run when its estimated time is over ``time_budget`` s (:func:`testbed.campaign.check_budget`)."""
+    run when its estimated time is over ``time_budget`` s (:func:`testbed.campaign.check_budget`). ``plant``:
+    PlantConfig fields every member's plant takes (for example ``{"friction_rel": 0.0}``: no friction error; an
+    explicit factor is its own interval, so no member draws it)."""
     from testbed import campaign
 
     if "pid" not in names:
@@ -133,8 +177,8 @@ def ensemble(model: str | None, n: int, names: list[str], out: str, backend: str
         f"{jobs} jobs)")
     specs = []
     for f in fields:
-        plant = {k: v for k, v in f.items() if k not in ("seed", "model")}
-        grid = {k: [v] for k, v in plant.items()}
+        own = {k: v for k, v in f.items() if k not in ("seed", "model")} | dict(plant or {})
+        grid = {k: [v] for k, v in own.items()}
         specs += campaign.expand([f["seed"]], names, grid, options=options, reference=reference, model=f["model"])
     # one batch per member (its controllers in a row): the member's plan and reference are then made once, in
     # the worker that runs all of its controllers (a batch across two members plans one of them twice)
@@ -154,7 +198,7 @@ def ensemble(model: str | None, n: int, names: list[str], out: str, backend: str
                            "summarizes the members that finished")
     data: dict[str, Any] = {"n": n, "members": len(seeds), "failed": res.failed, "ratio_to_pid": {},
                             "thesis_direction_held": {}, "thesis_direction_fraction": {}, "thesis_side_share": {},
-                            "thesis_ratio": {}, "verdict": {}}
+                            "thesis_side_share_ci95": {}, "thesis_ratio": {}, "verdict": {}}
     lines = [f"Ensemble: {len(seeds)} of {n} members: robots drawn from stage 1's fit, each with its own plan and "
              "syntheses, on plants with the model error, stiffness and damping ratio drawn from stage 2's "
              "intervals; ratio to PID per axis, median [5 %, 95 %]:",
@@ -168,13 +212,16 @@ def ensemble(model: str | None, n: int, names: list[str], out: str, backend: str
         lines.append(f"{nm:11s} " + " ".join(f"{m:5.2f} [{a:4.2f}, {b:4.2f}]" for m, a, b in zip(med, lo, hi)))
         data["verdict"][nm] = verdict(R, th := thesis_ratio(nm))
         if th is not None:
-            frac, ok = held(R, th)
+            frac, ok, ci = held(R, th)
             data["thesis_direction_held"][nm] = ok
             data["thesis_direction_fraction"][nm] = frac
             data["thesis_side_share"][nm] = frac
+            data["thesis_side_share_ci95"][nm] = ci
             data["thesis_ratio"][nm] = th
             lines.append(f"{'  thesis':11s} " + " ".join(f"{t:5.2f} {'held' if o else 'not ':>4s} {f:4.0%}    "
                                                            for t, o, f in zip(th, ok, frac)))
-    lines.append(f"(held: the thesis's side of 1 on at least {HELD:.0%} of the members; campaign table {res.table})")
+            lines.append(f"{'  95 % CI':11s} " + " ".join(f"{'':7s}[{a:3.0%}, {b:3.0%}]" for a, b in ci))
+    lines.append(f"(held: the 95 % Wilson interval of the members' share on the thesis's side of 1 clears {HELD:.0%}; "
+                 f"campaign table {res.table})")
     lines += ["", *verdict_lines(data["verdict"], len(seeds))]
     return {"ensemble": data, **{k: v for k, v in res.json().items() if k != "rows"}}, "\n".join(lines)

@@ -72,8 +72,16 @@ def check_steps(candidates: list[tuple[str | None, float | None]], model: str | 
         got = res[len(names) * (c + 1): len(names) * (c + 2)]
         change = {}
         for n, g, r in zip(names, got, ref):
-            rel = np.abs(g - r) / np.abs(r)
-            change[n] = float(np.max(rel)) if np.all(np.isfinite(rel)) else float("inf")
+            if not (np.all(np.isfinite(g)) and np.all(np.isfinite(r))):
+                change[n] = float("inf")
+                continue
+            # an axis the robot does not move (a planar arm's z) has an RMS of 0 in both runs: no change; the
+            # others relative to themselves, floored at a millionth of their group's largest (joints, TCP)
+            nj = len(r) - 3
+            floor = np.r_[np.full(nj, 1e-6 * np.abs(r[:nj]).max()), np.full(3, 1e-6 * np.abs(r[nj:]).max())]
+            scale = np.maximum(np.abs(r), floor)
+            rel = np.where(scale > 0, np.abs(g - r) / np.where(scale > 0, scale, 1.0), 0.0)
+            change[n] = float(np.max(rel))
         largest = max(change.values())
         used_int = integrator or next(k for k, v in INTEGRATORS.items() if v == int(m.opt.integrator))
         out.append({"integrator": used_int, "timestep": float(timestep or m.opt.timestep),

@@ -111,7 +111,8 @@ CONSTANTS: dict[str, tuple[str, str] | None] = {
     "5e6": ("models/m16ib/prior.json", '"hi": 5000000.0'),
     "50": ("testbed/reference/flexible.py", "END_S = 0.05"),
     "500": ("scenarios/toys.py", "Q_pos=(500.0,)"),
-    "90": ("testbed/studies/ensemble.py", "HELD = 0.9"),
+    "90": ("testbed/identify/stage1.py", "sz = 1.645 * np.sqrt"),  # the 90 % intervals
+    "80": ("testbed/studies/ensemble.py", "HELD = 0.8"),
     "95": ("testbed/studies/ensemble.py", "np.percentile(R, 95"),
     "93": ("tests/test_testbed/test_robots.py", '("2dof", 93'),
     "260": ("tests/test_testbed/test_bad_input.py", ">= 260"),

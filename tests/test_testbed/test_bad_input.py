@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import re
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -114,6 +115,13 @@ ROBOT_FOLDERS = {
     "not-json": (lambda d, data: (d / "robot.json").write_text("{not json"), "cannot read robot defaults"),
     "not-object": (lambda d, data: (d / "robot.json").write_text("[1, 2]"), "must be a JSON object"),
     "thesis-field": (_set("K_I", "thesis"), "the thesis gives no K_I"),
+    # issue 41: "thesis" belongs to the thesis's robot only; a model elsewhere would read another folder's defaults
+    "thesis-gains": (_set("K_P", "thesis"), "K_P 'thesis' names the FANUC M-16iB's number"),
+    "thesis-comparison": (_set("comparison", "thesis"), "comparison 'thesis' names the FANUC M-16iB's number"),
+    "thesis-path": (_set("path", "thesis"), "path 'thesis' names the FANUC M-16iB's number"),
+    "model-elsewhere": (_set("model", str(ROOT / "models" / "toy_2dof" / "toy_2dof.xml")), "lies outside the folder"),
+    "plant-delay-negative": (_set("plant", {"delay": -1}), "delay must be 0 or 1 tick"),
+    "plant-mass-factor": (_set("plant", {"payload_rel": -1.0}), "payload_rel must be a number in (-0.5, 1.5)"),
 }
 for name, (_, needle) in ROBOT_FOLDERS.items():
     for cmd in (["info"], ["plan"], ["compare"]):
@@ -296,6 +304,12 @@ USER_CODE = {
     "nantorque": "import numpy as np\nfrom controllers.pid import PID\n\n\nclass C(PID):\n    def __call__(self, "
                  "k, theta, dtheta):\n        u = super().__call__(k, theta, dtheta)\n"
                  "        return u * np.nan if k >= 4 else u\n",
+    "raisesreset": "from controllers.pid import PID\n\n\nclass C(PID):\n    def reset(self):\n"
+                   "        raise ValueError('no reset')\n",
+    "sysexit": "from controllers.pid import PID\n\n\nclass C(PID):\n    def __init__(self, robot, reference, config):\n"
+               "        raise SystemExit(3)\n",
+    "badgains": "import numpy as np\nfrom controllers.pid import PID\n\n\nclass C(PID):\n    def gains(self):\n"
+                "        return np.zeros((1, 3, 3)), np.zeros((1, 3, 3))\n",
     "raisesplan": "from dataclasses import dataclass\n\nfrom planners import Planner\n\n\n@dataclass(frozen=True)\n"
                   "class Cfg:\n    n: int = 100\n\n\nclass P(Planner):\n    Config = Cfg\n    variant = 'p'\n\n"
                   "    def plan(self, path, robot):\n        raise KeyError('no plan')\n",
@@ -306,7 +320,30 @@ for cmd, prefix in ((["simulate", "--controller"], ""), (["compare", "--controll
                         ("raisestick", "raised in tick 3 (t = 0.003 s) in C.__call__: ZeroDivisionError: tick three"),
                         ("shape", "expected shape (6,)"), ("nantorque", "diverged at tick 4")):
         USER_CASES.append(([*cmd, prefix + "{py:" + mod + "}:C"], needle))
+for cmd, prefix in ((["simulate", "--controller"], ""), (["compare", "--controllers"], "pid,")):
+    USER_CASES += [([*cmd, prefix + "{py:raisesreset}:C"], "raised in reset() in C.reset: ValueError: no reset"),
+                   ([*cmd, prefix + "{py:sysexit}:C"], "raised in synthesis in C.__init__: SystemExit: 3")]
 USER_CASES += [
+    (["compare", "--controllers", "pid,{py:badgains}:C"], "gains() returned position gains of shape (1, 3, 3)"),
+    # issue 41: answers before the work, in the user's terms
+    (["plan", "--tcp-speed", "0.001"], "the TCP limit 0.001 m/s makes the plan at least"),
+    (["simulate", "--tcp-speed", "0.001"], "over the travel-time budget"),
+    (["plan", "--lam", "1e6"], "lambda 1e+06 is outside the range where the solver is accurate, [0, 10]"),
+    (["compare", "--lam", "50"], "lambda 50 is outside the range"),
+    (["simulate", "--duration", "1e6"], "duration 1e+06 s needs about"),
+    (["compare", "--duration", "1e5"], "for its 1 kHz reference alone"),
+    (["compare", "--controllers", "pid,,atv"], "empty controller name in 'pid,,atv'"),
+    (["compare", "--seeds", "1,1,1"], "seed 1 is given twice"),
+    (["compare", "--seeds", "-3-2"], "starts with a minus"),
+    (["campaign", "--controllers", "pid", "--seeds", "2,0-4", "--out", "{tmp}/c"], "seed 2 is given twice"),
+    (["simulate", "--plan", "{plan:negt}"], "field 't' must start at 0 or later and increase strictly"),
+    (["compare", "--plan", "{plan:negt}"], "field 't' must start at 0"),
+    (["simulate", "--plan", "{plan:nan}"], "field 'tau' holds non-finite"),
+    (["compare", "--plan", "{plan:nan}"], "field 'tau' holds non-finite"),
+    (["simulate", "--plan", "{plan:text}"], "is not a plan file: a plan file is the .npz archive"),
+    (["compare", "--plan", "{plan:csv}"], "is not a plan file"),
+    (["simulate", "--path", "{plan:text}"], "is not an .npz archive: a path file is"),
+    (["simulate", "--plan", "{plan:good}", "--path", "{path:one}"], "--path is not used"),
     (["plan", "--variant", "{py:raisesplan}:P"], "planner '"),
     (["simulate", "--variant", "{py:raisesplan}:P"], "raised in planning in P.plan: KeyError: 'no plan'"),
     (["simulate", "--variant", "time-optimal", "--lam", "0.5"], "--lam applies to the jerk variant only"),
@@ -324,7 +361,7 @@ USER_CASES += [
     (["campaign", "--controllers", "pid", "--seeds", "0-100000000", "--out", "{tmp}/c"], "more than 1000000"),
     (["compare", "--allow-failures"], "--allow-failures"),
 ]
-for name, value in (("delta_payload", "-0.1"), ("delta_links", "1"), ("delta_friction", "nan"),
+for name, value in (("delta_payload", "-0.7"), ("delta_links", "1.5"), ("delta_friction", "nan"),
                     ("delta_payload_lo", "0.9"), ("damping_ratio_lo", "-1"), ("stiffness_hi", "1 1 1 1 1 1")):
     USER_CASES.append((["info", "--model", "{numeric:" + name + "=" + value + "}"], name))
 
@@ -375,6 +412,27 @@ def _fill(tmp_path: Path, arg: str) -> str:
         ROBOT_FOLDERS[m.group(1)][0](d, data)
         return str(d)
 
+    def plan(m: re.Match) -> str:
+        """A plan file of the default robot (``good``), or one broken: ``negt`` (its times negated), ``nan`` (a NaN
+        torque), ``text`` / ``csv`` (not an archive at all)."""
+        f = inputs / f"{m.group(1)}.npz"
+        kind = m.group(1)
+        if kind == "text":
+            f.write_text("this is not a plan\n")
+        elif kind == "csv":
+            f.write_text("t,q1\n0,0\n0.1,0.1\n")
+        else:
+            good = _saved_plan()
+            with np.load(good, allow_pickle=False) as z:
+                arrays = {k: z[k] for k in z.files}
+            if kind == "negt":
+                arrays["t"] = -arrays["t"]
+            elif kind == "nan":
+                arrays["tau"] = arrays["tau"].copy()
+                arrays["tau"][len(arrays["tau"]) // 2, 0] = np.nan
+            np.savez(f, **arrays)
+        return str(f)
+
     def bare(m: re.Match) -> str:
         """A shipped robot's MJCF alone, without its folder's robot.json."""
         f = inputs / f"{m.group(1)}.xml"
@@ -386,9 +444,24 @@ def _fill(tmp_path: Path, arg: str) -> str:
     arg = re.sub(r"\{model:([\w-]+)\}", model, arg)
     arg = re.sub(r"\{robot:([\w-]+)\}", robot, arg)
     arg = re.sub(r"\{bare:([\w-]+)\}", bare, arg)
+    arg = re.sub(r"\{plan:(\w+)\}", plan, arg)
     arg = re.sub(r"\{path:(\w+)\}", path, arg)
     arg = re.sub(r"\{numeric:(\w+)=([^}]*)\}", numeric, arg)
     return re.sub(r"\{py:(\w+)\}", py, arg)
+
+
+@lru_cache(maxsize=1)
+def _saved_plan() -> Path:
+    """A small plan of the default study's robot and path, saved once per process (Plan.save)."""
+    import tempfile
+
+    from testbed.defaults import path_of, robot_of
+
+    robot = robot_of(None)
+    plan = planners.make("time-optimal", n=60, servo_period=None, grid_check=False).plan(path_of(None), robot)
+    f = Path(tempfile.mkdtemp(prefix="saved-plan-")) / "plan.npz"
+    plan.save(f)
+    return f
 
 
 SKIP = {".git", ".venv", "__pycache__", ".pytest_cache", ".ruff_cache"}
@@ -406,8 +479,8 @@ def _listing(d: Path) -> list[tuple[str, int]]:
     return sorted(out)
 
 
-def test_catalogue_has_at_least_260_cases():
-    assert len(CLI_CASES) + len(USER_CASES) + len(API_CASES) >= 260, len(CLI_CASES) + len(API_CASES)
+def test_catalogue_has_at_least_300_cases():
+    assert len(CLI_CASES) + len(USER_CASES) + len(API_CASES) >= 300, len(CLI_CASES) + len(API_CASES)
 
 
 @pytest.mark.parametrize("args, needle", USER_CASES, ids=[" ".join(a) for a, _ in USER_CASES])

@@ -29,21 +29,26 @@ def st():
 
 @pytest.mark.parametrize("name", ["pid", "atv", "pwa", "tvlqr"])
 def test_default_controllers_track_their_own_model(st, name):
-    """Must show 1: on the exact plant every default tracks within 0.25x the thesis's PID row.
+    """Must show 1: on the exact plant every default tracks within 0.25x the thesis's PID row (its joint
+    entries in rad at the joint, on the motor side times G).
 
-    (The thesis's literal ATV, ``atv-thesis``, is 2-61x there: its alpha answers the forward-Euler
+    (The thesis's literal ATV, ``atv-thesis``, is many times ATV there: its alpha answers the forward-Euler
     model's own error, README Findings.)"""
     ctl = controllers.make(name, st.robot, st.reference, velocity="exact")
     e = metrics.rms(sim.run(Plant(st.robot, EXACT), ctl, st.reference))["rms_theta"]
-    ratio = e / thesis.fit_row("pid")[:6]
+    ratio = e / thesis.TABLE_5_1.motor_side("pid", st.robot.G)[:6]
     print(name, ratio.round(3))
     assert np.all(ratio <= 0.25), ratio
 
 
 def test_thesis_atv_variant_carries_the_euler_artifact(st):
-    ctl = controllers.make("atv-thesis", st.robot, st.reference, velocity="exact")
-    e = metrics.rms(sim.run(Plant(st.robot, EXACT), ctl, st.reference))["rms_theta"]
-    assert np.max(e / thesis.fit_row("pid")[:6]) > 1.0
+    """On the exact plant, where the ZOH ATV tracks its own model, the literal variant's alpha (the forward-Euler
+    model's error) leaves a joint at several times ATV's error."""
+    runs = {}
+    for name in ("atv", "atv-thesis"):
+        ctl = controllers.make(name, st.robot, st.reference, velocity="exact")
+        runs[name] = metrics.rms(sim.run(Plant(st.robot, EXACT), ctl, st.reference))["rms_theta"]
+    assert np.max(runs["atv-thesis"] / runs["atv"]) > 3.0, runs
 
 
 def _feasible_reference(robot: Robot, H: int = 250, Ts: float = 1e-3) -> Reference:

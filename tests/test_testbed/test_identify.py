@@ -268,10 +268,11 @@ def _numbers(text: str) -> np.ndarray:
     return np.array([float(x) for x in re.findall(r"-?\d+\.?\d*(?:e[-+]?\d+)?", text)])
 
 
-ROUGH_NUMERICS = ("delta_payload", "delta_links", "delta_friction")  # stage 2's sizes of Delta (their intervals beside)
+ROUGH_NUMERICS = ("delta_payload", "delta_links", "delta_friction")  # stage 2's factors of Delta (intervals beside)
 ROUGH_INTERVALS = ("stiffness_lo", "stiffness_hi", *(f"{d}_{e}" for d in ROUGH_NUMERICS for e in ("lo", "hi")))
-REPRO_SHARE = 0.1  # a number of stage 2 (a rough objective: stiction, encoders) reproduces within this share of
-# its 90 % interval's half-width (issue 38: the shipped model moved by 100 % relative on another machine)
+REPRO_SHARE = 0.1  # a number of stage 2 (an optimizer's answer from finite differences of closed-loop runs)
+# reproduces within this share of its 90 % interval's half-width (issue 38: the shipped model moved by 100 %
+# relative on another machine)
 
 
 def _model_values(text: str) -> dict[tuple[str, str, str], np.ndarray]:
@@ -352,10 +353,9 @@ def test_stage2_reports_convergence_and_its_starts_agree_within_the_intervals(re
 
 @pytest.mark.slow
 def test_most_stage2_starts_converge_within_the_budget(result):
-    """A majority of stage 2's starts converges. Measured on two machines: 5 of 5 where the model was written, 3 of
-    5 on this stop's (the same code at 8c5e7e5 too): the objective is rough at small steps (stiction, 20-bit
-    encoders), so the count moves with the CPU's rounding; issue 39 makes the objective smooth and asks 4 of 5."""
-    assert sum(st["converged"] for st in result["stage2"]["starts"]) >= 3
+    """At least 4 of stage 2's 5 starts converge (issue 39): the fit's runs read exact encoders, so the objective is
+    smooth at the finite-difference steps and the count does not move with the CPU's rounding."""
+    assert sum(st["converged"] for st in result["stage2"]["starts"]) >= 4
 
 
 @pytest.mark.slow
@@ -407,7 +407,8 @@ def test_printed_gains_within_the_reported_band_of_the_model(result):
         assert tgt["band"][0] < 0.35, (t, tgt["band"])
     assert result["targets"]["pwa_kpos_1"]["band"][0] <= 0.10
     assert result["targets"]["pwa_kvel_1"]["band"][0] <= 0.10
-    assert all(result["targets"][r]["role"] == "validation" for r in ("row_atv", "row_pwa", "row_pid_xyz"))
+    assert all(result["targets"][r]["role"] == "validation" for r in ("row_atv", "row_pwa"))
+    assert result["targets"]["row_pid"]["role"] == "fit" and len(result["targets"]["row_pid"]["ratio_seed0"]) == 9
 
 
 def test_model_without_estimates_exits_2(tmp_path):

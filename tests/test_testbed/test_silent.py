@@ -112,6 +112,12 @@ def test_default_study_respects_the_rated_speeds(st):
     assert np.allclose(speed_ratio(st.plan, st.robot), ratio, rtol=1e-6, atol=1e-9)
 
 
+def _wilson_low(k: int, n: int) -> float:
+    from scipy.stats import binomtest
+
+    return binomtest(int(k), n).proportion_ci(method="wilson").low
+
+
 @pytest.mark.slow
 def test_ensemble_intervals_contain_the_default_plant(tmp_path):
     """``compare --ensemble 16``: member 0 is the default plant (its rows equal ``testbed compare``'s to the
@@ -135,11 +141,14 @@ def test_ensemble_intervals_contain_the_default_plant(tmp_path):
         total += len(ratio0)
     print("inside", inside, "of", total)
     assert inside >= 0.75 * total
-    # the verdict, recomputed from the campaign's rows: better / worse where 90 % of the members agree
+    # the verdict, recomputed from the campaign's rows: better / worse where the 95 % Wilson interval of the
+    # members' share clears the threshold (scipy's Wilson interval, an independent implementation)
+    from testbed.studies.ensemble import HELD
+
     for name in ("atv", "pwa"):
         by = {x["seed"]: x for x in rows if x["controller"] == name}
         pid = {x["seed"]: x for x in rows if x["controller"] == "pid"}
         R = np.array([[by[k][a] / pid[k][a] for a in C.axes(6)] for k in sorted(by)])
-        want = ["better" if b >= 0.9 else "worse" if w >= 0.9 else "undecided"
-                for b, w in zip((R < 1).mean(0), (R > 1).mean(0))]
+        lows = [(_wilson_low(b, len(R)), _wilson_low(w, len(R))) for b, w in zip((R < 1).sum(0), (R > 1).sum(0))]
+        want = ["better" if lb >= HELD else "worse" if lw >= HELD else "undecided" for lb, lw in lows]
         assert e["verdict"][name]["axes"] == want, (name, e["verdict"][name])

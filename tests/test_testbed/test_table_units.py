@@ -60,4 +60,3 @@ def test_motor_side_rows_follow_the_reading():
     v = thesis.TABLE_5_1.motor_side("pid", G)
     np.testing.assert_allclose(v[:6], np.array(thesis.TABLE_5_1["pid"][:6]) * G)
     np.testing.assert_allclose(v[6:], thesis.TABLE_5_1["pid"][6:])
-    np.testing.assert_allclose(thesis.fit_row("pid"), thesis.TABLE_5_1["pid"])  # the shipped fit's reading
