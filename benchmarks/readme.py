@@ -230,10 +230,20 @@ def identify_section() -> str:
               "starts; per start (converged, evaluations, K in Nm/rad):"]
     for k, st in enumerate(s2["starts"]):
         lines.append(f"- start {k + 1}: {'converged' if st['converged'] else 'not converged'} after "
-                     f"{st['iterations']} evaluations, K = " + ", ".join(f"{v:.3g}" for v in st["K"])
+                     f"{st['iterations']} evaluations ({st.get('status', '')}), "
+                     f"cost {st.get('cost', float('nan')):.4g}, K = " + ", ".join(f"{v:.3g}" for v in st["K"])
                      + ", Delta factors " + ", ".join(f"{v:+.3g}" for v in st["delta"])
                      + (f"; pressing on a bound: joint(s) {[i + 1 for i in st['at_bound']]}" if st["at_bound"] else ""))
-    at = [p["name"] for p in d["parameters"] if p["at_bound"]]
+    idf = s2.get("identifiability")
+    if idf:
+        lines += ["", f"Stage 2's identifiability: the nine entries fix {idf['fixed']} of {len(idf['names'])} "
+                  "combinations better than their priors (singular values of the prior-scaled data Jacobian: "
+                  + ", ".join(f"{v:.3g}" for v in idf["singular_values"]) + "); the largest, by their three heaviest "
+                  "parameters:"]
+        for sv, vec in list(zip(idf["singular_values"], idf["directions"]))[:idf["fixed"]]:
+            top = sorted(range(len(vec)), key=lambda i: -abs(vec[i]))[:3]
+            lines.append(f"- {sv:.3g}: " + ", ".join(f"`{idf['names'][i]}` {vec[i]:+.2f}" for i in top))
+    at = [p["name"] + (" (rotor floor)" if p.get("floor") else "") for p in d["parameters"] if p["at_bound"]]
     tm = d["timing"]
     lines += ["", "At a bound (within 1 % of its range, log range for positive quantities; each with its conditional "
               "profile in `testbed identify --json`): " + (", ".join(f"`{a}`" for a in at) or "none") + ".",

@@ -46,8 +46,9 @@ SOLVER_OPTIONS = {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9}
 
 def disturbance_bound(robot: Any, reference: Any) -> np.ndarray:
     """Per-joint bound ``w`` (n,) of the feedforward's error, motor-side Nm: the RMS over the reference of
-    the inertial and gravity torque times the largest mass size of the model error ``Delta`` (payload or
-    links, the upper end of its identified interval) plus the friction torque times its friction size
+    the inertial and gravity torque times the largest mass factor of the model error ``Delta`` (payload or
+    the joint's link, the larger end of its identified interval) plus the friction torque times the joint's
+    friction factor
     (``models/m16ib/README.md``)."""
     iv = robot.delta_intervals
     H = reference.H
@@ -56,8 +57,9 @@ def disturbance_bound(robot: Any, reference: Any) -> np.ndarray:
     fric = np.array([robot.rigid.friction(v) for v in dq]) / G
     rest = reference.u_d[:H] - fric
     rms = lambda a: np.sqrt(np.mean(a**2, axis=0))  # noqa: E731
-    mass = max(iv["payload_rel"][1], iv["links_rel"][1])
-    return mass * rms(rest) + iv["friction_rel"][1] * rms(fric)
+    size = {k: np.maximum(np.abs(lo), np.abs(hi)) for k, (lo, hi) in iv.items()}  # signed intervals: the larger end
+    mass = np.maximum(size["payload_rel"], size["links_rel"])  # per joint
+    return mass * rms(rest) + size["friction_rel"] * rms(fric)
 
 
 def hinf_norm(A: np.ndarray, Bw: np.ndarray, C: np.ndarray, D: np.ndarray | None = None,

@@ -7,7 +7,8 @@ and the links; friction set to 0). PID has integral action, the trackers (4.22) 
 error is a torque error the integral removes, an inertia error one that grows with the acceleration. The
 verdict per axis is the ensemble's rule (:func:`testbed.studies.ensemble.decide`).
 
-Run: python -m scenarios.error_types [--members N] [--json] [--out DIR]
+Run: python -m scenarios.error_types [--members N] [--json] [--out DIR]   (--out: keep the campaigns there;
+default: a temporary folder)
 """
 
 from __future__ import annotations
@@ -52,9 +53,8 @@ def report(d: dict[str, Any]) -> str:
 def main() -> None:
     ap = parser(__doc__.splitlines()[0])
     ap.add_argument("--members", type=int, default=32, help="ensemble members per kind (default %(default)s)")
-    ap.add_argument("--out", default=None, help="campaign folders (default: a temporary folder)")
     args = ap.parse_args()
-    d = study(args.members, args.out)
+    d = study(args.members, None if args.out == ap.get_default("out") else args.out)
     emit(d, report(d), args.json)
 
 

@@ -71,9 +71,8 @@ def study() -> dict[str, Any]:
     return res
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = parser("stage 2's answer against the BLAS thread count").parse_args(argv)
-    res = study()
+def report(res: dict[str, Any]) -> str:
+    """The human text of :func:`study`'s result."""
     lines = ["stage 2 of testbed identify, fresh process per setting (K in Nm/rad, [90 % interval], * : the other "
              "setting's K lies outside it):"]
     for t in SETTINGS:
@@ -85,9 +84,15 @@ def main(argv: list[str] | None = None) -> int:
                                                                                   r["holds_other"]))))
     lines.append("  log10 K change (2 threads against 1): " + " ".join(f"{v:+.3f}" for v in res["log10_K_change"]))
     big = res["largest_move"]
-    lines.append(f"  every fitted number's move / its 90 % half-width: largest {big['over_half_width']:.3f} "
+    lines.append(f"  every fitted number's move / its 90 % half-width: largest {big['over_half_width']:.2g} "
                  f"({big['name']}); " + ("all under 1" if big["over_half_width"] < 1 else "NOT all under 1"))
-    emit(res, "\n".join(lines), args.json)
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser("stage 2's answer against the BLAS thread count").parse_args(argv)
+    res = study()
+    emit(res, report(res), args.json)
     return 0
 
 

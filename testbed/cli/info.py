@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
 from testbed.cli.common import common, emit, fmt, model_of
@@ -35,6 +36,8 @@ def _src(source: str) -> str:
 
 
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
+    import numpy as np
+
     from testbed.model.robot import Robot
 
     r = Robot.load(model_of(args))
@@ -80,10 +83,13 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         f"stiffness K      {fmt(r.drive.K)} Nm/rad",
         f"damping ratio    {fmt(zeta, 3)} (D_k / (2 sqrt(K I_link)))",
         f"modes (Hz)       {fmt(modes)}  (rotors locked)",
-        "model error      " + ", ".join(f"{k} {v:.3g} [{a:.3g}, {b:.3g}]" for (k, v), (a, b) in
-                                        zip(r.plant_defaults.items(), r.delta_intervals.values())),
+        "model error      " + "; ".join(f"{k} {fmt(_clean(np.atleast_1d(v)), 3)}" for k, v in r.plant_defaults.items())
+        + " (signed factors; intervals in testbed identify --json)",
+        f"loop delay       {d.plant.get('delay', 0)} tick(s) (robot.json plant)",
         f"physics step     {r.mj_model.opt.timestep:g} s, integrator {data['integrator']}",
-        f"defaults         servo {d.servo_period * 1e3:g} ms; path {d.path or 'none (give --path)'}; comparison "
+        f"defaults         servo {d.servo_period * 1e3:g} ms; path {d.path or 'none (give --path)'}"
+        + (f" (shape {Path(d.path_shape).name})" if d.path_shape else "")
+        + ("" if d.speed_limits else ", planned without the rated speeds") + "; comparison "
         f"rows {d.comparison or 'none'}" + (f"; plant {d.plant}" if d.plant else ""),
         f"  K_P (Nm/rad)   {fmt(d.K_P)}  ({_src(d.source['K_P'])})",
         f"  K_V (Nm s/rad) {fmt(d.K_V)}  ({_src(d.source['K_V'])})",

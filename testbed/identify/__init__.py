@@ -276,13 +276,19 @@ def parameter_table(prior: Prior, mp: ModelParams, values: np.ndarray, s1: Stage
     iv = {n: s1.interval[k] for k, n in enumerate(s1.names)}
     for i in range(mp.n):
         iv[f"spring{i + 1}.K"] = s2.interval[i]
+    # stage 1's own bounds: the prior's, tightened where a floor applies (the rotors under the delayed PID)
+    fit_lo = {n: float(np.exp(z) if lg else z) for n, z, lg in zip(s1.names, s1.z_lo, s1.log)}
     out = []
     for p, v in zip(prior.params, values):
         f = (lambda x: np.log(x)) if p.log else (lambda x: x)  # noqa: E731
-        place = (f(v) - f(p.lo)) / (f(p.hi) - f(p.lo))
-        out.append({"name": p.name, "unit": p.unit, "prior": p.value, "value": float(v), "bounds": [p.lo, p.hi],
-                    "interval": [float(x) for x in iv.get(p.name, (v, v))],
-                    "at_bound": bool(place < AT_BOUND or place > 1 - AT_BOUND), "source": p.source})
+        lo = max(p.lo, fit_lo.get(p.name, p.lo))
+        place = (f(v) - f(lo)) / (f(p.hi) - f(lo))
+        entry = {"name": p.name, "unit": p.unit, "prior": p.value, "value": float(v), "bounds": [lo, p.hi],
+                 "interval": [float(x) for x in iv.get(p.name, (v, v))],
+                 "at_bound": bool(place < AT_BOUND or place > 1 - AT_BOUND), "source": p.source}
+        if lo > p.lo:
+            entry["floor"] = "the rotor floor of the delayed PID (testbed/model/servo_loop.py)"
+        out.append(entry)
     return out
 
 

@@ -224,7 +224,8 @@ class Plan:
 
         data = read_npz(path, ("meta", "path_x", "path_c", *cls.ARRAYS), "plan")
         for k in ("path_x", "path_c", *cls.ARRAYS):
-            if data[k].dtype.kind not in "fiu" or not np.all(np.isfinite(data[k])):
+            # d (the jerk planner's auxiliary variable) is NaN where a variant has none: numeric, not finite
+            if data[k].dtype.kind not in "fiu" or (k != "d" and not np.all(np.isfinite(data[k]))):
                 raise TrajectoryError(f"plan file {path}: field {k!r} holds non-finite or non-numeric values")
         for k in ("s", "t"):
             v = data[k]

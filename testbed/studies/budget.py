@@ -1,6 +1,6 @@
 """Error budget: each controller on a ladder of plants, from its own model to the default plant.
 
-``exact -> +stiction -> +encoders -> +flexibility -> +model error``: every step adds one effect
+``exact -> +delay -> +stiction -> +encoders -> +flexibility -> +model error``: every step adds one effect
 the controllers' rigid model does not have, so the growth of the RMS error from one step to
 the next is that effect's share. The runs go through the campaign engine (one row each in
 ``DIR/runs.parquet``, resumable).
@@ -15,9 +15,12 @@ import numpy as np
 
 from testbed import campaign
 
-# plant fields of each step (the rest are PlantConfig's defaults: the default plant)
+# plant fields of each step (the rest are the robot's default plant: PlantConfig's defaults and its robot.json's
+# plant fields, the M-16iB's one-tick delay among them)
+_EXACT = {"rigid": True, "perturb": False, "encoder_bits": None, "velocity": "exact", "coulomb": "sign"}
 STEPS: list[tuple[str, dict[str, Any]]] = [
-    ("exact", {"rigid": True, "perturb": False, "encoder_bits": None, "velocity": "exact", "coulomb": "sign"}),
+    ("exact", {**_EXACT, "delay": 0}),
+    ("+delay", _EXACT),
     ("+stiction", {"rigid": True, "perturb": False, "encoder_bits": None, "velocity": "exact"}),
     ("+encoders", {"rigid": True, "perturb": False}),
     ("+flexibility", {"perturb": False}),

@@ -52,13 +52,14 @@ def test_the_conclusion_follows_the_ensemble_s_verdict():
     text = (ROOT / "README.md").read_text()
     body = docs.block(text, "ensemble")
     line = next(x for x in body.splitlines() if x.startswith("Verdict over") and ": pwa vs PID:" in x)
-    m = re.search(r"better on ([^;]*); worse on th2", line)
-    assert m, line
-    changed = text.replace(line, line.replace(m.group(0), f"better on {m.group(1)}, th2"))
+    assert "better on th2" not in line, line
+    planted = re.sub(r": pwa vs PID: .*? \(thesis", ": pwa vs PID: better on th2, th3 (thesis", line)
+    assert planted != line
+    changed = text.replace(line, planted)
     assert docs.stale(changed) == ["conclusion"]
-    pwa_better = lambda t: t.split("PWA is better than PID on")[1].split(" (")[0].split(", worse")[0]  # noqa: E731
-    assert "joint 2" not in pwa_better(docs.conclusion_section(text))
-    assert "joint 2" in pwa_better(docs.conclusion_section(changed))
+    said = lambda t: t.split("PWA is ")[1].split(" (")[0]  # noqa: E731
+    assert "better than PID on joint 2" not in said(docs.conclusion_section(text))
+    assert said(docs.conclusion_section(changed)) == "better than PID on joint 2, joint 3"
 
 
 SUBCOMMANDS = ("plan", "simulate", "compare", "certify", "budget", "campaign", "identify", "info", "sweep",
@@ -115,7 +116,7 @@ CONSTANTS: dict[str, tuple[str, str] | None] = {
     "80": ("testbed/studies/ensemble.py", "HELD = 0.8"),
     "95": ("testbed/studies/ensemble.py", "np.percentile(R, 95"),
     "93": ("tests/test_testbed/test_robots.py", '("2dof", 93'),
-    "260": ("tests/test_testbed/test_bad_input.py", ">= 260"),
+    "300": ("tests/test_testbed/test_bad_input.py", ">= 300"),
     "3600": ("testbed/time_budget.py", "TIME_BUDGET_S = 3600.0"),
     # names, not quantities: FANUC M-16iB/20, the PUMA 560, the sources' years, Ray's port, a screenshot's size
     **dict.fromkeys(("16", "20", "560", "1986", "1994", "2013", "6379", "1600"), None),

@@ -29,10 +29,10 @@ def _wrist(r):
     return float(np.mean(r["rms_theta"][3:]))
 
 
-@pytest.mark.xfail(strict=True, reason="measured on the identified plant (re-identified 2026-12-20): ATV/PID x, y, "
-                   "z 0.89 / 0.97 / 1.01, PWA/PID 0.88 / 0.97 / 1.01: the TCP error is the springs' deflection "
-                   "(0.44 of 0.47 mm, scenarios.cartesian_floor), which no controller's rigid model sees; README "
-                   "Identification")
+@pytest.mark.xfail(strict=True, reason="measured on the identified plant (re-identified 2026-12-23, stage 2 on "
+                   "PID's whole row with per-joint model error): ATV/PID x, y, z 0.83 / 0.79 / 1.01, PWA/PID 1.06 / "
+                   "0.93 / 1.17: the plant's error is mostly friction, which PID's integral removes and neither "
+                   "tracker has (README Identification, scenarios.error_types)")
 def test_mimo_controllers_beat_pid_in_cartesian_space(result):
     """The thesis's main claim on the default plant (identified model, seed 0): ATV and PWA track the TCP
     better than PID on every Cartesian axis (measured 0.52-0.77x). Per joint the answer is mixed (README
@@ -77,7 +77,7 @@ def test_json_fields_and_recording(result):
 @pytest.mark.parametrize("args, needle", [
     (["compare", "--controllers", "pid,lqg"], "unknown controller"),
     (["compare", "--seeds", "3-1"], "is empty"),
-    (["compare", "--seeds", "-3"], "seeds must be A-B"),
+    (["compare", "--seeds", "-3"], "a seed is a non-negative integer"),
     (["compare", "--rrd", "/nonexistent-dir/x.rrd"], "does not exist"),
 ])
 def test_compare_bad_input_exit_2(args, needle):

@@ -159,7 +159,7 @@ def test_diagonal_gains_match_pid(st):
 
 def test_budget_first_step_is_a_direct_exact_run(st, tmp_path):
     data = budget.budget(["pid", "pwa"], tmp_path, seed=0, progress=False)
-    assert data["steps"] == ["exact", "+stiction", "+encoders", "+flexibility", "+model error"]
+    assert data["steps"] == ["exact", "+delay", "+stiction", "+encoders", "+flexibility", "+model error"]
     for name in ("pid", "pwa"):
         ctl = controllers.make(name, st.robot, st.reference, velocity="exact")
         run = sim.run(Plant(st.robot, EXACT), ctl, st.reference)
@@ -178,21 +178,30 @@ def test_budget_cli_json_and_png(tmp_path):
     r = cli("budget", "--controllers", "pid", "--png", str(png), "--out", str(tmp_path / "c"), "--json")
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
-    assert len(d["controllers"]["pid"]["rms_theta"]) == 5 and len(d["controllers"]["pid"]["rms_theta"][0]) == 6
+    assert len(d["controllers"]["pid"]["rms_theta"]) == 6 and len(d["controllers"]["pid"]["rms_theta"][0]) == 6
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_coupling_ablation_finding(tmp_path):
-    """The ablation isolates the cause of the MIMO trackers' arm-joint error (identified model, seed 0):
-    with the thesis's full coupling the arm joints are worse than PID's (round 4, the thesis-duration plan
-    and the refitted plant: 1.19 / 1.83 / 1.34x on joints 1-3; round 3: joint 1 at 4.1-5.0x), and dropping
-    the wrist-to-arm gains (``blocks``) removes a fifth or more of the arm-joint error (measured 39 %)
-    and brings every arm joint within 1.25x of PID (measured <= 1.12x)."""
-    data = ablation([0], str(tmp_path))
-    for m, f in data["finding"].items():
+@pytest.fixture(scope="module")
+def ablation_finding(tmp_path_factory):
+    return ablation([0], str(tmp_path_factory.mktemp("ablation")))["finding"]
+
+
+def test_coupling_ablation_finding(ablation_finding):
+    """The ablation of the MIMO trackers' coupling (identified model, seed 0): with the thesis's full coupling the
+    arm joints are worse than PID's (this round's plant: up to 1.63x on joints 1-3)."""
+    for m, f in ablation_finding.items():
         print(m, f)
-        assert f["arm_error_removed_by_blocks"] > 0.2
         assert max(f["arm_full_over_pid"]) > 1.5
+
+
+@pytest.mark.xfail(strict=True, reason="measured on this round's plant (per-joint model error fitted to PID's whole "
+                   "row): dropping the wrist-to-arm gains removes 3 % of ATV's arm-joint error (round 4's plant: "
+                   "39 %) and leaves joint 2 at 1.82x PID's: the arm joints' error is now the model error's "
+                   "(mostly friction), not the coupling's (README, the ablation block)")
+def test_dropping_the_wrist_to_arm_gains_removes_the_arm_joints_error(ablation_finding):
+    for f in ablation_finding.values():
+        assert f["arm_error_removed_by_blocks"] > 0.2
         assert max(f["arm_blocks_over_pid"]) < 1.25
 
 

@@ -466,15 +466,22 @@ def test_stage2_evaluation_on_the_campaign_engine_equals_a_direct_run(robot):
 
     K = np.array([float(fmt(v)) for v in robot.drive.K * 1.3])
     D = np.array([float(fmt(v)) for v in 2.0 * robot.damping_ratios() * np.sqrt(K * robot.link_inertia().diagonal())])
+    from testbed.identify.stage2 import SMOOTH_PLANT, split
+
+    n = robot.n
+    delta = np.r_[0.02, np.linspace(-0.1, 0.1, n), np.linspace(0.3, -0.2, n)]  # payload, links, friction
     errors = PIDErrors(xml, lambda _K: D, jobs=1, like=ROOT / "models" / "m16ib" / "m16ib.xml")
     try:
-        e = errors(K[None])
+        e = errors(np.vstack([np.r_[K, np.zeros(2 * n + 1)], np.r_[K, delta]]))
+        e_bare = errors(K[None])
     finally:
         errors.close()
     st = setup()
-    plant = Plant(robot, PlantConfig(seed=0, perturb=False, joint_stiffness=tuple(K), joint_damping=tuple(D)))
-    run = sim.run(plant, controllers.make("pid", robot, st.reference), st.reference)
-    r = metrics.rms(run)
-    direct = np.concatenate([r["rms_theta"], r["rms_xyz"]])
-    assert e.shape == (1, 1, 9)
-    assert np.allclose(e[0, 0], direct, rtol=1e-9)
+    base = dict(robot.defaults.plant) | dict(SMOOTH_PLANT) | {"joint_stiffness": tuple(K), "joint_damping": tuple(D)}
+    for row, cfg in ((e[1, 0], base | split(delta, n)), (e_bare[0, 0], base | {"perturb": False})):
+        plant = Plant(robot, PlantConfig(seed=0, **cfg))
+        run = sim.run(plant, controllers.make("pid", robot, st.reference), st.reference)
+        r = metrics.rms(run)
+        direct = np.concatenate([r["rms_theta"], r["rms_xyz"]])
+        assert np.allclose(row, direct, rtol=1e-9), (row, direct)
+    assert e.shape == (2, 1, 9) and not np.allclose(e[0, 0], e[1, 0], rtol=1e-3)  # the factors reach the runs

@@ -49,11 +49,12 @@ def test_feedforward_chain_on_exact_plant(robot, margin_ref):
 
 def test_thesis_findings_pure_vs_jerk_under_pid(run_of, robot):
     """Thesis Figs. 2.5 and 3.7: the pure time-optimal plan (as planned, at the limits) against the jerk plan as
-    the thesis ran it, at its travel time of 4.238 s (the default study)."""
+    the thesis ran it: the default study, on the path fitted to its travel times, as planned."""
     from testbed.defaults import default_plant, setup
 
     st = setup()
-    pure = run_of("time-optimal", "pid")
+    pure_st = setup(variant="time-optimal")  # the same path, robot and constraint set, without the jerk term
+    pure = sim.run(default_plant(robot), controllers.make("pid", robot, pure_st.reference), pure_st.reference)
     jerk = sim.run(default_plant(robot), controllers.make("pid", robot, st.reference), st.reference)
     up_pure, up_jerk = metrics.u_peak_ratio(pure), metrics.u_peak_ratio(jerk)
     acc_pure, acc_jerk = metrics.accelerometer_metrics(robot, pure), metrics.accelerometer_metrics(robot, jerk)

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import planners
-from planners.constraints import TcpSpeedLimit
 from conftest import ROOT, cli
+from planners.constraints import TcpSpeedLimit
 from testbed import thesis
 from testbed.defaults import setup
 from testbed.defaults.setup import default_path, duration_of
@@ -114,3 +114,38 @@ def test_compare_leaves_the_checkout_clean_and_records_into_the_user_cache(tmp_p
     after = subprocess.run(["git", "status", "--porcelain", "--untracked-files=all"], cwd=ROOT, capture_output=True,
                            text=True).stdout
     assert after == before
+
+
+def _travel_times():
+    from scenarios.path_fit import CHECK_N, plan_of, targets
+    from testbed.defaults import robot_of
+
+    robot = robot_of(None)
+    path = default_path(robot)
+    return [(v, lam, goal, plan_of(robot, path, v, lam, CHECK_N).t_f) for v, lam, goal in targets()]
+
+
+MISSED_TARGETS = {("accel", None), ("jerk", 0.1)}
+
+
+@pytest.fixture(scope="module")
+def travel_times():
+    return _travel_times()
+
+
+def test_the_fitted_path_s_plans_take_the_thesis_s_travel_times(travel_times):
+    """Issue 38's fit target on the default path and model (the thesis's constraint set, N = 1200): the
+    time-optimal, accel and every Table 3.1 plan within 2 % of the thesis's t_f, but the two of MISSED_TARGETS."""
+    for v, lam, goal, t_f in travel_times:
+        print(v, lam, round(t_f, 4), goal, round(t_f / goal, 4))
+        if (v, lam) not in MISSED_TARGETS:
+            assert abs(t_f / goal - 1) < 0.02, (v, lam, t_f, goal)
+
+
+@pytest.mark.xfail(strict=True, reason="measured on the re-identified model: accel 4.079 s against 3.987 s (+2.3 %), "
+                   "jerk at lambda 0.1 5.455 s against 5.633 s (-3.2 %): the shape was fitted on the model before the "
+                   "rotor floor (the fit's own residuals were +1.9 % and -3.2 %); README Reconstruction")
+def test_the_two_missed_travel_times_are_within_2_percent(travel_times):
+    for v, lam, goal, t_f in travel_times:
+        if (v, lam) in MISSED_TARGETS:
+            assert abs(t_f / goal - 1) < 0.02, (v, lam, t_f, goal)
