@@ -120,9 +120,15 @@ class MixedSynthesis:
         self.problem = cp.Problem(cp.Minimize(cp.trace(self.Z)), cons)
 
     def solve(self, A: np.ndarray, B: np.ndarray, Bw: np.ndarray, gamma: float) -> tuple[np.ndarray | None, str]:
-        """``F`` (m, N) with ``u = F dx``, and the solver status."""
+        """``F`` (m, N) with ``u = F dx``, and the solver status.
+
+        The disturbance input is scaled to unit norm, and ``gamma`` with it: the same constraint on ``F``
+        (the loop norm is linear in ``Bw``) and the same minimizer (the H2 cost scales by a constant), with
+        the solver's numbers near one (a large ``Bw`` left it at infeasible_inaccurate)."""
         import cvxpy as cp
 
+        s = max(float(np.linalg.norm(Bw, 2)), 1e-300)
+        Bw, gamma = Bw / s, gamma / s
         self.A.value, self.B.value, self.Bw.value = A, B, Bw
         self.BwBwT.value = Bw @ Bw.T
         self.gamma.value = gamma

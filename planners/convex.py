@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
-from planners import reach, socp
+from planners import fallback, reach, socp
 from planners.base import Planner
 from planners.checks import exactness, feasibility_residual, full_model_torque, speed_ratio
 from planners.config import (
@@ -365,7 +365,7 @@ class ConvexTopp(Planner):
                 if not refine:  # a numerical failure: the same problem once more with iterative refinement
                     refine, changed, polished = True, None, polished + 1
                     continue
-                raise PlanningError(f"{self.variant} plan failed: Clarabel status {sol.status} (N={N})")
+                fallback.numerical_failure(self.variant, sol.status, N, careful, anchor is not None)  # the next way
             last_ok = ({k: v.copy() for k, v in scales.items()}, restored.copy(), b0.copy())
             a, b, c, d = (sol.x[i * N:(i + 1) * N].copy() for i in range(4))
             b = np.maximum(b, 0.0)

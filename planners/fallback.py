@@ -78,6 +78,18 @@ class RestorationEmptied(Exception):  # noqa: N818 (the same)
     """The careful loop's restorations admit no motion: :meth:`ConvexTopp._plan_socp` restores about a feasible one."""
 
 
+def numerical_failure(variant: str, status: str, N: int, careful: bool, anchored: bool) -> None:
+    """A solve that fails numerically even with iterative refinement: the next way of :meth:`ConvexTopp._plan_socp`
+    (the careful repair, then the restoration about the reachability plan), and only after those the error."""
+    if not careful:
+        raise RepairEmptied
+    if not anchored:
+        raise RestorationEmptied
+    from testbed.errors import PlanningError
+
+    raise PlanningError(f"{variant} plan failed: Clarabel status {status} (N={N}), also about the reachability plan")
+
+
 def binding(over: list[Overrun], s: np.ndarray) -> str:
     """The limit, joint and grid interval of the worst overrun in ``over``, in words."""
     if not over:

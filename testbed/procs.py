@@ -23,7 +23,10 @@ POLL_S = 1.0  # the watchdog's period where prctl is not available
 
 
 def die_with_parent(parent: int | None = None) -> None:
-    """Make this (worker) process die when its parent does (see the module doc)."""
+    """Make this (worker) process die when its parent does (see the module doc), and leave Ctrl-C to the parent:
+    the terminal sends SIGINT to the whole process group, and a worker that took it would print its own
+    KeyboardInterrupt traceback before the parent's one line ("testbed: interrupted"); the parent ends the pool."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     parent = os.getppid() if parent is None else parent
     if sys.platform.startswith("linux"):
         try:

@@ -20,13 +20,17 @@ V_ATV = (5.06, 4.63, 0.93, 1.55, 0.06, 0.21)
 V_PWA = (4.51, 4.22, 0.86, 1.51, 0.05, 0.15)
 QDD_MAX = (60.0, 60.0, 60.0, 30.0, 30.0, 30.0)  # rad/s^2, Sec. 3.1.2
 TAU_MAX = (1782.4, 1789.7, 1647.2, 97.2, 108.5, 79.1)  # Nm, link side, Sec. 2.5: the thesis's robot's limits
+U_MAX = (10.21, 10.21, 8.60, 4.30, 1.58, 1.58)  # Nm, motor side, Sec. 2.5 (u = G^-1 tau)
 
 
-def is_thesis_robot(tau_max: np.ndarray) -> bool:
-    """Whether a robot with link-side torque limits ``tau_max`` (n,) Nm is the thesis's M-16iB (its six limits
-    of Sec. 2.5 within 0.1 %): the only robot the thesis's numbers ("thesis" in a robot.json) belong to."""
-    t = np.asarray(tau_max, float)
-    return t.shape == (len(TAU_MAX),) and bool(np.allclose(t, TAU_MAX, rtol=1e-3, atol=0.0))
+def is_thesis_robot(G: np.ndarray) -> bool:
+    """Whether a robot with gear ratios ``G`` (n,) is the thesis's M-16iB: its six ratios ``tau_max / u_max`` of
+    Sec. 2.5 within 1 % (the printed limits' rounding). The mechanism, not its limits: a model of the M-16iB with
+    a motor cut is still the thesis's robot; the only robot the thesis's numbers ("thesis" in a robot.json)
+    belong to."""
+    g = np.asarray(G, float)
+    return g.shape == (len(TAU_MAX),) and bool(np.allclose(g, np.array(TAU_MAX) / np.array(U_MAX), rtol=1e-2,
+                                                           atol=0.0))
 
 
 def bryson(V: tuple[float, ...]) -> tuple[float, ...]:

@@ -18,7 +18,8 @@ def add(sub: argparse._SubParsersAction) -> None:
     planning(sp)
     speed = sp.add_mutually_exclusive_group()
     speed.add_argument("--speed-limits", dest="speed_limits", action="store_true", default=None,
-                       help="keep the plan within the model's rated joint speeds")
+                       help="keep the plan within the model's rated joint speeds (default: the robot's setting, "
+                       "robot.json speed_limits)")
     speed.add_argument("--no-speed-limits", dest="speed_limits", action="store_false",
                        help="let the plan exceed the model's rated joint speeds (default: the robot's study setting, "
                        "robot.json speed_limits; the M-16iB's is off, as the thesis plans with torque limits alone)")

@@ -226,13 +226,13 @@ def load_defaults(robot: Robot) -> RobotDefaults:
 
 
 def check_thesis(robot: Robot, where: str, key: str) -> None:
-    """Refuse ``"thesis"`` for ``key`` unless the robot is the thesis's M-16iB (its torque limits,
+    """Refuse ``"thesis"`` for ``key`` unless the robot is the thesis's M-16iB (its gear ratios,
     :func:`testbed.thesis.is_thesis_robot`): the thesis's gains, path and tables belong to no other robot."""
     from testbed import thesis
 
-    if not thesis.is_thesis_robot(robot.tau_max):
+    if not thesis.is_thesis_robot(robot.G):
         raise ModelError(f"{where}: {key} 'thesis' names the FANUC M-16iB's number (testbed/thesis.py), and this "
-                         "robot is not the thesis's (its torque limits are not Sec. 2.5's): give the value or 'rule'")
+                         "robot is not the thesis's (its gear ratios are not Sec. 2.5's): give the value or 'rule'")
 
 
 def _bryson(file: Path, key: str, value: Any, n: int) -> np.ndarray:

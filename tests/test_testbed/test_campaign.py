@@ -144,7 +144,7 @@ def test_summarize_counts_wins_per_seed(tmp_path):
 @pytest.mark.parametrize("args, needle", [
     (["--grid", "payload_rel="], "has no value"),
     (["--grid", "foo=1"], "unknown plant field 'foo'"),
-    (["--grid", "payload_rel=2"], "payload_rel must lie in"),
+    (["--grid", "payload_rel=2"], "payload_rel must be a number in"),
     (["--seeds", "5-1"], "is empty"),
     (["--seeds", "x"], "seeds must be"),
     (["--out", "/proc/nonexistent/c"], "cannot write"),

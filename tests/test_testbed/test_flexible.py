@@ -110,8 +110,8 @@ def test_flexible_feedforward_within_limits_when_planned_with_margin():
     over = np.abs(st.plan.sample(st.robot, flexible=True).u_d).max(0) / st.robot.u_max
     print("flexible feedforward / u_max on the unmargined plan:", over.round(5))
     assert over.max() < 1 + FLEX_MARGIN, over
-    plan = planners.make("jerk", lam=0.02, n=1200, tau_max=tuple((1 - FLEX_MARGIN) * st.robot.tau_max)).plan(
-        st.path, st.robot)
+    plan = planners.make("jerk", lam=0.02, n=1200, tau_max=tuple((1 - FLEX_MARGIN) * st.robot.tau_max),
+                         speed_limits=st.robot.defaults.speed_limits).plan(st.path, st.robot)
     ref = plan.sample(st.robot, flexible=True)
     flex = setup(reference="flexible", duration="planned")  # the default study plans with the margin
     assert np.isclose(flex.plan.t_f, plan.t_f, rtol=1e-9)

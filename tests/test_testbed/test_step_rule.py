@@ -26,15 +26,16 @@ def test_the_models_step_passes_the_accuracy_rule(robot):
 
 
 def test_a_step_that_fails_the_rule_still_loads_and_is_reported(tmp_path):
-    """Euler at 1 ms (measured: RMS off by a factor 2-3) is the user's plant: ``info`` loads it, and
-    ``info --check-step`` says the rule fails, with the change, exit 0."""
+    """Euler at 1 ms (measured: an RMS axis off by 1.6x the rule on this round's plant, by a factor 2-3 on the
+    earlier one) is the user's plant: ``info`` loads it, and ``info --check-step`` says the rule fails, with the
+    change, exit 0."""
     text = (ROOT / "models" / "m16ib" / "m16ib.xml").read_text()
     text = re.sub(r'integrator="RK4"', 'integrator="Euler"', text, count=1)
     model = tmp_path / "euler.xml"
     model.write_text(text)
     m16ib_defaults(tmp_path)
     res = check_step(str(model), names=("pid",))
-    assert not res["passes"] and res["largest"] > 10 * RULE, res
+    assert not res["passes"] and res["largest"] > RULE, res
     r = cli("info", "--model", str(model), "--json")
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["integrator"] == "Euler"
