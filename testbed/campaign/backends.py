@@ -8,6 +8,7 @@ import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from pathlib import Path
 from typing import Any
 
 from testbed.campaign.spec import RunSpec
@@ -138,6 +139,7 @@ def run_ray(specs: Sequence[RunSpec], jobs: int, batch: int, address: str | None
                 ray.init(num_cpus=jobs, **kw)
         except (ConnectionError, RuntimeError, ValueError) as exc:
             raise ConfigError(f"cannot start or reach a Ray cluster ({address or 'local'}): {exc}") from None
+    session = _session_dir(ray) if started and not address else None  # a local cluster's own folder
     try:
         task = ray.remote(max_retries=MAX_RETRIES)(run_batch)
         bs = _batches(specs, batch)
@@ -152,6 +154,31 @@ def run_ray(specs: Sequence[RunSpec], jobs: int, batch: int, address: str | None
     finally:
         if started:
             ray.shutdown()
+        if session is not None:
+            remove_session(session)
     return 0
+
+
+def _session_dir(ray: Any) -> Path | None:
+    """The folder of the local Ray cluster this process started (``<temp>/ray/session_<date>_<pid>``), or None
+    where this Ray version does not say."""
+    try:
+        return Path(ray._private.worker._global_node.get_session_dir_path())
+    except Exception:  # noqa: BLE001 - a private API: without it the folder stays, as Ray leaves it
+        return None
+
+
+def remove_session(session: Path) -> None:
+    """Remove a finished local cluster's session folder, and Ray's ``session_latest`` link where it points there
+    (Ray itself leaves both behind, one per command)."""
+    import shutil
+
+    shutil.rmtree(session, ignore_errors=True)
+    latest = session.parent / "session_latest"
+    try:
+        if latest.is_symlink() and Path(os.readlink(latest)).name == session.name:
+            latest.unlink()
+    except OSError:
+        pass
 
 

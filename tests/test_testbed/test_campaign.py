@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,11 +18,22 @@ from testbed import campaign as C
 from testbed.errors import ConfigError
 
 
+def _ray_sessions() -> set[str]:
+    import tempfile
+
+    root = Path(tempfile.gettempdir()) / "ray"
+    return {p.name for p in root.glob("session_*")} if root.is_dir() else set()
+
+
 def test_backends_agree_bit_for_bit(tmp_path):
+    """The local and Ray backends give the same rows to the bit, and the local Ray cluster's session folder is gone
+    when the campaign ends (issue 41: Ray leaves one per command under the temp folder)."""
     pytest.importorskip("ray", reason="the cluster extra is installed by .ci/run")
     specs = C.expand([1, 2], ["pid", "pwa"])
     a = C.run_campaign(specs, tmp_path / "local", jobs=2, progress=False)
+    before = _ray_sessions()
     b = C.run_campaign(specs, tmp_path / "ray", backend="ray", jobs=2, progress=False)
+    assert _ray_sessions() <= before, _ray_sessions() - before
     assert a.computed == b.computed == 4 and a.failed == b.failed == 0
     for ra, rb in zip(a.rows, b.rows):
         assert ra["key"] == rb["key"]
