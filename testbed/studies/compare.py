@@ -169,17 +169,19 @@ def gain_info(ctl: Any) -> dict[str, Any]:
     """Gain storage, sigma_max ranges and per-joint diagonal ratios to PID's K_P, K_V (eq. 5.27
     comparability, and the diagonal comparison it hides), from the controller's ``gains()``; empty
     for a controller that reports none."""
-    from testbed.errors import ConfigError, user_call
+    from testbed.errors import ConfigError, TestbedError, user_code_error
 
     robot = getattr(ctl, "robot", None)
     K_P, K_V = (robot.defaults.K_P, robot.defaults.K_V) if robot is not None else ((), ())
     name = getattr(ctl, "name", type(ctl).__name__)
     try:
-        pos, vel = user_call(f"controller {name!r}", "gains()", ctl.gains)
-    except Exception as exc:
-        if isinstance(exc.__cause__, NotImplementedError) or isinstance(exc, NotImplementedError):
-            return {}
+        pos, vel = ctl.gains()
+    except NotImplementedError:  # the base class's: a controller without gain matrices
+        return {}
+    except TestbedError:
         raise
+    except Exception as exc:  # a user's gains() that raises: one line naming it, as its __call__'s
+        raise user_code_error(f"controller {name!r}", "gains()", exc) from exc
     pos, vel = np.asarray(pos, dtype=float), np.asarray(vel, dtype=float)
     n_j = len(K_P) if robot is None else robot.n
     for what, g in (("position", pos), ("speed", vel)):
