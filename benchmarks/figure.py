@@ -33,7 +33,7 @@ def main() -> None:
         for a in ax[:, c]:
             a.axvline(st.reference.t[st.reference.H - 1], color="gray", lw=0.6)
             a.grid(alpha=0.3)
-    ax[0, 0].legend([f"j{i}" for i in range(1, 7)], ncol=3, fontsize=7)
+    ax[0, 0].legend([f"j{i}" for i in range(1, st.robot.n + 1)], ncol=3, fontsize=7)
     ax[1, 0].legend(["x", "y", "z"], fontsize=7)
     lim = max(np.abs(r.reference.theta_d - r.theta).max() for r in runs.values())
     for a in ax[0]:

@@ -1,7 +1,8 @@
-"""Regenerate the generated sections of README.md from the code's own output.
+"""Regenerate the generated blocks of README.md and docs/*.md from the code's own output.
 
 Run: python -m benchmarks.readme   (after the benchmarks; it runs ``testbed compare`` itself)
-Sections between ``<!-- BEGIN name -->`` and ``<!-- END name -->`` are replaced.
+Blocks between ``<!-- BEGIN name -->`` and ``<!-- END name -->`` are replaced; :data:`DOCS` says which file
+holds each.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ ROOT = Path(__file__).resolve().parent.parent
 def _replace(text: str, name: str, body: str) -> str:
     pat = re.compile(rf"(<!-- BEGIN {name} -->\n).*?(<!-- END {name} -->)", re.S)
     if not pat.search(text):
-        raise SystemExit(f"README has no section {name}")
+        raise SystemExit(f"{DOCS.get(name, 'README.md')} has no block {name}")
     return pat.sub(lambda m: m.group(1) + body.rstrip() + "\n" + m.group(2), text)
 
 
@@ -353,12 +354,13 @@ VERDICT = re.compile(r"Verdict over (\d+) members: (\S+) vs PID: (.*?)(?: \(thes
 
 
 def conclusion_section(text: str | None = None) -> str:
-    """The Results section's conclusion in words, from the ensemble block's verdict lines (of ``text``, default
-    this README): what each MIMO tracker does against PID over the members, beside the thesis's count."""
-    body = block((ROOT / "README.md").read_text() if text is None else text, "ensemble") or ""
+    """The README's conclusion in words, from the ensemble block's verdict lines (of ``text``, default the
+    committed file that holds that block): what each MIMO tracker does against PID over the members, beside the
+    thesis's count."""
+    body = block((ROOT / DOCS["ensemble"]).read_text() if text is None else text, "ensemble") or ""
     found = {m.group(2): m for m in VERDICT.finditer(body)}
     if not found:
-        raise SystemExit("the README's ensemble block has no verdict lines")
+        raise SystemExit(f"{DOCS['ensemble']}: the ensemble block has no verdict lines")
     members = next(iter(found.values())).group(1)
     parts = []
     for name, label in (("pwa", "PWA"), ("atv", "ATV")):
@@ -382,26 +384,62 @@ def conclusion_section(text: str | None = None) -> str:
 # Blocks cheap enough to regenerate in a test (tests/test_benchmarks/test_docs.py): their committed text must
 # equal the code's.
 # planner, sim, identify and campaign render the committed results (benchmarks/results/*.json): a table edited
-# by hand, or results rerun without rewriting the README, make them stale.
+# by hand, or results rerun without rewriting the docs, make them stale.
 CHEAP = {"info": info_section, "conclusion": conclusion_section, "planner": planner_section, "sim": sim_section,
          "identify": identify_section, "campaign": campaign_section, "table_units": table_units_section}
-FROM_TEXT = {"conclusion"}  # made from the README's own text (its ensemble block)
-# Every block main() writes (the docs test checks that each exists, so a partial write cannot drop one).
-SECTIONS = ("compare", "puma", "ensemble", "certify", "hinf", "budget", "ablation", "flexible", "planner", "sim",
-            "campaign", "identify", "pid_floor", "cartesian_floor", "k0_floor", "rounding", "info", "conclusion",
-            "table_units", "path_fit", "error_mechanism", "error_types")
+FROM_TEXT = {"conclusion": "ensemble"}  # made from another block's committed text (the README's from the ensemble's)
+# Every block main() writes, and the file that holds it (the docs test checks that each is there, so a partial
+# write cannot drop one).
+DOCS: dict[str, str] = {
+    "compare": "README.md", "conclusion": "README.md",
+    "table_units": "docs/study.md", "ensemble": "docs/study.md", "path_fit": "docs/study.md",
+    "identify": "docs/identification.md", "error_mechanism": "docs/identification.md",
+    "pid_floor": "docs/identification.md", "cartesian_floor": "docs/identification.md",
+    "error_types": "docs/identification.md", "k0_floor": "docs/identification.md",
+    "rounding": "docs/identification.md",
+    "info": "docs/plant.md", "certify": "docs/certificates.md", "hinf": "docs/certificates.md",
+    "budget": "docs/budget.md", "ablation": "docs/budget.md", "flexible": "docs/budget.md",
+    "puma": "docs/robots.md", "campaign": "docs/campaigns.md", "planner": "docs/benchmarks.md",
+    "sim": "docs/benchmarks.md",
+}
+SECTIONS = tuple(DOCS)
+# Blocks that hold example code the tests run as written (their text is the docs', not generated).
+EXAMPLES: dict[str, str] = {"example-controller": "docs/extending.md", "example-planner": "docs/extending.md",
+                            "example-constraint": "docs/extending.md", "example-robot": "docs/robots.md"}
 
 
 def block(text: str, name: str) -> str | None:
-    """The body of README block ``name`` (between its BEGIN and END lines), None where it has none."""
+    """The body of block ``name`` of ``text`` (between its BEGIN and END lines), None where it has none."""
     m = re.search(rf"<!-- BEGIN {name} -->\n(.*?)<!-- END {name} -->", text, re.S)
     return None if m is None else m.group(1)
 
 
-def stale(text: str) -> list[str]:
-    """The cheap blocks of ``text`` whose committed body differs from what the code prints now."""
-    return [name for name, fn in CHEAP.items()
-            if (block(text, name) or "").rstrip() != (fn(text) if name in FROM_TEXT else fn()).rstrip()]
+def committed(name: str) -> str:
+    """The committed body of block ``name`` (generated or example), from the file that holds it."""
+    path = DOCS.get(name) or EXAMPLES[name]
+    body = block((ROOT / path).read_text(), name)
+    if body is None:
+        raise SystemExit(f"{path} has no block {name}")
+    return body
+
+
+def texts(changed: dict[str, str] | None = None) -> dict[str, str]:
+    """The text of every file that holds a block, relative path -> text, with ``changed``'s texts in place of
+    the committed ones."""
+    out = {f: (ROOT / f).read_text() for f in sorted(set(DOCS.values()) | set(EXAMPLES.values()))}
+    return {**out, **(changed or {})}
+
+
+def stale(changed: dict[str, str] | None = None) -> list[str]:
+    """The cheap blocks whose committed body differs from what the code prints now (``changed``: texts to use in
+    place of the committed files, relative path -> text)."""
+    docs = texts(changed)
+    out = []
+    for name, fn in CHEAP.items():
+        now = fn(docs[DOCS[FROM_TEXT[name]]]) if name in FROM_TEXT else fn()
+        if (block(docs[DOCS[name]], name) or "").rstrip() != now.rstrip():
+            out.append(name)
+    return out
 
 
 def write_text_atomic(path: Path, text: str) -> None:
@@ -413,21 +451,20 @@ def write_text_atomic(path: Path, text: str) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     """Regenerate every block, or those named on the command line (``python -m benchmarks.readme sim planner``);
-    the README is rewritten whole after each block."""
+    a block's file is rewritten whole after each block, so a later block's failure keeps the earlier ones."""
     names = list(sys.argv[1:] if argv is None else argv) or list(SECTIONS)
     unknown = [n for n in names if n not in SECTIONS]
     if unknown:
-        raise SystemExit(f"unknown README block(s) {unknown}; the blocks: {', '.join(SECTIONS)}")
+        raise SystemExit(f"unknown block(s) {unknown}; the blocks: {', '.join(SECTIONS)}")
     optional = {"campaign": "campaign.json", "identify": "identify.json"}
-    readme = ROOT / "README.md"
-    text = readme.read_text()
     for name in names:
         if name in optional and not (RESULTS / optional[name]).exists():
             continue
-        print(f"regenerating {name} ...", flush=True)
-        text = _replace(text, name, globals()[f"{name}_section"]())
-        write_text_atomic(readme, text)  # block by block: a later block's failure keeps the earlier ones
-    print("README.md updated")
+        print(f"regenerating {name} ({DOCS[name]}) ...", flush=True)
+        body = globals()[f"{name}_section"]()  # computed before the file is read: an edit meanwhile is kept
+        path = ROOT / DOCS[name]
+        write_text_atomic(path, _replace(path.read_text(), name, body))
+    print("docs updated")
 
 
 if __name__ == "__main__":

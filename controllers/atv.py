@@ -180,7 +180,7 @@ class ATV(Controller):
         bad = [j for j in cfg.drop_alpha if not 1 <= j <= n]
         if bad:
             raise ConfigError(f"drop_alpha names joints outside 1..{n}: {bad}")
-        mask = coupling_mask(cfg.coupling, n)
+        mask = coupling_mask(cfg.coupling, n, self.robot.defaults.arm_joints)
         Qf = np.block([[cfg.Qf_pos_scale * Q1, np.zeros((n, n))], [np.zeros((n, n)), cfg.Qf_vel_scale * Q2]])
         H = reference.H
         if H < 2:

@@ -207,14 +207,13 @@ COUPLING = ("full", "diagonal", "blocks")
 GAINS = ("sigma", "diagonal")
 # the enumerated options every MIMO tracker's config shares
 MIMO_CHOICES = {"coupling": COUPLING, "gains": GAINS, "feedforward": FEEDFORWARD, "velocity": VELOCITY}
-ARM = 3  # joints 1..3 form the arm, 4..n the wrist (coupling="blocks")
 
 
-def coupling_mask(kind: str, n: int) -> np.ndarray:
+def coupling_mask(kind: str, n: int, arm: int) -> np.ndarray:
     """Which entries of an (n, n) gain block are applied, as 0/1, shape (n, n).
 
-    ``full``: all; ``diagonal``: each joint's own error only; ``blocks``: arm (joints 1-3)
-    and wrist (4-n) apart, no gain from one to the other.
+    ``full``: all; ``diagonal``: each joint's own error only; ``blocks``: the arm (the first ``arm`` joints,
+    the robot's ``arm_joints``) and the wrist (the rest) apart, no gain from one to the other.
     """
     if kind not in COUPLING:
         raise ConfigError(f"coupling must be one of {COUPLING}, got {kind!r}")
@@ -223,8 +222,8 @@ def coupling_mask(kind: str, n: int) -> np.ndarray:
     if kind == "diagonal":
         return np.eye(n)
     m = np.zeros((n, n))
-    m[:ARM, :ARM] = 1.0
-    m[ARM:, ARM:] = 1.0
+    m[:arm, :arm] = 1.0
+    m[arm:, arm:] = 1.0
     return m
 
 

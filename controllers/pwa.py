@@ -226,7 +226,7 @@ class PWA(Controller):
         cfg = self.config
         self.setup_tracking()
         n = self.n
-        mask = coupling_mask(cfg.coupling, n)
+        mask = coupling_mask(cfg.coupling, n, self.robot.defaults.arm_joints)
         Q = np.diag(np.r_[weight("Q_pos", cfg.Q_pos, n, 1.0), weight("Q_vel", cfg.Q_vel, n, 0.008)])
         R = np.diag(weight("R", robot_default(cfg.R, robot.defaults.R_pwa), n))
         check_psd("Q", Q)

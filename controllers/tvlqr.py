@@ -102,7 +102,7 @@ class TVLQR(Controller):
         cfg = self.config
         self.setup_tracking()
         n = self.n
-        mask = coupling_mask(cfg.coupling, n)
+        mask = coupling_mask(cfg.coupling, n, self.robot.defaults.arm_joints)
         H = reference.H
         x = reference.x_d[:H]
         _, A, B = continuous_along(robot.rigid, x, reference.u_d[:H], cfg.eta)

@@ -24,10 +24,11 @@ import numpy as np
 
 import controllers
 from scenarios._common import emit, out_dir, parser
-from testbed import metrics, sim, thesis
+from testbed import metrics, sim
 from testbed.defaults import default_plant, setup
 from testbed.identify import load_prior
 from testbed.metrics.plots import pyplot, save_png
+from testbed.model.published import comparison_of
 
 STRIDE = 5  # ticks between the forward-kinematics samples of the split (every 5 ms)
 
@@ -50,7 +51,7 @@ def study(seed: int = 0) -> dict[str, Any]:
     prior = load_prior()
     K_lo = np.array([prior[f"spring{i + 1}.K"].lo for i in range(robot.n)])
     K0 = robot.drive.K.copy()
-    T = thesis.TABLE_5_1.motor_side("pid", robot.G)  # joints in rad at the joint, on the motor side
+    T = comparison_of(robot).table.motor_side("pid", robot.G)  # joints in rad at the joint, on the motor side
     D0 = robot.drive.D_k.copy()
     cases: dict[str, np.ndarray | None] = {"identified springs": None}
     groups = {"joints 1-3": [0, 1, 2], "joints 4-6": [3, 4, 5], "all joints": list(range(robot.n))}
@@ -58,7 +59,7 @@ def study(seed: int = 0) -> dict[str, Any]:
         K = K0.copy()
         K[js] = K_lo[js]
         cases[f"{name} at the cited lower bound"] = K
-    out: dict[str, Any] = {"cases": {}, "thesis_xyz_mm": (1e3 * T[6:]).tolist()}
+    out: dict[str, Any] = {"cases": {}, "thesis_xyz_mm": (1e3 * T[-3:]).tolist()}
     for name, K in cases.items():
         kw = {} if K is None else {"joint_stiffness": tuple(K), "joint_damping": tuple(D0 * np.sqrt(K / K0))}
         run = sim.run(default_plant(robot, seed, **kw), controllers.make("pid", robot, ref), ref)
@@ -87,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     names = list(res["cases"])
     x = np.arange(3)
     for j, nm in enumerate(names):
-        ax.bar(x + 0.2 * j, res["cases"][nm]["ratio"][6:], width=0.2, label=nm)
+        ax.bar(x + 0.2 * j, res["cases"][nm]["ratio"][-3:], width=0.2, label=nm)
     ax.axhline(1.0, color="k", lw=0.8)
     ax.set_xticks(x + 0.3, ["x", "y", "z"])
     ax.set_yscale("log")
@@ -101,8 +102,8 @@ def main(argv: list[str] | None = None) -> int:
              f"TCP speed RMS {res['tcp_speed_rms']:.2f} m/s, peak {res['tcp_speed_max']:.2f} m/s"]
     for nm, c in res["cases"].items():
         sp = c["split_mm"]
-        lines.append(f"{nm:38s} ratio joints " + " ".join(f"{v:5.2f}" for v in c["ratio"][:6])
-                     + " | x y z " + " ".join(f"{v:5.3f}" for v in c["ratio"][6:])
+        lines.append(f"{nm:38s} ratio joints " + " ".join(f"{v:5.2f}" for v in c["ratio"][:-3])
+                     + " | x y z " + " ".join(f"{v:5.3f}" for v in c["ratio"][-3:])
                      + f" | TCP mm: motors {np.linalg.norm(sp['motor']):.3f}, "
                      f"springs {np.linalg.norm(sp['spring']):.3f}, saturated ticks {c['saturated_ticks']}")
     lines.append(f"wrote {png}")

@@ -31,10 +31,11 @@ def main(argv: list[str] | None = None) -> int:
     plt = pyplot()
 
     fig, ax = plt.subplots(3, 3, figsize=(16, 12))
-    for j in range(6):
+    n = st.robot.n
+    for j in range(n):
         a = ax.ravel()[j]
         a.plot(ref.theta_d[:H, j], ref.dtheta_d[:H, j], lw=0.8)
-        a.plot(pwa.xc[:, j], pwa.xc[:, 6 + j], "k.", ms=3)
+        a.plot(pwa.xc[:, j], pwa.xc[:, n + j], "k.", ms=3)
         a.set_title(f"(theta_{j + 1}, dtheta_{j + 1}), Fig. 5.9")
         a.grid(alpha=0.3)
     syn = pwa.report
@@ -56,9 +57,9 @@ def main(argv: list[str] | None = None) -> int:
     names = list(runs)
     rms = np.array([metrics.rms(runs[n])["rms_theta"] for n in names])
     for k, n in enumerate(names):
-        a.bar(np.arange(6) + 0.25 * (k - 1), rms[k], width=0.25, label=n.upper())
+        a.bar(np.arange(n) + 0.25 * (k - 1), rms[k], width=0.25, label=n.upper())
     a.set_yscale("log")
-    a.set_xticks(range(6), [f"th{j}" for j in range(1, 7)])
+    a.set_xticks(range(n), [f"th{j}" for j in range(1, n + 1)])
     a.set_title("RMS motor-side error (rad)")
     a.legend()
     fig.tight_layout()

@@ -17,6 +17,7 @@ import numpy as np
 
 from scenarios._common import emit, out_dir, parser
 from testbed import campaign
+from testbed.defaults import robot_of
 
 MIMO = ("atv", "pwa", "tvlqr")
 COUPLINGS = ("full", "blocks", "diagonal")
@@ -39,12 +40,13 @@ def ablation(seeds: list[int], out: str, jobs: int = 2) -> dict[str, Any]:
     mean = {k: np.mean(v, axis=0).tolist() for k, v in table.items()}
     pid = np.array(mean["pid"])
     finding = {}
+    arm, n = robot_of(None).defaults.arm_joints, len(pid) - 3  # the arm's joints, then the wrist's
     for m in MIMO:
         full, blocks = np.array(mean[f"{m} full"]), np.array(mean[f"{m} blocks"])
-        finding[m] = {"arm_full_over_pid": (full[:3] / pid[:3]).tolist(),
-                      "arm_blocks_over_pid": (blocks[:3] / pid[:3]).tolist(),
-                      "wrist_blocks_over_pid": (blocks[3:6] / pid[3:6]).tolist(),
-                      "arm_error_removed_by_blocks": float(1 - blocks[:3].sum() / full[:3].sum())}
+        finding[m] = {"arm_full_over_pid": (full[:arm] / pid[:arm]).tolist(),
+                      "arm_blocks_over_pid": (blocks[:arm] / pid[:arm]).tolist(),
+                      "wrist_blocks_over_pid": (blocks[arm:n] / pid[arm:n]).tolist(),
+                      "arm_error_removed_by_blocks": float(1 - blocks[:arm].sum() / full[:arm].sum())}
     return {"seeds": seeds, "mean": mean, "finding": finding, "table": res.table}
 
 
@@ -60,8 +62,8 @@ def main(argv: list[str] | None = None) -> int:
     data = ablation(seeds, str(out / "coupling_ablation"))
     lines = [f"mean RMS over seeds {args.seeds} (theta rad, x y z mm)"]
     for k, v in data["mean"].items():
-        lines.append(f"{k:15s} " + " ".join(f"{x:.4f}" for x in v[:6]) + "   "
-                     + " ".join(f"{1e3 * x:.3f}" for x in v[6:]))
+        lines.append(f"{k:15s} " + " ".join(f"{x:.4f}" for x in v[:-3]) + "   "
+                     + " ".join(f"{1e3 * x:.3f}" for x in v[-3:]))
     for m, f in data["finding"].items():
         lines.append(f"{m.upper()}: joints 1-3 / PID {np.round(f['arm_full_over_pid'], 2).tolist()} with full "
                      f"coupling, {np.round(f['arm_blocks_over_pid'], 2).tolist()} with blocks "

@@ -52,7 +52,7 @@ def study(seed: int = 0) -> dict[str, Any]:
             ref, rm = st.reference, st.robot.rigid
             H = ref.H
             x = ref.x_d[:H]
-            acc = np.array([rm.f(x[k], ref.u_d[k], None)[6:] for k in range(0, H, 10)])
+            acc = np.array([rm.f(x[k], ref.u_d[k], None)[st.robot.n:] for k in range(0, H, 10)])
             out["rigid_model_accel_residual"] = float(np.max(np.abs(acc - ref.ddtheta_d[:H:10])))
             out["rigid_model_accel_scale"] = float(np.max(np.abs(ref.ddtheta_d[:H])))
     out["st"] = st
@@ -81,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     ax[2].set_title("planned spring deflection theta_d/G - q_d")
     ax[2].set_xlabel("t (s)")
     ax[2].set_ylabel("mrad")
-    ax[2].legend([f"joint {i}" for i in range(1, 7)], fontsize=7)
+    ax[2].legend([f"joint {i}" for i in range(1, st.robot.n + 1)], fontsize=7)
     fig.tight_layout()
     png = save_png(fig, out / "flexible_reference.png")
     norms = {k: 1e3 * float(np.linalg.norm(v)) for k, v in res["rms_xyz"].items()}

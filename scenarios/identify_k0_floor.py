@@ -65,16 +65,17 @@ def study(relax: bool = True, starts: int | None = None) -> dict[str, Any]:
     visc_hi = [prior[f"q{i + 1}.viscous"].hi for i in range(n)]
     coul_hi = [prior[f"q{i + 1}.coulomb"].hi for i in range(n)]
     coords = H.Coordinates(H.home_of(r0))
+    tg = H.targets_of(robot)
     out: dict[str, Any] = {"weightings": {}, "viscous_bound": visc_hi, "coulomb_bound": coul_hi, "relaxed": {}}
     for wname, weights in WEIGHTINGS.items():
         rows: dict[str, Any] = {}
         z = None
         for s in family(plan0)[:starts]:
             d = H.speed_profile(plan0, r0, s)
-            f = H.fit_home(coords, d, weights, z_start=z)
+            f = H.fit_home(coords, d, tg.weighted(weights), z_start=z)
             z = f.z if z is None else z  # later starts begin at the nominal start's answer
-            p = H.predict([f.home], d)
-            errs = {t: H.rel_fro(p[t][0], H.printed(t)) for t in H.TARGETS}
+            p = H.predict([f.home], d, tg)
+            errs = {t: H.rel_fro(p[t][0], tg.printed[t]) for t in H.TARGETS}
             fitted = [t for t, w in weights.items() if w > 0]
             rows[s.label] = {
                 "errors": errs, "max_fitted": max(errs[t] for t in fitted), "status": f.status,
@@ -113,7 +114,7 @@ def study(relax: bool = True, starts: int | None = None) -> dict[str, Any]:
                "the same home quantities, not about a bound"))
     if relax:
         d = H.speed_profile(plan0, r0, H.FAMILY[0])
-        est = H.estimate_home(plan0, r0)
+        est = H.estimate_home(plan0, r0, tg)
         cases = {
             "as cited": prior,
             "rotors 1e-5..1e-2": relaxed(prior, lambda n: ".J_m" in n, lambda p: (1e-5, 1e-2)),
@@ -128,9 +129,9 @@ def study(relax: bool = True, starts: int | None = None) -> dict[str, Any]:
             v = pr.values()
             v[m.positions(s1.names)] = s1.value
             h = H.home_of(m.robot_of(v))
-            p = H.predict([h], d)
+            p = H.predict([h], d, tg)
             out["relaxed"][name] = {"status": s1.status,
-                                    "errors": {t: H.rel_fro(p[t][0], H.printed(t)) for t in H.TARGETS},
+                                    "errors": {t: H.rel_fro(p[t][0], tg.printed[t]) for t in H.TARGETS},
                                     "at_bound": len(s1.at_bound)}
     return out
 

@@ -31,8 +31,8 @@ import numpy as np
 
 import planners
 from scenarios._common import emit, parser
-from testbed import thesis
 from testbed.errors import ConfigError, PathError, PlanningError, TestbedWarning
+from testbed.model.published import comparison_of
 from testbed.model.robot import Robot
 from testbed.path import thesis_path
 from testbed.path.shape import NAMES, SHAPE_BOUNDS, PathShape, load_shape, shape_json
@@ -46,15 +46,22 @@ MAX_NFEV = 40  # evaluations per start (each plans the twelve targets: about 6 s
 PENALTY = 3.0  # log-residual of every target where the path cannot be planned (out of reach)
 
 
-def targets() -> list[tuple[str, float | None, float]]:
-    """The fit's twelve targets: (variant, lambda, thesis t_f in s)."""
-    out: list[tuple[str, float | None, float]] = [("time-optimal", None, thesis.T_F["time-optimal"][0.0]),
-                                                  ("accel", None, thesis.T_F["accel"][0.0])]
-    out += [("jerk", lam, t) for lam, t in thesis.T_F["jerk"].items()]
+def targets(robot: Robot) -> list[tuple[str, float | None, float]]:
+    """The fit's twelve targets: (variant, lambda, published t_f in s), from the robot folder's
+    ``comparison.json`` (its ``travel_times``)."""
+    tt = comparison_of(robot).travel_times
+    out: list[tuple[str, float | None, float]] = [("time-optimal", None, tt["time-optimal"][0.0]),
+                                                  ("accel", None, tt["accel"][0.0])]
+    out += [("jerk", lam, t) for lam, t in tt["jerk"].items()]
     return out
 
 
-VALIDATION = ("jerk", 0.2, 6.863)  # Sec. 3.3.1
+def validation(robot: Robot) -> tuple[str, float, float]:
+    """The held-out travel time (variant, lambda, t_f in s): the folder's ``validation_times``' jerk entry."""
+    (lam, t), = comparison_of(robot).validation_times["jerk"].items()
+    return "jerk", lam, t
+
+
 
 
 def plan_of(robot: Robot, path: Any, variant: str, lam: float | None, n: int, speed_limits: bool = False) -> Any:
@@ -69,7 +76,7 @@ def travel_times(robot: Robot, shape: PathShape, n: int = FIT_N) -> np.ndarray |
     """The twelve targets' t_f (s) on the path of ``shape``, or None where it cannot be planned."""
     try:
         path = thesis_path(robot, shape=shape)
-        return np.array([plan_of(robot, path, v, lam, n).t_f for v, lam, _ in targets()])
+        return np.array([plan_of(robot, path, v, lam, n).t_f for v, lam, _ in targets(robot)])
     except (PathError, PlanningError):
         return None
 
@@ -78,7 +85,7 @@ def residual(robot: Robot, x: np.ndarray, log: list[dict[str, Any]]) -> np.ndarr
     """Log ratio of the model's twelve travel times to the thesis's at the log-scales ``x`` (4,)."""
     shape = PathShape(*np.exp(x))
     t = travel_times(robot, shape)
-    goal = np.array([tt for _, _, tt in targets()])
+    goal = np.array([tt for _, _, tt in targets(robot)])
     r = np.full(len(goal), PENALTY) if t is None else np.log(t / goal)
     log.append({"shape": shape.as_tuple(), "cost": float(0.5 * r @ r)})
     return r
@@ -125,7 +132,7 @@ def _edges(robot: Robot, shape: np.ndarray) -> dict[str, Any]:
     """The scales of ``shape`` whose step of ``EDGE_STEP`` up or down leaves the reachable family (a bound that
     the box does not state: the workspace, the joint ranges, the singularity margin), each with its profile: the
     fit's cost at ``PROFILE`` fractions of it, the others held."""
-    goal = np.log(np.array([tt for _, _, tt in targets()]))
+    goal = np.log(np.array([tt for _, _, tt in targets(robot)]))
     out: dict[str, Any] = {}
     for k, name in enumerate(NAMES):
         for sign in (1.0, -1.0):
@@ -149,11 +156,11 @@ def validate(robot: Robot, shape: PathShape) -> dict[str, Any]:
     """The fitted path at N = 1200: every target's t_f against the thesis's, and the validation (module doc)."""
     path = thesis_path(robot, shape=shape)
     rows = []
-    for v, lam, goal in [*targets(), VALIDATION]:
+    for v, lam, goal in [*targets(robot), validation(robot)]:
         p = plan_of(robot, path, v, lam, CHECK_N)
         fast = plan_of(robot, path, v, lam, CHECK_N, speed_limits=True)
         rows.append({"variant": v, "lam": lam, "t_f": p.t_f, "thesis": goal, "ratio": p.t_f / goal,
-                     "role": "validation" if (v, lam, goal) == VALIDATION else "fit",
+                     "role": "validation" if (v, lam, goal) == validation(robot) else "fit",
                      "t_f_rated_speeds": fast.t_f, "rated_speeds_bind": bool(fast.t_f > p.t_f * (1 + 1e-3))})
     topt = plan_of(robot, path, "time-optimal", None, CHECK_N)
     tor = _saturation(robot, topt) | {"joint1_inertial": _joint1_inertial(robot, topt)}

@@ -31,8 +31,9 @@ STIFF_STEP = 2.5e-4  # s: the physics step of the stiffer plant
 
 def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, list[float], float]:
     import controllers
-    from testbed import metrics, sim, thesis
+    from testbed import metrics, sim
     from testbed.defaults import default_plant, setup
+    from testbed.model.published import comparison_of
 
     name, plant, options, reference = case
     st = setup(reference=reference)
@@ -49,7 +50,8 @@ def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, l
     run = sim.run(p, controllers.make("pid", robot, ref, **options), ref)
     r = metrics.rms(run)
     e = np.concatenate([r["rms_theta"], r["rms_xyz"]])
-    return name, (e / thesis.TABLE_5_1.motor_side("pid", robot.G)).tolist(), float(metrics.u_peak_ratio(run).max())
+    row = comparison_of(robot).table.motor_side("pid", robot.G)
+    return name, (e / row).tolist(), float(metrics.u_peak_ratio(run).max())
 
 
 def cases() -> list[tuple[str, dict[str, Any], dict[str, Any], str]]:
@@ -77,8 +79,8 @@ def main(argv: list[str] | None = None) -> int:
     res = study()
     lines = ["PID RMS / thesis Table 5.1 per axis (th1..th6, x, y, z), default plant, one change at a time:"]
     for name, c in res["cases"].items():
-        lines.append(f"  {name:26s} " + " ".join(f"{v:5.2f}" for v in c["ratio"][:6]) + " | "
-                     + " ".join(f"{v:5.3f}" for v in c["ratio"][6:]) + f" | peak |u|/u_max {c['u_peak']:.3f}")
+        lines.append(f"  {name:26s} " + " ".join(f"{v:5.2f}" for v in c["ratio"][:-3]) + " | "
+                     + " ".join(f"{v:5.3f}" for v in c["ratio"][-3:]) + f" | peak |u|/u_max {c['u_peak']:.3f}")
     emit(res, "\n".join(lines), args.json)
     return 0
 

@@ -17,7 +17,7 @@ each reading:
 
 The joints are taken as uncorrelated and the path is this testbed's (the thesis prints no control points), so a
 reading is judged by orders of magnitude: the one whose predicted TCP error is within a factor of 2 of the table
-on every axis of every row is the adopted one (``testbed.thesis.JOINT_UNIT``).
+on every axis of every row is the adopted one (each table's ``joint_unit`` in ``models/m16ib/comparison.json``).
 
 Run: python -m scenarios.table_units [--json]
 """
@@ -30,8 +30,8 @@ import numpy as np
 import pinocchio as pin
 
 from scenarios._common import emit, parser
-from testbed import thesis
 from testbed.defaults import setup
+from testbed.model.published import comparison_of
 
 READINGS = ("motor rad", "joint rad")  # the two readings of the joint entries
 STRIDE = 10  # ticks between the Jacobian's samples along the reference (every 10 ms)
@@ -72,14 +72,16 @@ def study() -> dict[str, Any]:
     K_P = np.asarray(robot.defaults.K_P, float)
     tau_ff_rms = np.sqrt(np.mean((G * ref.u_d[:H]) ** 2, axis=0))  # link side, Nm
     out: dict[str, Any] = {"tables": {}, "agree_factor": AGREE, "path": "the default path", "t_f": float(ref.t[H - 1])}
-    for tname, table in (("4.1", thesis.TABLE_4_1), ("5.1", thesis.TABLE_5_1)):
+    published = comparison_of(robot)
+    for caption, table in published.tables.items():
+        tname = caption.removeprefix("Table ")
         rows = {}
         for name, values in table.rows.items():
             v = np.asarray(values, float)
-            tcp_table = v[6:]
+            tcp_table = v[-3:]
             per = {}
             for reading in READINGS:
-                e_joint, e_motor = joint_errors(v[:6], reading, G)
+                e_joint, e_motor = joint_errors(v[:-3], reading, G)
                 tcp = predicted_tcp(J, e_joint)
                 u_fb = K_P * e_motor  # motor side, Nm
                 per[reading] = {
@@ -95,7 +97,7 @@ def study() -> dict[str, Any]:
     agree = {r: all(row["readings"][r]["agrees"] for t in out["tables"].values() for row in t.values())
              for r in READINGS}
     out["agrees"] = agree
-    out["adopted"] = thesis.JOINT_UNIT
+    out["adopted"] = published.table.joint_unit
     return out
 
 
@@ -118,7 +120,7 @@ def report(d: dict[str, Any]) -> str:
     for reading, ok in d["agrees"].items():
         lines.append(f"{reading}: predicted TCP error within {d['agree_factor']:g}x of the table on every axis of "
                      f"every row: {'yes' if ok else 'no'}")
-    lines.append(f"adopted (testbed.thesis.JOINT_UNIT): {d['adopted']}")
+    lines.append(f"adopted (joint_unit in comparison.json): {d['adopted']}")
     return "\n".join(lines)
 
 

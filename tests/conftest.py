@@ -129,3 +129,29 @@ def cli(*args: str, cwd: Path | None = None, timeout: float = HANG_GUARD_S) -> s
 
 def rel_err(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
+
+
+class _Published:
+    """The M-16iB folder's published numbers, read once on first use (the tests' view of ``comparison.json``
+    and ``robot.json``): ``K_P``, ``K_V``, ``QDD_MAX``, ``TABLE_4_1``, ``TABLE_5_1``, ``JOINT_UNIT``,
+    ``travel_time``."""
+
+    @property
+    @lru_cache(maxsize=1)  # noqa: B019 - one module-level instance
+    def _loaded(self) -> dict:
+        from testbed.model.published import comparison_of
+
+        r = Robot.load()
+        c = comparison_of(r)
+        return {"K_P": tuple(r.defaults.K_P), "K_V": tuple(r.defaults.K_V), "QDD_MAX": tuple(r.defaults.qdd_max),
+                "TABLE_4_1": c.tables["Table 4.1"], "TABLE_5_1": c.tables["Table 5.1"],
+                "JOINT_UNIT": c.table.joint_unit, "travel_time": c.travel_time}
+
+    def __getattr__(self, name: str):
+        try:
+            return self._loaded[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+
+THESIS = _Published()

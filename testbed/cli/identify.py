@@ -41,7 +41,12 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     if args.prior is None and (path.parent / "prior.json").is_file():  # the robot folder's own prior
         args.prior = str(path.parent / "prior.json")
     identify.load_prior(args.prior)  # a bad prior file: one line before any work
-    identify.check_estimates(path, Robot.load(path).n)
+    robot = Robot.load(path)
+    from testbed.identify.home import targets_of
+    from testbed.identify.stage2 import target
+
+    targets_of(robot), target(robot)  # the folder's printed gains and PID row: one line where it lacks them
+    identify.check_estimates(path, robot.n)
     if args.write:
         identify.check_writable(path)
         from testbed.artifacts import check_writable

@@ -31,8 +31,8 @@ def _clean(v: Any) -> Any:
 
 
 def _src(source: str) -> str:
-    """A default's source in a few words: the rule, the thesis, or the robot folder."""
-    return "rule" if source == "rule" else "thesis" if source.endswith("thesis.py") else "robot.json"
+    """A default's source in a few words: the rule or the robot folder."""
+    return "rule" if source == "rule" else "robot.json"
 
 
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
@@ -65,8 +65,10 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     d = r.defaults  # a robot folder's malformed robot.json: one line here
     check_plant_defaults(r)
     data["defaults"] = {"servo_period": d.servo_period, "K_P": d.K_P, "K_V": d.K_V, "K_I": d.K_I, "R_atv": d.R_atv,
-                        "R_pwa": d.R_pwa, "qdd_max": d.qdd_max, "path": d.path, "comparison": d.comparison,
-                        "plant": d.plant, "source": d.source}
+                        "R_pwa": d.R_pwa, "qdd_max": d.qdd_max, "path": d.path,
+                        "comparison": None if d.comparison is None else d.comparison.file,
+                        "printed_gains": d.printed_gains, "arm_joints": d.arm_joints, "plant": d.plant,
+                        "source": d.source}
     human = "\n".join([
         f"model            {r.path}",
         f"DOF              {len(r.G)} (plus {len(r.G)} rotors in the plant)",
@@ -90,7 +92,8 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         f"defaults         servo {d.servo_period * 1e3:g} ms; path {d.path or 'none (give --path)'}"
         + (f" (shape {Path(d.path_shape).name})" if d.path_shape else "")
         + ("" if d.speed_limits else ", planned without the rated speeds") + "; comparison "
-        f"rows {d.comparison or 'none'}" + (f"; plant {d.plant}" if d.plant else ""),
+        f"rows {'none' if d.comparison is None else Path(d.comparison.file).name}; arm joints {d.arm_joints}"
+        + (f"; plant {d.plant}" if d.plant else ""),
         f"  K_P (Nm/rad)   {fmt(d.K_P)}  ({_src(d.source['K_P'])})",
         f"  K_V (Nm s/rad) {fmt(d.K_V)}  ({_src(d.source['K_V'])})",
         f"  R ATV / PWA    {fmt(d.R_atv)} / {fmt(d.R_pwa)} 1/Nm^2  ({_src(d.source['R_atv'])} / "

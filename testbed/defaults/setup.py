@@ -96,19 +96,19 @@ def duration_of(duration: float | str | None, variant: str, lam: float, path: st
                 robot: Robot | None = None) -> float | None:
     """The travel time a study runs its plan at, s (None: as planned).
 
-    ``"thesis"``: for the jerk variant on the thesis's path, the thesis's own travel time at that lambda
-    (Table 3.1; 4.238 s for the experiment of Tables 4.1 and 5.1): our model plans it faster, and the
+    ``"thesis"``: for the jerk variant on the robot's path family, its source's travel time at that lambda
+    (its folder's ``comparison.json``; the M-16iB's: Table 3.1, 4.238 s for the experiment of Tables 4.1, 5.1):
+    our model plans it faster, and the
     experiment ran at the thesis's; None otherwise (the time-optimal and acceleration-limited plans show
     the limits, so they run as planned, and a user's path or lambda has no thesis time).
     ``"planned"`` or None: the plan's own; a number: that many seconds.
     """
-    from testbed import thesis
-
     if duration is None or duration == "planned":
         return None
     if duration == "thesis":
-        own = robot is None or (robot.defaults.path == "thesis" and robot.defaults.comparison == "thesis")
-        return None if path is not None or variant != "jerk" or not own else thesis.travel_time(variant, lam)
+        published = None if robot is None else robot.defaults.comparison
+        own = published is not None and robot.defaults.path == "thesis"
+        return None if path is not None or variant != "jerk" or not own else published.travel_time(variant, lam)
     try:
         t = float(duration)
     except (TypeError, ValueError):
@@ -118,7 +118,7 @@ def duration_of(duration: float | str | None, variant: str, lam: float, path: st
     from planners.config import MAX_TRAVEL_S
 
     if t > MAX_TRAVEL_S:  # an answer before the work: the 1 kHz reference alone would need this much memory
-        n = 6 if robot is None else robot.n
+        n = robot.n if robot is not None else Robot.load().n  # the default robot's joints
         gb = t / TS_DEFAULT * REFERENCE_ROWS * n * 8 / 1e9
         raise ConfigError(f"duration {t:g} s needs about {gb:.1f} GB for its 1 kHz reference alone: over the "
                           f"travel-time budget of {MAX_TRAVEL_S:g} s (planners.config.MAX_TRAVEL_S)")

@@ -29,10 +29,10 @@ from typing import Any
 
 import numpy as np
 
-from testbed import BLAS_THREADS, thesis
+from testbed import BLAS_THREADS
 from testbed.errors import TestbedWarning
 from testbed.identify.gains import gain_table
-from testbed.identify.home import FAMILY, TARGETS, Start, estimate_home, speed_profile
+from testbed.identify.home import FAMILY, TARGETS, Start, estimate_home, speed_profile, targets_of
 from testbed.identify.model_io import check_estimates, check_writable, update_readme, write_model_xml
 from testbed.identify.params import YAW_NUMERIC, ModelParams, consistency, link_inertia_of
 from testbed.identify.posterior import posterior_json, posterior_path
@@ -46,7 +46,9 @@ from testbed.identify.stage2 import (
     factor_names,
     fit_pid_row,
     prior_scales,
+    target,
 )
+from testbed.model.published import comparison_of
 from testbed.model.robot import DEFAULT_MODEL, Robot
 from testbed.procs import pool, warm
 
@@ -95,7 +97,7 @@ def rows_report(robot: Robot, names: tuple[str, ...] = ("pid", "atv", "pwa"), se
         run = sim.run(default_plant(robot, seed), controllers.make(name, robot, ref), ref)
         r = metrics.rms(run)
         e = np.concatenate([r["rms_theta"], r["rms_xyz"]])
-        out[name] = {"rms": e, "ratio": e / thesis.TABLE_5_1.motor_side(name, robot.G)}
+        out[name] = {"rms": e, "ratio": e / comparison_of(robot).table.motor_side(name, robot.G)}
     return out
 
 
@@ -144,13 +146,15 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
     prior = load_prior(prior_file)
     robot = Robot.load(path)
     check_estimates(path, robot.n)
+    tg = targets_of(robot)  # refused in one line where the folder has no printed gains
+    row = target(robot)  # and where it has no published PID row
     mp = ModelParams(robot, prior)
     v0 = prior.values()
     robot0 = mp.robot_of(v0)
     progress("stage 1a: the home quantities the printed gains fix (6 matrices, 5 starts) ...")
     t0 = time.perf_counter()
     plan0 = _plan(robot0)
-    est = estimate_home(plan0, robot0, starts, executor=workers)
+    est = estimate_home(plan0, robot0, tg, starts, executor=workers)
     t1a = time.perf_counter() - t0
     progress(f"stage 1a done in {t1a:.1f} s; stage 1b: the physical parameters closest to the prior ...")
     from testbed.identify.posterior import rotor_floor
@@ -180,8 +184,8 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
     errors = PIDErrors(xml1, lambda K: 2.0 * zeta * np.sqrt(np.asarray(K) * I1), jobs=jobs, like=path,
                        executor=workers)
     try:
-        s2 = fit_pid_row(errors, v1[kpos], lo, hi, robot.G, progress, concurrent=jobs)
-        s2.profiles = stiffness_profiles(errors, s2.K, s2.delta, lo, hi, robot.G)
+        s2 = fit_pid_row(errors, v1[kpos], lo, hi, row, progress, concurrent=jobs)
+        s2.profiles = stiffness_profiles(errors, s2.K, s2.delta, lo, hi, row)
     finally:
         errors.close()
     v2 = v1.copy()
@@ -193,7 +197,7 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
 
     robot2 = Robot(mujoco.MjModel.from_xml_string(xml2), path)
     plan2 = _plan(robot2)
-    gains = gain_table(robot2, plan2, starts)
+    gains = gain_table(robot2, plan2, starts, tg)
     rows = rows_report(robot2)
     targets: dict[str, Any] = {t: {"role": ROLES[t], "error": g["error"], "band": g["band"],
                                    "best_start": g["best_start"], "sign_mismatches": g["sign_mismatches"]}
@@ -212,7 +216,7 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
     return {
         "model": str(path), "prior": str(prior.path), "targets": targets, "parameters": parameters,
         "home": {"names": est.names, "value": est.value, "half": est.half, "sigma": est.sigma, "spread": est.spread,
-                 "weights": est.weights, "starts": [s.label for s in starts],
+                 "weights": est.targets.weights, "starts": [s.label for s in starts],
                  "fits": [{"start": s.label, "status": f.status, "nfev": f.nfev, "cost": f.cost, "fixed": f.fixed,
                            "of": len(f.z)} for s, f in zip(starts, est.fits)]},
         "stage1": {"status": s1.status, "message": s1.message, "nfev": s1.nfev, "cost": s1.cost, "cost0": s1.cost0,
@@ -244,7 +248,7 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
 
 
 def stiffness_profiles(errors: PIDErrors, K: np.ndarray, delta: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                       G: np.ndarray, points: int = 7) -> dict[str, list[tuple[float, float]]]:
+                       row: np.ndarray, points: int = 7) -> dict[str, list[tuple[float, float]]]:
     """The stage-2 cost ``0.5 |log ratio|^2`` (joint entries) along the log range of every stiffness within
     :data:`~testbed.identify.stage1.AT_BOUND` of a bound, the others and the model error held (a conditional
     profile): ``{"springI.K": [(K_i, cost), ...]}``, all runs in one batch."""
@@ -262,7 +266,7 @@ def stiffness_profiles(errors: PIDErrors, K: np.ndarray, delta: np.ndarray, lo: 
             k = K.copy()
             k[i] = np.exp(np.log(lo[i]) + u * (np.log(hi[i]) - np.log(lo[i])))
             Ks.append(k)
-    r = residual(errors(np.column_stack([np.array(Ks), np.tile(delta, (len(Ks), 1))])), G)
+    r = residual(errors(np.column_stack([np.array(Ks), np.tile(delta, (len(Ks), 1))])), row)
     cost = 0.5 * np.sum(r**2, axis=1)
     return {f"spring{i + 1}.K": [(float(Ks[a * points + j][i]), float(cost[a * points + j])) for j in range(points)]
             for a, i in enumerate(at)}

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 import controllers
-from testbed.identify.home import ETAS, HORIZON, TARGETS, TS, Start, printed, rel_fro, start_motion
+from testbed.identify.home import ETAS, HORIZON, TARGETS, TS, Start, Targets, rel_fro, start_motion
 from testbed.model.robot import Robot
 from testbed.reference import reference_from_trajectory
 
@@ -43,13 +43,13 @@ def sign_mismatches(K: np.ndarray, K_ref: np.ndarray, frac: float = 0.05) -> lis
     return out
 
 
-def gain_table(robot: Robot, plan: Any, starts: tuple[Start, ...]) -> dict[str, dict[str, Any]]:
+def gain_table(robot: Robot, plan: Any, starts: tuple[Start, ...], tg: Targets) -> dict[str, dict[str, Any]]:
     """Per target: the error at every start (relative Frobenius), its band over the family, the best start,
     and the sign mismatches at the nominal start."""
     preds = [real_gains(robot, plan, s) for s in starts]
     out = {}
     for t in TARGETS:
-        T = printed(t)
+        T = tg.printed[t]
         errs = [rel_fro(p[t], T) for p in preds]
         k = int(np.argmin(errs))
         out[t] = {"error": errs[0], "band": [min(errs), max(errs)], "errors": errs, "best_start": starts[k].label,

@@ -18,7 +18,7 @@ combines the fit's covariance with its spread over the family.
 from __future__ import annotations
 
 from concurrent.futures import Executor
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
@@ -26,9 +26,7 @@ from scipy.linalg import solve_continuous_are
 from scipy.optimize import least_squares
 
 from controllers.atv import affine_lq
-from testbed import thesis
 from testbed.model.robot import Robot
-from testbed.thesis import V_ATV, V_PWA, bryson
 from testbed.util import dsatur
 
 TS = 1e-3  # servo period of the printed syntheses, s
@@ -43,12 +41,50 @@ WEIGHT_FLOOR = 0.01  # the smallest path uncertainty a target is credited with (
 TARGETS = ("atv_k1_eta25", "atv_k2_eta25", "atv_k1_eta5", "atv_k2_eta5", "pwa_kpos_1", "pwa_kvel_1")
 
 
-def printed(name: str) -> np.ndarray:
-    """The printed matrix of target ``name`` (thesis Sec. 4.3.2 and 5.5.3), motor side."""
-    if name.startswith("atv"):
-        eta = float(name.rsplit("eta", 1)[1])
-        return thesis.ATV_K0[eta][0 if "_k1_" in name else 1]
-    return thesis.PWA_K1[0 if "kpos" in name else 1]
+@dataclass(frozen=True)
+class Targets:
+    """What stage 1a fits, for one robot: the printed matrices, the syntheses' torque weights and each
+    target's weight.
+
+    Attributes
+    ----------
+    printed : dict of str to ndarray
+        Per target name (:data:`TARGETS`), the printed (n, n) matrix, motor side (Nm/rad, Nm s/rad).
+    R_atv, R_pwa : ndarray, shape (n,)
+        The ATV and PWA syntheses' torque weights, 1/Nm^2 (the robot's defaults: what the printed gains were
+        synthesized with).
+    weights : dict of str to float
+        Per target, one over its path uncertainty (:func:`target_weights`; empty before it).
+    """
+
+    printed: dict[str, np.ndarray]
+    R_atv: np.ndarray
+    R_pwa: np.ndarray
+    weights: dict[str, float] = field(default_factory=dict)
+
+    def weighted(self, weights: dict[str, float]) -> Targets:
+        """These targets with ``weights``."""
+        return replace(self, weights=dict(weights))
+
+    def only(self, prefix: str) -> Targets:
+        """These targets with the weights of the names starting with ``prefix`` alone."""
+        return replace(self, weights={t: w for t, w in self.weights.items() if t.startswith(prefix)})
+
+
+def targets_of(robot: Robot) -> Targets:
+    """The stage-1a targets of ``robot``: its folder's printed gains (``printed_gains.json``; one line where it
+    has none, or lacks an ``eta`` of :data:`ETAS`) and its LQ torque weights."""
+    from testbed.errors import ModelError
+    from testbed.model.published import printed_gains_of
+
+    pg = printed_gains_of(robot)
+    missing = [eta for eta in ETAS if eta not in pg.atv_k0]
+    if missing or pg.pwa_eta != PWA_ETA:
+        raise ModelError(f"{pg.file}: identify fits the ATV gains at eta {ETAS} and the PWA gains at eta {PWA_ETA}; "
+                         f"the file has ATV at {tuple(pg.atv_k0)} and PWA at {pg.pwa_eta}")
+    printed = {f"atv_k{i + 1}_eta{eta:g}": pg.atv_k0[eta][i] for eta in ETAS for i in (0, 1)}
+    printed["pwa_kpos_1"], printed["pwa_kvel_1"] = pg.pwa_k1
+    return Targets(printed, robot.defaults.R_atv, robot.defaults.R_pwa)
 
 
 @dataclass(frozen=True)
@@ -187,9 +223,10 @@ def _state_matrices(h: list[Home], damping: np.ndarray) -> tuple[np.ndarray, np.
     return A, B
 
 
-def atv_k0(homes: list[Home], dtheta: np.ndarray, eta: float) -> tuple[np.ndarray, np.ndarray]:
+def atv_k0(homes: list[Home], dtheta: np.ndarray, eta: float, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``K1(0), K2(0)`` of the thesis's ATV synthesis (forward Euler, Ch. 4 weights) on effective home
-    models, one per home (a batch), along the speeds ``dtheta`` (H + 1, n); each (b, n, n)."""
+    models, one per home (a batch), along the speeds ``dtheta`` (H + 1, n), torque weights ``R`` (n,);
+    each (b, n, n)."""
     n = len(homes[0].G)
     H = len(dtheta) - 1
     damping = np.array([h.damping(dtheta[:H], eta) for h in homes])
@@ -198,34 +235,35 @@ def atv_k0(homes: list[Home], dtheta: np.ndarray, eta: float) -> tuple[np.ndarra
     Bd = np.broadcast_to(TS * B[:, None], (len(homes), H, 2 * n, n))
     Q = np.diag(np.r_[np.ones(n), 0.01 * np.ones(n)])
     Qf = np.diag(np.r_[100.0 * np.ones(n), 6.0 * 0.01 * np.ones(n)])
-    Kbar, _ = affine_lq(Ad, Bd, np.zeros((len(homes), H, 2 * n)), Q, np.diag(bryson(V_ATV)), Qf)
+    Kbar, _ = affine_lq(Ad, Bd, np.zeros((len(homes), H, 2 * n)), Q, np.diag(R), Qf)
     return Kbar[:, 0, :, :n], Kbar[:, 0, :, n:2 * n]
 
 
-def pwa_region1(h: Home) -> tuple[np.ndarray, np.ndarray]:
-    """PWA region-1 gains ``K_1^pos, K_1^vel`` (continuous LQR at rest, Ch. 5 weights) of a home model."""
+def pwa_region1(h: Home, R_pwa: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """PWA region-1 gains ``K_1^pos, K_1^vel`` (continuous LQR at rest, Ch. 5 weights, torque weights
+    ``R_pwa`` (n,)) of a home model."""
     n = len(h.G)
     A, B = _state_matrices([h], h.damping(np.zeros(n), PWA_ETA)[None, None])
     Q = np.diag(np.r_[np.ones(n), 0.008 * np.ones(n)])
-    R = np.diag(bryson(V_PWA))
+    R = np.diag(R_pwa)
     P = solve_continuous_are(A[0, 0], B[0], Q, R)
     K = np.linalg.solve(R, B[0].T @ P)
     return K[:, :n], K[:, n:]
 
 
-def pwa_predict(homes: list[Home]) -> dict[str, np.ndarray]:
+def pwa_predict(homes: list[Home], tg: Targets) -> dict[str, np.ndarray]:
     """The PWA targets' predictions for a batch of homes, ``{name: (b, n, n)}``."""
-    pw = [pwa_region1(h) for h in homes]
+    pw = [pwa_region1(h, tg.R_pwa) for h in homes]
     return {"pwa_kpos_1": np.array([p[0] for p in pw]), "pwa_kvel_1": np.array([p[1] for p in pw])}
 
 
-def predict(homes: list[Home], dtheta: np.ndarray) -> dict[str, np.ndarray]:
-    """Every target's prediction for a batch of homes, ``{name: (b, n, n)}``."""
+def predict(homes: list[Home], dtheta: np.ndarray, tg: Targets) -> dict[str, np.ndarray]:
+    """Every target's prediction for a batch of homes with ``tg``'s torque weights, ``{name: (b, n, n)}``."""
     out: dict[str, np.ndarray] = {}
     for eta in ETAS:
-        K1, K2 = atv_k0(homes, dtheta, eta)
+        K1, K2 = atv_k0(homes, dtheta, eta, tg.R_atv)
         out[f"atv_k1_eta{eta:g}"], out[f"atv_k2_eta{eta:g}"] = K1, K2
-    return out | pwa_predict(homes)
+    return out | pwa_predict(homes, tg)
 
 
 def rel_fro(K: np.ndarray, K_ref: np.ndarray) -> float:
@@ -233,29 +271,29 @@ def rel_fro(K: np.ndarray, K_ref: np.ndarray) -> float:
     return float(np.linalg.norm(K - K_ref) / np.linalg.norm(K_ref))
 
 
-def target_weights(prior: Home, profiles: list[np.ndarray]) -> dict[str, float]:
+def target_weights(prior: Home, profiles: list[np.ndarray], tg: Targets) -> Targets:
     """Each target's weight: one over its path uncertainty, the largest relative change of the prior's
     prediction over the family of starts (``profiles``, the family's speed profiles; the first is the
     nominal start), floored at :data:`WEIGHT_FLOOR`. The PWA gains do not depend on the path: they get
     the floor's weight."""
-    preds = [predict([prior], d) for d in profiles]
+    preds = [predict([prior], d, tg) for d in profiles]
     out = {}
     for t in TARGETS:
         band = max(rel_fro(p[t][0], preds[0][t][0]) for p in preds[1:]) if len(preds) > 1 else 0.0
         out[t] = 1.0 / max(band, WEIGHT_FLOOR)
-    return out
+    return tg.weighted(out)
 
 
-def residuals(pred: dict[str, np.ndarray], weights: dict[str, float]) -> np.ndarray:
+def residuals(pred: dict[str, np.ndarray], tg: Targets) -> np.ndarray:
     """Weighted residuals (b, m) of predictions against the printed matrices: entries over the matrix's
     Frobenius norm, and at :data:`ROW_WEIGHT` over the row's diagonal (the small entries' signs)."""
     out = []
     for t in (t for t in TARGETS if t in pred):
-        T = printed(t)
+        T = tg.printed[t]
         D = pred[t] - T
         b = len(D)
-        out.append(weights[t] * D.reshape(b, -1) / np.linalg.norm(T))
-        out.append(weights[t] * ROW_WEIGHT * (D / np.abs(np.diag(T))[:, None]).reshape(b, -1))
+        out.append(tg.weights[t] * D.reshape(b, -1) / np.linalg.norm(T))
+        out.append(tg.weights[t] * ROW_WEIGHT * (D / np.abs(np.diag(T))[:, None]).reshape(b, -1))
     return np.concatenate(out, axis=1)
 
 
@@ -284,7 +322,7 @@ class HomeFit:
     fixed: int
 
 
-def fit_home(coords: Coordinates, dtheta: np.ndarray, weights: dict[str, float], z_start: np.ndarray | None = None,
+def fit_home(coords: Coordinates, dtheta: np.ndarray, tg: Targets, z_start: np.ndarray | None = None,
              max_nfev: int = 100) -> HomeFit:
     """Fit the effective home model to the printed gains along one start's speeds ``dtheta``.
 
@@ -297,26 +335,26 @@ def fit_home(coords: Coordinates, dtheta: np.ndarray, weights: dict[str, float],
     step = 1e-6
 
     def fun(z: np.ndarray) -> np.ndarray:
-        r = residuals(predict([coords.unpack(z)], dtheta), weights)[0]
+        r = residuals(predict([coords.unpack(z)], dtheta, tg), tg)[0]
         return np.r_[r, REG * (z - z0)]
 
     def jac(z: np.ndarray) -> np.ndarray:
         Z = z[None] + step * np.vstack([np.zeros(len(z)), np.eye(len(z))])
-        R = residuals(predict([coords.unpack(x) for x in Z], dtheta), weights)
+        R = residuals(predict([coords.unpack(x) for x in Z], dtheta, tg), tg)
         Jd = (R[1:] - R[0]).T / step
         return np.vstack([Jd, REG * np.eye(len(z))])
 
     x0 = z0 if z_start is None else np.clip(z_start, lo, hi)
     r0 = fun(x0)
     if z_start is None:  # first the path-independent PWA gains alone (a fast continuous ARE): a near start
-        pw = {t: w for t, w in weights.items() if t.startswith("pwa")}
+        pw = tg.only("pwa")
 
         def fun_pwa(z: np.ndarray) -> np.ndarray:
-            return np.r_[residuals(pwa_predict([coords.unpack(z)]), pw)[0], REG * (z - z0)]
+            return np.r_[residuals(pwa_predict([coords.unpack(z)], pw), pw)[0], REG * (z - z0)]
 
         def jac_pwa(z: np.ndarray) -> np.ndarray:
             Z = z[None] + step * np.vstack([np.zeros(len(z)), np.eye(len(z))])
-            R = residuals(pwa_predict([coords.unpack(x) for x in Z]), pw)
+            R = residuals(pwa_predict([coords.unpack(x) for x in Z], pw), pw)
             return np.vstack([(R[1:] - R[0]).T / step, REG * np.eye(len(z))])
 
         x0 = least_squares(fun_pwa, x0, jac=jac_pwa, bounds=(lo, hi), method="trf", x_scale="jac",
@@ -346,7 +384,7 @@ class HomeEstimate:
         (the correlations matter: the gains fix the rest damping ``D_v + F_C G dsatur`` far better than
         either term)
     fits : the fit at each start of the family (the first is the nominal)
-    weights : the targets' weights; starts : the family
+    targets : the printed matrices with their weights; starts : the family
     """
 
     names: list[str]
@@ -356,7 +394,7 @@ class HomeEstimate:
     spread: np.ndarray
     cov: np.ndarray
     fits: list[HomeFit]
-    weights: dict[str, float]
+    targets: Targets
     starts: tuple[Start, ...]
     coords: Coordinates
 
@@ -366,12 +404,12 @@ class HomeEstimate:
         return self.fits[0].home
 
 
-def _fit_from(args: tuple[Coordinates, np.ndarray, dict[str, float], np.ndarray]) -> HomeFit:
-    coords, dtheta, weights, z_start = args
-    return fit_home(coords, dtheta, weights, z_start=z_start)
+def _fit_from(args: tuple[Coordinates, np.ndarray, Targets, np.ndarray]) -> HomeFit:
+    coords, dtheta, tg, z_start = args
+    return fit_home(coords, dtheta, tg, z_start=z_start)
 
 
-def estimate_home(plan: object, robot_prior: Robot, starts: tuple[Start, ...] = FAMILY,
+def estimate_home(plan: object, robot_prior: Robot, tg: Targets, starts: tuple[Start, ...] = FAMILY,
                   executor: Executor | None = None) -> HomeEstimate:
     """Fit the effective home model at every start; value and covariance at the first (nominal),
     interval ``1.645 sigma + half the spread over the starts`` per quantity. The other starts' fits begin at
@@ -380,9 +418,9 @@ def estimate_home(plan: object, robot_prior: Robot, starts: tuple[Start, ...] = 
     prior = home_of(robot_prior)
     coords = Coordinates(prior)
     profiles = [speed_profile(plan, robot_prior, s) for s in starts]
-    weights = target_weights(prior, profiles)
-    fits = [fit_home(coords, profiles[0], weights)]
-    jobs = [(coords, d, weights, fits[0].z) for d in profiles[1:]]
+    tg = target_weights(prior, profiles, tg)
+    fits = [fit_home(coords, profiles[0], tg)]
+    jobs = [(coords, d, tg, fits[0].z) for d in profiles[1:]]
     fits += list(executor.map(_fit_from, jobs)) if executor is not None else [_fit_from(j) for j in jobs]
     q = np.array([coords.quantities(f.z) for f in fits])
     # the quantities' covariance: the map's Jacobian at the nominal fit
@@ -394,5 +432,5 @@ def estimate_home(plan: object, robot_prior: Robot, starts: tuple[Start, ...] = 
     spread = 0.5 * (q.max(0) - q.min(0))
     dev = q[1:] - q[0]
     cov = cov_fit + (dev.T @ dev) / max(len(dev), 1)
-    return HomeEstimate(coords.quantity_names(), q[0], Z_SIGMA * sigma + spread, sigma, spread, cov, fits, weights,
+    return HomeEstimate(coords.quantity_names(), q[0], Z_SIGMA * sigma + spread, sigma, spread, cov, fits, tg,
                         starts, coords)

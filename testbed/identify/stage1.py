@@ -119,7 +119,7 @@ def fit_physical(mp: ModelParams, est: HomeEstimate, dtheta: np.ndarray, max_nfe
     pos = mp.positions(names)
     full0 = prior.values()
     arm = prior.arm_mass
-    weights = est.weights
+    tg = est.targets
     step = 1e-6
 
     def values(z: np.ndarray) -> np.ndarray:
@@ -129,7 +129,7 @@ def fit_physical(mp: ModelParams, est: HomeEstimate, dtheta: np.ndarray, max_nfe
 
     def rows(Z: np.ndarray) -> np.ndarray:
         robots = [mp.robot_of(values(z)) for z in Z]
-        data = residuals(predict([home_of(rb) for rb in robots], dtheta), weights)
+        data = residuals(predict([home_of(rb) for rb in robots], dtheta, tg), tg)
         pen = np.array([[ARM_WEIGHT * (max(0.0, rb.arm_mass - arm.hi) + max(0.0, arm.lo - rb.arm_mass))]
                         for rb in robots])
         return np.hstack([data, (Z - sc.z0) / sc.width, pen])

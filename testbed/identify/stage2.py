@@ -4,7 +4,8 @@ The plant of stage 2 is the default plant (the synthesis model of stage 1 with i
 the computation delay, stiction) on the default study's plan, with one change that makes the objective
 smooth: its runs read the encoders exactly (no quantization chatter; the answer is rerun on the full plant,
 20-bit encoders, and reported beside it). The data are the nine entries of PID's row, the joints in the
-thesis's unit (rad at the joint: :data:`testbed.thesis.JOINT_UNIT`, ``python -m scenarios.table_units``)
+thesis's unit (rad at the joint: the table's ``joint_unit`` in ``models/m16ib/comparison.json``,
+``python -m scenarios.table_units``)
 and x y z; the residual is ``log`` of the simulated RMS minus ``log`` of the entry over :data:`SIGMA_ROW`.
 
 The unknowns are ``log K`` (n springs, free inside their cited range, a pull to the prior over :data:`LOG_K_SHARE`
@@ -32,10 +33,10 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from testbed import thesis
 from testbed.procs import pool
 
 LOG_STEP = 0.05  # finite-difference step in log K (a 5 % change)
@@ -200,25 +201,28 @@ class PIDErrors:
         self.dir.cleanup()
 
 
-def target(G: np.ndarray) -> np.ndarray:
-    """PID's row of Table 5.1 on the motor side (9,): the joint entries (rad at the joint) times ``G``, x y z m."""
-    return thesis.TABLE_5_1.motor_side("pid", np.asarray(G, float))
+def target(robot: Any) -> np.ndarray:
+    """PID's row of the robot's published table on the motor side (n + 3,): the joint entries in their unit
+    converted (rad at the joint times ``G``), x y z m (:func:`testbed.model.published.comparison_of`)."""
+    from testbed.model.published import comparison_of
+
+    return comparison_of(robot).table.motor_side("pid", robot.G)
 
 
-def residual(errors: np.ndarray, G: np.ndarray) -> np.ndarray:
+def residual(errors: np.ndarray, row: np.ndarray) -> np.ndarray:
     """Log ratio of the seeds' geometric-mean RMS to PID's row (all nine entries), (..., 9)."""
-    return np.mean(np.log(errors), axis=-2) - np.log(target(G))
+    return np.mean(np.log(errors), axis=-2) - np.log(row)
 
 
 def _solve(evaluate: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-           x_prior: np.ndarray, G: np.ndarray, progress: Callable[[str], None], label: str) -> StartResult:
-    sigma_log_k = LOG_K_SHARE * (hi[:len(G)] - lo[:len(G)])
+           x_prior: np.ndarray, row: np.ndarray, progress: Callable[[str], None], label: str) -> StartResult:
+    n = len(row) - 3
+    sigma_log_k = LOG_K_SHARE * (hi[:n] - lo[:n])
     """One start: bounded least squares (scipy's TRF) on ``x = (log K, factors of Delta)`` with a fixed-step
     finite-difference Jacobian (the perturbed runs in one batch); the residual is the nine entries' log ratios
     over :data:`SIGMA_ROW`, then the priors' rows (:func:`prior_rows`)."""
     from scipy.optimize import least_squares
 
-    n = len(G)
     steps = np.r_[np.full(n, LOG_STEP), np.full(len(x0) - n, FACTOR_STEP)]
     evals = 0
     cache: dict[bytes, np.ndarray] = {}
@@ -230,8 +234,8 @@ def _solve(evaluate: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lo: np.
         if todo:
             evals += len(todo)
             e = evaluate(np.array([params(x, n) for x in todo]))
-            for x, r, row in zip(todo, residual(e, G), np.exp(np.mean(np.log(e), axis=-2))):
-                cache[x.tobytes()], rows[x.tobytes()] = r / SIGMA_ROW, row
+            for x, r, got in zip(todo, residual(e, row), np.exp(np.mean(np.log(e), axis=-2))):
+                cache[x.tobytes()], rows[x.tobytes()] = r / SIGMA_ROW, got
         return np.array([np.concatenate([cache[x.tobytes()], prior_rows(x, x_prior, sigma_log_k)]) for x in X])
 
     def fun(x: np.ndarray) -> np.ndarray:
@@ -283,7 +287,7 @@ def stationary(r: np.ndarray, J: np.ndarray, x: np.ndarray, lo: np.ndarray, hi: 
 
 
 def fit_pid_row(evaluate: Callable[[np.ndarray], np.ndarray], K_prior: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                G: np.ndarray, progress: Callable[[str], None] = print, n_starts: int = 5,
+                row: np.ndarray, progress: Callable[[str], None] = print, n_starts: int = 5,
                 concurrent: int = 1) -> Stage2Result:
     """Stage 2 from ``n_starts`` starts: the stiffness at the prior, x2 and /2 and two mixed ones; the factors
     at 0, and at plus and minus half their prior scale (friction with links against it).
@@ -306,7 +310,7 @@ def fit_pid_row(evaluate: Callable[[np.ndarray], np.ndarray], K_prior: np.ndarra
     starts = [np.r_[k, d] for k, d in zip(ks, ds)][:n_starts]
 
     def solve(k: int) -> StartResult:
-        return _solve(evaluate, np.clip(starts[k], L, U), L, U, xk, G, progress, f"start {k + 1}/{len(starts)}")
+        return _solve(evaluate, np.clip(starts[k], L, U), L, U, xk, row, progress, f"start {k + 1}/{len(starts)}")
 
     # the starts are independent: ``concurrent`` of them at once keep every worker of the evaluator's pool busy
     with ThreadPoolExecutor(max_workers=max(1, concurrent)) as ex:

@@ -1,10 +1,11 @@
-"""A robot's defaults: servo period, PID gains, LQ torque weights, acceleration limits, default path and
-published comparison rows.
+"""A robot's defaults: servo period, PID gains, LQ torque weights, acceleration limits, the arm's joints,
+default path, published comparison rows and printed gains.
 
-A robot folder (``models/<name>/``) holds them in ``robot.json`` beside its MJCF; each field is a value,
-``"rule"`` or ``"thesis"`` (the thesis's number, typed in :mod:`testbed.thesis`: the M-16iB's). A bare MJCF
-(no ``robot.json`` beside it) gets every field by the written rules below; a field that no rule can give (the
-default path) is refused with one line naming what is missing, never borrowed from another robot.
+A robot folder (``models/<name>/``) holds them in ``robot.json`` beside its MJCF, each number with its source
+in the file's ``notes``; each field is a value or ``"rule"``; the published rows and printed gains are files
+beside it (:mod:`testbed.model.published`). A bare MJCF (no ``robot.json`` beside it) gets every field by the
+written rules below; a field that no rule can give (the default path) is refused with one line naming what is
+missing, never borrowed from another robot.
 
 The rules (motor side, joint ``i``; ``J_i = M_ii(home) / G_i^2`` the rotor inertia plus the reflected link
 inertia of the rigid twin at home, ``Ts`` the servo period):
@@ -22,6 +23,8 @@ inertia of the rigid twin at home, ``Ts`` the servo period):
 - **Acceleration limit** (:func:`qdd_rule`): half the acceleration the rated link torque gives the joint's
   own home inertia, ``qdd_max_i = tau_max_i / (2 M_ii(home))``.
 - **Servo period**: :data:`TS_RULE` (1 kHz, the thesis's and most industrial servos' rate).
+- **Arm joints** (``coupling="blocks"``): the first :data:`ARM_RULE` joints (at most n) are the arm, the rest
+  the wrist.
 """
 
 from __future__ import annotations
@@ -35,18 +38,19 @@ from typing import Any
 import numpy as np
 
 from testbed.errors import ModelError
+from testbed.model.published import Comparison, load_comparison
 
 Robot = Any  # a testbed.model.robot.Robot (that module imports this one: the annotation names it only)
 
 DEFAULTS_FILE = "robot.json"
 RULE = "rule"
-THESIS = "thesis"  # a field's value typed in testbed/thesis.py (the M-16iB's)
+FAMILY = "thesis"  # the path value naming the Sec. 2.5 path family (testbed/path/shape.py), with a shape file
+ARM_RULE = 3  # joints before the wrist (a 6-axis arm's 3), where robot.json gives no arm_joints
 W_PID = 20.0  # rad/s, PID pole pair of the rule (the thesis's PD corners K_P / K_V: 10-23 rad/s)
 TS_RULE = 1e-3  # s, servo period of the rule
-FIELDS = ("servo_period", "K_P", "K_V", "K_I", "R_atv", "R_pwa", "qdd_max", "path", "path_shape", "speed_limits",
-          "comparison", "plant")
+FIELDS = ("servo_period", "K_P", "K_V", "K_I", "R_atv", "R_pwa", "qdd_max", "arm_joints", "path", "path_shape",
+          "speed_limits", "comparison", "printed_gains", "plant")
 VECTORS = ("K_P", "K_V", "K_I", "R_atv", "R_pwa", "qdd_max")
-COMPARISONS = ("thesis",)
 
 
 @dataclass(frozen=True)
@@ -64,17 +68,20 @@ class RobotDefaults:
     qdd_max : ndarray, shape (n,)
         Mid-path joint acceleration limit of the accel and jerk planners, rad/s^2.
     path : str or None
-        ``"thesis"`` (the thesis's Cartesian path, :mod:`testbed.thesis`), a path file (absolute), or None
-        (no default path: the user names one).
+        ``"thesis"`` (the Sec. 2.5 path family of :mod:`testbed.path.shape`, at the folder's ``path_shape``), a
+        path file (absolute), or None (no default path: the user names one).
     path_shape : str or None
         With ``path = "thesis"``: the shape file (absolute) of the path family's scales
-        (:mod:`testbed.path.shape`), fitted to the thesis's travel times by ``scenarios.path_fit``; None: the
-        family's typed shape.
+        (:mod:`testbed.path.shape`), fitted to the published travel times by ``scenarios.path_fit``.
     speed_limits : bool
         Whether the default study's plan keeps the rated joint speeds (``planners`` ``speed_limits``). The
         thesis plans with the torque limits alone (Sec. 2.5, 3.1, 3.2): the M-16iB's folder says false.
-    comparison : str or None
-        ``"thesis"`` where the robot has the thesis's published rows (Tables 4.1, 5.1), else None.
+    comparison : Comparison or None
+        The robot's published rows and travel times (its folder's ``comparison.json``), None where it has none.
+    printed_gains : str or None
+        The file (absolute) of the gains its source printed, which ``testbed identify`` fits, None where none.
+    arm_joints : int
+        How many joints, from the base, form the arm (``coupling="blocks"`` keeps arm and wrist apart).
     plant : dict
         :class:`~testbed.model.plant.PlantConfig` fields of the robot's default plant (the toy arms: rigid).
     source : dict of str to str
@@ -89,11 +96,13 @@ class RobotDefaults:
     R_pwa: np.ndarray
     qdd_max: np.ndarray
     path: str | None
-    comparison: str | None
+    comparison: Comparison | None
     source: dict[str, str]
     plant: dict[str, Any]
     path_shape: str | None = None
     speed_limits: bool = True
+    printed_gains: str | None = None
+    arm_joints: int = ARM_RULE
 
 
 def _home_inertia(robot: Robot) -> np.ndarray:
@@ -164,14 +173,8 @@ def load_defaults(robot: Robot) -> RobotDefaults:
 
     def given(key: str) -> Any:
         v = data.get(key, RULE)
-        if isinstance(v, str) and v == THESIS:
-            from testbed import thesis
-
-            if key not in thesis.DEFAULTS:
-                raise ModelError(f"{where}: the thesis gives no {key} (give the value or 'rule')")
-            check_thesis(robot, where, key)
-            src[key] = "testbed/thesis.py"
-            return thesis.DEFAULTS[key]
+        if isinstance(v, str) and v != RULE:
+            raise ModelError(f"{where}: {key} must be a value (its source in the file's notes) or 'rule', got {v!r}")
         src[key] = RULE if (isinstance(v, str) and v == RULE) else str(file)
         return None if src[key] == RULE else v
 
@@ -191,9 +194,12 @@ def load_defaults(robot: Robot) -> RobotDefaults:
     for k in ("R_atv", "R_pwa"):
         out[k] = bryson_rule(out["K_P"]) if vec[k] is None else _bryson(file, k, vec[k], n)
     out["qdd_max"] = qdd_rule(robot) if vec["qdd_max"] is None else _vector(file, "qdd_max", vec["qdd_max"], n)
+    arm = data.get("arm_joints", RULE)
+    if arm == RULE:
+        arm = min(ARM_RULE, n)
+    elif isinstance(arm, bool) or not isinstance(arm, int) or not 1 <= arm <= n:
+        raise ModelError(f"{where}: arm_joints must be a joint count in 1..{n} or 'rule', got {arm!r}")
     path = data.get("path")
-    if path == THESIS:
-        check_thesis(robot, where, "path")
     src["path"] = str(file) if path is not None else "none"
     if path is not None:
         if not isinstance(path, str) or not path:
@@ -204,35 +210,38 @@ def load_defaults(robot: Robot) -> RobotDefaults:
                 raise ModelError(f"{where}: path file {path!r} not found in {file.parent}")
             path = str(p)
     shape = data.get("path_shape")
+    if path == FAMILY and shape is None:
+        raise ModelError(f"{where}: path 'thesis' (the Sec. 2.5 path family) needs path_shape, a shape file of its "
+                         "scales in the folder (testbed/path/shape.py; scenarios.path_fit writes one)")
     if shape is not None:
-        if path != THESIS or not isinstance(shape, str) or not (file.parent / shape).is_file():
+        if path != FAMILY or not isinstance(shape, str) or not (file.parent / shape).is_file():
             raise ModelError(f"{where}: path_shape must name a shape file in {file.parent}, with path 'thesis'; got "
                              f"{shape!r} (path {data.get('path')!r})")
         shape = str((file.parent / shape).resolve())
     speed = data.get("speed_limits", True)
     if not isinstance(speed, bool):
         raise ModelError(f"{where}: speed_limits must be true or false, got {speed!r}")
-    comparison = data.get("comparison")
-    if comparison == THESIS:
-        check_thesis(robot, where, "comparison")
-    if comparison is not None and comparison not in COMPARISONS:
-        raise ModelError(f"{where}: comparison must be one of {COMPARISONS} or null, got {comparison!r}")
-    src["comparison"] = str(file) if comparison is not None else "none"
+    comparison = _beside(file, where, data, "comparison")
+    src["comparison"] = comparison or "none"
+    printed = _beside(file, where, data, "printed_gains")
     plant = data.get("plant", {})
     if not isinstance(plant, dict):
         raise ModelError(f"{where}: plant must be an object of PlantConfig fields, got {plant!r}")
     return RobotDefaults(float(Ts), out["K_P"], out["K_V"], out["K_I"], out["R_atv"], out["R_pwa"],
-                         out["qdd_max"], path, comparison, src, dict(plant), shape, speed)
+                         out["qdd_max"], path, None if comparison is None else load_comparison(Path(comparison), n),
+                         src, dict(plant), shape, speed, printed, int(arm))
 
 
-def check_thesis(robot: Robot, where: str, key: str) -> None:
-    """Refuse ``"thesis"`` for ``key`` unless the robot is the thesis's M-16iB (its gear ratios,
-    :func:`testbed.thesis.is_thesis_robot`): the thesis's gains, path and tables belong to no other robot."""
-    from testbed import thesis
-
-    if not thesis.is_thesis_robot(robot.G):
-        raise ModelError(f"{where}: {key} 'thesis' names the FANUC M-16iB's number (testbed/thesis.py), and this "
-                         "robot is not the thesis's (its gear ratios are not Sec. 2.5's): give the value or 'rule'")
+def _beside(file: Path | None, where: str, data: dict[str, Any], key: str) -> str | None:
+    """The absolute path of the file that field ``key`` names beside ``file``, None where the field is null or
+    absent; one line where it names no file there."""
+    name = data.get(key)
+    if name is None:
+        return None
+    assert file is not None  # a bare MJCF has no data
+    if not isinstance(name, str) or not name or not (file.parent / name).is_file():
+        raise ModelError(f"{where}: {key} must name a file in {file.parent} (or be null), got {name!r}")
+    return str((file.parent / name).resolve())
 
 
 def _bryson(file: Path, key: str, value: Any, n: int) -> np.ndarray:
@@ -252,9 +261,9 @@ def copy_defaults(model: str | Path, folder: str | Path) -> None:
     dest = Path(folder)
     dest.mkdir(parents=True, exist_ok=True)
     data = read_defaults(src)
-    for key in ("path", "path_shape"):
+    for key in ("path", "path_shape", "comparison", "printed_gains"):
         path = data.get(key)
-        if isinstance(path, str) and path != THESIS and (src.parent / path).is_file():
+        if isinstance(path, str) and path != FAMILY and (src.parent / path).is_file():
             (dest / Path(path).name).write_bytes((src.parent / path).read_bytes())
             data[key] = Path(path).name
     (dest / DEFAULTS_FILE).write_text(json.dumps(data, indent=2) + "\n")

@@ -2,8 +2,8 @@
 
 The thesis prints no control points of its Sec. 2.5 path, only what it keeps: 33 control points, cubic splines in
 position and ZYX Euler angles, home at both ends, a non-constant orientation, one IK branch away from singularities
-inside the joint ranges. The family keeps all of it: the shape of :mod:`testbed.thesis`'s ``PATH_POSITION`` and
-``PATH_EULER`` with each group of terms scaled by one number,
+inside the joint ranges. The family keeps all of it: the base terms :data:`FAMILY_POSITION` and
+:data:`FAMILY_EULER` (ours: the thesis prints none) with each group of terms scaled by one number,
 
 - ``swing``: the y excursion (joint 1's swing about the base), 0.80 m at 1;
 - ``reach``: the x terms (in and out along the arm), -0.35 m and 0.20 m at 1;
@@ -25,6 +25,13 @@ from testbed.errors import ConfigError
 
 SHAPE_BOUNDS = (0.3, 3.0)  # each scale's allowed range (beyond it the loop leaves the M-16iB's workspace)
 Q5_MARGIN = 0.15  # rad: least |q5| along a path (the wrist singularity of the M-16iB is q5 = 0)
+# The family's base terms about the home pose: per axis of the TCP's position (x, y, z, m) and of its ZYX Euler
+# angles about the home tool frame (yaw, pitch, roll, rad), ``(a, b, k, windowed)`` of ``a env(s) + b sin(k pi s)
+# w(s)`` with ``env = sin(pi s)^2`` and the window ``w = sin(pi s)`` where ``windowed``: a 3-D loop of about
+# 0.5 m in front of the robot (joint 1 swings, joints 2 and 3 reach and lift), the wrist turning up to 0.6 rad
+# while joint 5 stays about 1 rad from its singularity q5 = 0 (testbed.path.cartesian.default_cartesian_path).
+FAMILY_POSITION = ((-0.35, 0.20, 6, True), (0.0, 0.80, 2, False), (-0.45, 0.30, 4, True))
+FAMILY_EULER = ((0.0, 0.90, 2, False), (0.35, 0.25, 6, True), (0.0, 0.50, 4, True))
 
 
 @dataclass(frozen=True)

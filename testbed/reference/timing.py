@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+NEWTON_STEPS = 6  # Newton steps of the in-segment time (each doubles the digits of the constant-acceleration guess)
+
 
 def _b_quad(s: np.ndarray, a: np.ndarray, b: np.ndarray, j: np.ndarray, frac: np.ndarray) -> np.ndarray:
     """``b`` on segment j at ``frac`` in [0, 1]: quadratic, eqs. (2.19)-(2.21)."""
@@ -100,7 +102,7 @@ def time_law(s: np.ndarray, a: np.ndarray, b: np.ndarray, t: np.ndarray,
     # constant-acceleration guess, exact on linear segments
     sig = np.sqrt(b0) * target + 0.5 * abar * target**2
     frac = np.clip(sig / ds, 0.0, 1.0)
-    for _ in range(6):
+    for _ in range(NEWTON_STEPS):
         q = ~lin
         if not q.any():
             break

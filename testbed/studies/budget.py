@@ -60,12 +60,13 @@ def budget(names: list[str], out: str | Path, seed: int = 0, options: dict[str, 
 
     robot = robot_of(model)
     return {"steps": [s for s, _ in STEPS], "seed": seed, "controllers": ctl, "G": robot.G.tolist(),
-            "comparison": robot.defaults.comparison, **res.json()}
+            "comparison": None if (c := robot.defaults.comparison) is None else c.file,
+            "published_pid": None if c is None or c.table.joint_unit != "joint rad" else c.table["pid"],
+            **res.json()}
 
 
 def table(data: dict[str, Any]) -> str:
     """The ladder as text: per controller, RMS per axis per step (theta rad, x y z mm)."""
-    from testbed import thesis
 
     nj = max((len(th) for d in data["controllers"].values() for th in d["rms_theta"]), default=0)
     lines = [f"error budget, seed {data['seed']}: RMS per step (theta rad, x y z mm)",
@@ -76,8 +77,8 @@ def table(data: dict[str, Any]) -> str:
             row = f"{name:6s} {step:13s}" + " ".join(f"{v:7.4f}" for v in th) + "   " + " ".join(
                 f"{1e3 * v:7.3f}" for v in xyz)
             lines.append(row + (f"  ({err})" if err else ""))
-    if data.get("comparison") == "thesis":
-        t = thesis.TABLE_5_1["pid"]  # joint entries in rad at the joints: ours there are motor-side / G
+    if data.get("published_pid") is not None:
+        t = data["published_pid"]  # joint entries in rad at the joints: ours there are motor-side / G
         G = np.asarray(data["G"], float)
         ours = np.asarray(data["controllers"].get("pid", {}).get("rms_theta", [[np.nan] * len(G)])[-1]) / G
         lines.append(f"{'thesis PID (joint)':20s}" + " ".join(f"{v:7.4f}" for v in t[:-3]) + "   "

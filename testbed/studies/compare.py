@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 import controllers
-from testbed import metrics, sim, thesis
+from testbed import metrics, sim
 from testbed.cache import Cache, code_digest, controller_from, controller_state, digest, robot_digest
 from testbed.defaults import (
     DEFAULT_DURATION,
@@ -29,9 +29,8 @@ from testbed.defaults import (
     setup,
 )
 from testbed.metrics import record
+from testbed.model.published import PublishedTable
 from testbed.procs import pool
-
-THESIS_TABLE_5_1 = thesis.TABLE_5_1  # joint entries in thesis.JOINT_UNIT (rad at the joints), Cartesian m (x, y, z)
 
 
 def run_controller(st: Setup, name: str, seed: int, options: dict[str, Any] | None = None,
@@ -91,10 +90,11 @@ def cached_setup(cache: Cache | None, model: str | None, reference: str, path: s
     return st
 
 
-def ratios_to_pid(results: dict[str, dict], thesis_rows: bool = True) -> dict[str, dict[str, list[float] | None]]:
-    """Per axis (theta_1..n, x, y, z): each controller's RMS over PID's, ours and the thesis's (None for a
-    controller the thesis does not have, and for every controller where ``thesis_rows`` is false: a robot
-    without the thesis's published rows)."""
+def ratios_to_pid(results: dict[str, dict],
+                  published: PublishedTable | None) -> dict[str, dict[str, list[float] | None]]:
+    """Per axis (theta_1..n, x, y, z): each controller's RMS over PID's, ours and the published table's (None
+    for a controller the table does not have, and for every controller where ``published`` is None: a robot
+    without published rows)."""
     if "pid" not in results:
         return {}
     ours_pid = np.r_[results["pid"]["rms_theta"], results["pid"]["rms_xyz"]]
@@ -103,8 +103,8 @@ def ratios_to_pid(results: dict[str, dict], thesis_rows: bool = True) -> dict[st
         if name == "pid":
             continue
         ours = np.r_[r["rms_theta"], r["rms_xyz"]] / ours_pid
-        row = controllers.thesis_row(name) if thesis_rows else None
-        th = None if row is None else (np.array(THESIS_TABLE_5_1[row]) / np.array(THESIS_TABLE_5_1["pid"])).tolist()
+        row = controllers.thesis_row(name) if published is not None else None
+        th = None if row is None else (np.array(published[row]) / np.array(published["pid"])).tolist()
         out[name] = {"ours": ours.tolist(), "thesis": th}
     return out
 
@@ -227,10 +227,11 @@ def comparability_table(results: dict[str, dict]) -> str:
 DEGRADED_SHARE = 0.05  # a scheduled controller on its PD fallback for more than this share of the ticks is not itself
 
 
-def table(results: dict[str, dict], title: str, thesis_rows: bool = True, G: np.ndarray | None = None) -> str:
-    """Thesis Table 5.1 layout: rows controllers, columns theta_1..n, x y z (mm); the thesis's rows under them
-    where ``thesis_rows``. With the gear ratios ``G`` (n,), the joint columns are our motor-side RMS over ``G``,
-    radians at the joints: the unit of the thesis's entries (:data:`testbed.thesis.JOINT_UNIT`; our runs are
+def table(results: dict[str, dict], title: str, published: PublishedTable | None = None,
+          G: np.ndarray | None = None) -> str:
+    """Thesis Table 5.1 layout: rows controllers, columns theta_1..n, x y z (mm); the ``published`` table's rows
+    under them where given. With the gear ratios ``G`` (n,), the joint columns are our motor-side RMS over ``G``,
+    radians at the joints (a table whose ``joint_unit`` is ``"joint rad"``, as the thesis's: our runs are
     converted to the published unit, never the reverse); without, motor-side rad."""
     n = len(next(iter(results.values()))["rms_theta"]) if results else 0
     w = 7 if G is None else 8
@@ -243,10 +244,10 @@ def table(results: dict[str, dict], title: str, thesis_rows: bool = True, G: np.
         xyz = " ".join(f"{1e3 * v:7.3f}" for v in r["rms_xyz"])
         mark = (f"   degraded: PD on {100 * r['fallback_fraction']:.0f} % of the ticks" if r.get("degraded") else "")
         lines.append(f"{name:10s}  {th}   {xyz}{mark}")
-    rows = [controllers.thesis_row(c) for c in results] if thesis_rows else []
+    rows = [controllers.thesis_row(c) for c in results] if published is not None else []
     shown = list(dict.fromkeys(r for r in rows if r is not None))
     for name in shown:
-        t = THESIS_TABLE_5_1[name] if G is not None else THESIS_TABLE_5_1.motor_side(name, np.ones(n))
+        t = published[name] if G is not None else published.motor_side(name, np.ones(n))
         lines.append(f"{'thesis ' + name:10s}  " + " ".join(f"{v:8.2e}" if G is not None else f"{v:7.4f}"
                                                            for v in t[:-3]) + "   "
                      + " ".join(f"{1e3 * v:7.3f}" for v in t[-3:]))
@@ -345,11 +346,12 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
         data["cache"] = {"folder": str(store.folder), **store.said}
     run_at = (f"t_f = {st.plan.t_f:.3f} s" if st.plan.time_scale == 1.0 else
               f"run at t_f = {st.plan.t_f:.3f} s, planned {st.plan.t_f / st.plan.time_scale:.3f} s")
-    thesis_rows = st.robot.defaults.comparison == "thesis"
+    comparison = st.robot.defaults.comparison
+    published = None if comparison is None else comparison.table
     what = f"{st.plan.variant} plan" if plan_file is None else f"saved {st.plan.variant} plan {plan_file}"
-    lines = [table(results, f"RMS tracking errors, {what} ({run_at}), plant seed {seed}", thesis_rows,
-                   st.robot.G if thesis_rows else None)]
-    ratios = ratios_to_pid(results, thesis_rows)
+    lines = [table(results, f"RMS tracking errors, {what} ({run_at}), plant seed {seed}", published,
+                   None if published is None or published.joint_unit != "joint rad" else st.robot.G)]
+    ratios = ratios_to_pid(results, published)
     if ratios:
         data["ratios_to_pid"] = ratios
         lines += ["", ratio_table(ratios)]

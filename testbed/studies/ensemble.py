@@ -25,9 +25,9 @@ from typing import Any
 import numpy as np
 
 import controllers
-from testbed import thesis
 from testbed.defaults import log, robot_of
 from testbed.errors import ConfigError, TestbedError
+from testbed.model.published import PublishedTable
 
 ENSEMBLE_SEED = 20261215  # the members' robots and damping ratios (Delta and the stiffness use each member's seed)
 HELD = 0.8  # a direction holds on an axis when the 95 % interval of its members' share clears this fraction
@@ -75,12 +75,13 @@ def members(model: str | None, n: int, out: str | Path) -> list[dict[str, Any]]:
     return out_
 
 
-def thesis_ratio(name: str) -> np.ndarray | None:
-    """The thesis's ratio to PID per axis (9,) for controller ``name`` (None: the thesis has no such row)."""
+def thesis_ratio(name: str, published: PublishedTable | None) -> np.ndarray | None:
+    """The published table's ratio to PID per axis (n + 3,) for controller ``name`` (None: the robot has no
+    published rows, or the table no such row)."""
     row = controllers.thesis_row(name)
-    if row is None or row == "pid":
+    if published is None or row is None or row == "pid":
         return None
-    return np.array(thesis.TABLE_5_1[row]) / np.array(thesis.TABLE_5_1["pid"])
+    return np.array(published[row]) / np.array(published["pid"])
 
 
 def wilson(k: int | np.ndarray, n: int, z: float = Z95) -> tuple[np.ndarray, np.ndarray]:
@@ -172,6 +173,8 @@ def ensemble(model: str | None, n: int, names: list[str], out: str, backend: str
         raise ConfigError("the ensemble gives ratios to PID: --controllers must include pid")
     campaign.check_budget(n * len(names), jobs, "the ensemble", time_budget)
     log(f"ensemble: drawing {n} robots from the identified uncertainty ...")
+    comparison = robot_of(model).defaults.comparison
+    published = None if comparison is None else comparison.table
     fields = members(model, n, out)
     log(f"ensemble: {n} robots x {len(names)} controllers, each synthesized on its member's model ({backend}, "
         f"{jobs} jobs)")
@@ -210,7 +213,7 @@ def ensemble(model: str | None, n: int, names: list[str], out: str, backend: str
         med, lo, hi = np.median(R, 0), np.percentile(R, 5, axis=0), np.percentile(R, 95, axis=0)
         data["ratio_to_pid"][nm] = {"median": med, "lo": lo, "hi": hi}
         lines.append(f"{nm:11s} " + " ".join(f"{m:5.2f} [{a:4.2f}, {b:4.2f}]" for m, a, b in zip(med, lo, hi)))
-        data["verdict"][nm] = verdict(R, th := thesis_ratio(nm))
+        data["verdict"][nm] = verdict(R, th := thesis_ratio(nm, published))
         if th is not None:
             frac, ok, ci = held(R, th)
             data["thesis_direction_held"][nm] = ok

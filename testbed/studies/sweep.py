@@ -5,12 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 import planners
-from testbed import thesis
 from testbed.defaults import log, path_of, robot_of
 from testbed.metrics.plots import pyplot, save_png
 
-LAMBDAS = tuple(thesis.T_F["jerk"])  # Table 3.1's lambdas
-THESIS_T_F = tuple(thesis.T_F["jerk"].values())
+LAMBDAS = (0.0, 0.004, 0.008, 0.01, 0.02, 0.06, 0.1, 0.4, 0.8, 1.0)  # the lambdas of thesis Table 3.1
 
 
 def sweep_lambda(model: str | None, n: int, png: str | None) -> tuple[dict, str]:
@@ -20,12 +18,13 @@ def sweep_lambda(model: str | None, n: int, png: str | None) -> tuple[dict, str]
 
         out = check_writable(png, "--png", (".png",))
     robot, path = robot_of(model), path_of(model)
+    published = robot.defaults.comparison  # the travel times of the robot's source, where it has them
     rows = []
     for i, lam in enumerate(LAMBDAS):
         plan = planners.make("jerk", lam=lam, n=n).plan(path, robot)
         log(f"  lambda = {lam:<6g} t_f = {plan.t_f:.3f} s ({i + 1}/{len(LAMBDAS)})")
         rows.append({"lam": lam, "t_f": plan.t_f, "solve_s": plan.solve_s, "gap_c_sqrt_b": plan.gap_c_sqrt_b,
-                     "thesis_t_f": THESIS_T_F[i]})
+                     "thesis_t_f": None if published is None else published.travel_time("jerk", lam)})
     data: dict = {"n": n, "rows": rows}
     if png:
         plt = pyplot()
@@ -35,7 +34,9 @@ def sweep_lambda(model: str | None, n: int, png: str | None) -> tuple[dict, str]
         for a, log_x in zip(ax, (False, True)):
             m = lam > 0 if log_x else np.ones_like(lam, bool)
             a.plot(lam[m], tf[m], "o-", label="this testbed")
-            a.plot(lam[m], np.array(THESIS_T_F)[m], "s--", label="thesis Table 3.1 (its robot and path)")
+            if all(r["thesis_t_f"] is not None for r in rows):
+                a.plot(lam[m], np.array([r["thesis_t_f"] for r in rows])[m], "s--",
+                       label="thesis Table 3.1 (its robot and path)")
             a.set_xlabel("lambda")
             a.set_ylabel("t_f (s)")
             a.grid(True, which="both", alpha=0.3)
@@ -46,7 +47,8 @@ def sweep_lambda(model: str | None, n: int, png: str | None) -> tuple[dict, str]
         fig.tight_layout()
         data["png"] = str(save_png(fig, out, dpi=110))
     lines = ["lambda    t_f (s)   thesis t_f (s)"]
-    lines += [f"{r['lam']:<8g}  {r['t_f']:7.3f}   {r['thesis_t_f']:7.3f}" for r in rows]
+    lines += [f"{r['lam']:<8g}  {r['t_f']:7.3f}   "
+              + ("      -" if r["thesis_t_f"] is None else f"{r['thesis_t_f']:7.3f}") for r in rows]
     if png:
         lines.append(f"plot: {png}")
     return data, "\n".join(lines)

@@ -1,5 +1,5 @@
-"""Docs that cannot drift: the README's generated blocks exist, the cheap ones equal what the code prints now
-(a planted stale number is caught), and no help text quotes a timing."""
+"""Docs that cannot drift: the generated blocks of README.md and docs/*.md exist, the cheap ones equal what the
+code prints now (a planted stale number is caught), the README stays a guide, and no help text quotes a timing."""
 
 from __future__ import annotations
 
@@ -15,48 +15,54 @@ sys.path.insert(0, str(ROOT))
 from benchmarks import readme as docs  # noqa: E402
 
 
-def test_the_readme_keeps_every_generated_block():
-    text = (ROOT / "README.md").read_text()
-    missing = [n for n in docs.SECTIONS if docs.block(text, n) is None]
-    assert not missing, f"README lost its generated blocks {missing}"
+def test_every_generated_block_is_in_its_file():
+    found = docs.texts()
+    missing = [f"{n} ({f})" for n, f in {**docs.DOCS, **docs.EXAMPLES}.items() if docs.block(found[f], n) is None]
+    assert not missing, f"generated blocks lost: {missing}"
+    strays = {f: n for f in sorted(found) for n in re.findall(r"<!-- BEGIN (\S+) -->", found[f])
+              if n not in docs.DOCS and n not in docs.EXAMPLES}
+    assert not strays, f"blocks that nothing writes or runs: {strays}"
 
 
 def test_the_cheap_blocks_equal_what_the_code_prints():
     """The info block (drive data, modes, model error, defaults): python -m benchmarks.readme writes it."""
-    assert docs.stale((ROOT / "README.md").read_text()) == []
+    assert docs.stale() == []
+
+
+def _planted(name: str, pattern: str, group: int, modulo: int) -> dict[str, str]:
+    """The file holding block ``name`` with one digit of its first ``pattern`` match changed."""
+    f = docs.DOCS[name]
+    text = (ROOT / f).read_text()
+    body = docs.block(text, name)
+    m = re.search(pattern, body)
+    assert m, body
+    digits = m.group(group)
+    planted = body[:m.start(group)] + str((int(digits) + 1) % modulo).zfill(len(digits)) + body[m.end(group):]
+    return {f: text.replace(body, planted)}
 
 
 def test_a_planted_stale_number_in_the_planner_table_is_caught():
-    """The planner table renders benchmarks/results/planner.json: one digit of a t_f changed in the README is
-    found (the table is regenerated from the committed results and compared)."""
-    text = (ROOT / "README.md").read_text()
-    body = docs.block(text, "planner")
-    m = re.search(r"\| (\d+)\.(\d{4}) \|", body)  # the first t_f (s), four decimals
-    assert m, body
-    planted = body[:m.start(2)] + str((int(m.group(2)) + 1) % 10000).zfill(4) + body[m.end(2):]
-    assert docs.stale(text.replace(body, planted)) == ["planner"]
+    """The planner table renders benchmarks/results/planner.json: one digit of a t_f changed in docs/ is found
+    (the table is regenerated from the committed results and compared)."""
+    assert docs.stale(_planted("planner", r"\| (\d+)\.(\d{4}) \|", 2, 10000)) == ["planner"]
 
 
 def test_a_planted_stale_number_is_caught():
-    text = (ROOT / "README.md").read_text()
-    body = docs.block(text, "info")
-    m = re.search(r"modes \(Hz\)\s+(\d+)\.(\d)", body)
-    assert m, body
-    planted = body[:m.start(2)] + str((int(m.group(2)) + 1) % 10) + body[m.end(2):]
-    assert docs.stale(text.replace(body, planted)) == ["info"]
+    assert docs.stale(_planted("info", r"modes \(Hz\)\s+(\d+)\.(\d)", 2, 10)) == ["info"]
 
 
 def test_the_conclusion_follows_the_ensemble_s_verdict():
-    """The Results section's conclusion is the ensemble block's verdict in words: a verdict changed there (PWA's
-    joint 2 planted as better) makes the committed conclusion stale, and the regenerated one says it."""
-    text = (ROOT / "README.md").read_text()
+    """The README's conclusion is the ensemble block's verdict in words (docs/study.md): a verdict changed there
+    (PWA's joint 2 planted as better) makes the committed conclusion stale, and the regenerated one says it."""
+    f = docs.DOCS["ensemble"]
+    text = (ROOT / f).read_text()
     body = docs.block(text, "ensemble")
     line = next(x for x in body.splitlines() if x.startswith("Verdict over") and ": pwa vs PID:" in x)
     assert "better on th2" not in line, line
     planted = re.sub(r": pwa vs PID: .*? \(thesis", ": pwa vs PID: better on th2, th3 (thesis", line)
     assert planted != line
     changed = text.replace(line, planted)
-    assert docs.stale(changed) == ["conclusion"]
+    assert docs.stale({f: changed}) == ["conclusion"]
     said = lambda t: t.split("PWA is ")[1].split(" (")[0]  # noqa: E731
     assert "better than PID on joint 2" not in said(docs.conclusion_section(text))
     assert said(docs.conclusion_section(changed)) == "better than PID on joint 2, joint 3"
@@ -87,7 +93,7 @@ def test_regenerating_the_cheap_blocks_is_what_the_readme_script_does(tmp_path):
     out = subprocess.run([sys.executable, "-c", "from benchmarks import readme; print(readme.info_section())"],
                          cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.rstrip() == docs.block((ROOT / "README.md").read_text(), "info").rstrip()
+    assert out.stdout.rstrip() == docs.committed("info").rstrip()
 
 
 # Every number in the READMEs' prose (outside the generated blocks, code spans and fenced commands) is a constant
@@ -95,7 +101,7 @@ def test_regenerating_the_cheap_blocks_is_what_the_readme_script_does(tmp_path):
 # A measured number belongs in a block that benchmarks.readme writes; one typed into the prose fails this test.
 CONSTANTS: dict[str, tuple[str, str] | None] = {
     "0.02": ("planners/config.py", "lam: float = 0.02"),
-    "4.238": ("testbed/thesis.py", "0.02: 4.238"),
+    "4.238": ("models/m16ib/comparison.json", "[0.02, 4.238]"),
     "18.37": ("models/m16ib/robot.json", "18.37 kg"),
     "0.05": ("testbed/identify/stage2.py", "LOG_STEP = 0.05"),
     "0.8": ("testbed/identify/home.py", "Start(0.0, 0.8)"),
@@ -106,7 +112,7 @@ CONSTANTS: dict[str, tuple[str, str] | None] = {
     "0.1": ("scenarios/pid_row_floor.py", '"payload_rel": 0.001'),
     "1.5": ("tests/test_testbed/test_delta.py", "(ratio <= 1.5)"),
     "48": ("testbed/identify/home.py", "(48,)"),
-    "25": ("testbed/thesis.py", "eta = 25"),
+    "25": ("models/m16ib/printed_gains.json", "\"eta\": 25.0"),
     "150": ("models/m16ib/prior.json", "150..220 kg"),
     "220": ("models/m16ib/prior.json", "150..220 kg"),
     "5e6": ("models/m16ib/prior.json", '"hi": 5000000.0'),
@@ -121,7 +127,7 @@ CONSTANTS: dict[str, tuple[str, str] | None] = {
     # names, not quantities: FANUC M-16iB/20, the PUMA 560, the sources' years, Ray's port, a screenshot's size
     **dict.fromkeys(("16", "20", "560", "1986", "1994", "2013", "6379", "1600"), None),
 }
-REFERENCE = re.compile(r"\b(?:[Ee]qs?\.|Tables?|Figs?\.|Sec\.|section|[Rr]ef\.|Ch\.|[Rr]ound|[Ss]tage|issue)\s*"
+REFERENCE = re.compile(r"\b(?:[Ee]qs?\.|Tables?|Figs?\.|Sec\.|section|[Rr]ef\.|Ch\.|[Rr]ound|[Ss]tage|issues?)\s*"
                        r"\[?\d+(?:\.\d+)*\]?(?:-\d+(?:\.\d+)*)?(?:,\s*\d+(?:\.\d+)*)*")
 
 
@@ -137,7 +143,11 @@ def prose_numbers(text: str) -> list[str]:
     return [t for t in found if not re.fullmatch(r"(?:10|\d)", t)]
 
 
-@pytest.mark.parametrize("readme", ["README.md", "models/README.md"])
+PROSE = ["README.md", "CHANGELOG.md", "models/README.md", *sorted(str(p.relative_to(ROOT)) for p in
+                                                                   (ROOT / "docs").glob("*.md"))]
+
+
+@pytest.mark.parametrize("readme", PROSE)
 def test_every_number_in_the_prose_is_a_named_constant(readme):
     """A number typed into the prose is either a constant whose definition still reads so, or a name; the
     measured ones live in the generated blocks."""
@@ -152,6 +162,22 @@ def test_each_constant_the_prose_quotes_still_reads_so_in_the_code(number):
 
 
 def test_a_planted_measurement_in_the_prose_is_caught():
-    text = (ROOT / "README.md").read_text().replace("## Identification\n", "## Identification\n\nPID lands at 1.48x.\n")
+    text = (ROOT / "docs/identification.md").read_text().replace("# Identification\n",
+                                                                  "# Identification\n\nPID lands at 1.48x.\n")
     assert "1.48" in prose_numbers(text) and "1.48" not in CONSTANTS
     assert prose_numbers("(eq. (2.25), Table 5.1, Fig. 3.5, ref. [15], `K = 7.5`)") == []
+
+
+README_LINES = 300  # the README guides; what explains lives in docs/
+
+
+def test_the_readme_is_a_guide_of_at_most_300_lines_that_links_every_doc():
+    """The README holds the quickstart, the results, the CLI, the API and the way to the rest: at most
+    README_LINES lines, and every file in docs/*.md is linked from it (none is orphaned, none is dead)."""
+    text = (ROOT / "README.md").read_text()
+    assert len(text.splitlines()) <= README_LINES, len(text.splitlines())
+    linked = set(re.findall(r"\]\((docs/[\w.-]+\.md)\)", text))
+    present = {str(p.relative_to(ROOT)) for p in (ROOT / "docs").glob("*.md")}
+    assert linked == present, (sorted(present - linked), sorted(linked - present))
+    for name in ("## Install and quickstart", "## Results", "## Command line", "## Python API"):
+        assert name in text, name

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import controllers
+from conftest import THESIS
 from controllers.atv import affine_lq
 from controllers.linearize import continuous_along, finite_difference
-from testbed import thesis
 from testbed.errors import ConfigError, TrajectoryError
 
 
@@ -149,8 +149,8 @@ def test_gains_and_diagnostics(robot, plan_of):
     assert np.all(np.isfinite(ctl.alpha))
     # K1(0), K2(0) diagonals near K_P, K_V (the thesis's Bryson tuning aims for that)
     print("K1(0) diag", np.diag(ctl.K_pos[0]).round(4), "K2(0) diag", np.diag(ctl.K_vel[0]).round(4))
-    assert np.all(np.abs(np.diag(ctl.K_pos[0])[:2] / np.array(thesis.K_P)[:2] - 1) < 0.3)
-    assert 0.5 < np.median(syn.sigma_max_pos) / max(thesis.K_P) < 2
+    assert np.all(np.abs(np.diag(ctl.K_pos[0])[:2] / np.array(THESIS.K_P)[:2] - 1) < 0.3)
+    assert 0.5 < np.median(syn.sigma_max_pos) / max(THESIS.K_P) < 2
     # the singular values are those of the stored gains (an independent SVD per tick)
     k = ref.H // 2
     assert syn.sigma_max_pos[k] == pytest.approx(np.linalg.norm(ctl.K_pos[k], 2), rel=1e-12)

@@ -10,10 +10,9 @@ import numpy as np
 import pytest
 
 import controllers
-from conftest import ROOT
+from conftest import ROOT, THESIS
 from controllers.pwa import ellipsoids, lqr, modified_gram_schmidt
 from scenarios.toys import study
-from testbed import thesis
 from testbed.errors import ConfigError
 
 
@@ -77,7 +76,7 @@ def test_ellipsoid_axes():
 
 def test_gains_comparable_to_pd(pwa):
     syn = pwa.report
-    kp, kv = max(thesis.K_P), max(thesis.K_V)
+    kp, kv = max(THESIS.K_P), max(THESIS.K_V)
     print("sigma_max Kpos", syn.sigma_max_pos.min(), syn.sigma_max_pos.max(), "K_P", kp)
     assert np.all((syn.sigma_max_pos > 0.8 * kp) & (syn.sigma_max_pos < 1.25 * kp))
     # speed gains: lower where a joint speed crosses zero, since satur (eta = 5) turns Coulomb

@@ -16,6 +16,7 @@ import pytest
 
 import planners
 import planners.socp as socp
+from conftest import THESIS
 from planners.convex import accel_profile, path_coefficients
 from testbed.errors import PlanningError
 from testbed.model.robot import Robot
@@ -127,8 +128,7 @@ def _cvxpy_thesis_socp(path, robot, n: int, lam: float | None):
     T += 0.5 * (1 - al) * ds[0] * (dd[0] + dd[1]) + 0.5 * (1 - al) * ds[-1] * (dd[-2] + dd[-1])
     obj = T
     if lam is not None:
-        from testbed.thesis import QDD_MAX
-        qm = np.asarray(QDD_MAX)
+        qm = np.asarray(THESIS.QDD_MAX)
         qdd = cp.multiply(path.dh(s) / qm, a[:, None] @ np.ones((1, 6))) + cp.multiply(
             path.ddh(s) / qm, b[:, None] @ np.ones((1, 6)))
         prof = np.minimum(np.minimum(s / 0.02, (1 - s) / 0.02), 1.0) ** (1 / 3)

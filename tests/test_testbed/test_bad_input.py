@@ -98,6 +98,14 @@ def _set(key: str, value: object):
     return edit
 
 
+def _beside(key: str, name: str, content: object):
+    """robot.json's ``key`` naming file ``name`` beside it, written with ``content`` (JSON)."""
+    def edit(d: Path, data: dict) -> None:
+        (d / name).write_text(json.dumps(content))
+        _write(d, {**data, key: name})
+    return edit
+
+
 # A robot folder with a missing or malformed piece: (edit of the folder, what the one line names).
 ROBOT_FOLDERS = {
     "gains-short": (_set("K_P", [1.0, 2.0]), "K_P must be 6 finite positive numbers (the model has 6 joints)"),
@@ -109,16 +117,27 @@ ROBOT_FOLDERS = {
     "unknown-field": (_set("gain", 1), "unknown field 'gain'"),
     "no-model": (_set("model", "missing.xml"), "model 'missing.xml' not found"),
     "path-missing": (_set("path", "nowhere.csv"), "path file 'nowhere.csv' not found"),
-    "comparison-bad": (_set("comparison", "table-9"), "comparison must be one of"),
+    "comparison-bad": (_set("comparison", "table-9"), "comparison must name a file in"),
+    # issue 40: the published rows carry their units, the printed gains their shape; one line names file and field
+    "comparison-no-unit": (_beside("comparison", "comparison.json", {
+        "experiment": "Table 5.1", "tables": {"Table 5.1": {"tcp_unit": "m", "rows": {"pid": [1e-3] * 9}}}}),
+        "comparison.json: tables.Table 5.1.joint_unit is missing"),
+    "comparison-short-row": (_beside("comparison", "comparison.json", {
+        "experiment": "Table 5.1", "tables": {"Table 5.1": {"joint_unit": "joint rad", "tcp_unit": "m",
+                                                            "rows": {"pid": [1e-3] * 4}}}}),
+        "comparison.json: tables.Table 5.1.rows.pid must hold 6 joint entries and x, y, z"),
+    "comparison-no-experiment": (_beside("comparison", "comparison.json", {"tables": {}}),
+                                 "comparison.json: field 'experiment' is missing"),
+    "arm-joints-bad": (_set("arm_joints", 9), "arm_joints must be a joint count in 1..6"),
     "plant-bad-field": (_set("plant", {"stiff": True}), "plant has no field 'stiff'"),
     "plant-bad-value": (_set("plant", {"payload_rel": 2.0}), "payload_rel"),
     "not-json": (lambda d, data: (d / "robot.json").write_text("{not json"), "cannot read robot defaults"),
     "not-object": (lambda d, data: (d / "robot.json").write_text("[1, 2]"), "must be a JSON object"),
-    "thesis-field": (_set("K_I", "thesis"), "the thesis gives no K_I"),
-    # issue 41: "thesis" belongs to the thesis's robot only; a model elsewhere would read another folder's defaults
-    "thesis-gains": (_set("K_P", "thesis"), "K_P 'thesis' names the FANUC M-16iB's number"),
-    "thesis-comparison": (_set("comparison", "thesis"), "comparison 'thesis' names the FANUC M-16iB's number"),
-    "thesis-path": (_set("path", "thesis"), "path 'thesis' names the FANUC M-16iB's number"),
+    # issue 40: a robot's numbers live in its folder; "thesis" names none of them (issue 41: no borrowing)
+    "thesis-field": (_set("K_I", "thesis"), "K_I must be a value (its source in the file's notes) or 'rule'"),
+    "thesis-gains": (_set("K_P", "thesis"), "K_P must be a value (its source in the file's notes) or 'rule'"),
+    "thesis-comparison": (_set("comparison", "thesis"), "comparison must name a file in"),
+    "thesis-path": (_set("path", "thesis"), "path 'thesis' (the Sec. 2.5 path family) needs path_shape"),
     "model-elsewhere": (_set("model", str(ROOT / "models" / "toy_2dof" / "toy_2dof.xml")), "lies outside the folder"),
     "plant-delay-negative": (_set("plant", {"delay": -1}), "delay must be 0 or 1 tick"),
     "plant-mass-factor": (_set("plant", {"payload_rel": -1.0}), "payload_rel must be a number in (-0.5, 1.5)"),
@@ -126,6 +145,13 @@ ROBOT_FOLDERS = {
 for name, (_, needle) in ROBOT_FOLDERS.items():
     for cmd in (["info"], ["plan"], ["compare"]):
         CLI_CASES.append(([*cmd, "--robot", f"{{robot:{name}}}"], needle))
+# identify fits a folder's printed gains: refused before any work where they are missing or malformed
+PRINTED = {"atv_k0": [{"eta": 25.0, "K1": [[1.0] * 6] * 5, "K2": [[1.0] * 6] * 6}],
+           "pwa_k1": {"eta": 5.0, "K_pos": [[1.0] * 6] * 6, "K_vel": [[1.0] * 6] * 6}}
+ROBOT_FOLDERS["printed-shape"] = (_beside("printed_gains", "printed_gains.json", PRINTED),
+                                  "printed_gains.json: atv_k0[0].K1 must be a finite 6 x 6 matrix")
+CLI_CASES += [(["identify", "--robot", "{robot:printed-shape}"], ROBOT_FOLDERS["printed-shape"][1]),
+              (["identify", "--robot", "puma560"], "has no printed gains to identify from")]
 
 for name, (_, needle) in MODELS.items():
     CLI_CASES.append((["info", "--model", f"{{model:{name}}}"], needle))

@@ -11,10 +11,9 @@ import json
 import numpy as np
 import pytest
 
-from conftest import cli
+from conftest import THESIS, cli
 from testbed.metrics import record
 from testbed.studies import compare
-from testbed.thesis import K_P, K_V
 
 
 @pytest.fixture(scope="module")
@@ -51,13 +50,13 @@ def test_pwa_stores_far_fewer_gains_than_atv(result):
 
 
 def test_gain_magnitudes_comparable(result):
-    """Eq. (5.27): sigma_max of the scheduled gains near sigma_max(K_P), sigma_max(K_V)."""
+    """Eq. (5.27): sigma_max of the scheduled gains near sigma_max(THESIS.K_P), sigma_max(THESIS.K_V)."""
     c = result["controllers"]
     lo, hi = c["pwa"]["sigma_max_pos"]
-    assert 0.8 * max(K_P) < lo <= hi < 1.25 * max(K_P)
-    assert c["pwa"]["sigma_max_vel"][1] < 1.25 * max(K_V)
+    assert 0.8 * max(THESIS.K_P) < lo <= hi < 1.25 * max(THESIS.K_P)
+    assert c["pwa"]["sigma_max_vel"][1] < 1.25 * max(THESIS.K_V)
     # ATV: comparable in the bulk, with the drop to ~0 at the horizon the thesis describes (Fig. 4.5)
-    assert c["atv"]["sigma_max_pos"][1] < 3 * max(K_P)
+    assert c["atv"]["sigma_max_pos"][1] < 3 * max(THESIS.K_P)
 
 
 def test_json_fields_and_recording(result):
@@ -66,7 +65,7 @@ def test_json_fields_and_recording(result):
         ours = np.r_[result["controllers"][name]["rms_theta"], result["controllers"][name]["rms_xyz"]]
         pid = np.r_[result["controllers"]["pid"]["rms_theta"], result["controllers"]["pid"]["rms_xyz"]]
         assert np.allclose(r["ours"], ours / pid) and len(r["thesis"]) == 9
-        assert np.isclose(r["thesis"][4], compare.THESIS_TABLE_5_1[name][4] / compare.THESIS_TABLE_5_1["pid"][4])
+        assert np.isclose(r["thesis"][4], THESIS.TABLE_5_1[name][4] / THESIS.TABLE_5_1["pid"][4])
     for name in ("pid", "atv", "pwa"):
         r = result["controllers"][name]
         assert len(r["rms_theta"]) == 6 and len(r["rms_xyz"]) == 3 and len(r["u_peak_ratio"]) == 6
@@ -119,14 +118,13 @@ def test_robustness_study_small(tmp_path):
 def test_verdict_counts_the_tables_own_ratios(result):
     """The verdict line of each controller is the count of axes whose ratio to PID (recomputed here from the
     RMS table) is below 1, beside the thesis's count from Table 5.1."""
-    from testbed import thesis
 
     c = result["controllers"]
     pid = np.r_[c["pid"]["rms_theta"], c["pid"]["rms_xyz"]]
-    th_pid = np.array(thesis.TABLE_5_1["pid"])
+    th_pid = np.array(THESIS.TABLE_5_1["pid"])
     for name in ("atv", "pwa"):
         ours = np.r_[c[name]["rms_theta"], c[name]["rms_xyz"]] / pid
         v = result["verdict"][name]
         assert v["better_axes"] == int(np.sum(ours < 1)) and v["of"] == 9
         assert v["better"] == [bool(x) for x in ours < 1]
-        assert v["thesis_better_axes"] == int(np.sum(np.array(thesis.TABLE_5_1[name]) / th_pid < 1))
+        assert v["thesis_better_axes"] == int(np.sum(np.array(THESIS.TABLE_5_1[name]) / th_pid < 1))

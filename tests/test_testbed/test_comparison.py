@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 import controllers
-from conftest import cli
+from conftest import THESIS, cli
 from controllers.pwa import select_operating_points
 from scenarios.coupling_ablation import ablation
-from testbed import metrics, sim, thesis
+from testbed import metrics, sim
 from testbed.defaults import setup
 from testbed.identify.home import rel_fro
 from testbed.model.plant import EXACT, Plant
@@ -36,7 +36,7 @@ def test_default_controllers_track_their_own_model(st, name):
     model's own error, README Findings.)"""
     ctl = controllers.make(name, st.robot, st.reference, velocity="exact")
     e = metrics.rms(sim.run(Plant(st.robot, EXACT), ctl, st.reference))["rms_theta"]
-    ratio = e / thesis.TABLE_5_1.motor_side("pid", st.robot.G)[:6]
+    ratio = e / THESIS.TABLE_5_1.motor_side("pid", st.robot.G)[:6]
     print(name, ratio.round(3))
     assert np.all(ratio <= 0.25), ratio
 

@@ -18,7 +18,7 @@ def _result(fallback: float | None) -> dict:
 
 
 def test_a_row_is_marked_degraded_only_above_the_share():
-    text = compare.table({"pid": _result(None), "pwa": _result(0.7), "pwa-ok": _result(0.01)}, "t", thesis_rows=False)
+    text = compare.table({"pid": _result(None), "pwa": _result(0.7), "pwa-ok": _result(0.01)}, "t", published=None)
     rows = {ln.split()[0]: ln for ln in text.splitlines()[2:]}
     assert "degraded: PD on 70 % of the ticks" in rows["pwa"]
     assert "degraded" not in rows["pwa-ok"] and "degraded" not in rows["pid"]

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import controllers
-from conftest import ROOT, cli, m16ib_defaults
-from testbed import metrics, sim, thesis
+from conftest import ROOT, THESIS, cli, m16ib_defaults
+from testbed import metrics, sim
 from testbed.defaults import default_plant, setup
 from testbed.errors import ModelError
 from testbed.model.plant import DELTA_FIELDS, Delta, Plant, PlantConfig, body_names
@@ -140,7 +140,7 @@ def default_pid(robot):
 def _pid_ratio(robot, default_pid) -> np.ndarray:
     _, run = default_pid
     r = metrics.rms(run)
-    ratio = np.r_[r["rms_theta"], r["rms_xyz"]] / thesis.TABLE_5_1.motor_side("pid", robot.G)
+    ratio = np.r_[r["rms_theta"], r["rms_xyz"]] / THESIS.TABLE_5_1.motor_side("pid", robot.G)
     print("PID / Table 5.1 (th1..th6, x, y, z):", np.round(ratio, 3))
     return ratio
 

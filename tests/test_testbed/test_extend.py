@@ -1,5 +1,5 @@
 """Issue 23: a researcher's own controller, planner and path, outside the package, run by the README's
-own example code (extracted from README.md), and the save/load round trips."""
+own example code (extracted from docs/extending.md), and the save/load round trips."""
 
 from __future__ import annotations
 
@@ -15,15 +15,15 @@ from conftest import ROOT, cli
 
 
 def _block(name: str) -> str:
-    text = (ROOT / "README.md").read_text()
+    text = (ROOT / "docs/extending.md").read_text()
     m = re.search(rf"<!-- BEGIN {name} -->\n```python\n(.*?)```\n<!-- END {name} -->", text, re.S)
-    assert m, f"README has no {name} block"
+    assert m, f"docs/extending.md has no {name} block"
     return m.group(1)
 
 
 @pytest.fixture(scope="module")
 def outside(tmp_path_factory):
-    """A folder outside the package with the README's two examples in it."""
+    """A folder outside the package with the docs' examples in it (docs/extending.md)."""
     d = tmp_path_factory.mktemp("outside")
     (d / "mypd.py").write_text(_block("example-controller"))
     (d / "margin.py").write_text(_block("example-planner"))

@@ -15,8 +15,7 @@ import warnings
 import numpy as np
 import pytest
 
-from conftest import IDENTIFY_GUARD_S, ROOT, cli
-from testbed import thesis
+from conftest import IDENTIFY_GUARD_S, ROOT, cli, m16ib_defaults
 from testbed.errors import ConfigError, TestbedError
 from testbed.identify import load_prior
 from testbed.identify.gains import real_gains, sign_mismatches
@@ -31,6 +30,7 @@ from testbed.identify.home import (
     rel_fro,
     speed_profile,
     target_weights,
+    targets_of,
 )
 from testbed.identify.model_io import write_model_xml
 from testbed.identify.params import ModelParams, consistency
@@ -197,7 +197,7 @@ def test_effective_home_model_predicts_the_real_syntheses(robot, plan, start):
     """The surrogate stage 1 fits through (forward-Euler ATV recursion and continuous LQR on the home
     quantities, along the start's speeds) predicts the real ``atv-thesis``/``pwa-thesis`` syntheses on the
     full rigid model to 2 % relative Frobenius, at family and non-family starts (measured <= 1.1 %)."""
-    p = predict([home_of(robot)], speed_profile(plan, robot, start))
+    p = predict([home_of(robot)], speed_profile(plan, robot, start), targets_of(robot))
     g = real_gains(robot, plan, start)
     gaps = {t: rel_fro(p[t][0], g[t]) for t in TARGETS}
     print(start.label, {t: round(v, 4) for t, v in gaps.items()})
@@ -205,7 +205,7 @@ def test_effective_home_model_predicts_the_real_syntheses(robot, plan, start):
 
 
 def test_sign_check_counts_only_entries_that_matter():
-    K = thesis.ATV_K0[5.0][0]
+    K = targets_of(Robot.load()).printed["atv_k1_eta5"]
     assert sign_mismatches(K, K) == []
     K2 = K.copy()
     K2[1, 2] *= -1  # -1.1555 is 29 % of its row's diagonal: caught
@@ -221,7 +221,7 @@ def nominal_fit(robot, prior, mp, plan):
 
     plan0 = _plan(r0)
     coords = Coordinates(home_of(r0))
-    weights = target_weights(coords.prior, [speed_profile(plan0, r0, s) for s in FAMILY])
+    weights = target_weights(coords.prior, [speed_profile(plan0, r0, s) for s in FAMILY], targets_of(robot))
     return r0, plan0, coords, weights
 
 
@@ -415,7 +415,7 @@ def test_model_without_estimates_exits_2(tmp_path):
     text = (ROOT / "models" / "m16ib" / "m16ib.xml").read_text()
     start = text.index('<inertial pos="', text.index('name="link3"'))
     end = text.index("/>", start) + 2
-    bad = tmp_path / "m.xml"
+    bad = m16ib_defaults(tmp_path) / "m16ib.xml"  # a robot folder: identify needs its printed gains
     bad.write_text(text[:start] + text[end:])
     r = cli("identify", "--model", str(bad))
     assert r.returncode == 2
@@ -426,13 +426,15 @@ def test_unwritable_write_target_exits_2_before_the_fit(tmp_path):
     d = tmp_path / "models"
     d.mkdir()
     shutil.copy(ROOT / "models" / "m16ib" / "m16ib.xml", d / "m16ib.xml")
+    m16ib_defaults(d)  # a robot folder: identify needs its printed gains
     (d / "README.md").mkdir()  # the provenance table cannot be written there
     before = (d / "m16ib.xml").read_bytes()
+    listing = sorted(p.name for p in d.iterdir())
     r = cli("identify", "--write", "--model", str(d / "m16ib.xml"))
     assert r.returncode == 2 and "not a regular file" in r.stderr and r.stderr.count("\n") == 1
     assert "stage 1" not in r.stderr
     assert (d / "m16ib.xml").read_bytes() == before
-    assert sorted(p.name for p in d.iterdir()) == ["README.md", "m16ib.xml"]
+    assert sorted(p.name for p in d.iterdir()) == listing
 
 
 def test_atomic_write_leaves_nothing_on_failure(tmp_path, monkeypatch):

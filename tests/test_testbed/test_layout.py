@@ -23,7 +23,7 @@ LAYERS = {"testbed.model": 1, "testbed.path": 2, "testbed.reference": 3, "planne
           "testbed.studies": 11, "scenarios": 11, "testbed.cli": 12}
 # modules every layer may use (they import no layer module, test below)
 SHARED = {"testbed", "testbed.errors", "testbed.util", "testbed.artifacts", "testbed.config", "testbed.plugins",
-          "testbed.thesis", "testbed.progress", "testbed.procs", "testbed.cache", "testbed.time_budget"}
+          "testbed.progress", "testbed.procs", "testbed.cache", "testbed.time_budget"}
 
 
 def layer_of(module: str) -> int | None:
@@ -222,7 +222,7 @@ def test_every_name_the_readme_api_section_shows_exists():
     imports = [ln for ln in block.splitlines() if ln.startswith(("import ", "from "))]
     exec("\n".join(imports), ns)  # noqa: S102 - the README's own import lines
     imported = {k for k in ns if not k.startswith("__")}
-    assert {"planners", "controllers", "Robot", "sim", "thesis_path"} <= imported
+    assert {"planners", "controllers", "Robot", "sim", "default_path"} <= imported
     used = set(re.findall(r"\b([A-Za-z_]\w*(?:\.[A-Za-z_]\w*)+)\(", block))
     checked = 0
     for dotted in used:
@@ -287,7 +287,7 @@ TEST_FILE = re.compile(r"tests/[\w/]+\.py")
 def test_every_test_file_the_docs_and_docstrings_name_exists():
     """The tests are grouped by package (tests/test_<package>/); a README or a docstring that cites a test
     file by its path names one that is there (a moved or deleted file leaves no stale reference)."""
-    texts = [ROOT / "README.md", *sorted((ROOT / "models").rglob("README.md"))]
+    texts = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")), *sorted((ROOT / "models").rglob("README.md"))]
     for pkg in ("testbed", "planners", "controllers", "scenarios", "benchmarks", "tests"):
         texts += sorted((ROOT / pkg).rglob("*.py"))
     cited = {(m.group(0), f.relative_to(ROOT)) for f in texts for m in TEST_FILE.finditer(f.read_text())}

@@ -9,12 +9,12 @@ import re
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from conftest import HANG_GUARD_S, ROOT, cli
-from testbed import thesis
 from testbed.errors import ConfigError
 from testbed.model import robots
 from testbed.model.defaults import W_PID
@@ -120,8 +120,10 @@ def test_the_rules_give_a_critically_damped_pd_and_comparable_lq_weights(puma):
 def test_the_m16ib_folder_gives_the_thesis_numbers_and_a_bare_copy_gets_the_rules(tmp_path):
     """No silent borrowing: the M-16iB's robot.json names the thesis's gains; its MJCF alone gets the rules."""
     m = robots.load("m16ib")
-    assert tuple(m.defaults.K_P) == thesis.K_P and tuple(m.defaults.qdd_max) == thesis.QDD_MAX
-    assert m.defaults.path == "thesis" and m.defaults.comparison == "thesis"
+    # eq. (2.25) / Sec. 4.3 and Sec. 3.1.2, as printed
+    assert tuple(m.defaults.K_P) == (4.4717, 4.0786, 0.8297, 1.4449, 0.0399, 0.1415)
+    assert tuple(m.defaults.qdd_max) == (60.0, 60.0, 60.0, 30.0, 30.0, 30.0)
+    assert m.defaults.path == "thesis" and m.defaults.comparison.table.source == "Table 5.1"
     shutil.copy(robots.model_of("m16ib"), tmp_path / "m16ib.xml")
     from testbed.model.robot import Robot
 
@@ -198,10 +200,10 @@ def test_the_pipeline_on_a_one_joint_robot(tmp_path):
 
 
 def test_a_users_robot_folder_outside_the_package(tmp_path):
-    """The README's 'Add your own robot': a folder with its MJCF, robot.json and path, named by its path."""
-    text = (ROOT / "README.md").read_text()
+    """docs/robots.md's example: a folder with its MJCF, robot.json and path, named by its path."""
+    text = (ROOT / "docs/robots.md").read_text()
     m = re.search(r"<!-- BEGIN example-robot -->\n```json\n(.*?)```\n<!-- END example-robot -->", text, re.S)
-    assert m, "README has no example-robot block"
+    assert m, "docs/robots.md has no example-robot block"
     d = tmp_path / "myarm"
     d.mkdir()
     shutil.copy(PUMA / "puma560.xml", d / "myarm.xml")
@@ -270,10 +272,61 @@ def test_an_installed_packages_entry_point_and_module_name_give_a_robot(tmp_path
     assert bad.returncode == 2 and "not a robot folder" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
 
 
-SOURCE_DIRS = ("testbed", "controllers", "planners")
-JOINT_COUNT = re.compile(r"range\(1, 7\)|\[:6\]|\[6:\]|\bN = 6\b|np\.eye\(6\)|\(4, 5, 6\)|n: int = 6\b")
-M16IB_NUMBERS = ("4.4717", "4.0786", "0.4255", "5.06, 4.63", "4.51, 4.22", "60.0, 60.0, 60.0", "18.37", "3.229",
-                 "4.238")
+SOURCE_DIRS = ("testbed", "controllers", "planners", "scenarios", "benchmarks")
+# a joint count typed into code: range(6), range(1, 7), [:6], [6:], np.eye(6), n = 6, (4, 5, 6), "...[6,6]"
+JOINT_COUNT = re.compile(r"range\((?:1, )?[67]\)|\[:6\]|\[6:\]|\bN = 6\b|\bn = 6\b|np\.eye\(6\)|\(4, 5, 6\)|"
+                         r"n: int = 6\b|\[6, ?6\]|\b6 if\b")
+MIN_DIGITS = 3  # a folder's number is searched for where it has this many significant digits (not 60.0, 0.001)
+
+
+def _significant(x: float) -> str | None:
+    """``x`` as a JSON or MJCF file writes it, where it has MIN_DIGITS significant digits or more."""
+    s = repr(float(x))
+    s = s.rstrip("0").rstrip(".") if "." in s else s
+    digits = s.lstrip("-").replace(".", "").strip("0")
+    return s if len(digits) >= MIN_DIGITS and "e" not in s else None
+
+
+def folder_numbers(folder: Path) -> set[str]:
+    """Every number a robot folder holds with MIN_DIGITS significant digits or more: its robot.json and the files
+    beside it (comparison rows, printed gains), and its MJCF's gear ratios, torque limits and payload mass."""
+    from testbed.model.robot import Robot
+
+    found: set[str] = set()
+
+    def walk(v: object) -> None:
+        if isinstance(v, dict):
+            for x in v.values():
+                walk(x)
+        elif isinstance(v, list):
+            for x in v:
+                walk(x)
+        elif isinstance(v, int | float) and not isinstance(v, bool) and (s := _significant(v)) is not None:
+            found.add(s)
+
+    for f in ("robot.json", "comparison.json", "printed_gains.json"):  # path.json: fitted scales, not typed
+        if (folder / f).is_file():
+            walk(json.loads((folder / f).read_text()))
+    robot = Robot.load(next(folder.glob("*.xml")))
+    for v in (*robot.G, *robot.tau_max, *robot.u_max, robot.payload_mass):
+        for places in (2, 3, 4):  # a ratio as a reader would type it (174.57), or closer
+            if (s := _significant(round(float(v), places))) is not None:
+                found.add(s)
+    return found
+
+
+def guard_hits(numbers: set[str], roots: tuple[Path, ...]) -> list[str]:
+    """Lines of code (strings and comments blanked) under ``roots`` that type a joint count or one of
+    ``numbers`` (as a whole token)."""
+    pattern = re.compile(r"(?<![\w.])(?:" + "|".join(re.escape(n) for n in sorted(numbers, key=len, reverse=True))
+                         + r")(?![\w]|\.\d)")
+    hits = []
+    for root in roots:
+        for p in sorted(root.rglob("*.py")):
+            for i, code in enumerate(_code_only(p.read_text()), 1):
+                if JOINT_COUNT.search(code) or pattern.search(code):
+                    hits.append(f"{p}:{i}: {code.strip()}")
+    return hits
 
 
 def _code_only(text: str) -> list[str]:
@@ -299,19 +352,36 @@ def test_the_search_sees_code_and_not_docstrings():
     assert [bool(JOINT_COUNT.search(c) or "4.4717" in c) for c in _code_only(src)] == [True, False, False]
 
 
-def test_no_joint_count_or_m16ib_number_outside_its_folder_and_the_thesis_module():
-    """A search of the source: the joint count comes from the robot, the M-16iB's numbers from its folder or
-    ``testbed/thesis.py`` (docstrings and comments may cite them; code may not)."""
-    hits = []
-    for d in SOURCE_DIRS:
-        for p in sorted((ROOT / d).rglob("*.py")):
-            rel = p.relative_to(ROOT).as_posix()
-            if rel == "testbed/thesis.py":
-                continue
-            for i, code in enumerate(_code_only(p.read_text()), 1):
-                if JOINT_COUNT.search(code) or any(n in code for n in M16IB_NUMBERS):
-                    hits.append(f"{rel}:{i}: {code.strip()}")
+@pytest.fixture(scope="module")
+def robot_numbers() -> set[str]:
+    """The numbers of every shipped robot folder (gains, limits, gear ratios, published rows, 4.238, ...)."""
+    found: set[str] = set()
+    for folder in sorted(p.parent for p in (ROOT / "models").glob("*/robot.json")):
+        found |= folder_numbers(folder)
+    return found
+
+
+def test_no_joint_count_or_robot_number_outside_the_folders_and_the_tests(robot_numbers):
+    """A search of the source outside models/ and tests/: the joint count comes from the robot, each robot's
+    numbers from its folder (docstrings and comments may cite them; code may not)."""
+    assert {"4.4717", "4.238", "18.37", "1782.4"} <= robot_numbers  # the search knows the M-16iB's numbers
+    hits = guard_hits(robot_numbers, tuple(ROOT / d for d in SOURCE_DIRS))
     assert not hits, "\n".join(hits)
+
+
+@pytest.mark.parametrize("planted", ["G = 174.57", "for i in range(6):", "x = v[6:]", "u = 4.4717 * e",
+                                     "t_f = 4.238"])
+@pytest.mark.parametrize("where", ["controllers", "planners", "testbed", "scenarios"])
+def test_the_guard_fails_on_a_planted_number_or_joint_count(tmp_path, robot_numbers, planted, where):
+    """A gear ratio of the M-16iB, a gain, a travel time or a literal range(6) planted in a copy of a package is
+    found; the same lines in a string are not."""
+    d = tmp_path / where
+    shutil.copytree(ROOT / where, d, ignore=shutil.ignore_patterns("__pycache__"))
+    assert not guard_hits(robot_numbers, (d,))
+    (d / "planted.py").write_text(f'"""{planted}"""\n')
+    assert not guard_hits(robot_numbers, (d,))
+    (d / "planted.py").write_text(planted + "\n")
+    assert len(guard_hits(robot_numbers, (d,))) == 1
 
 
 def test_the_toys_keep_their_regions():

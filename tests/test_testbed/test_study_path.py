@@ -15,9 +15,8 @@ import numpy as np
 import pytest
 
 import planners
-from conftest import ROOT, cli
+from conftest import ROOT, THESIS, cli
 from planners.constraints import TcpSpeedLimit
-from testbed import thesis
 from testbed.defaults import setup
 from testbed.defaults.setup import default_path, duration_of
 from testbed.errors import ConfigError, ModelError
@@ -42,7 +41,7 @@ def test_the_default_path_is_the_folder_s_fitted_shape(robot):
 
 def test_the_default_study_plans_the_thesis_s_travel_time_without_scaling(study):
     """Table 3.1 / Sec. 3.2: the jerk plan at lambda 0.02 takes 4.238 s; ours within 2 %, run as planned."""
-    goal = thesis.travel_time("jerk", 0.02)
+    goal = THESIS.travel_time("jerk", 0.02)
     assert abs(study.plan.t_f / goal - 1) < 0.02, study.plan.t_f
     assert study.plan.config.speed_limits is False  # the thesis's constraint set: torque limits alone
     assert study.plan.time_scale == 1.0
@@ -50,7 +49,7 @@ def test_the_default_study_plans_the_thesis_s_travel_time_without_scaling(study)
 
 def test_the_thesis_duration_still_stretches_a_faster_plan_and_never_shortens_one(study):
     slow = setup(duration="thesis")
-    assert slow.plan.t_f == pytest.approx(max(study.plan.t_f, thesis.travel_time("jerk", 0.02)), rel=1e-12)
+    assert slow.plan.t_f == pytest.approx(max(study.plan.t_f, THESIS.travel_time("jerk", 0.02)), rel=1e-12)
 
 
 def test_a_folder_s_path_shape_and_speed_limits_are_checked(tmp_path):
@@ -122,7 +121,7 @@ def _travel_times():
 
     robot = robot_of(None)
     path = default_path(robot)
-    return [(v, lam, goal, plan_of(robot, path, v, lam, CHECK_N).t_f) for v, lam, goal in targets()]
+    return [(v, lam, goal, plan_of(robot, path, v, lam, CHECK_N).t_f) for v, lam, goal in targets(robot)]
 
 
 MISSED_TARGETS = {("accel", None), ("jerk", 0.1)}

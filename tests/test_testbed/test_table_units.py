@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from conftest import THESIS
 from scenarios import table_units
-from testbed import thesis
+from testbed.model.published import PublishedTable
 
 
 @pytest.fixture(scope="module")
@@ -16,10 +17,10 @@ def result():
 
 def test_the_adopted_reading_predicts_every_row_s_tcp_error_within_2x(result):
     """Through J(q_d) along the default reference, uncorrelated joints: each Table 5.1 row's joint entries, read in
-    thesis.JOINT_UNIT, give its own Cartesian entries within a factor of 2 on each axis."""
-    assert thesis.JOINT_UNIT == "joint rad"
+    THESIS.JOINT_UNIT, give its own Cartesian entries within a factor of 2 on each axis."""
+    assert THESIS.JOINT_UNIT == "joint rad"
     for name, row in result["tables"]["5.1"].items():
-        r = np.array(row["readings"][thesis.JOINT_UNIT]["tcp_ratio"])
+        r = np.array(row["readings"][THESIS.JOINT_UNIT]["tcp_ratio"])
         assert np.all((r > 0.5) & (r < 2.0)), (name, r)
 
 
@@ -44,19 +45,19 @@ def test_the_jacobian_prediction_is_the_rms_of_j_times_the_errors():
 
 def test_a_published_table_without_a_unit_is_refused():
     with pytest.raises(TypeError):
-        thesis.PublishedTable("Table X", rows={"pid": (1e-3,) * 9})  # type: ignore[call-arg]
+        PublishedTable("Table X", rows={"pid": (1e-3,) * 9})  # type: ignore[call-arg]
     with pytest.raises(ValueError, match="joint_unit"):
-        thesis.PublishedTable("Table X", "", "m", {"pid": (1e-3,) * 9})
+        PublishedTable("Table X", "", "m", {"pid": (1e-3,) * 9})
     with pytest.raises(ValueError, match="joint_unit"):
-        thesis.PublishedTable("Table X", "rad", "m", {"pid": (1e-3,) * 9})
+        PublishedTable("Table X", "rad", "m", {"pid": (1e-3,) * 9})
     with pytest.raises(ValueError, match="tcp_unit"):
-        thesis.PublishedTable("Table X", "joint rad", "mm", {"pid": (1e-3,) * 9})
+        PublishedTable("Table X", "joint rad", "mm", {"pid": (1e-3,) * 9})
     with pytest.raises(ValueError, match="row 'pid'"):
-        thesis.PublishedTable("Table X", "joint rad", "m", {"pid": (1e-3, float("nan"), 1e-3, 1e-3)})
+        PublishedTable("Table X", "joint rad", "m", {"pid": (1e-3, float("nan"), 1e-3, 1e-3)})
 
 
 def test_motor_side_rows_follow_the_reading():
     G = np.arange(1.0, 7.0)
-    v = thesis.TABLE_5_1.motor_side("pid", G)
-    np.testing.assert_allclose(v[:6], np.array(thesis.TABLE_5_1["pid"][:6]) * G)
-    np.testing.assert_allclose(v[6:], thesis.TABLE_5_1["pid"][6:])
+    v = THESIS.TABLE_5_1.motor_side("pid", G)
+    np.testing.assert_allclose(v[:6], np.array(THESIS.TABLE_5_1["pid"][:6]) * G)
+    np.testing.assert_allclose(v[6:], THESIS.TABLE_5_1["pid"][6:])
