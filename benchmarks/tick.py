@@ -1,8 +1,9 @@
 """The servo tick: the built-in controllers' compiled ``__call__`` against the same law in plain numpy.
 
 Per-call medians over every tick of the default reference (states: the reference plus a fixed random offset),
-5 repeats, in one process; the numpy laws are the ones the kernels replaced
-(tests/test_controllers/test_kernels.py checks that both give the same torques).
+5 repeats, in one process. The numpy laws here are the one numpy form of the ticks: the kernels' oracle in
+tests/test_controllers/test_kernels.py, which checks that both give the same torques, and this benchmark's
+baseline.
 
 Run: python -m benchmarks.tick
 """
@@ -23,8 +24,18 @@ from testbed.defaults import setup
 REPEATS = 5
 
 
+def region_of(S: np.ndarray, s: np.ndarray, x: np.ndarray, region: int, window: int) -> int:
+    """The PWA scheduler's region for state ``x`` (2n,): the last ellipsoid ``|S_i x + s_i| <= 1`` within
+    ``window`` of ``region`` (``S`` (L, 2n, 2n), ``s`` (L, 2n)), -1 where none holds it."""
+    lo, hi = max(0, region - window), min(len(S), region + window + 1)
+    r = np.einsum("lij,j->li", S[lo:hi], x) + s[lo:hi]
+    inside = np.flatnonzero(np.einsum("li,li->l", r, r) <= 1.0)
+    return lo + int(inside[-1]) if inside.size else -1
+
+
 def numpy_law(ctl: controllers.Controller) -> Callable[[int, np.ndarray, np.ndarray], np.ndarray]:
-    """The controller's tick in numpy, allocation per operation (the pre-kernel code)."""
+    """The controller's tick in numpy, allocation per operation (the pre-kernel code); PID's and PWA's keep
+    their own state (``law.state``: PID's integral, PWA's region), so the law runs beside the controller."""
     ref = ctl.ref
     if ctl.name == "pid":
         integral = np.zeros(ctl.n)
@@ -39,6 +50,7 @@ def numpy_law(ctl: controllers.Controller) -> Callable[[int, np.ndarray, np.ndar
             integral[:] += step
             return u
 
+        pid.state = {"integral": integral}  # type: ignore[attr-defined]
         return pid
     if ctl.name == "pwa":
         state = {"region": 0}
@@ -47,15 +59,13 @@ def numpy_law(ctl: controllers.Controller) -> Callable[[int, np.ndarray, np.ndar
         def pwa(k: int, th: np.ndarray, dth: np.ndarray) -> np.ndarray:
             e, de = ref.theta_d[k] - th, ctl.dtheta_ref[k] - dth
             if k < ref.H:
-                lo, hi = max(0, state["region"] - w), min(ctl.L, state["region"] + w + 1)
-                x = np.concatenate([th, dth])
-                r = np.einsum("lij,j->li", ctl.S[lo:hi], x) + ctl.s[lo:hi]
-                inside = np.flatnonzero(np.einsum("li,li->l", r, r) <= 1.0)
-                if inside.size:
-                    i = state["region"] = lo + int(inside[-1])
+                i = region_of(ctl.S, ctl.s, np.concatenate([th, dth]), state["region"], w)
+                if i >= 0:
+                    state["region"] = i
                     return ctl.u_ff[k] + ctl.K_pos[i] @ e + ctl.K_vel[i] @ de
             return ctl.u_ff[k] + ctl.K_P * e + ctl.K_V * de
 
+        pwa.state = state  # type: ignore[attr-defined]
         return pwa
     offset = getattr(ctl, "alpha_applied", np.zeros(ctl.K_pos.shape[:2]))
 

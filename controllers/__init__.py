@@ -106,7 +106,7 @@ def check_options(name: str, options: dict[str, Any], n_joints: int | None = Non
             v = getattr(cfg, f.name)
             if "tuple[float, ...]" not in str(f.type) or v is None:
                 continue
-            if len(v) != n_joints:
+            if len(v) != n_joints and not (len(v) == 1 and f.name in getattr(cls.Config, "BROADCAST", ())):
                 raise ConfigError(f"controller {name!r}: {f.name} must be {n_joints} values (one per joint), got "
                                   f"{len(v)}: {v!r}")
             # the built-in controllers' per-joint vectors are gains and weights

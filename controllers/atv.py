@@ -17,18 +17,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.base import (
-    MIMO_CHOICES,
     Controller,
     SynthesisReport,
+    TrackingConfig,
     check_choices,
-    check_positive,
     coupling_mask,
     diagonal_weights,
     robot_default,
     weight,
 )
 from controllers.linearize import continuous_along, euler_discrete, zoh_discrete
-from testbed.config import check_fields, check_nonnegative
+from testbed.config import check_nonnegative
 from testbed.errors import ConfigError
 from testbed.model.robot import Robot
 from testbed.reference import Reference
@@ -38,46 +37,21 @@ DISCRETIZATION = ("zoh", "euler")
 
 
 @dataclass(frozen=True)
-class LQConfig:
-    """Weights and options shared by the LQ trackers ATV and TV-LQR (thesis Sec. 4.3 defaults).
+class LQConfig(TrackingConfig):
+    """The LQ trackers' (ATV, TV-LQR) weights: :class:`controllers.base.TrackingConfig` plus the terminal
+    weights (thesis Sec. 4.3).
 
     Attributes
     ----------
-    Q_pos, Q_vel : tuple or None
-        Diagonals of the position / speed weights (thesis ``Q1``, ``Q2``; default ``I``, ``0.01 I``).
-    R : tuple
-        Diagonal of the torque weight (Bryson values of the thesis).
     Qf_pos_scale, Qf_vel_scale : float
         Terminal weights ``Qf_pos = 100 Q_pos``, ``Qf_vel = 6 Q_vel`` (thesis ``Qf1``, ``Qf2``).
-    eta : float
-        ``satur`` parameter (thesis: 5; 25 gives spiky gains, Fig. 4.4).
-    coupling : {"blocks", "full", "diagonal"}
-        Which entries of the gains are applied (:func:`controllers.base.coupling_mask`).
-        Default ``blocks``: the wrist-to-arm gains carry the wrist's errors into joints 1-3
-        (``scenarios/coupling_ablation.py``); the thesis applied ``full``.
-    gains : {"sigma", "diagonal"}
-        ``sigma``: the thesis's Bryson weights (eq. 5.27 comparability); ``diagonal``: state
-        weights chosen so that each joint's diagonal gains at home equal PID's ``K_P``, ``K_V``.
-    feedforward, velocity : see :class:`controllers.pid.PIDConfig`.
     """
 
-    Q_pos: tuple[float, ...] | None = None
-    Q_vel: tuple[float, ...] | None = None
-    R: tuple[float, ...] | None = None
     Qf_pos_scale: float = 100.0
     Qf_vel_scale: float = 6.0
-    eta: float = 5.0
-    coupling: str = "blocks"
-    gains: str = "sigma"
-    feedforward: str = "hold"
-    velocity: str = "difference"
-    K_P: tuple[float, ...] | None = None
-    K_V: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        check_fields(self)
-        check_choices(self, MIMO_CHOICES)
-        check_positive(self, ("eta",))
+        super().__post_init__()
         check_nonnegative(self, ("Qf_pos_scale", "Qf_vel_scale"))
 
 
@@ -100,7 +74,8 @@ class ATVConfig(LQConfig):
         Apply the compensation ``alpha_k`` (joints in ``drop_alpha`` excepted) or not.
 
     The thesis's literal variant is ``discretization="euler", alpha="on"``
-    (:data:`THESIS_VARIANT`); the default is the one that tracks its own model (README).
+    (:data:`controllers.presets.THESIS_VARIANT`); the default is the one that tracks its own model
+    (docs/controllers.md).
     """
 
     drop_alpha: tuple[int, ...] = ()
@@ -171,8 +146,8 @@ class ATV(Controller):
         cfg = self.config
         self.setup_tracking()
         n = self.n
-        Q1 = np.diag(weight("Q_pos", cfg.Q_pos, n, 1.0))
-        Q2 = np.diag(weight("Q_vel", cfg.Q_vel, n, 0.01))
+        Q1 = np.diag(weight("Q_pos", cfg.Q_pos, n))
+        Q2 = np.diag(weight("Q_vel", cfg.Q_vel, n))
         R = np.diag(weight("R", robot_default(cfg.R, robot.defaults.R_atv), n))
         Q = np.block([[Q1, np.zeros((n, n))], [np.zeros((n, n)), Q2]])
         check_psd("Q", Q)

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from testbed.config import check_positive  # noqa: F401 (the strategies import it from here)
+from testbed.config import check_fields, check_positive
 from testbed.errors import ConfigError
 from testbed.reference import Reference
 
@@ -207,6 +207,51 @@ COUPLING = ("full", "diagonal", "blocks")
 GAINS = ("sigma", "diagonal")
 # the enumerated options every MIMO tracker's config shares
 MIMO_CHOICES = {"coupling": COUPLING, "gains": GAINS, "feedforward": FEEDFORWARD, "velocity": VELOCITY}
+
+
+@dataclass(frozen=True)
+class TrackingConfig:
+    """Weights and options every MIMO tracker shares (ATV, TV-LQR, PWA), with the thesis's values.
+
+    Attributes
+    ----------
+    Q_pos, Q_vel : tuple of float
+        Diagonals of the position / speed weights (thesis ``Q1``, ``Q2``), n entries or one for every joint:
+        ``I`` and ``0.01 I`` (Sec. 4.3; PWA's speed weight is Sec. 5.5.3's ``0.008 I``).
+    R : tuple of float or None
+        Diagonal of the torque weight, 1/Nm^2; None: the robot's (``R_atv`` / ``R_pwa`` of its folder: the
+        thesis's Bryson values on the M-16iB).
+    eta : float
+        ``satur`` parameter of the linearization (thesis: 5; 25 gives spiky ATV gains, Fig. 4.4).
+    coupling : {"blocks", "full", "diagonal"}
+        Which entries of the gains are applied (:func:`controllers.base.coupling_mask`). Default ``blocks``:
+        the wrist-to-arm gains carry the wrist's errors into the arm (``scenarios/coupling_ablation.py``);
+        the thesis applied ``full``.
+    gains : {"sigma", "diagonal"}
+        ``sigma``: the thesis's Bryson weights (eq. 5.27 comparability); ``diagonal``: state weights chosen so
+        that each joint's diagonal gains at home equal PID's ``K_P``, ``K_V``.
+    feedforward, velocity : see :class:`controllers.pid.PIDConfig`.
+    K_P, K_V : tuple of float or None
+        PID's gains the ``diagonal`` weights match (None: the robot's).
+    """
+
+    BROADCAST: ClassVar[tuple[str, ...]] = ("Q_pos", "Q_vel", "R")  # one value may stand for every joint
+
+    Q_pos: tuple[float, ...] = (1.0,)
+    Q_vel: tuple[float, ...] = (0.01,)
+    R: tuple[float, ...] | None = None
+    eta: float = 5.0
+    coupling: str = "blocks"
+    gains: str = "sigma"
+    feedforward: str = "hold"
+    velocity: str = "difference"
+    K_P: tuple[float, ...] | None = None
+    K_V: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        check_choices(self, MIMO_CHOICES)
+        check_positive(self, ("eta",))
 
 
 def coupling_mask(kind: str, n: int, arm: int) -> np.ndarray:

@@ -18,9 +18,9 @@ region ``i`` to any ``j`` with ``|i - j| <= window``. In order of strength, :fun
    scheduler may switch every tick, so this is reported as "not certified", with the bound.
 
 The LMIs are solved with cvxpy and Clarabel's PSD cones (SCS as the named fallback); ``P >= I`` fixes the
-scale and ``mu`` is maximized. The answer counts only with its check (:func:`check`): every LMI's
-smallest eigenvalue recomputed in numpy from the returned ``P`` (the margins), and random switching
-sequences within the window along which the Lyapunov function must decrease.
+scale and ``mu`` is maximized. The answer counts only with its check (:func:`margins`,
+:func:`simulate_switching`): every LMI's smallest eigenvalue recomputed in numpy from the returned ``P`` (the
+margins), and random switching sequences within the window along which the Lyapunov function must decrease.
 
 The PD fallback outside every region and the plant's flexibility are outside this certificate: it is a
 statement about the PWA error system (5.21) the controller was designed for.
@@ -36,7 +36,6 @@ from typing import Any
 import numpy as np
 from scipy.linalg import expm
 
-KINDS = ("common", "piecewise", "decay")
 SOLVERS = ("CLARABEL", "SCS")  # SCS only when Clarabel fails, and then named in the status
 # tight tolerances: the numpy check must confirm the solver's margin to 1e-6 relative
 SOLVER_OPTIONS = {"CLARABEL": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},

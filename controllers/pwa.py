@@ -25,10 +25,9 @@ import numpy as np
 from scipy.linalg import solve_continuous_are
 
 from controllers.base import (
-    MIMO_CHOICES,
     Controller,
     SynthesisReport,
-    check_choices,
+    TrackingConfig,
     check_positive,
     coupling_mask,
     diagonal_weights,
@@ -36,7 +35,6 @@ from controllers.base import (
     weight,
 )
 from controllers.linearize import continuous_along
-from testbed.config import check_fields
 from testbed.errors import ConfigError
 from testbed.model.robot import Robot
 from testbed.reference import Reference
@@ -46,7 +44,7 @@ SYNTHESES = ("lqr", "hinf")
 
 
 @dataclass(frozen=True)
-class PWAConfig:
+class PWAConfig(TrackingConfig):
     """PWA options (thesis Sec. 5.2 and 5.5 defaults).
 
     Attributes
@@ -59,22 +57,12 @@ class PWAConfig:
         Ratio of the largest first semi-axis to the other semi-axes (5.12). The thesis
         uses 5..10; the default 5 gives the widest regions of that range, so a plant
         with model mismatch stays inside them (the thesis reports it never left).
-    Q_pos, Q_vel : tuple or None
-        Diagonals of the position / speed weights, ``Q = diag(Q_pos, Q_vel)`` (default 1 and 0.008
-        on every joint, Sec. 5.5.3).
-    R : tuple
-        Diagonal of the torque weight (thesis ``V``; Bryson values of the thesis).
-    eta : float
-        ``satur`` parameter of the linearization (5).
+    Q_vel : tuple of float
+        The speed weight, ``0.008`` on every joint (Sec. 5.5.3); the other shared weights and options are
+        :class:`controllers.base.TrackingConfig`'s (``gains="diagonal"`` matches PID's gains at the first
+        operating point).
     window : int
         Regions searched on each side of the current one (10).
-    coupling : {"blocks", "full", "diagonal"}
-        Which entries of ``K_pos``, ``K_vel`` are applied (:func:`controllers.base.coupling_mask`).
-        Default ``blocks`` (see :class:`controllers.atv.ATVConfig`); the thesis applied ``full``.
-    gains : {"sigma", "diagonal"}
-        ``sigma``: the thesis's weights (eq. 5.27); ``diagonal``: state weights chosen so that each
-        joint's diagonal gains at the first operating point equal PID's ``K_P``, ``K_V``.
-    feedforward, velocity : see :class:`controllers.pid.PIDConfig`.
     synthesis : {"lqr", "hinf"}
         The local controllers: the thesis's continuous LQR (5.25), or the central H-infinity state
         feedback against a torque disturbance of the identified model's size (:mod:`controllers.hinf`).
@@ -90,24 +78,14 @@ class PWAConfig:
     criterion: float = 0.01
     beta: float = 1.0
     gamma: float = 5.0
-    Q_pos: tuple[float, ...] | None = None
-    Q_vel: tuple[float, ...] | None = None
-    R: tuple[float, ...] | None = None
-    eta: float = 5.0
+    Q_vel: tuple[float, ...] = (0.008,)
     window: int = 10
-    coupling: str = "blocks"
-    gains: str = "sigma"
-    feedforward: str = "hold"
-    velocity: str = "difference"
-    K_P: tuple[float, ...] | None = None
-    K_V: tuple[float, ...] | None = None
     synthesis: str = "lqr"
     hinf_ratio: float = 0.8
     hinf_gamma: float | None = None
 
     def __post_init__(self) -> None:
-        check_fields(self)
-        check_choices(self, MIMO_CHOICES)
+        super().__post_init__()
         if self.synthesis not in SYNTHESES:
             raise ConfigError(f"synthesis must be one of {', '.join(SYNTHESES)}, got {self.synthesis!r}")
         if not (isinstance(self.hinf_ratio, (int, float)) and 0.0 < self.hinf_ratio <= 1.0):
@@ -227,7 +205,7 @@ class PWA(Controller):
         self.setup_tracking()
         n = self.n
         mask = coupling_mask(cfg.coupling, n, self.robot.defaults.arm_joints)
-        Q = np.diag(np.r_[weight("Q_pos", cfg.Q_pos, n, 1.0), weight("Q_vel", cfg.Q_vel, n, 0.008)])
+        Q = np.diag(np.r_[weight("Q_pos", cfg.Q_pos, n), weight("Q_vel", cfg.Q_vel, n)])
         R = np.diag(weight("R", robot_default(cfg.R, robot.defaults.R_pwa), n))
         check_psd("Q", Q)
         check_psd("R", R, strict=True)

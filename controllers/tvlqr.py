@@ -111,7 +111,7 @@ class TVLQR(Controller):
         if cfg.gains == "diagonal":
             q1, q2 = diagonal_weights(A[0], B[0], R, self.K_P, self.K_V)
         else:
-            q1, q2 = weight("Q_pos", cfg.Q_pos, n, 1.0), weight("Q_vel", cfg.Q_vel, n, 0.01)
+            q1, q2 = weight("Q_pos", cfg.Q_pos, n), weight("Q_vel", cfg.Q_vel, n)
         Q = check_psd("Q", np.diag(np.r_[q1, q2]))
         Qf = np.diag(np.r_[cfg.Qf_pos_scale * q1, cfg.Qf_vel_scale * q2])
         P = riccati_backward(reference.t[:H], A, B, Q, np.diag(1.0 / R), reference.Ts * Qf, cfg.rtol)

@@ -10,6 +10,7 @@ import numpy as np
 
 from testbed.errors import ConfigError
 from testbed.reference import TS_DEFAULT
+from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N
 
 # acceptance of a plan (planners.convex) and of its samples at the servo rate (planners.servo)
 GAP_TOL = 1e-6  # max sqrt(b) - c: restores a point, and accepts a plan (one criterion)
@@ -47,9 +48,9 @@ class TimeOptimalConfig:
         run faster): ``b <= (max_speed / |h'|)^2``, with ``|h'|`` the largest over the point's two
         adjacent segments (so the bound holds between grid points too).
     grid_check : bool
-        On a grid coarser than :data:`GRID_CHECK_N`, plan again on half the points and report the
-        difference of the travel times as the grid's error estimate (``Plan.grid_error``), with a
-        :class:`TestbedWarning` above :data:`GRID_WARN`.
+        On a grid coarser than :data:`planners.convex.GRID_CHECK_N`, plan again on half the points and report
+        the difference of the travel times as the grid's error estimate (``Plan.grid_error``), with a
+        :class:`testbed.errors.TestbedWarning` above :data:`planners.convex.GRID_WARN`.
     time_budget : float
         Refuse (before any work) a grid whose estimated planning time exceeds this, s.
     servo_period : float or None
@@ -63,7 +64,7 @@ class TimeOptimalConfig:
         (3.5) with Clarabel. The jerk variant needs ``socp``.
     """
 
-    n: int = 1200
+    n: int = DEFAULT_N
     viscous: bool = True
     coulomb: bool = True
     tau_max: tuple[float, ...] | None = None
@@ -104,7 +105,7 @@ class AccelConfig(TimeOptimalConfig):
 class JerkConfig(AccelConfig):
     """Adds the total-jerk penalty with weight ``lam``, eq. (3.13) (an SOCP: ``method`` is ``socp``)."""
 
-    lam: float = 0.02
+    lam: float = DEFAULT_LAM
     method: str = "socp"
 
 
@@ -149,11 +150,11 @@ def _positive_values(name: str, v: object, n_joints: int | None) -> None:
 def validate_config(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None:
     """Check a planner config; ``n_joints`` also checks the per-joint lengths (at plan time)."""
     if not isinstance(cfg.n, (int, np.integer)) or isinstance(cfg.n, bool) or cfg.n < MIN_N:
-        raise ConfigError(f"grid size n must be an integer >= {MIN_N} (coarser grids give travel times tens of "
+        raise ConfigError(f"grid points N (n) must be an integer >= {MIN_N} (coarser grids give travel times tens of "
                           f"percent off), got {cfg.n!r}")
     need, have = memory_estimate(cfg.n), _available_memory()
     if need > 0.5 * have:
-        raise ConfigError(f"grid size n = {cfg.n} would need about {need / 2**30:.1f} GiB, more than half of the "
+        raise ConfigError(f"grid points N = {cfg.n} would need about {need / 2**30:.1f} GiB, more than half of the "
                           f"machine's {have / 2**30:.1f} GiB; use n <= {int(0.5 * have / BYTES_PER_POINT)}")
     b = cfg.time_budget
     if isinstance(b, bool) or not isinstance(b, (int, float)) or not (np.isfinite(b) and b > 0):
@@ -163,7 +164,7 @@ def validate_config(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None
         n_ok = int(cfg.n)
         while n_ok > MIN_N and time_estimate(replace(cfg, n=n_ok)) > b:
             n_ok = int(n_ok * 0.9)
-        raise ConfigError(f"grid size n = {cfg.n} would take about {est:.0f} s to plan, over the time budget of "
+        raise ConfigError(f"grid points N = {cfg.n} would take about {est:.0f} s to plan, over the time budget of "
                           f"{b:g} s; use n <= {n_ok} or raise time_budget")
     sp_ok = isinstance(cfg.servo_period, (int, float)) and not isinstance(cfg.servo_period, bool)
     if cfg.servo_period is not None and not (sp_ok and np.isfinite(cfg.servo_period) and cfg.servo_period > 0):

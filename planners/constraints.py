@@ -38,6 +38,7 @@ from planners.config import MAX_TRAVEL_S, SERVO_TOL, TORQUE_TOL
 from planners.samples import ServoSamples, torque_ratio
 from planners.socp import END_TAU
 from testbed.errors import ConfigError
+from testbed.study_defaults import DEFAULT_LAM
 
 if TYPE_CHECKING:
     from planners.config import TimeOptimalConfig
@@ -67,7 +68,7 @@ class Constraint(ABC):
     bounds_b: ClassVar[bool] = False  # an upper bound of b per point (SpeedBound): its on_grid data
 
     def on_grid(self, path: JointPath, robot: Robot, s: np.ndarray) -> Any:
-        """Data of this constraint on the grid ``s`` (N,), computed once per plan (:meth:`Grid.of`)."""
+        """Data of this constraint on the grid ``s`` (N,), computed once per plan (:meth:`planners.grid.Grid.of`)."""
         return None
 
     def n_extra(self, N: int, n: int) -> int:
@@ -115,7 +116,7 @@ def _end_segment(g: Grid, side: int) -> tuple[int, int, float, float, np.ndarray
 class TorqueLimit(Constraint):
     """Link-side torque limits along the path, eq. (2.10): ``|a1 a + a2 b + a3 sqrt(b) + a4| <= tau_max``.
 
-    The coefficients ``a1..a4`` (eq. 2.9, :attr:`Grid.A`) carry the plan's friction model;
+    The coefficients ``a1..a4`` (eq. 2.9, :attr:`planners.grid.Grid.A`) carry the plan's friction model;
     ``viscous`` and ``coulomb`` are the same switches for the servo-rate check's inverse dynamics.
     Rows are scaled by ``tau_max``.
     """
@@ -171,7 +172,7 @@ class SpeedBound(Constraint):
     """An upper bound of ``b`` per grid point, valid on both adjacent segments (a speed limit).
 
     Subclasses return the bound, (N,) in (1/s)^2, from :meth:`on_grid`. The reachability passes
-    take the smallest of every speed bound (:attr:`Grid.b_max`); their ``b`` is linear between the
+    take the smallest of every speed bound (:attr:`planners.grid.Grid.b_max`); their ``b`` is linear between the
     points, so the bound holds on the whole segment. The SOCP's ``b`` is quadratic on a segment,
     ``b(u) = (1 - u) b_0 + u b_1 + ds (a_0 - a_1) u (1 - u)``, and it bounds ``b`` at the points and
 
@@ -384,7 +385,7 @@ class JerkPenalty(Constraint):
     :class:`AccelLimit`. An SOCP term only (no reachability form).
     """
 
-    lam: float = 0.02
+    lam: float = DEFAULT_LAM
     qdd_max: tuple[float, ...] = ()
 
     def n_extra(self, N: int, n: int) -> int:

@@ -315,7 +315,7 @@ def _illinois(interval: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.
 
 
 def _fast_vec(ps: _Passes, w_max: np.ndarray, js: np.ndarray) -> np.ndarray:
-    """:func:`_fast_step` for segments ``js`` at once without the cap, shape (len(js),)."""
+    """:func:`planners.reach_kernels.fast_step` for segments ``js`` at once without the cap, shape (len(js),)."""
     P, Q, S = (v[js] for v in ps.dec_arr)
     E, F, G = (v[js] for v in ps.upx_arr)
     w = w_max[js][:, None]

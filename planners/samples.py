@@ -10,7 +10,7 @@ of the segment's points and their neighbours, plus a rounding floor. A sample
 whose interpolated ratio plus that bound could pass the limit gets RNEA (so every sample the check calls
 over the limit, and its ratio, is exact: the repairs, and hence the plans, are the RNEA check's); so does
 every ``CHECK_STRIDE``-th sample, and if one of those misses the interpolation by more than the bound, the
-whole check falls back to RNEA and says so (its statistics, :attr:`planners.Plan.servo_check`).
+whole check falls back to RNEA and says so (its statistics, :attr:`testbed.reference.Plan.servo_check`).
 """
 
 from __future__ import annotations

@@ -36,10 +36,11 @@ from testbed.model.published import comparison_of
 from testbed.model.robot import Robot
 from testbed.path import thesis_path
 from testbed.path.shape import NAMES, SHAPE_BOUNDS, PathShape, load_shape, shape_json
+from testbed.study_defaults import DEFAULT_N
 
 SHAPE_FILE = Path(__file__).resolve().parent.parent / "models" / "m16ib" / "path.json"  # DESIGN: the folder's path.json
 FIT_N = 600  # grid of the fit's plans (the answer is checked at N = 1200: t_f moves < 0.3 %)
-CHECK_N = 1200
+CHECK_N = DEFAULT_N  # the default study's grid
 STARTS = ((1.0, 1.0, 1.0, 1.0), (0.8, 1.3, 0.8, 1.6), (1.15, 0.8, 1.1, 1.3))
 SAT = 0.98  # within 2 % of a limit counts as saturated
 MAX_NFEV = 40  # evaluations per start (each plans the twelve targets: about 6 s)

@@ -25,6 +25,8 @@ from testbed.model.robot import Robot
 from testbed.path import thesis_path
 
 ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:  # benchmarks/ (not installed) holds oracles the tests share with the benchmarks
+    sys.path.insert(1, str(ROOT))
 M16IB = ROOT / "models" / "m16ib" / "m16ib.xml"
 
 

@@ -1,6 +1,6 @@
 <mujoco model="fanuc_m16ib20">
-  <!-- FANUC M-16iB/20 flexible-joint plant. Every number: see models/README.md. The identified values
-       are written by "testbed identify" (its write option) from models/prior.json. -->
+  <!-- FANUC M-16iB/20 flexible-joint plant. Every number: see models/m16ib/README.md. The identified values
+       are written by "testbed identify" (its write option) from models/m16ib/prior.json. -->
   <compiler angle="radian" autolimits="true" />
   <custom>
     <!-- joint speed limits, link side, rad/s (165 165 175 350 340 520 deg/s) -->

@@ -55,7 +55,8 @@ def _warning(message: Warning | str, category: type[Warning], filename: str, lin
     log(f"testbed: warning: {message}")
 
 
-VALUE_FLAGS = ("--seeds", "--seed", "--ensemble", "--duration", "--lam", "--n", "--tcp-speed", "--jobs")
+VALUE_FLAGS = ("--seeds", "--seed", "--ensemble", "--duration", "--lam", "--grid-points", "--N", "--n", "--tcp-speed",
+               "--jobs")
 
 
 def glued(argv: list[str]) -> list[str]:

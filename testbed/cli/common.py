@@ -11,12 +11,11 @@ import json
 from typing import Any, NoReturn
 
 from testbed.progress import log  # the subcommands' progress and messages (one shared line state)
+from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED, DEFAULT_VARIANT
 
 DEFAULT_MODEL = "models/m16ib/m16ib.xml"
 # the main job: the thesis's three controllers, ATV and PWA also as the thesis's literal variants
 DEFAULT_COMPARE = ("pid", "atv", "pwa", "atv-thesis", "pwa-thesis")
-# defaults of the study set-up, repeated for the help texts only (tests check they equal testbed.defaults)
-DEFAULT_VARIANT, DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED = "jerk", 0.02, 1200, 0
 RUNS_FILE = "runs.parquet"
 
 
@@ -211,11 +210,26 @@ def option(sp: argparse.ArgumentParser) -> None:
                     "on/off); default: none, the thesis's values")
 
 
+class DeprecatedAlias(argparse.Action):
+    """An old option name kept for one release: it sets its new option's value and says, in one line on
+    stderr, which name to use."""
+
+    def __init__(self, *args: Any, new: str, **kwargs: Any) -> None:
+        self.new = new
+        super().__init__(*args, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:
+        log(f"testbed: warning: {option_string} is deprecated and goes in the next release; use {self.new}")
+        setattr(namespace, self.dest, values)
+
+
 def grid(sp: argparse.ArgumentParser) -> None:
-    sp.add_argument("--n", type=int, default=DEFAULT_N,
-                    help=f"planner grid size N, points (default {DEFAULT_N}): the points on s in [0, 1] where "
+    sp.add_argument("--grid-points", "--N", dest="n", type=int, default=DEFAULT_N, metavar="N",
+                    help=f"planner grid points N (default {DEFAULT_N}): the points on s in [0, 1] where "
                     "the dynamics are enforced; at least 50, coarser than 1200 the plan also reports its grid "
-                    "error. Time and memory grow about linearly to N = 1200 and faster above (README, benchmarks)")
+                    "error. Time and memory grow about linearly to N = 1200 and faster above (docs/benchmarks.md)")
+    sp.add_argument("--n", dest="n", type=int, action=DeprecatedAlias, new="--grid-points", help=argparse.SUPPRESS)
 
 
 def path_file(sp: argparse.ArgumentParser) -> None:

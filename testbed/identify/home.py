@@ -25,14 +25,16 @@ import pinocchio as pin
 from scipy.linalg import solve_continuous_are
 from scipy.optimize import least_squares
 
-from controllers.atv import affine_lq
+from controllers.atv import ATVConfig, affine_lq
+from controllers.base import weight
+from controllers.pwa import PWAConfig
 from testbed.model.robot import Robot
 from testbed.util import dsatur
 
 TS = 1e-3  # servo period of the printed syntheses, s
 HORIZON = 300  # ticks of K(0)'s backward recursion (converged to 1e-3 of 600 ticks, test)
 ETAS = (25.0, 5.0)
-PWA_ETA = 5.0
+PWA_ETA = PWAConfig().eta  # the PWA synthesis's satur parameter (its config's default)
 KG_SCALE = 100.0  # Nm/rad: the link-side gravity stiffness in optimizer units
 Z_SIGMA = 1.645  # the intervals are 90 % (two-sided): 1.645 sigma, plus the spread over the family
 REG = 0.02  # weight of one optimizer unit of departure from the prior's home quantities
@@ -233,8 +235,10 @@ def atv_k0(homes: list[Home], dtheta: np.ndarray, eta: float, R: np.ndarray) -> 
     A, B = _state_matrices(homes, damping)
     Ad = np.eye(2 * n) + TS * A
     Bd = np.broadcast_to(TS * B[:, None], (len(homes), H, 2 * n, n))
-    Q = np.diag(np.r_[np.ones(n), 0.01 * np.ones(n)])
-    Qf = np.diag(np.r_[100.0 * np.ones(n), 6.0 * 0.01 * np.ones(n)])
+    cfg = ATVConfig()  # the ATV synthesis's own weights (thesis Sec. 4.3)
+    q1, q2 = weight("Q_pos", cfg.Q_pos, n), weight("Q_vel", cfg.Q_vel, n)
+    Q = np.diag(np.r_[q1, q2])
+    Qf = np.diag(np.r_[cfg.Qf_pos_scale * q1, cfg.Qf_vel_scale * q2])
     Kbar, _ = affine_lq(Ad, Bd, np.zeros((len(homes), H, 2 * n)), Q, np.diag(R), Qf)
     return Kbar[:, 0, :, :n], Kbar[:, 0, :, n:2 * n]
 
@@ -244,7 +248,8 @@ def pwa_region1(h: Home, R_pwa: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ``R_pwa`` (n,)) of a home model."""
     n = len(h.G)
     A, B = _state_matrices([h], h.damping(np.zeros(n), PWA_ETA)[None, None])
-    Q = np.diag(np.r_[np.ones(n), 0.008 * np.ones(n)])
+    cfg = PWAConfig()  # the PWA synthesis's own weights (thesis Sec. 5.5.3)
+    Q = np.diag(np.r_[weight("Q_pos", cfg.Q_pos, n), weight("Q_vel", cfg.Q_vel, n)])
     R = np.diag(R_pwa)
     P = solve_continuous_are(A[0, 0], B[0], Q, R)
     K = np.linalg.solve(R, B[0].T @ P)

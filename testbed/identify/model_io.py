@@ -9,12 +9,7 @@ import mujoco
 import numpy as np
 
 from testbed.errors import ModelError, TestbedError
-from testbed.identify.params import BASE_NUMERIC, YAW_NUMERIC, ModelParams
-
-# numerics the identification writes besides the elements' attributes (the ensemble reads them)
-NUMERICS = ("delta_payload", "delta_payload_lo", "delta_payload_hi", "delta_links", "delta_links_lo", "delta_links_hi",
-            "delta_friction", "delta_friction_lo", "delta_friction_hi", YAW_NUMERIC, "stiffness_lo", "stiffness_hi",
-            "damping_ratio", "damping_ratio_lo", "damping_ratio_hi")
+from testbed.identify.params import BASE_NUMERIC, ModelParams
 
 
 def fmt(v: float) -> str:

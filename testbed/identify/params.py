@@ -54,11 +54,6 @@ def link_box(m: mujoco.MjModel, body: int) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
-def second_moments(inertia: np.ndarray) -> np.ndarray:
-    """Principal second moments ``Sigma = tr(I)/2 - I`` of principal inertias (3,), kg m^2."""
-    return 0.5 * inertia.sum() - inertia
-
-
 def principal_inertia(sigma: np.ndarray) -> np.ndarray:
     """Principal inertias ``(Sy+Sz, Sx+Sz, Sx+Sy)`` from second moments (3,), kg m^2."""
     return sigma.sum() - sigma

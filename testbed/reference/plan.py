@@ -184,6 +184,9 @@ class Plan:
         return h, dh * sd_k[:, None], ddh * (sd_k**2)[:, None] + dh * sdd_k[:, None], np.sign(dh)
 
     # ---- files -------------------------------------------------------------------------
+    # the file layout's version: 1, the files of earlier releases (no version field); 2 adds the field itself.
+    # A reader takes every version up to its own and refuses a newer one, naming it.
+    VERSION = 2
     ARRAYS = ("s", "a", "b", "c", "d", "tau", "t")
     SCALARS = ("variant", "status", "solve_s", "compile_s", "iterations", "restorations", "gap_c_sqrt_b",
                "feas_residual", "torque_ratio", "repairs", "reading", "t_f", "grid_error", "time_scale")
@@ -201,6 +204,7 @@ class Plan:
         target = check_writable(path, "plan file", (".npz",))
         cfg_cls = type(self.config)
         meta = {k: getattr(self, k) for k in self.SCALARS}
+        meta["version"] = self.VERSION
         meta["config_class"] = f"{cfg_cls.__module__}:{cfg_cls.__qualname__}"
         meta["config"] = asdict(self.config)
         meta["sizes"] = self.sizes
@@ -236,6 +240,10 @@ class Plan:
             meta = json.loads(str(data["meta"]))
         except ValueError:
             raise TrajectoryError(f"plan file {path}: field 'meta' is not the JSON Plan.save() writes") from None
+        version = meta.pop("version", 1)  # files of earlier releases carry none: version 1
+        if isinstance(version, bool) or not isinstance(version, int) or not 1 <= version <= cls.VERSION:
+            raise TrajectoryError(f"plan file {path} has version {version!r}; this testbed reads plan files of "
+                                  f"versions 1 to {cls.VERSION} (a newer release wrote it: plan it again here)")
         mod, _, name = str(meta.pop("config_class")).partition(":")
         try:
             cfg_cls = getattr(importlib.import_module(mod), name)

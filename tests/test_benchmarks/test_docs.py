@@ -100,7 +100,7 @@ def test_regenerating_the_cheap_blocks_is_what_the_readme_script_does(tmp_path):
 # whose definition is named here and must still read so there, a name (a robot, a year, a port), or a small count.
 # A measured number belongs in a block that benchmarks.readme writes; one typed into the prose fails this test.
 CONSTANTS: dict[str, tuple[str, str] | None] = {
-    "0.02": ("planners/config.py", "lam: float = 0.02"),
+    "0.02": ("testbed/study_defaults.py", "DEFAULT_LAM = 0.02"),
     "4.238": ("models/m16ib/comparison.json", "[0.02, 4.238]"),
     "18.37": ("models/m16ib/robot.json", "18.37 kg"),
     "0.05": ("testbed/identify/stage2.py", "LOG_STEP = 0.05"),

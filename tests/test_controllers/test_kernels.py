@@ -1,7 +1,8 @@
 """The compiled servo ticks (controllers/kernels.py) against the numpy formulas they replace.
 
-The reference is each controller's law written out in numpy here, on states the tests draw (random offsets of
-the reference, random gains, saturating commands), on the default robot and on the 1-joint toy."""
+The reference is each controller's law written out in numpy once (``benchmarks/tick.py``, also the tick
+benchmark's baseline), on states the tests draw (random offsets of the reference, random gains, saturating
+commands), on the default robot and on the 1-joint toy."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 
 import controllers
+from benchmarks.tick import numpy_law, region_of
 from testbed.model import robots
 
 TICKS = 300
@@ -41,19 +43,14 @@ def test_pid_tick_is_numpy_bit_for_bit(case):
     ctl = controllers.make("pid", r, ref)
     ctl.u_max[:] = ctl.u_max * 0.02  # many saturated ticks, so the anti-windup branch is exercised
     ctl.reset()
-    integral = np.zeros(ctl.n)
+    law = numpy_law(ctl)
     saturated = 0
     for k, th, dth in zip(*_states(ref, rng)):
-        e = ref.theta_d[k] - th
-        want = ctl.u_ff[k] + ctl.K_P * e + ctl.K_V * (ctl.dtheta_ref[k] - dth) + ctl.K_I * integral
-        step = e * ref.Ts
-        push = ctl.K_I * e
-        hold = ((want > ctl.u_max) & (push > 0)) | ((want < -ctl.u_max) & (push < 0))
-        saturated += int(hold.any())
-        step[hold] = 0.0
-        integral = integral + step
+        want = law(int(k), th, dth)
+        saturated += int((np.abs(want) > ctl.u_max).any())
         got = ctl(int(k), th, dth)
         assert np.array_equal(got, want), (k, got - want)
+        integral = law.state["integral"]
         assert np.array_equal(ctl.integral, integral) and np.array_equal(ctl.diagnostics["integral"][k], integral)
     assert saturated > TICKS // 10
 
@@ -64,26 +61,15 @@ def test_time_varying_ticks_match_numpy(case, name):
     r, ref = case
     rng = np.random.default_rng(12)
     ctl = controllers.make(name, r, ref)
-    offset = ctl.alpha_applied if name == "atv" else np.zeros_like(ctl.K_pos[:, :, 0])
+    law = numpy_law(ctl)
     hold = 0
     for k, th, dth in zip(*_states(ref, rng)):
-        e, de = ref.theta_d[k] - th, ctl.dtheta_ref[k] - dth
-        if k < ctl.H:
-            want = ctl.u_ff[k] - offset[k] + ctl.K_pos[k] @ e + ctl.K_vel[k] @ de
-        else:
-            want = ctl.u_ff[k] + ctl.K_P * e + ctl.K_V * de
-            hold += 1
+        want = law(int(k), th, dth)
+        hold += int(k >= ctl.H)
         got = ctl(int(k), th, dth)
         # the gain products sum in index order, BLAS may not: the last bits only
         np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
     assert 0 < hold < TICKS
-
-
-def _region_numpy(S, s, x, region, window):
-    lo, hi = max(0, region - window), min(len(S), region + window + 1)
-    r = np.einsum("lij,j->li", S[lo:hi], x) + s[lo:hi]
-    inside = np.flatnonzero(np.einsum("li,li->l", r, r) <= 1.0)
-    return lo + int(inside[-1]) if inside.size else -1
 
 
 def test_pwa_tick_matches_numpy(case):
@@ -95,20 +81,16 @@ def test_pwa_tick_matches_numpy(case):
     seen = {"region": 0, "fallback": 0, "hold": 0}
     for scale in (1e-4, 0.05, 1.0):  # near the reference (inside a region) and far (fallback)
         ctl.reset()
+        law = numpy_law(ctl)
         for k, th, dth in zip(*_states(ref, rng, scale)):
-            region_before = ctl.region
-            e, de = ref.theta_d[k] - th, ctl.dtheta_ref[k] - dth
-            i = _region_numpy(ctl.S, ctl.s, np.r_[th, dth], region_before, int(ctl.config.window))
-            if k < ref.H and i >= 0:
-                want, region_after, what = ctl.u_ff[k] + ctl.K_pos[i] @ e + ctl.K_vel[i] @ de, i, "region"
-            else:
-                want, region_after = ctl.u_ff[k] + ctl.K_P * e + ctl.K_V * de, region_before
-                what = "fallback" if k < ref.H else "hold"
+            i = region_of(ctl.S, ctl.s, np.r_[th, dth], ctl.region, int(ctl.config.window))
+            what = "region" if k < ref.H and i >= 0 else "fallback" if k < ref.H else "hold"
+            want = law(int(k), th, dth)
             got = ctl(int(k), th, dth)
             seen[what] += 1
-            assert ctl.region == region_after
-            assert ctl.find_region(np.r_[th, dth]) == _region_numpy(ctl.S, ctl.s, np.r_[th, dth], ctl.region,
-                                                                      int(ctl.config.window))
+            assert ctl.region == law.state["region"]
+            assert ctl.find_region(np.r_[th, dth]) == region_of(ctl.S, ctl.s, np.r_[th, dth], ctl.region,
+                                                                 int(ctl.config.window))
             np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
             if what == "region":
                 assert ctl.diagnostics["region"][k] == i

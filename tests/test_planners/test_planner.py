@@ -137,7 +137,7 @@ def test_bad_paths():
 
 
 def test_bad_planner_config(robot, path):
-    with pytest.raises(ConfigError, match="n must be"):  # validated by make(), before any work
+    with pytest.raises(ConfigError, match=r"N \(n\) must be"):  # validated by make(), before any work
         planners.make("jerk", n=5)
     with pytest.raises(ConfigError, match="lam"):
         planners.make("jerk", lam=-0.1).plan(path, robot)
@@ -157,7 +157,7 @@ def test_unreachable_cartesian_point_is_named(robot):
 
 
 @pytest.mark.parametrize("args, needle", [
-    (["plan", "--lam", "-1"], "lam"), (["plan", "--n", "5"], "n must be"),
+    (["plan", "--lam", "-1"], "lam"), (["plan", "--grid-points", "5"], "N (n) must be"),
     (["plan", "--variant", "x"], "invalid choice")])
 def test_plan_cli_bad_input_exit_2(args, needle):
     r = cli(*args)
@@ -165,7 +165,7 @@ def test_plan_cli_bad_input_exit_2(args, needle):
 
 
 def test_plan_cli_json():
-    r = cli("plan", "--variant", "time-optimal", "--n", "600", "--json")
+    r = cli("plan", "--variant", "time-optimal", "--grid-points", "600", "--json")
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
     for k in ("t_f", "solve_s", "n", "gap_c_sqrt_b", "feas_residual"):

@@ -46,7 +46,7 @@ def test_config_is_validated_by_make():
         planners.make("jerk", lam=-1)
     with pytest.raises(ConfigError, match=r"would need about \d+\.\d GiB"):
         planners.make("jerk", n=10**9)
-    r = cli("plan", "--n", "1000000000")
+    r = cli("plan", "--grid-points", "1000000000")
     assert r.returncode == 2 and "GiB" in r.stderr and r.stderr.strip().count("\n") == 0
     h = cli("plan", "--help")
     assert "grid size N" in h.stdout and "default 1200" in h.stdout

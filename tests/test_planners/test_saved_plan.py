@@ -52,7 +52,7 @@ def test_compare_and_certify_run_a_saved_plan(saved, tmp_path):
 @pytest.mark.parametrize("args, needle", [
     (["simulate", "--variant", "accel"], "--variant is not used with --plan"),
     (["simulate", "--lam", "0.1"], "--lam is not used with --plan"),
-    (["certify", "--n", "600"], "--n is not used with --plan"),
+    (["certify", "--grid-points", "600"], "--grid-points is not used with --plan"),
     (["compare", "--seeds", "1-2"], "drop --path and --plan"),
     (["compare", "--ensemble", "2"], "--plan"),
 ])
@@ -85,3 +85,45 @@ def test_a_builtin_variant_resolves_to_its_class():
     from planners.convex import ConvexTopp
 
     assert planners.resolve("jerk") is ConvexTopp and planners.resolve("time-optimal") is ConvexTopp
+
+
+def _rewrite_meta(src, dest, edit):
+    """Copy plan file ``src`` to ``dest`` with its JSON meta changed by ``edit`` (a dict in place)."""
+    import numpy as np
+
+    with np.load(src) as z:
+        arrays = {k: z[k] for k in z.files}
+    meta = json.loads(str(arrays.pop("meta")))
+    edit(meta)
+    with open(dest, "wb") as f:
+        np.savez(f, meta=np.array(json.dumps(meta)), **arrays)
+    return dest
+
+
+def test_plan_files_carry_their_version_and_an_older_one_loads_the_same(saved, tmp_path):
+    """Issue 40: a saved plan says its file version; one of an earlier release (no version field: version 1)
+    loads and gives the same plan to the bit; a newer version is refused in one line naming it."""
+    import numpy as np
+
+    from testbed.reference import Plan
+
+    with np.load(saved / "p.npz") as z:
+        assert json.loads(str(z["meta"]))["version"] == Plan.VERSION
+    now = Plan.load(saved / "p.npz")
+    old = Plan.load(_rewrite_meta(saved / "p.npz", tmp_path / "v1.npz", lambda m: m.pop("version")))
+    assert old.t_f == now.t_f and np.array_equal(old.tau, now.tau) and old.config == now.config
+    newer = _rewrite_meta(saved / "p.npz", tmp_path / "v9.npz", lambda m: m.update(version=9))
+    r = cli("simulate", "--plan", str(newer))
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "has version 9" in r.stderr, r.stderr
+
+
+def test_the_old_grid_flag_plans_the_same_and_names_the_new_one():
+    """``--n`` stays for one release as a deprecated alias of ``--grid-points``: the same plan, and one
+    warning line saying which name to use."""
+    new = cli("plan", "--variant", "time-optimal", "--grid-points", "300", "--json")
+    old = cli("plan", "--variant", "time-optimal", "--n", "300", "--json")
+    assert new.returncode == 0 and old.returncode == 0, old.stderr
+    assert json.loads(old.stdout)["t_f"] == json.loads(new.stdout)["t_f"]
+    said = [ln for ln in old.stderr.splitlines() if "deprecated" in ln]
+    assert len(said) == 1 and "--n" in said[0] and "--grid-points" in said[0], old.stderr
+    assert "deprecated" not in new.stderr

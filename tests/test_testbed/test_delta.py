@@ -99,7 +99,7 @@ def test_bad_delta_fields_are_refused_in_one_line_naming_the_field(tmp_path, nam
     with pytest.raises(ModelError) as exc:
         Robot.load(model)
     assert name in str(exc.value) or "delta" in str(exc.value), exc.value
-    for cmd in (["info", "--model", model], ["plan", "--model", model, "--n", "100"]):
+    for cmd in (["info", "--model", model], ["plan", "--model", model, "--grid-points", "100"]):
         r = cli(*cmd)
         assert r.returncode == 2, (cmd, r.stderr)
         lines = r.stderr.strip().splitlines()

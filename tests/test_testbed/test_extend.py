@@ -124,7 +124,7 @@ def test_outside_planner_plans_like_the_builtin_it_wraps(outside):
     st = setup(duration="planned")  # the planner's own travel time (plan never rescales)
     direct = planners.make("jerk", lam=0.02, tau_max=tuple(0.9 * st.robot.tau_max)).plan(st.path, st.robot)
     assert t_f == direct.t_f and t_f > st.plan.t_f  # less torque: slower, to the last digit the same plan
-    r = cli("plan", "--variant", "margin:Margin", "--n", "600", cwd=outside)
+    r = cli("plan", "--variant", "margin:Margin", "--grid-points", "600", cwd=outside)
     assert r.returncode == 2 and "has no option 'n'" in r.stderr
 
 

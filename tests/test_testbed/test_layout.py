@@ -23,7 +23,7 @@ LAYERS = {"testbed.model": 1, "testbed.path": 2, "testbed.reference": 3, "planne
           "testbed.studies": 11, "scenarios": 11, "testbed.cli": 12}
 # modules every layer may use (they import no layer module, test below)
 SHARED = {"testbed", "testbed.errors", "testbed.util", "testbed.artifacts", "testbed.config", "testbed.plugins",
-          "testbed.progress", "testbed.procs", "testbed.cache", "testbed.time_budget"}
+          "testbed.progress", "testbed.procs", "testbed.cache", "testbed.time_budget", "testbed.study_defaults"}
 
 
 def layer_of(module: str) -> int | None:
@@ -155,7 +155,7 @@ def test_no_module_grows_past_the_split():
 
 
 def test_help_defaults_are_the_study_defaults():
-    # the CLI repeats them so that --help imports nothing heavy
+    # one definition (testbed.study_defaults) that the CLI, the set-up and the planners read
     import controllers
     from testbed import defaults
     from testbed.cli import common
@@ -203,7 +203,7 @@ def test_help_gives_every_default_and_what_is_printed_and_written(name, parser):
     desc = (parser.description or "").lower()
     assert "print" in desc and "write" in desc, f"testbed {name}: the description must say what it prints and writes"
     for a in parser._actions:
-        if isinstance(a, argparse._HelpAction):
+        if isinstance(a, argparse._HelpAction) or a.help == argparse.SUPPRESS:  # help's own; a hidden alias
             continue
         h = (a.help or "") % {"default": a.default} if a.help else ""
         # an option without a default says when it is required
@@ -296,3 +296,79 @@ def test_every_test_file_the_docs_and_docstrings_name_exists():
     assert not missing, missing
     flat = sorted(p.name for p in (ROOT / "tests").glob("test_*.py"))
     assert not flat, f"test files outside a package folder: {flat}"
+
+
+ROLE = re.compile(r":(func|class|data|mod|meth|attr|exc|obj):`~?([\w.]+)`")
+FILE_REF = re.compile(r"\b((?:testbed|planners|controllers|scenarios|benchmarks|models|docs|tests)/[\w/.-]*\w"
+                      r"\.(?:py|md|json|xml|csv))\b")
+
+
+def _resolves(name: str, module: str, text: str) -> bool:
+    """Whether docstring reference ``name`` in ``module`` (whose source is ``text``) names something: a name
+    defined in the same file (a bare method, attribute or constant), a builtin, or an importable dotted path,
+    absolute or relative to the module's packages."""
+    import builtins
+    import importlib
+
+    if "." not in name and (hasattr(builtins, name) or re.search(
+            rf"(?:def |class |^\s*|self\.){re.escape(name)}\b\s*[(:=]", text, re.M)):
+        return True
+    parts = module.split(".")
+    for cand in [name] + [".".join(parts[:i] + [name]) for i in range(len(parts), 0, -1)]:
+        bits = cand.split(".")
+        for k in range(len(bits), 0, -1):
+            try:
+                obj = importlib.import_module(".".join(bits[:k]))
+            except ImportError:
+                continue
+            for b in bits[k:]:
+                fields = getattr(obj, "__dataclass_fields__", {})
+                obj = getattr(obj, b, None) if b not in fields else fields[b]
+                if obj is None:
+                    break
+            if obj is not None:
+                return True
+    return False
+
+
+def unresolved_references(files: list[Path], root: Path = ROOT) -> list[str]:
+    """The ``:role:`name``` references of ``files``' docstrings (modules named from their path under ``root``)
+    that name nothing, and the repository paths they cite (``testbed/model/defaults.py``) that do not exist."""
+    bad = []
+    for p in files:
+        text = p.read_text()
+        rel = p.relative_to(root)
+        module = ".".join(rel.with_suffix("").parts).removesuffix(".__init__")
+        for m in ROLE.finditer(text):
+            if p.suffix == ".py" and not _resolves(m.group(2), module, text):
+                bad.append(f"{rel}:{text[:m.start()].count(chr(10)) + 1}: {m.group(0)}")
+        for m in FILE_REF.finditer(text):
+            if "*" not in m.group(1) and not (ROOT / m.group(1)).exists() and "<" not in m.group(1):
+                bad.append(f"{rel}:{text[:m.start()].count(chr(10)) + 1}: {m.group(1)} (no such file)")
+    return bad
+
+
+def _documented_files() -> list[Path]:
+    files = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")), *sorted((ROOT / "models").rglob("*.md"))]
+    for pkg in ("testbed", "planners", "controllers", "scenarios", "benchmarks"):
+        files += sorted((ROOT / pkg).rglob("*.py"))
+    return files
+
+
+def test_every_docstring_reference_resolves():
+    """Every ``:func:``/``:class:``/``:data:``/``:meth:``/``:mod:`` reference of the source resolves, and every
+    repository path that a docstring or a doc cites exists (a moved module or a renamed constant leaves none
+    dangling)."""
+    bad = unresolved_references(_documented_files())
+    assert not bad, "\n".join(bad)
+
+
+def test_a_dangling_reference_is_caught(tmp_path):
+    f = ROOT / "testbed" / "errors.py"
+    text = f.read_text()
+    assert not unresolved_references([f])
+    planted = tmp_path / "testbed" / "errors.py"
+    planted.parent.mkdir()
+    planted.write_text(text + '\n"""See :func:`testbed.model.defaults.no_such_rule` and testbed/nowhere.py."""\n')
+    found = unresolved_references([planted], root=tmp_path)
+    assert len(found) == 2 and "no_such_rule" in found[0] and "testbed/nowhere.py" in found[1], found

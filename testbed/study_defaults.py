@@ -1,0 +1,11 @@
+"""The default study's planner settings, in one place: the thesis's experiment (the jerk variant at lambda =
+0.02, Sec. 4.3) on a grid of N = 1200 points, and the plant seed 0 (the identified model error).
+
+A module that imports nothing: the planners' configs, the study set-up (:mod:`testbed.defaults`) and the
+command line's help texts read these names, so that ``--help`` loads nothing heavy and no copy can drift.
+"""
+
+DEFAULT_VARIANT = "jerk"
+DEFAULT_LAM = 0.02  # the jerk weight lambda of the experiment of Tables 4.1 and 5.1 (Sec. 4.3)
+DEFAULT_N = 1200  # planner grid points N on s in [0, 1]
+DEFAULT_SEED = 0  # plant seed: 0 is the identified model error, k >= 1 a draw from its intervals
