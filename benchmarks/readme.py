@@ -13,7 +13,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from benchmarks._util import RESULTS
+from benchmarks._util import RESULTS, machine_line
 from testbed.identify.report import delta_line
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -74,6 +74,12 @@ def error_mechanism_section() -> str:
     """``scenarios.error_mechanism``: each controller's error bands, J x joint errors against the TCP, springs."""
     return ("```\n$ python -m scenarios.error_mechanism\n" + _run(["-m", "scenarios.error_mechanism"]).rstrip()
             + "\n```")
+
+
+def ensemble_saturation_section() -> str:
+    """``python -m scenarios.ensemble_saturation``: PID's saturation on the ensemble, one draw removed at a time."""
+    out = _run(["-m", "scenarios.ensemble_saturation"])
+    return "```\n$ python -m scenarios.ensemble_saturation\n" + out.rstrip() + "\n```"
 
 
 def error_types_section() -> str:
@@ -150,6 +156,7 @@ def planner_section() -> str:
                      f"{'3' if len(h['paths']) < 10 else '5'} per path): {h['median_ratio']:.2f}x toppra's time "
                      f"(largest {h['max_ratio']:.2f}x) feasible at 1 kHz, {h['median_ratio_grid']:.2f}x grid-only; "
                      f"the 1 kHz torque check ran RNEA on at most {100 * exact:.0f} % of the samples.")
+    lines.append("\n" + machine_line(d["machine"]))
     return "\n".join(lines)
 
 
@@ -191,6 +198,7 @@ def sim_section() -> str:
         lines.append(f"\n`testbed compare --json` in a fresh process, `--no-cache`: {c['compare_wall_s_median']:.1f} s "
                      f"(median of 3){rerun}; `testbed compare --seeds 20`: {c['robustness_20_wall_s']:.1f} s on "
                      f"{d['machine']['cpu_count']} cores.")
+    lines.append("\n" + machine_line(d["machine"]))
     return "\n".join(lines)
 
 
@@ -339,7 +347,8 @@ def campaign_section() -> str:
     d = json.loads((RESULTS / "campaign.json").read_text())
     return (f"Throughput ({d['machine']['cpu_count']} cores, `python -m benchmarks.campaign`): {d['runs']} PID runs "
             f"in {d['campaign_s']:.1f} s on {d['jobs']} processes against {d['serial_s']:.1f} s for the serial loop "
-            f"in the same run ({d['speedup']:.2f}x); results identical: {d['identical_results']}.")
+            f"in the same run ({d['speedup']:.2f}x); results identical: {d['identical_results']}. "
+            + machine_line(d["machine"]))
 
 
 def info_section() -> str:
@@ -393,6 +402,7 @@ FROM_TEXT = {"conclusion": "ensemble"}  # made from another block's committed te
 DOCS: dict[str, str] = {
     "compare": "README.md", "conclusion": "README.md",
     "table_units": "docs/study.md", "ensemble": "docs/study.md", "path_fit": "docs/study.md",
+    "ensemble_saturation": "docs/study.md",
     "identify": "docs/identification.md", "error_mechanism": "docs/identification.md",
     "pid_floor": "docs/identification.md", "cartesian_floor": "docs/identification.md",
     "error_types": "docs/identification.md", "k0_floor": "docs/identification.md",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import socket
 import time
@@ -14,7 +15,7 @@ from typing import Any
 from testbed.campaign.spec import RunSpec
 from testbed.campaign.worker import run_batch
 from testbed.errors import ConfigError, TestbedError
-from testbed.procs import pool
+from testbed.procs import Reaper, pool
 from testbed.progress import end_line, progress
 
 BACKENDS = ("local", "ray")
@@ -127,6 +128,13 @@ def run_ray(specs: Sequence[RunSpec], jobs: int, batch: int, address: str | None
     except ImportError:
         raise ConfigError("the ray backend needs the cluster extra: pip install -e \".[cluster]\"") from None
     started = not ray.is_initialized()
+    with Reaper() if started and not address else contextlib.nullcontext():  # a kill -9 takes the cluster too
+        return _run_ray(ray, specs, jobs, batch, address, sink, progress, started)
+
+
+def _run_ray(ray: Any, specs: Sequence[RunSpec], jobs: int, batch: int, address: str | None,
+             sink: Callable[[list[RunSpec], list[dict[str, Any]]], None], progress: Progress, started: bool) -> int:
+    """:func:`run_ray` once Ray is imported (``started``: this call starts the cluster or connects to it)."""
     if started:
         kw: dict[str, Any] = {"log_to_driver": False, "include_dashboard": False, "logging_level": "ERROR"}
         # a user's module:Class in the working folder (or on PYTHONPATH) imports on the workers too

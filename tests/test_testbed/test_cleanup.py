@@ -71,6 +71,65 @@ def test_sigkill_of_the_parent_leaves_no_worker(tmp_path, args):
             proc.kill()
 
 
+def _with_cmdline(text: str) -> set[int]:
+    """Live processes whose command line or environment holds ``text`` (Ray's agents rename their command
+    line, ``ray::DashboardAgent``; their environment keeps the command's TMPDIR)."""
+    out = set()
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                cmd = (d / "cmdline").read_bytes() + (d / "environ").read_bytes()
+            except OSError:
+                continue
+            if text.encode() in cmd and _alive(int(d.name)):
+                out.add(int(d.name))
+    return out
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_sigkill_of_a_ray_campaign_leaves_no_ray_process(tmp_path):
+    """Issue 41: a local Ray cluster's raylet, GCS server and agents are their own process trees (no prctl of the
+    command reaches them); after a kill -9 of ``testbed campaign --backend ray`` none is alive 5 s later
+    (testbed.procs.Reaper). The cluster's processes are told apart from any other Ray on the machine by their
+    session folder, under this test's own temp folder."""
+    pytest.importorskip("ray")
+    import tempfile
+
+    # short: Ray's socket paths under it must stay within AF_UNIX's 107 bytes (pytest's folders are too long);
+    # removed at the end
+    temp = Path(tempfile.mkdtemp(prefix="tb-ray-", dir="/tmp" if Path("/tmp").is_dir() else None))
+    env = {**os.environ, "TMPDIR": str(temp)}
+    proc = subprocess.Popen([sys.executable, "-m", "testbed.cli", "campaign", "--backend", "ray", "--controllers",
+                             "pid", "--seeds", "0-40", "--out", str(tmp_path / "c")], cwd=ROOT, env=env,
+                            stdout=subprocess.DEVNULL, stderr=open(tmp_path / "err.txt", "w"),  # noqa: SIM115
+                            start_new_session=True)
+    try:
+        t0, ray = time.monotonic(), set()
+        while time.monotonic() - t0 < GUARD_S and proc.poll() is None:
+            ray = _with_cmdline(str(temp))
+            if any("raylet" in Path(f"/proc/{p}/cmdline").read_bytes().decode(errors="replace") for p in ray
+                   if _alive(p)):
+                break
+            time.sleep(0.2)
+        time.sleep(1.0)
+        ray = _with_cmdline(str(temp))
+        assert len(ray) >= 3, f"the local Ray cluster never started: {(tmp_path / 'err.txt').read_text()[-500:]}"
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=GUARD_S)
+        time.sleep(5.0)
+        left = _with_cmdline(str(temp))
+        what = {p: Path(f"/proc/{p}/cmdline").read_bytes().replace(b"\0", b" ")[:90] for p in left if _alive(p)}
+        assert not left, f"Ray processes alive 5 s after SIGKILL of the command: {what}"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        for p in _with_cmdline(str(temp)):  # a failed run's leftovers: not this suite's to keep
+            os.kill(p, signal.SIGKILL)
+        import shutil
+
+        shutil.rmtree(temp, ignore_errors=True)
+
+
 def test_a_diverging_run_leaves_no_mujoco_log(tmp_path):
     """MuJoCo's warning handler is Python's: a NaN torque warns on stderr and writes no MUJOCO_LOG.TXT."""
     (tmp_path / "nanpid.py").write_text(

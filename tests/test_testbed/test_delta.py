@@ -170,6 +170,28 @@ def test_pid_keeps_the_commanded_torque_within_1_02_u_max_on_the_default_plant(r
     assert np.all(peak <= 1.02), peak
 
 
+ZERO_DELTA = {"payload_rel": 0.0, "links_rel": 0.0, "friction_rel": 0.0}
+
+
+def test_without_model_error_pid_saturates_joint_2_on_the_rigid_reference_and_not_on_the_flexible(robot):
+    """Issue 39, the ensemble's saturation isolated (scenarios.ensemble_saturation): the plan uses joint 2's whole
+    torque range, so the plant's own need beyond the rigid model's (the springs' motion on a rigid reference)
+    drives PID past u_max. Without model error the default plant saturates joint 2 on hundreds of ticks
+    (measured 978, peak 1.61 u_max); the flexible-joint-aware reference, which plans the springs' motion, leaves
+    almost none (measured 6, peak 1.003). The identified model error (lighter links) gives back the headroom
+    (peak 0.93: the test above); members whose draws do not, saturate."""
+    plant = default_plant(robot, 0, **ZERO_DELTA)
+    rigid = setup().reference
+    flexible = setup(reference="flexible").reference
+    assert np.abs(rigid.u_hold[:, 1]).max() / robot.u_max[1] > 0.99  # the plan sits at joint 2's limit
+    runs = {name: sim.run(plant, controllers.make("pid", robot, ref), ref)
+            for name, ref in (("rigid", rigid), ("flexible", flexible))}
+    sat = {k: int(np.any(r.sat[:r.H], axis=1).sum()) for k, r in runs.items()}
+    peak = {k: float(metrics.u_peak_ratio(r)[1]) for k, r in runs.items()}
+    assert sat["rigid"] > 300 and peak["rigid"] > 1.3, (sat, peak)
+    assert sat["flexible"] < 0.05 * sat["rigid"] and peak["flexible"] < 1.05, (sat, peak)
+
+
 def test_delta_factor_is_the_fits_number_with_an_interval(robot):
     """The model file's factors are stage 2's answers, each inside its interval, inside the allowed range."""
     from testbed.model.model_error import FACTOR_RANGE
