@@ -12,6 +12,7 @@ import re
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 from benchmarks._util import RESULTS, machine_line
 from testbed.identify.report import delta_line
@@ -280,30 +281,44 @@ def ensemble_section() -> str:
             f"({wall:.0f} s on 2 cores, fresh folder.)")
 
 
+TOY_LABEL = "toy {} (the toy study's PWA, `scenarios.toys`; not the CLI's default)"
+
+
+def toy_certify_cases() -> list[tuple[str, Any]]:
+    """The certify block's toy rows: each toy study's own PWA (its weights and gamma, ``scenarios.toys``), which
+    is not what ``testbed certify --robot toy_2dof`` synthesizes with the default options."""
+    from scenarios.toys import toy_pwa
+
+    return [(TOY_LABEL.format(toy), toy_pwa(toy)[2]) for toy in ("1dof", "2dof")]
+
+
+def certify_row(label: str, ctl: Any) -> str:
+    """One row of the certify block: the certificate of ``ctl`` and its checks (the last cell: solver and time)."""
+    from controllers.pwa import certify
+
+    c = certify(ctl)
+    gap = c.check.get("relative_gap")
+    return (f"| {label} | {c.regions} | {c.status} | {c.kind} | {c.decay_rate:.3g} | {c.min_margin:.3g} | "
+            f"{'n/a' if gap is None else f'{gap:.1e}'} | {c.check.get('max_V_ratio', float('nan')):.6f} | "
+            f"{c.check['spectral_radius']:.6f} | {c.solver} {c.solver_status}, {c.wall_s:.1f} s |")
+
+
 def certify_section() -> str:
     """The certificate on the default PWA, the thesis's literal variant, the H-infinity variant and the toys."""
     import numpy as np
 
     import controllers
-    from controllers.pwa import certify
-    from scenarios.toys import toy_pwa
     from testbed.defaults import setup
 
     st = setup()
     cases = [("pwa", controllers.make("pwa", st.robot, st.reference)),
              ("pwa-thesis", controllers.make("pwa-thesis", st.robot, st.reference)),
              ("pwa, synthesis=hinf", controllers.make("pwa", st.robot, st.reference, synthesis="hinf"))]
-    for toy in ("1dof", "2dof"):
-        cases.append((f"toy {toy}", toy_pwa(toy)[2]))  # the toy study's own controller
+    cases += toy_certify_cases()
     lines = ["| controller | regions | status | kind | decay rate of V (1/s) | margin | numpy vs solver | "
              "random switching: max V(k+1)/V(k) | spectral radius | solve |",
              "|---|---|---|---|---|---|---|---|---|---|"]
-    for label, ctl in cases:
-        c = certify(ctl)
-        gap = c.check.get("relative_gap")
-        lines.append(f"| {label} | {c.regions} | {c.status} | {c.kind} | {c.decay_rate:.3g} | {c.min_margin:.3g} | "
-                     f"{'n/a' if gap is None else f'{gap:.1e}'} | {c.check.get('max_V_ratio', float('nan')):.6f} | "
-                     f"{c.check['spectral_radius']:.6f} | {c.solver} {c.solver_status}, {c.wall_s:.1f} s |")
+    lines += [certify_row(label, ctl) for label, ctl in cases]
     spread = []
     ctl = cases[0][1]
     AB = np.concatenate([ctl.A, ctl.B], axis=2)

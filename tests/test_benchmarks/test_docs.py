@@ -181,3 +181,22 @@ def test_the_readme_is_a_guide_of_at_most_300_lines_that_links_every_doc():
     assert linked == present, (sorted(present - linked), sorted(linked - present))
     for name in ("## Install and quickstart", "## Results", "## Command line", "## Python API"):
         assert name in text, name
+
+
+def test_the_certify_block_s_toy_rows_are_what_the_code_gives():
+    """The certify block (docs/certificates.md) regenerated where it is cheap: each toy row equals its certificate
+    now, but for the solve time (issue 41: the committed table said a row the code no longer gave)."""
+    committed = [ln for ln in docs.committed("certify").splitlines() if ln.startswith("| toy ")]
+    assert len(committed) == 2, committed
+    untimed = lambda row: row.rsplit(",", 1)[0]  # noqa: E731 - the last cell ends with the wall time
+    now = [docs.certify_row(label, ctl) for label, ctl in docs.toy_certify_cases()]
+    assert [untimed(r) for r in now] == [untimed(r) for r in committed]
+
+
+def test_ci_runs_the_readme_s_test_command():
+    """.ci/run runs the README's second quickstart command, as written (the two cannot drift apart)."""
+    block = re.search(r"## Install and quickstart\s+```bash\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+    command = block.group(1).strip().splitlines()[1]
+    assert command.startswith("python -m pytest"), command
+    ci = [ln.strip() for ln in (ROOT / ".ci" / "run").read_text().splitlines()]
+    assert command in ci, (command, ci)
