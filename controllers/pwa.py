@@ -63,6 +63,11 @@ class PWAConfig(TrackingConfig):
         operating point).
     window : int
         Regions searched on each side of the current one (10).
+    cover : bool
+        Add an operating point wherever the reference itself leaves every region (:func:`cover_reference`;
+        default on). The thesis's rule (5.10)-(5.13) alone left a sixth of the PUMA 560's reference outside its
+        regions, so PWA fell back to PD there on a plant that tracked well; on the M-16iB its regions already
+        hold the whole reference, and the rule adds none.
     synthesis : {"lqr", "hinf"}
         The local controllers: the thesis's continuous LQR (5.25), or the central H-infinity state
         feedback against a torque disturbance of the identified model's size (:mod:`controllers.hinf`).
@@ -80,6 +85,7 @@ class PWAConfig(TrackingConfig):
     gamma: float = 5.0
     Q_vel: tuple[float, ...] = (0.008,)
     window: int = 10
+    cover: bool = True
     synthesis: str = "lqr"
     hinf_ratio: float = 0.8
     hinf_gamma: float | None = None
@@ -119,6 +125,35 @@ def select_operating_points(A: np.ndarray, B: np.ndarray, criterion: float) -> n
             cur = AB[j]
             ncur = np.linalg.norm(cur, 2)
     return np.array(idx)
+
+
+COVER_ROUNDS = 200  # at most this many rounds of added operating points (each adds one per uncovered stretch)
+
+
+def covered(x: np.ndarray, S: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Which states ``x`` (H, nx) lie in at least one region ``||S_i x + s_i|| <= 1`` (``S`` (L, nx, nx),
+    ``s`` (L, nx)), (H,) bool."""
+    out = np.zeros(len(x), bool)
+    for i in range(len(S)):  # one region at a time: (H, nx) per step, not (H, L, nx)
+        r = x @ S[i].T + s[i]
+        out |= np.einsum("ki,ki->k", r, r) <= 1.0
+    return out
+
+
+def cover_reference(x: np.ndarray, idx: np.ndarray, beta: float, gamma: float) -> np.ndarray:
+    """Operating points ``idx`` plus, where the reference ``x`` (H, nx) leaves every region of (5.11)-(5.13),
+    a point at the first tick of each uncovered stretch, until the regions hold the whole reference (or
+    :data:`COVER_ROUNDS` rounds). A plant that tracks the reference then never falls back to PD for want of a
+    region; the regions' sizes still follow the thesis's rule (the added points shorten their neighbours')."""
+    idx = np.asarray(idx)
+    for _ in range(COVER_ROUNDS):
+        _, S, s = ellipsoids(x[idx], x[-1], beta, gamma)
+        out = ~covered(x, S, s)
+        if not out.any():
+            break
+        starts = np.flatnonzero(out & ~np.r_[False, out[:-1]])  # first tick of each uncovered stretch
+        idx = np.union1d(idx, starts)
+    return idx
 
 
 def modified_gram_schmidt(first: np.ndarray) -> np.ndarray:
@@ -213,6 +248,8 @@ class PWA(Controller):
         x = reference.x_d[:H]
         _, A, B = continuous_along(robot.rigid, x, reference.u_d[:H], cfg.eta)
         self.op_index = select_operating_points(A, B, cfg.criterion)
+        if cfg.cover:
+            self.op_index = cover_reference(x, self.op_index, cfg.beta, cfg.gamma)
         self.A, self.B = A[self.op_index], B[self.op_index]
         self.xc = x[self.op_index]
         self.E, self.S, self.s = ellipsoids(self.xc, x[-1], cfg.beta, cfg.gamma)
