@@ -48,5 +48,5 @@ def test_config_is_validated_by_make():
         planners.make("jerk", n=10**9)
     r = cli("plan", "--grid-points", "1000000000")
     assert r.returncode == 2 and "GiB" in r.stderr and r.stderr.strip().count("\n") == 0
-    h = cli("plan", "--help")
-    assert "grid size N" in h.stdout and "default 1200" in h.stdout
+    h = " ".join(cli("plan", "--help").stdout.split())  # the help's words, whatever its line wrapping
+    assert "--grid-points N" in h and "grid points N (default 1200)" in h
