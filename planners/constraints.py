@@ -34,15 +34,15 @@ import numpy as np
 import scipy.sparse as sp
 
 from planners import socp
-from planners.config import MAX_TRAVEL_S, SERVO_TOL, TORQUE_TOL
+from planners.options import MAX_TRAVEL_S, SERVO_TOL, TORQUE_TOL
 from planners.samples import ServoSamples, torque_ratio
 from planners.socp import END_TAU
 from testbed.errors import ConfigError
 from testbed.study_defaults import DEFAULT_LAM
 
 if TYPE_CHECKING:
-    from planners.config import TimeOptimalConfig
     from planners.grid import Grid
+    from planners.options import TimeOptimalConfig
     from testbed.model.robot import Robot
     from testbed.path import JointPath
 
@@ -293,7 +293,7 @@ class TcpSpeedLimit(SpeedBound):
         if length / self.v_max > MAX_TRAVEL_S:  # an answer before the solves: no plan can be shorter
             raise ConfigError(f"the TCP limit {self.v_max:g} m/s makes the plan at least {length / self.v_max:.0f} s "
                               f"long (the {self.frame} moves {length:.3f} m along the path): over the travel-time "
-                              f"budget of {MAX_TRAVEL_S:g} s (planners.config.MAX_TRAVEL_S); raise the limit")
+                              f"budget of {MAX_TRAVEL_S:g} s (planners.options.MAX_TRAVEL_S); raise the limit")
         return _speed_b_max(s, seg, np.array([float(self.v_max)]))
 
 
@@ -320,7 +320,7 @@ class AccelLimit(Constraint):
     """Joint accelerations bounded by ``qdd_max`` times the profile of Fig. 3.1, eq. (3.5).
 
     ``ddq = h' a + h'' b``: ``|h' a + h'' b| <= profile(s) qdd_max``. Attributes as in
-    :class:`~planners.config.AccelConfig` (``qdd_max`` in rad/s^2, ``s_lo``, ``s_hi``, ``ramp``).
+    :class:`~planners.options.AccelConfig` (``qdd_max`` in rad/s^2, ``s_lo``, ``s_hi``, ``ramp``).
     """
 
     kind: ClassVar[str] = "accel"
@@ -414,7 +414,7 @@ def constraints_of(cfg: TimeOptimalConfig, extra: tuple[Constraint, ...] = ()) -
     Clarabel's answer to the last bit. A config without ``qdd_max`` (the robot's, resolved when it plans:
     :meth:`planners.convex.ConvexTopp.plan`) gives empty limits here.
     """
-    from planners.config import AccelConfig, JerkConfig
+    from planners.options import AccelConfig, JerkConfig
 
     out: list[Constraint] = [TorqueLimit(cfg.viscous, cfg.coulomb)]
     if cfg.speed_limits:

@@ -11,10 +11,10 @@ Decision variables on the grid ``s_1 = 0 < ... < s_N = 1``: ``a`` (pseudo-accele
 The torque ``tau = a1 a + a2 b + a3 c + a4`` (eq. 2.10) is an affine expression.
 Each limit is a constraint object (:mod:`planners.constraints`) that emits its rows for both
 methods; a user's constraint joins them with ``planners.make(variant, constraints=(...))``.
-The layers below this driver: :mod:`planners.config` (options and their checks),
+The layers below this driver: :mod:`planners.options` (options and their checks),
 :mod:`planners.grid` (grid and path coefficients), :mod:`planners.reach` (reachability passes),
 :mod:`planners.socp` (Clarabel's conic form; tests cross-check it against cvxpy),
-:mod:`planners.servo` (the servo-rate check and repair), :mod:`planners.checks` (measures).
+:mod:`planners.servo` (the servo-rate check and repair), :mod:`planners.measures` (measures).
 
 The jerk variant (the one only the SOCP plans) is solved with the rows a coarse plan predicts
 can bind, adding any the answer breaks (the same optimum as with all rows), and re-solved after
@@ -33,19 +33,6 @@ import numpy as np
 
 from planners import fallback, reach, socp
 from planners.base import Planner
-from planners.checks import exactness, feasibility_residual, full_model_torque, speed_ratio
-from planners.config import (
-    CONFIGS,
-    GAP_TOL,
-    METHODS,
-    MIN_N,
-    TORQUE_TOL,
-    AccelConfig,
-    JerkConfig,
-    TimeOptimalConfig,
-    make_config,
-    validate_config,
-)
 from planners.constraints import Constraint, Overrun, accel_profile, constraints_of, speed_bound
 from planners.fallback import (
     MAX_BACKOFFS,
@@ -59,6 +46,19 @@ from planners.fallback import (
     unchecked_note,
 )
 from planners.grid import Grid, check_path, graded_grid, make_grid, path_coefficients, window_of
+from planners.measures import exactness, feasibility_residual, full_model_torque, speed_ratio
+from planners.options import (
+    CONFIGS,
+    GAP_TOL,
+    METHODS,
+    MIN_N,
+    TORQUE_TOL,
+    AccelConfig,
+    JerkConfig,
+    TimeOptimalConfig,
+    make_config,
+    validate_config,
+)
 from planners.samples import check_summary
 from planners.servo import tighten
 from testbed.errors import ConfigError, PlanningError, TestbedWarning
@@ -91,7 +91,7 @@ class ConvexTopp(Planner):
     variant : str
         ``time-optimal``, ``accel`` or ``jerk``.
     config : TimeOptimalConfig
-        The variant's options (:mod:`planners.config`); they name the built-in constraints.
+        The variant's options (:mod:`planners.options`); they name the built-in constraints.
     constraints : tuple of Constraint
         A user's constraints, added to the variant's own (:func:`planners.constraints.constraints_of`).
         A constraint without a reachability form makes ``method="reach"`` plan with the SOCP.

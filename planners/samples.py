@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from planners.config import SERVO_TOL
+from planners.options import SERVO_TOL
 from testbed.model.dynamics import inverse_dynamics
 
 if TYPE_CHECKING:

@@ -38,7 +38,7 @@ import numpy as np
 import scipy.sparse as sp
 
 if TYPE_CHECKING:
-    from planners.config import TimeOptimalConfig
+    from planners.options import TimeOptimalConfig
 
 END_TAU = (0.0, 0.25, 0.5, 0.75, 1.0)  # collocation inside an end segment, fraction from its rest end
 SETTINGS = {"tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-10, "max_iter": 300}

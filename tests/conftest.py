@@ -33,7 +33,7 @@ M16IB = ROOT / "models" / "m16ib" / "m16ib.xml"
 def m16ib_defaults(folder: Path) -> Path:
     """Make M-16iB model files written into ``folder`` robots of the M-16iB's folder: its robot.json (gains,
     limits, path) and prior beside them, as a robot folder has (a bare MJCF gets the rules instead)."""
-    from testbed.model.defaults import copy_defaults
+    from testbed.model.robot_defaults import copy_defaults
 
     copy_defaults(M16IB, folder)
     (Path(folder) / "prior.json").write_bytes((M16IB.parent / "prior.json").read_bytes())

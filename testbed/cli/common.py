@@ -190,7 +190,8 @@ def common(sp: argparse.ArgumentParser) -> None:
                     "puma560, toy_1dof, toy_2dof) or a folder with a robot.json; its model, gains, limits and path "
                     "(default: the M-16iB)")
     sp.add_argument("--model", help="MJCF plant file, a bare model: its gains and limits by the written rules "
-                    f"(testbed/model/defaults.py), or its robot folder's where it lies in one; default {DEFAULT_MODEL}")
+                    "(testbed/model/robot_defaults.py), or its robot folder's where it lies in one; default "
+                    f"{DEFAULT_MODEL}")
     sp.add_argument("--json", action="store_true", help="print one JSON object on stdout (default off: a table)")
     sp.add_argument("--debug", action="store_true",
                     help="after an error's one line, print its traceback, a user's code's included (default off; "

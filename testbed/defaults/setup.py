@@ -112,13 +112,13 @@ def duration_of(duration: float | str | None, variant: str, lam: float, path: st
         raise ConfigError(f"duration must be 'thesis', 'planned' or a travel time in s, got {duration!r}") from None
     if not (np.isfinite(t) and t > 0):
         raise ConfigError(f"duration must be a positive travel time in s, got {duration!r}")
-    from planners.config import MAX_TRAVEL_S
+    from planners.options import MAX_TRAVEL_S
 
     if t > MAX_TRAVEL_S:  # an answer before the work: the 1 kHz reference alone would need this much memory
         n = robot.n if robot is not None else Robot.load().n  # the default robot's joints
         gb = t / TS_DEFAULT * REFERENCE_ROWS * n * 8 / 1e9
         raise ConfigError(f"duration {t:g} s needs about {gb:.1f} GB for its 1 kHz reference alone: over the "
-                          f"travel-time budget of {MAX_TRAVEL_S:g} s (planners.config.MAX_TRAVEL_S)")
+                          f"travel-time budget of {MAX_TRAVEL_S:g} s (planners.options.MAX_TRAVEL_S)")
     return t
 
 
@@ -182,7 +182,7 @@ def saved_setup(robot: Robot, plan_file: str | Path, reference: str = "rigid",
     n = np.asarray(plan.path.h(np.array([0.0]))).shape[-1]
     if n != robot.n:
         raise ConfigError(f"--plan: {p} has {n} joints, the robot {robot.path} {robot.n}")
-    from planners.checks import feasibility_residual
+    from planners.measures import feasibility_residual
 
     # a plan of another robot with as many joints: its torques are not this robot's inverse dynamics
     off = feasibility_residual(plan, robot)

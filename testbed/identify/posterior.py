@@ -99,8 +99,8 @@ def write_member(model: Path, post: dict[str, Any], values: np.ndarray, target: 
     from testbed.identify.model_io import write_model_xml
     from testbed.identify.params import ModelParams
     from testbed.identify.prior import load_prior
-    from testbed.model.defaults import copy_defaults
     from testbed.model.robot import Robot
+    from testbed.model.robot_defaults import copy_defaults
 
     mp = ModelParams(Robot.load(model), load_prior(Path(model).resolve().parent / post["prior"]))
     copy_defaults(model, Path(target).parent)

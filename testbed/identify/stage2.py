@@ -14,7 +14,7 @@ joints 4-6 ("modeling errors and parameter uncertainty", Sec. 3.3.1): the payloa
 each link's mass and inertia and each joint's viscous and Coulomb friction (one factor each per joint), each with a
 Gaussian prior about 0 of scale :data:`PRIOR_SCALE` (its reason there). The spring damping follows the cited damping
 ratio (:mod:`testbed.identify.params`), not fitted. ``K_I`` is not printed in the thesis: it stays at the rule
-(``K_I = 2 K_P``, ``testbed/model/defaults.py``), not fitted here.
+(``K_I = 2 K_P``, ``testbed/model/robot_defaults.py``), not fitted here.
 
 Bounded least squares (scipy's TRF) with a fixed-step finite-difference Jacobian (:data:`LOG_STEP` in
 ``log K``, :data:`FACTOR_STEP` in a factor) from several starts; each start reports its status, and the
@@ -152,7 +152,7 @@ class PIDErrors:
         self.model = str(Path(self.dir.name) / "stage1.xml")
         Path(self.model).write_text(xml)
         if like is not None:  # the runs use the robot's own gains, path and plant (its robot.json)
-            from testbed.model.defaults import copy_defaults
+            from testbed.model.robot_defaults import copy_defaults
 
             copy_defaults(like, self.dir.name)
         self.own = executor is None  # a pool the caller passes is the caller's to shut down

@@ -2,7 +2,7 @@
 
 One source of truth: every physical number is read from the robot's MJCF (``models/<name>/<name>.xml``;
 the M-16iB's ``models/m16ib/m16ib.xml``), its defaults from ``robot.json`` beside it
-(:mod:`testbed.model.defaults`).
+(:mod:`testbed.model.robot_defaults`).
 The rigid controller model is thesis eq. (2.5) with rotor inertia and motor
 friction reflected through the gears (eq. 1.6 and the note after it):
 
@@ -22,9 +22,9 @@ import pinocchio as pin
 
 from testbed.errors import ModelError
 from testbed.model.checks import check_drive, check_values
-from testbed.model.defaults import RobotDefaults, load_defaults
 from testbed.model.drive import DriveData, drive_data, joint_count
 from testbed.model.mjutil import full_inertia, names_of
+from testbed.model.robot_defaults import RobotDefaults, load_defaults
 from testbed.model.urdf import urdf_from_mjcf
 from testbed.util import dsatur, satur
 
@@ -287,7 +287,7 @@ class Robot:
     @property
     def defaults(self) -> RobotDefaults:
         """The robot's defaults (gains, weights, limits, path): its folder's ``robot.json``, or the rules of
-        :mod:`testbed.model.defaults` for a bare MJCF. Read once."""
+        :mod:`testbed.model.robot_defaults` for a bare MJCF. Read once."""
         if self._defaults is None:
             self._defaults = load_defaults(self)
         return self._defaults

@@ -1,5 +1,5 @@
 """Robots as folders: ``models/<name>/`` holds ``<name>.xml`` (the MJCF plant), ``robot.json`` (its defaults,
-:mod:`testbed.model.defaults`), a README with a source for every number and, where it is identified, its
+:mod:`testbed.model.robot_defaults`), a README with a source for every number and, where it is identified, its
 prior and posterior. A folder elsewhere works the same way: name its path.
 
 ``load("puma560")`` or ``testbed <command> --robot puma560``; ``--model FILE`` stays for a bare MJCF, whose
@@ -15,8 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from testbed.errors import ConfigError, ModelError
-from testbed.model.defaults import DEFAULTS_FILE, read_defaults
 from testbed.model.robot import DEFAULT_ROBOT, MODELS_DIR, Robot
+from testbed.model.robot_defaults import DEFAULTS_FILE, read_defaults
 from testbed.plugins import Registry
 
 __all__ = ["DEFAULT_ROBOT", "ENTRY_POINT_GROUP", "MODELS_DIR", "REGISTRY", "folder_of", "load", "model_of", "names",

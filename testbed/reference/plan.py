@@ -15,6 +15,9 @@ from testbed.reference.reference import HOLD_S, TS_DEFAULT, Reference, check_sam
 from testbed.reference.sampling import reference_from_trajectory
 from testbed.reference.timing import time_law
 
+# modules that held a built-in planner config in earlier releases, and where it lives now
+MOVED = {"planners.config": "planners.options"}
+
 if TYPE_CHECKING:
     from testbed.model.robot import Robot
     from testbed.path import JointPath
@@ -245,6 +248,7 @@ class Plan:
             raise TrajectoryError(f"plan file {path} has version {version!r}; this testbed reads plan files of "
                                   f"versions 1 to {cls.VERSION} (a newer release wrote it: plan it again here)")
         mod, _, name = str(meta.pop("config_class")).partition(":")
+        mod = MOVED.get(mod, mod)  # a built-in config's module of an earlier release
         try:
             cfg_cls = getattr(importlib.import_module(mod), name)
         except (ImportError, AttributeError):

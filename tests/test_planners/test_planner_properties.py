@@ -38,7 +38,7 @@ from testbed.path.random import random_path
 N = 150  # grid points: the properties are about the answers, not their accuracy (each has its grid error)
 FAST = (0, 1, 2, 3)
 SLOW = tuple(range(4, 204))
-TORQUE_TOL = 1e-6  # the planner's acceptance (planners.config.TORQUE_TOL)
+TORQUE_TOL = 1e-6  # the planner's acceptance (planners.options.TORQUE_TOL)
 SOLVER_TOL = 1e-6  # relative: two solves of one SOCP (the same rows in another order may round differently)
 GRID_SLACK = 1e-3  # relative, beside the grid error: the repairs' own margins (REPAIR_MARGIN, 1e-4 a repair)
 

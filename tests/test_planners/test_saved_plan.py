@@ -101,8 +101,9 @@ def _rewrite_meta(src, dest, edit):
 
 
 def test_plan_files_carry_their_version_and_an_older_one_loads_the_same(saved, tmp_path):
-    """Issue 40: a saved plan says its file version; one of an earlier release (no version field: version 1)
-    loads and gives the same plan to the bit; a newer version is refused in one line naming it."""
+    """Issue 40: a saved plan says its file version; one of an earlier release (no version field: version 1; its
+    config in the module planners.config, since renamed) loads and gives the same plan to the bit; a newer
+    version is refused in one line naming it."""
     import numpy as np
 
     from testbed.reference import Plan
@@ -110,7 +111,11 @@ def test_plan_files_carry_their_version_and_an_older_one_loads_the_same(saved, t
     with np.load(saved / "p.npz") as z:
         assert json.loads(str(z["meta"]))["version"] == Plan.VERSION
     now = Plan.load(saved / "p.npz")
-    old = Plan.load(_rewrite_meta(saved / "p.npz", tmp_path / "v1.npz", lambda m: m.pop("version")))
+    def earlier(m):  # as the earlier releases wrote it: no version, the configs in planners/config.py
+        m.pop("version")
+        m["config_class"] = m["config_class"].replace("planners.options:", "planners.config:")
+
+    old = Plan.load(_rewrite_meta(saved / "p.npz", tmp_path / "v1.npz", earlier))
     assert old.t_f == now.t_f and np.array_equal(old.tau, now.tau) and old.config == now.config
     newer = _rewrite_meta(saved / "p.npz", tmp_path / "v9.npz", lambda m: m.update(version=9))
     r = cli("simulate", "--plan", str(newer))

@@ -11,8 +11,8 @@ import pytest
 
 import planners
 from planners import samples
-from planners.config import SERVO_TOL
 from planners.grid import make_grid
+from planners.options import SERVO_TOL
 from planners.servo import sample
 from testbed.errors import PathError
 from testbed.path.random import random_path

@@ -333,7 +333,7 @@ def _resolves(name: str, module: str, text: str) -> bool:
 
 def unresolved_references(files: list[Path], root: Path = ROOT) -> list[str]:
     """The ``:role:`name``` references of ``files``' docstrings (modules named from their path under ``root``)
-    that name nothing, and the repository paths they cite (``testbed/model/defaults.py``) that do not exist."""
+    that name nothing, and the repository paths they cite (``testbed/model/robot_defaults.py``) that do not exist."""
     bad = []
     for p in files:
         text = p.read_text()
@@ -369,6 +369,6 @@ def test_a_dangling_reference_is_caught(tmp_path):
     assert not unresolved_references([f])
     planted = tmp_path / "testbed" / "errors.py"
     planted.parent.mkdir()
-    planted.write_text(text + '\n"""See :func:`testbed.model.defaults.no_such_rule` and testbed/nowhere.py."""\n')
+    planted.write_text(text + '\n"""See :func:`testbed.model.robot_defaults.no_such_rule` and testbed/nowhere.py."""\n')
     found = unresolved_references([planted], root=tmp_path)
     assert len(found) == 2 and "no_such_rule" in found[0] and "testbed/nowhere.py" in found[1], found

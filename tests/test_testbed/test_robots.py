@@ -17,7 +17,7 @@ import pytest
 from conftest import HANG_GUARD_S, ROOT, cli
 from testbed.errors import ConfigError
 from testbed.model import robots
-from testbed.model.defaults import W_PID
+from testbed.model.robot_defaults import W_PID
 
 PUMA = ROOT / "models" / "puma560"
 

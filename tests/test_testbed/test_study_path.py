@@ -87,7 +87,7 @@ def test_a_tcp_limit_that_forces_too_long_a_plan_is_refused_before_the_solves(ro
 def test_lambda_outside_the_accurate_range_is_refused_and_its_edge_plans(robot):
     with pytest.raises(ConfigError, match=r"lambda 1e\+06 is outside the range where the solver is accurate"):
         planners.make("jerk", lam=1e6)
-    plan = planners.make("jerk", lam=planners.config.LAM_MAX, n=300).plan(default_path(robot), robot)
+    plan = planners.make("jerk", lam=planners.options.LAM_MAX, n=300).plan(default_path(robot), robot)
     assert plan.status.startswith("optimal") or "Solved" in plan.status, plan.status
 
 

@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from planners.config import EQ_TOL, GAP_TOL, TORQUE_TOL
 from planners.grid import path_coefficients
+from planners.options import EQ_TOL, GAP_TOL, TORQUE_TOL
 from testbed.model.dynamics import inverse_dynamics
 
 if TYPE_CHECKING:

@@ -189,7 +189,7 @@ def validate_config(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None
             raise ConfigError(f"lam must be a finite non-negative weight, got {cfg.lam!r}")
         if cfg.lam > LAM_MAX:
             raise ConfigError(f"lambda {cfg.lam:g} is outside the range where the solver is accurate, [0, {LAM_MAX:g}] "
-                              "(planners.config.LAM_MAX; Table 3.1's largest is 1)")
+                              "(planners.options.LAM_MAX; Table 3.1's largest is 1)")
 
 
 def make_config(variant: str, **kwargs: object) -> TimeOptimalConfig:
