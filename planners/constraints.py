@@ -281,7 +281,8 @@ class TcpSpeedLimit(SpeedBound):
     def __post_init__(self) -> None:
         v = self.v_max
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not (np.isfinite(v) and v > 0):
-            raise ConfigError(f"TcpSpeedLimit: v_max must be a positive speed in m/s, got {v!r}")
+            raise ConfigError(f"the TCP speed limit (TcpSpeedLimit.v_max, --tcp-speed) must be a positive finite speed "
+                              f"in m/s, got {v!r}")
 
     def on_grid(self, path: JointPath, robot: Robot, s: np.ndarray) -> np.ndarray:
         if not robot.rigid.model.existFrame(self.frame):

@@ -88,28 +88,27 @@ def refuse_unused(args: argparse.Namespace, parser: argparse.ArgumentParser, whe
 
 
 # ---- argument types -------------------------------------------------------------------------
-def lam_arg(value: str) -> float:
-    import math
+def _field_arg(module: str, cls: str, name: str, what: str) -> Any:
+    """An argparse type that reads the text as field ``name`` of config ``module.cls`` (:func:`testbed.config.parse`);
+    its range is the config's own check, made when the config is built, before any work: nothing checked twice."""
 
-    try:
-        v = float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"lam must be a number, got {value!r}") from None
-    if not math.isfinite(v) or v < 0:
-        raise argparse.ArgumentTypeError(f"lam must be a finite non-negative number, got {value}")
-    return v
+    def parse(value: str) -> Any:
+        import importlib
+
+        from testbed import config
+        from testbed.errors import ConfigError
+
+        try:
+            return config.parse(getattr(importlib.import_module(module), cls), name, value, what)
+        except ConfigError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    parse.__name__ = name  # argparse names the type in its own messages
+    return parse
 
 
-def tcp_speed_arg(value: str) -> float:
-    import math
-
-    try:
-        v = float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"the TCP speed limit must be a speed in m/s, got {value!r}") from None
-    if not math.isfinite(v) or v <= 0:
-        raise argparse.ArgumentTypeError(f"the TCP speed limit must be a positive finite speed in m/s, got {value}")
-    return v
+lam_arg = _field_arg("planners.options", "JerkConfig", "lam", "lam")
+tcp_speed_arg = _field_arg("planners.constraints", "TcpSpeedLimit", "v_max", "the TCP speed limit (--tcp-speed, m/s)")
 
 
 def planner_constraints(args: argparse.Namespace) -> dict[str, Any]:

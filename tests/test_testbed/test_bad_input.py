@@ -191,7 +191,7 @@ CLI_CASES += [
     (["plan", "--out", "{tmp}"], "is a directory"),
     (["plan", "--tcp-speed", "-1"], "positive finite speed in m/s, got -1"),
     (["plan", "--tcp-speed", "nan"], "positive finite speed in m/s, got nan"),
-    (["plan", "--tcp-speed", "fast"], "must be a speed in m/s, got 'fast'"),
+    (["plan", "--tcp-speed", "fast"], "must be a number, got 'fast'"),
     (["simulate", "--tcp-speed", "0"], "positive finite speed in m/s, got 0"),
     (["plan", "--path", "/nonexistent.csv"], "path file not found"),
     (["plan", "--path", "{path:words}"], "{path:words}"),
