@@ -8,6 +8,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from testbed.config import check_fields
 from testbed.errors import ConfigError
 from testbed.reference import TS_DEFAULT
 from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N
@@ -74,6 +75,9 @@ class TimeOptimalConfig:
     method: str = "reach"
     grid_check: bool = True
     time_budget: float = 120.0
+
+    def __post_init__(self) -> None:
+        check_fields(self)  # the types of every field (testbed.config); the ranges: validate_config, at make()
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,8 @@
 Every strategy and plant option is a field of a frozen dataclass whose type annotation says what
 it takes: ``bool``, ``int``, ``float``, ``str``, ``tuple[float, ...]`` or ``tuple[int, ...]``,
 each optionally ``| None``. :func:`check_fields` checks a config instance against them (the
-configs call it in ``__post_init__``), and :func:`parse` reads command-line text for one field:
+configs call it in ``__post_init__``: the controllers', the planners', the plant's, the campaign's), and
+:func:`parse` reads command-line text for one field:
 
 - booleans: ``true/false``, ``on/off``, ``yes/no``, ``1/0`` (any case);
 - vectors: ``1,2,3`` or ``[1, 2, 3]``; a single number gives a one-element vector;
@@ -168,6 +169,9 @@ def check_fields(cfg: Any) -> None:
                 object.__setattr__(cfg, f.name, v)
         elif tp is float and hasattr(v, "dtype") and not isinstance(v, bool):
             v = float(v)
+            object.__setattr__(cfg, f.name, v)
+        elif tp is int and hasattr(v, "dtype") and getattr(v.dtype, "kind", "") in "iu" and not isinstance(v, bool):
+            v = int(v)  # a numpy integer is an integer
             object.__setattr__(cfg, f.name, v)
         if not _ok(v, tp):
             raise ConfigError(f"{f.name} must be {_describe(tp)}{' or None' if optional else ''}, got {v!r}")

@@ -29,6 +29,7 @@ from dataclasses import dataclass, replace
 import mujoco
 import numpy as np
 
+from testbed.config import check_fields
 from testbed.errors import ConfigError, ModelError, TestbedError
 from testbed.model.model_error import DELTA_FIELDS, FACTOR_RANGE, check_factor  # noqa: F401 (re-exported)
 from testbed.model.robot import Robot
@@ -93,6 +94,7 @@ class PlantConfig:
     joint_damping: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
+        check_fields(self)  # the types of every field (testbed.config); the ranges below
         if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
             raise ConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
         for name in ("joint_stiffness", "joint_damping"):

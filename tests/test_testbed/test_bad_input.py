@@ -175,7 +175,7 @@ CLI_CASES += [
     (["plan", "--variant", "fast"], "invalid choice 'fast'"),
     (["plan", "--lam", "abc"], "lam must be a number"),
     (["plan", "--lam", "-1"], "non-negative"),
-    (["plan", "--lam", "nan"], "non-negative"),
+    (["plan", "--lam", "nan"], "lam must be finite"),
     (["plan", "--lam", "inf"], "lam"),
     (["plan", "--grid-points", "5"], "grid points N (n) must be an integer >= 50"),
     (["plan", "--n", "5"], "grid points N (n) must be an integer >= 50"),  # the deprecated alias
