@@ -5,6 +5,7 @@ from __future__ import annotations
 import testbed  # noqa: F401  first: it sets one BLAS thread per process before numpy loads
 
 # isort: split
+import functools
 import os
 import shutil
 import subprocess
@@ -138,8 +139,7 @@ class _Published:
     and ``robot.json``): ``K_P``, ``K_V``, ``QDD_MAX``, ``TABLE_4_1``, ``TABLE_5_1``, ``JOINT_UNIT``,
     ``travel_time``."""
 
-    @property
-    @lru_cache(maxsize=1)  # noqa: B019 - one module-level instance
+    @functools.cached_property
     def _loaded(self) -> dict:
         from testbed.model.published import comparison_of
 
@@ -150,6 +150,8 @@ class _Published:
                 "JOINT_UNIT": c.table.joint_unit, "travel_time": c.travel_time}
 
     def __getattr__(self, name: str):
+        if name == "_loaded":  # not yet computed: cached_property's own lookup, not a published number
+            raise AttributeError(name)
         try:
             return self._loaded[name]
         except KeyError:

@@ -131,13 +131,15 @@ class PrintedGains:
     file: str
 
 
-def _read(file: Path) -> dict[str, Any]:
+def read_object(file: Path, what: str) -> dict[str, Any]:
+    """The JSON object in a robot folder's file ``file`` (``what`` it holds, for the messages: "robot
+    defaults", "published rows"); one line naming the file where it cannot be read or is no object."""
     try:
         data = json.loads(file.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ModelError(f"cannot read {file}: {str(exc).splitlines()[0]}") from None
+        raise ModelError(f"cannot read {what} {file}: {str(exc).splitlines()[0]}") from None
     if not isinstance(data, dict):
-        raise ModelError(f"{file}: must be a JSON object, got {type(data).__name__}")
+        raise ModelError(f"{file}: {what} must be a JSON object, got {type(data).__name__}")
     return data
 
 
@@ -158,7 +160,7 @@ def _time(file: Path, key: str, v: Any) -> float:
 def load_comparison(file: Path, n: int) -> Comparison:
     """The published rows of a robot with ``n`` joints, from ``file``; one line naming the file and the field
     where a table lacks its units or a row its n + 3 entries."""
-    data = _read(file)
+    data = read_object(file, "published rows")
     tables = {}
     for name, t in _field(file, data, "tables", dict).items():
         if not isinstance(t, dict):
@@ -220,7 +222,7 @@ def _matrix(file: Path, key: str, v: Any, n: int) -> np.ndarray:
 def load_printed_gains(file: Path, n: int) -> PrintedGains:
     """The printed gains of a robot with ``n`` joints, from ``file``; one line naming the file and the field
     where a matrix has the wrong shape or a field is missing."""
-    data = _read(file)
+    data = read_object(file, "printed gains")
     atv: dict[float, tuple[np.ndarray, np.ndarray]] = {}
     for i, e in enumerate(_field(file, data, "atv_k0", list)):
         if not isinstance(e, dict) or not isinstance(e.get("eta"), int | float):

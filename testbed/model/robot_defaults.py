@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from testbed.errors import ModelError
-from testbed.model.published import Comparison, load_comparison
+from testbed.model.published import Comparison, load_comparison, read_object
 
 Robot = Any  # a testbed.model.robot.Robot (that module imports this one: the annotation names it only)
 
@@ -145,12 +145,7 @@ def _vector(file: Path, key: str, value: Any, n: int) -> np.ndarray:
 
 def read_defaults(file: Path) -> dict[str, Any]:
     """The fields of a ``robot.json`` (an object of known fields), one line naming the file where it is not."""
-    try:
-        data = json.loads(file.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ModelError(f"cannot read robot defaults {file}: {str(exc).splitlines()[0]}") from None
-    if not isinstance(data, dict):
-        raise ModelError(f"{file}: the robot defaults must be a JSON object, got {type(data).__name__}")
+    data = read_object(file, "robot defaults")
     unknown = sorted(set(data) - set(FIELDS) - {"model", "prior", "name", "notes"})
     if unknown:
         raise ModelError(f"{file}: unknown field {unknown[0]!r} (fields: {', '.join(FIELDS)})")
