@@ -55,7 +55,7 @@ def main() -> None:
             walls, failures, plan = [], 0, None
             for _ in range(reps):
                 try:
-                    wall, plan = median_time(lambda v=variant, n=n, m=method: planners.make(v, n=n, method=m).plan(
+                    wall, plan = median_time(lambda v=variant, n=n, m=method: planners.make(v, N=n, method=m).plan(
                         path, robot), 1)
                 except Exception as exc:  # noqa: BLE001 - a failure is a result here
                     failures += 1
@@ -79,7 +79,7 @@ def main() -> None:
         for method in ("reach", "socp"):
             for tag, sp in (("grid", None), ("servo", 1e-3)):
                 wall, plan = median_time(lambda n=n, m=method, sp=sp: planners.make(
-                    "time-optimal", viscous=False, n=n, servo_period=sp, method=m).plan(path, robot), reps)
+                    "time-optimal", viscous=False, N=n, servo_period=sp, method=m).plan(path, robot), reps)
                 entry[f"{method}_{tag}_wall_s"], entry[f"{method}_{tag}_t_f"] = wall, plan.t_f
         top_t, top_tf = median_time(lambda n=n: toppra_time(path, robot, n), reps)
         entry.update({"toppra_wall_s": top_t, "toppra_t_f": float(top_tf)})
@@ -109,7 +109,7 @@ def held_out(robot, reps: int, style: str = "sines") -> dict:
     from testbed.path.random import random_path
 
     def mk(sp: float | None = 1e-3):
-        return planners.make("time-optimal", n=1200, viscous=False, coulomb=False, speed_limits=False,
+        return planners.make("time-optimal", N=1200, viscous=False, coulomb=False, speed_limits=False,
                              servo_period=sp)
 
     rows = []

@@ -207,7 +207,7 @@ AXES9 = ["th1", "th2", "th3", "th4", "th5", "th6", "x", "y", "z"]
 
 
 def identify_section() -> str:
-    """From ``benchmarks/results/identify.json`` (``python -m benchmarks.identify``, or ``testbed identify
+    """From ``benchmarks/results/identify.json`` (``python -m benchmarks.identify_run``, or ``testbed identify
     --json`` saved there)."""
     d = json.loads((RESULTS / "identify.json").read_text())
     lines = ["| target | role | error at the nominal start | band over the starts | best start | sign mismatches |",
@@ -360,9 +360,10 @@ def hinf_section() -> str:
 
 def campaign_section() -> str:
     d = json.loads((RESULTS / "campaign.json").read_text())
-    return (f"Throughput ({d['machine']['cpu_count']} cores, `python -m benchmarks.campaign`): {d['runs']} PID runs "
-            f"in {d['campaign_s']:.1f} s on {d['jobs']} processes against {d['serial_s']:.1f} s for the serial loop "
-            f"in the same run ({d['speedup']:.2f}x); results identical: {d['identical_results']}. "
+    return (f"Throughput ({d['machine']['cpu_count']} cores, `python -m benchmarks.campaign_throughput`): "
+            f"{d['runs']} PID runs in {d['campaign_s']:.1f} s on {d['jobs']} processes against "
+            f"{d['serial_s']:.1f} s for the serial loop in the same run ({d['speedup']:.2f}x); results identical: "
+            f"{d['identical_results']}. "
             + machine_line(d["machine"]))
 
 

@@ -97,8 +97,6 @@ def check_options(name: str, options: dict[str, Any], n_joints: int | None = Non
     per-joint vector (a field typed ``tuple[float, ...]``) of another length."""
     import dataclasses
 
-    import numpy as np
-
     cls, presets = resolve(name)
     cfg = config_fields.build(cls.Config, {**presets, **options}, f"controller {name!r}")
     if n_joints is not None:
@@ -109,10 +107,6 @@ def check_options(name: str, options: dict[str, Any], n_joints: int | None = Non
             if len(v) != n_joints and not (len(v) == 1 and f.name in getattr(cls.Config, "BROADCAST", ())):
                 raise ConfigError(f"controller {name!r}: {f.name} must be {n_joints} values (one per joint), got "
                                   f"{len(v)}: {v!r}")
-            # the built-in controllers' per-joint vectors are gains and weights
-            if name in BUILTIN and not all(np.isfinite(x) and x >= 0 for x in v):
-                raise ConfigError(f"controller {name!r}: {f.name} must be {n_joints} finite non-negative values, "
-                                  f"got {v!r}")
     return cfg
 
 

@@ -13,6 +13,7 @@ solution (4.20) gives ``K1(k)``, ``K2(k)`` and the compensation ``alpha_k`` (4.2
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Annotated
 
 import numpy as np
 
@@ -27,7 +28,7 @@ from controllers.base import (
     weight,
 )
 from controllers.linearize import continuous_along, euler_discrete, zoh_discrete
-from testbed.config import check_nonnegative
+from testbed.config import NON_NEGATIVE
 from testbed.errors import ConfigError
 from testbed.model.robot import Robot
 from testbed.reference import Reference
@@ -47,12 +48,8 @@ class LQConfig(TrackingConfig):
         Terminal weights ``Qf_pos = 100 Q_pos``, ``Qf_vel = 6 Q_vel`` (thesis ``Qf1``, ``Qf2``).
     """
 
-    Qf_pos_scale: float = 100.0
-    Qf_vel_scale: float = 6.0
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        check_nonnegative(self, ("Qf_pos_scale", "Qf_vel_scale"))
+    Qf_pos_scale: Annotated[float, NON_NEGATIVE] = 100.0
+    Qf_vel_scale: Annotated[float, NON_NEGATIVE] = 6.0
 
 
 @dataclass(frozen=True)
@@ -211,7 +208,7 @@ class ATV(Controller):
         self.diagnostics = dict(self._diag)
         # the tick's kernel (numba: imported by the runs only) and its arguments, gathered once per run (sim.run
         # resets first): no attribute lookups per tick
-        from controllers import kernels
+        from controllers import tick_kernels as kernels
 
         self._kernel = kernels.scheduled
         self._tick = (self.ref.theta_d, self.dtheta_ref, self.u_ff, self.alpha_applied, self.K_pos, self.K_vel,

@@ -21,11 +21,11 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Annotated, Any, ClassVar
 
 import numpy as np
 
-from testbed.config import check_fields, check_positive
+from testbed.config import NON_NEGATIVE, POSITIVE, check_fields, require_array
 from testbed.errors import ConfigError
 from testbed.reference import Reference
 
@@ -86,7 +86,7 @@ class Controller(ABC):
     config : Config
     velocity : {"difference", "exact"}
         The speed signal the controller compares (see the module doc).
-    u_ff : ndarray, shape (K, n), or None
+    u_ff : ndarray, shape (n_ticks, n), or None
         The feedforward it applies per tick (recorded next to the feedback torque), Nm.
     diagnostics : dict of str to ndarray
         Per-tick arrays (first axis: the K ticks of the reference) filled during a run.
@@ -150,10 +150,7 @@ def check_reference(ref: Reference, name: str, n: int) -> None:
 
 def diag_gain(name: str, value: tuple[float, ...], n: int) -> np.ndarray:
     """A diagonal gain as a vector, checked finite, non-negative and of length ``n``."""
-    v = np.asarray(value, dtype=float)
-    if v.shape != (n,) or not np.all(np.isfinite(v)) or np.any(v < 0):
-        raise ConfigError(f"{name} must be {n} finite non-negative values, got {value!r}")
-    return v
+    return require_array(value, name, NON_NEGATIVE, (n,))
 
 
 def weight(name: str, value: tuple[float, ...] | None, n: int, default: float | None = None) -> np.ndarray:
@@ -166,9 +163,7 @@ def weight(name: str, value: tuple[float, ...] | None, n: int, default: float | 
     v = np.asarray(value, dtype=float).ravel()
     if v.size == 1:
         v = np.full(n, float(v[0]))
-    if v.shape != (n,) or not np.all(np.isfinite(v)) or np.any(v < 0):
-        raise ConfigError(f"{name} must be {n} finite non-negative values (or one for all joints), got {value!r}")
-    return v
+    return require_array(v, f"{name} ({n} values, or one for all joints)", NON_NEGATIVE, (n,))
 
 
 def check_choices(cfg: object, choices: dict[str, tuple]) -> None:
@@ -183,7 +178,7 @@ FEEDFORWARD = ("hold", "sample")
 
 
 def feedforward(ref: Reference, kind: str) -> np.ndarray:
-    """Feedforward torques, shape (K, n): ``hold`` (mid-tick, default) or ``sample`` (``u_d``)."""
+    """Feedforward torques, shape (n_ticks, n): ``hold`` (mid-tick, default) or ``sample`` (``u_d``)."""
     if kind not in FEEDFORWARD:
         raise ConfigError(f"feedforward must be one of {FEEDFORWARD}, got {kind!r}")
     return ref.u_hold if kind == "hold" else ref.u_d
@@ -193,7 +188,7 @@ VELOCITY = ("difference", "exact")
 
 
 def velocity_reference(ref: Reference, kind: str) -> np.ndarray:
-    """Reference speed matching the servo's speed signal, shape (K, n), rad/s.
+    """Reference speed matching the servo's speed signal, shape (n_ticks, n), rad/s.
 
     ``difference``: encoder backward difference (default plant), compared with
     :attr:`Reference.dtheta_diff`; ``exact``: true speed, compared with ``dtheta_d``.
@@ -237,21 +232,20 @@ class TrackingConfig:
 
     BROADCAST: ClassVar[tuple[str, ...]] = ("Q_pos", "Q_vel", "R")  # one value may stand for every joint
 
-    Q_pos: tuple[float, ...] = (1.0,)
-    Q_vel: tuple[float, ...] = (0.01,)
-    R: tuple[float, ...] | None = None
-    eta: float = 5.0
+    Q_pos: Annotated[tuple[float, ...], NON_NEGATIVE] = (1.0,)
+    Q_vel: Annotated[tuple[float, ...], NON_NEGATIVE] = (0.01,)
+    R: Annotated[tuple[float, ...], NON_NEGATIVE] | None = None
+    eta: Annotated[float, POSITIVE] = 5.0
     coupling: str = "blocks"
     gains: str = "sigma"
     feedforward: str = "hold"
     velocity: str = "difference"
-    K_P: tuple[float, ...] | None = None
-    K_V: tuple[float, ...] | None = None
+    K_P: Annotated[tuple[float, ...], NON_NEGATIVE] | None = None
+    K_V: Annotated[tuple[float, ...], NON_NEGATIVE] | None = None
 
     def __post_init__(self) -> None:
         check_fields(self)
         check_choices(self, MIMO_CHOICES)
-        check_positive(self, ("eta",))
 
 
 def coupling_mask(kind: str, n: int, arm: int) -> np.ndarray:

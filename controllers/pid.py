@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Annotated
 
 import numpy as np
 
@@ -15,7 +16,7 @@ from controllers.base import (
     diag_gain,
     robot_default,
 )
-from testbed.config import check_fields
+from testbed.config import NON_NEGATIVE, check_fields
 from testbed.model.robot import Robot
 from testbed.reference import Reference
 
@@ -43,9 +44,9 @@ class PIDConfig:
         ``PlantConfig.velocity``. Selects the reference speed it is compared with.
     """
 
-    K_P: tuple[float, ...] | None = None
-    K_V: tuple[float, ...] | None = None
-    K_I: tuple[float, ...] | None = None
+    K_P: Annotated[tuple[float, ...], NON_NEGATIVE] | None = None
+    K_V: Annotated[tuple[float, ...], NON_NEGATIVE] | None = None
+    K_I: Annotated[tuple[float, ...], NON_NEGATIVE] | None = None
     anti_windup: bool = True
     feedforward: str = "hold"
     velocity: str = "difference"
@@ -83,7 +84,7 @@ class PID(Controller):
         self.diagnostics = {"integral": self._integral_log}
         # the tick's kernel (numba: imported by the runs only) and its arguments, gathered once per run (sim.run
         # resets first): no attribute lookups per tick
-        from controllers import kernels
+        from controllers import tick_kernels as kernels
 
         self._kernel = kernels.pid
         self._tick = (self.ref.theta_d, self.dtheta_ref, self.u_ff, self.K_P, self.K_V, self.K_I, self.integral,

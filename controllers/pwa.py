@@ -19,7 +19,7 @@ contains the state, fall back to PD outside every region and after t_f.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 from scipy.linalg import solve_continuous_are
@@ -28,13 +28,13 @@ from controllers.base import (
     Controller,
     SynthesisReport,
     TrackingConfig,
-    check_positive,
     coupling_mask,
     diagonal_weights,
     robot_default,
     weight,
 )
 from controllers.linearize import continuous_along
+from testbed.config import COUNT, NON_NEGATIVE, POSITIVE, Bound
 from testbed.errors import ConfigError
 from testbed.model.robot import Robot
 from testbed.reference import Reference
@@ -80,30 +80,20 @@ class PWAConfig(TrackingConfig):
         the normalized disturbance), > 0; default none.
     """
 
-    criterion: float = 0.01
-    beta: float = 1.0
-    gamma: float = 5.0
-    Q_vel: tuple[float, ...] = (0.008,)
-    window: int = 10
+    criterion: Annotated[float, POSITIVE] = 0.01
+    beta: Annotated[float, Bound(0.5, 1.0, lo_open=True)] = 1.0
+    gamma: Annotated[float, POSITIVE] = 5.0
+    Q_vel: Annotated[tuple[float, ...], NON_NEGATIVE] = (0.008,)
+    window: Annotated[int, COUNT] = 10
     cover: bool = True
     synthesis: str = "lqr"
-    hinf_ratio: float = 0.8
-    hinf_gamma: float | None = None
+    hinf_ratio: Annotated[float, Bound(0.0, 1.0, lo_open=True)] = 0.8
+    hinf_gamma: Annotated[float, POSITIVE] | None = None
 
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.synthesis not in SYNTHESES:
             raise ConfigError(f"synthesis must be one of {', '.join(SYNTHESES)}, got {self.synthesis!r}")
-        if not (isinstance(self.hinf_ratio, (int, float)) and 0.0 < self.hinf_ratio <= 1.0):
-            raise ConfigError(f"hinf_ratio must lie in (0, 1], got {self.hinf_ratio!r}")
-        if self.hinf_gamma is not None and not (isinstance(self.hinf_gamma, (int, float))
-                                                and np.isfinite(self.hinf_gamma) and self.hinf_gamma > 0):
-            raise ConfigError(f"hinf_gamma must be a positive H-infinity level, got {self.hinf_gamma!r}")
-        if not (isinstance(self.beta, (int, float)) and 0.5 < self.beta <= 1.0):
-            raise ConfigError(f"beta must lie in (0.5, 1], got {self.beta!r}")
-        check_positive(self, ("gamma", "criterion", "eta"))
-        if not isinstance(self.window, (int, np.integer)) or self.window < 0:
-            raise ConfigError(f"window must be an integer >= 0, got {self.window!r}")
 
 
 def select_operating_points(A: np.ndarray, B: np.ndarray, criterion: float) -> np.ndarray:
@@ -289,7 +279,7 @@ class PWA(Controller):
         d = self.diagnostics = {"region": np.full(K, -1, dtype=int), "fallback": np.zeros(K, dtype=bool)}
         # the tick's kernel (numba: imported by the runs only) and its arguments, gathered once per run (sim.run
         # resets first): no attribute lookups per tick
-        from controllers import kernels
+        from controllers import tick_kernels as kernels
 
         self._kernel = kernels.pwa
         self._tick = (self.ref.theta_d, self.dtheta_ref, self.u_ff, self.S, self.s, self.K_pos, self.K_vel,
@@ -297,7 +287,7 @@ class PWA(Controller):
 
     def find_region(self, x: np.ndarray) -> int:
         """Highest region index within the search window containing ``x`` (2n,); -1 if none."""
-        from controllers import kernels
+        from controllers import tick_kernels as kernels
 
         return kernels.find_region(np.ascontiguousarray(x, dtype=float), self.S, self.s, self.region,
                                    int(self.config.window))

@@ -17,6 +17,7 @@ give the same gains in the limit and ``P(t_f) = T_s Q_f`` matches ATV's terminal
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Annotated
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -31,6 +32,7 @@ from controllers.base import (
     weight,
 )
 from controllers.linearize import continuous_along
+from testbed.config import FRACTION
 from testbed.errors import ConfigError
 from testbed.model.robot import Robot
 from testbed.reference import Reference
@@ -47,13 +49,7 @@ class TVLQRConfig(LQConfig):
         Relative tolerance of the backward integration.
     """
 
-    rtol: float = 1e-6
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if isinstance(self.rtol, bool) or not isinstance(self.rtol, (int, float)) or not (
-                np.isfinite(self.rtol) and 0 < self.rtol < 1):
-            raise ConfigError(f"rtol must lie in (0, 1), got {self.rtol!r}")
+    rtol: Annotated[float, FRACTION] = 1e-6
 
 
 def riccati_backward(t: np.ndarray, A: np.ndarray, B: np.ndarray, Q: np.ndarray, Rinv: np.ndarray,
@@ -132,7 +128,7 @@ class TVLQR(Controller):
         self.diagnostics = {}
         # the tick's kernel (numba: imported by the runs only) and its arguments, gathered once per run (sim.run
         # resets first): no attribute lookups per tick
-        from controllers import kernels
+        from controllers import tick_kernels as kernels
 
         self._kernel = kernels.scheduled
         self._tick = (self.ref.theta_d, self.dtheta_ref, self.u_ff, self._no_offset, self.K_pos, self.K_vel,

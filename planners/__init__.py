@@ -3,7 +3,7 @@
 Built-in (:data:`BUILTIN`): the convex near time-optimal TOPP of thesis Ch. 2-3 in three variants,
 ``time-optimal``, ``accel`` and ``jerk`` (:mod:`planners.convex`). Names also resolve to classes
 added with :func:`register`, to entry points of the group ``testbed.planners``, and to
-``module:Class`` / ``file.py:Class``. A planner is a :class:`planners.base.Planner` subclass whose
+``module:Class`` / ``file.py:Class``. A planner is a :class:`planners.protocol.Planner` subclass whose
 ``Config`` is the frozen dataclass of its options. A limit of one's own joins the built-in variants'
 as a :class:`planners.constraints.Constraint` (``make(variant, constraints=(...))``). Importing this
 package loads no solver.
@@ -18,21 +18,22 @@ from testbed.errors import ConfigError
 from testbed.plugins import Registry
 
 if TYPE_CHECKING:
-    from planners.base import Planner
+    from planners.protocol import Planner
 
 BUILTIN: tuple[str, ...] = ("time-optimal", "accel", "jerk")  # the thesis's order
 ENTRY_POINT_GROUP = "testbed.planners"
 
 
 def check_class(cls: object, name: str) -> None:
-    """Raise unless ``cls`` is a :class:`~planners.base.Planner` subclass with a dataclass ``Config``."""
+    """Raise unless ``cls`` is a :class:`~planners.protocol.Planner` subclass with a dataclass ``Config``."""
     import dataclasses
 
-    from planners.base import Planner
+    from planners.protocol import Planner
 
     if not (isinstance(cls, type) and issubclass(cls, Planner)) or not dataclasses.is_dataclass(
             getattr(cls, "Config", None)):
-        raise ConfigError(f"planner {name!r}: {cls!r} must subclass planners.base.Planner and have a dataclass Config")
+        raise ConfigError(f"planner {name!r}: {cls!r} must subclass planners.protocol.Planner and have a dataclass "
+                          "Config")
 
 
 # every built-in variant is the convex TOPP with that variant's options (planners.convex.CONFIGS[name])
@@ -41,7 +42,7 @@ REGISTRY = Registry("planner variant", dict.fromkeys(BUILTIN, "planners.convex:C
 
 
 def register(name: str, cls: type, replace: bool = False) -> None:
-    """Add planner class ``cls`` (a :class:`~planners.base.Planner` with a dataclass ``Config``) as ``name``."""
+    """Add planner class ``cls`` (a :class:`~planners.protocol.Planner` with a dataclass ``Config``) as ``name``."""
     REGISTRY.register(name, cls, None, replace)
 
 
@@ -64,7 +65,7 @@ def make(name: str, constraints: tuple[Any, ...] = (), **config: Any) -> Planner
     variant's own limits (e.g. ``TcpSpeedLimit(v_max=1.0)``); other planners take none.
     """
     if name in BUILTIN:
-        from planners.constraints import constraints_of
+        from planners.constraints import check_constraints
         from planners.convex import ConvexTopp, make_config, validate_config
 
         cfg = make_config(name, **config)
@@ -73,7 +74,7 @@ def make(name: str, constraints: tuple[Any, ...] = (), **config: Any) -> Planner
             raise ConfigError(f"constraints must be a tuple of planners.constraints.Constraint objects, got "
                               f"{constraints!r}")
         extra = tuple(constraints)
-        constraints_of(cfg, extra)  # checks their types now
+        check_constraints(extra)  # their types now
         return ConvexTopp(name, cfg, extra)
     if constraints:
         raise ConfigError(f"planner {name!r} takes no constraint objects (only the built-in {', '.join(BUILTIN)} do)")
@@ -84,7 +85,7 @@ def make(name: str, constraints: tuple[Any, ...] = (), **config: Any) -> Planner
 def __getattr__(attr: str) -> Any:
     """The convex planner's public helpers, loaded on first use (``planners.speed_ratio`` ...)."""
     if attr == "Planner":  # the base class a user's planner derives from
-        from planners.base import Planner
+        from planners.protocol import Planner
 
         return Planner
     lazy = ("ConvexTopp", "full_model_torque", "make_config", "speed_ratio", "validate_config", "CONFIGS")

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Annotated, Any, ClassVar
 
 import numpy as np
 import scipy.sparse as sp
@@ -37,6 +37,7 @@ from planners import socp
 from planners.options import MAX_TRAVEL_S, SERVO_TOL, TORQUE_TOL
 from planners.samples import ServoSamples, torque_ratio
 from planners.socp import END_TAU
+from testbed.config import FRACTION, NON_NEGATIVE, POSITIVE, check_fields
 from testbed.errors import ConfigError
 from testbed.study_defaults import DEFAULT_LAM
 
@@ -118,12 +119,16 @@ class TorqueLimit(Constraint):
 
     The coefficients ``a1..a4`` (eq. 2.9, :attr:`planners.grid.Grid.A`) carry the plan's friction model;
     ``viscous`` and ``coulomb`` are the same switches for the servo-rate check's inverse dynamics.
-    Rows are scaled by ``tau_max``.
+    Rows are scaled by ``tau_max`` (n,) Nm, which the grid carries as :attr:`planners.grid.Grid.tm`.
     """
 
     kind: ClassVar[str] = "torque"
+    tau_max: Annotated[tuple[float, ...], POSITIVE] = ()
     viscous: bool = True
     coulomb: bool = True
+
+    def __post_init__(self) -> None:
+        check_fields(self)
 
     def reach_rows(self, g: Grid, scale: np.ndarray | None) -> ReachRows:
         A1, A2, A3, A4 = g.A
@@ -243,7 +248,8 @@ def speed_bound(path: JointPath, robot: Robot, s: np.ndarray, v_max: np.ndarray 
 
 @dataclass(frozen=True)
 class JointSpeedLimit(SpeedBound):
-    """The rated link speeds ``robot.drive.max_speed``: ``|h'| sqrt(b) <= max_speed`` (:func:`speed_bound`).
+    """Link speed limits ``v_max`` (n,) rad/s, the robot's rated speeds ``robot.drive.max_speed`` in the
+    built-in variants: ``|h'| sqrt(b) <= v_max`` (:func:`speed_bound`).
 
     Its SOCP rows bound ``b`` at the segment midpoints (``between = "midpoint"``): the plans every
     published number rests on were made so; the default (jerk) plan keeps the rated speeds at 1 kHz
@@ -251,9 +257,13 @@ class JointSpeedLimit(SpeedBound):
     """
 
     between: ClassVar[str] = "midpoint"
+    v_max: Annotated[tuple[float, ...], POSITIVE] = ()
+
+    def __post_init__(self) -> None:
+        check_fields(self)
 
     def on_grid(self, path: JointPath, robot: Robot, s: np.ndarray) -> np.ndarray:
-        return speed_bound(path, robot, s)
+        return speed_bound(path, robot, s, np.asarray(self.v_max, float))
 
 
 @dataclass(frozen=True)
@@ -275,14 +285,11 @@ class TcpSpeedLimit(SpeedBound):
         A frame of the rigid model (``tcp``, ``flange``, ``imu``).
     """
 
-    v_max: float = 1.0
+    v_max: Annotated[float, POSITIVE] = 1.0
     frame: str = "tcp"
 
     def __post_init__(self) -> None:
-        v = self.v_max
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (np.isfinite(v) and v > 0):
-            raise ConfigError(f"the TCP speed limit (TcpSpeedLimit.v_max, --tcp-speed) must be a positive finite speed "
-                              f"in m/s, got {v!r}")
+        check_fields(self)
 
     def on_grid(self, path: JointPath, robot: Robot, s: np.ndarray) -> np.ndarray:
         if not robot.rigid.model.existFrame(self.frame):
@@ -325,10 +332,13 @@ class AccelLimit(Constraint):
     """
 
     kind: ClassVar[str] = "accel"
-    qdd_max: tuple[float, ...] = ()
-    s_lo: float = 0.02
-    s_hi: float = 0.98
+    qdd_max: Annotated[tuple[float, ...], POSITIVE] = ()
+    s_lo: Annotated[float, FRACTION] = 0.02
+    s_hi: Annotated[float, FRACTION] = 0.98
     ramp: str = "cbrt"
+
+    def __post_init__(self) -> None:
+        check_fields(self)
 
     def on_grid(self, path: JointPath, robot: Robot, s: np.ndarray) -> np.ndarray:
         return accel_profile(s, self)
@@ -386,8 +396,11 @@ class JerkPenalty(Constraint):
     :class:`AccelLimit`. An SOCP term only (no reachability form).
     """
 
-    lam: float = DEFAULT_LAM
-    qdd_max: tuple[float, ...] = ()
+    lam: Annotated[float, NON_NEGATIVE] = DEFAULT_LAM
+    qdd_max: Annotated[tuple[float, ...], POSITIVE] = ()
+
+    def __post_init__(self) -> None:
+        check_fields(self)
 
     def n_extra(self, N: int, n: int) -> int:
         return (N - 1) * n
@@ -408,23 +421,30 @@ class JerkPenalty(Constraint):
         return [socp.Rows(J - E, zj, kj, zj), socp.Rows(-J - E, zj, kj, zj)]
 
 
-def constraints_of(cfg: TimeOptimalConfig, extra: tuple[Constraint, ...] = ()) -> tuple[Constraint, ...]:
-    """The constraints a config asks for, in assembly order, then ``extra`` (a user's).
-
-    The order (torque, speed, acceleration, jerk) is the order of the rows in the SOCP; it fixes
-    Clarabel's answer to the last bit. A config without ``qdd_max`` (the robot's, resolved when it plans:
-    :meth:`planners.convex.ConvexTopp.plan`) gives empty limits here.
-    """
-    from planners.options import AccelConfig, JerkConfig
-
-    out: list[Constraint] = [TorqueLimit(cfg.viscous, cfg.coulomb)]
-    if cfg.speed_limits:
-        out.append(JointSpeedLimit())
-    if isinstance(cfg, AccelConfig):
-        out.append(AccelLimit(tuple(cfg.qdd_max or ()), cfg.s_lo, cfg.s_hi, cfg.ramp))
-    if isinstance(cfg, JerkConfig) and cfg.lam > 0:
-        out.append(JerkPenalty(cfg.lam, tuple(cfg.qdd_max or ())))
+def check_constraints(extra: tuple[Constraint, ...]) -> None:
+    """Refuse anything in ``extra`` (a user's constraints) that is not a :class:`Constraint`."""
     for c in extra:
         if not isinstance(c, Constraint):
             raise ConfigError(f"a planner constraint must be a planners.constraints.Constraint, got {c!r}")
+
+
+def constraints_of(cfg: TimeOptimalConfig, robot: Robot, extra: tuple[Constraint, ...] = ()) -> tuple[Constraint, ...]:
+    """The constraints a config asks for, each built once with its numbers (the config's, else the robot's:
+    ``tau_max``, the rated speeds, ``qdd_max``), in assembly order, then ``extra`` (a user's).
+
+    The order (torque, speed, acceleration, jerk) is the order of the rows in the SOCP; it fixes
+    Clarabel's answer to the last bit.
+    """
+    from planners.options import AccelConfig, JerkConfig
+
+    check_constraints(extra)
+    tau = tuple(float(v) for v in (robot.tau_max if cfg.tau_max is None else cfg.tau_max))
+    out: list[Constraint] = [TorqueLimit(tau, cfg.viscous, cfg.coulomb)]
+    if cfg.speed_limits:
+        out.append(JointSpeedLimit(tuple(float(v) for v in robot.drive.max_speed)))
+    qdd = tuple(float(v) for v in (robot.defaults.qdd_max if getattr(cfg, "qdd_max", None) is None else cfg.qdd_max))
+    if isinstance(cfg, AccelConfig):
+        out.append(AccelLimit(qdd, cfg.s_lo, cfg.s_hi, cfg.ramp))
+    if isinstance(cfg, JerkConfig) and cfg.lam > 0:
+        out.append(JerkPenalty(cfg.lam, qdd))
     return (*out, *extra)

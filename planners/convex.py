@@ -32,7 +32,6 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 
 from planners import fallback, reach, socp
-from planners.base import Planner
 from planners.constraints import Constraint, Overrun, accel_profile, constraints_of, speed_bound
 from planners.fallback import (
     MAX_BACKOFFS,
@@ -59,6 +58,7 @@ from planners.options import (
     make_config,
     validate_config,
 )
+from planners.protocol import Planner
 from planners.samples import check_summary
 from planners.servo import tighten
 from testbed.errors import ConfigError, PlanningError, TestbedWarning
@@ -102,10 +102,10 @@ class ConvexTopp(Planner):
     config: TimeOptimalConfig = field(default_factory=TimeOptimalConfig)
     constraints: tuple[Constraint, ...] = ()
 
-    @property
-    def all_constraints(self) -> tuple[Constraint, ...]:
-        """The variant's constraints, then the user's, in assembly order."""
-        return constraints_of(self.config, self.constraints)
+    def constraints_for(self, robot: Robot) -> tuple[Constraint, ...]:
+        """The variant's constraints built for ``robot`` (each carrying its numbers), then the user's, in assembly
+        order."""
+        return constraints_of(self.config, robot, self.constraints)
 
     def for_robot(self, robot: Robot) -> ConvexTopp:
         """This planner with the robot's defaults where its config has none (``qdd_max``: the robot's
@@ -116,7 +116,7 @@ class ConvexTopp(Planner):
         return self
 
     def plan(self, path: JointPath, robot: Robot) -> Plan:
-        """Solve the SOCP on a uniform grid of ``config.n`` points, exactly feasible.
+        """Solve the SOCP on a uniform grid of ``config.N`` points, exactly feasible.
 
         One criterion decides both restoration and acceptance: a plan is accepted when
         ``sqrt(b_k) - c_k <= GAP_TOL`` at every point (the relaxation is tight), eq. (2.21)
@@ -154,7 +154,7 @@ class ConvexTopp(Planner):
     def _plan_unchecked(self, path: JointPath, robot: Robot) -> Plan:
         """:meth:`plan` without the config checks and the grid-error estimate."""
         cfg = self.config
-        N = int(cfg.n)
+        N = int(cfg.N)
         check_path(path, robot, np.linspace(0.0, 1.0, N))
         fallback = ""
         if cfg.method == "reach":
@@ -173,19 +173,19 @@ class ConvexTopp(Planner):
         estimates the error of ``t_f(N)``; above :data:`GRID_WARN` it is said in a warning.
         """
         cfg = self.config
-        if not cfg.grid_check or cfg.n >= GRID_CHECK_N:
+        if not cfg.grid_check or cfg.N >= GRID_CHECK_N:
             return plan
-        half = max(int(cfg.n) // 2, 10)
+        half = max(int(cfg.N) // 2, 10)
         try:
-            coarse = ConvexTopp(self.variant, replace(cfg, n=half, grid_check=False), self.constraints)
+            coarse = ConvexTopp(self.variant, replace(cfg, N=half, grid_check=False), self.constraints)
             t_half = coarse._plan_unchecked(path, robot).t_f
             err = abs(t_half - plan.t_f) / plan.t_f
         except (PlanningError, ConfigError):
             err = float("nan")
         if not err <= GRID_WARN:
             what = f"about {100 * err:.1f} %" if np.isfinite(err) else "unknown (the half grid has no plan)"
-            warnings.warn(f"grid N = {cfg.n} is coarse: the travel time's grid error is {what} (t_f on "
-                          f"{half} points against {cfg.n}); use n >= {GRID_CHECK_N} for results", TestbedWarning,
+            warnings.warn(f"grid N = {cfg.N} is coarse: the travel time's grid error is {what} (t_f on "
+                          f"{half} points against {cfg.N}); use N >= {GRID_CHECK_N} for results", TestbedWarning,
                           stacklevel=3)
         return replace(plan, grid_error=float(err))
 
@@ -470,7 +470,7 @@ class ConvexTopp(Planner):
         N = len(g.s)
         if N < 4 * SCREEN_N:
             return None
-        coarse_cfg = replace(self.config, n=SCREEN_N, servo_period=None, method="socp")
+        coarse_cfg = replace(self.config, N=SCREEN_N, servo_period=None, method="socp")
         planner = ConvexTopp(self.variant, coarse_cfg, self.constraints)
         try:
             coarse = planner._plan_socp(path, robot, planner._grid(path, robot, SCREEN_N))
@@ -487,8 +487,7 @@ class ConvexTopp(Planner):
         """The :class:`~planners.grid.Grid` of ``N`` points (graded ends for the acceleration ramp)."""
         cfg = self.config
         s = graded_grid(N) if graded else np.linspace(0.0, 1.0, N)
-        tm = robot.tau_max if cfg.tau_max is None else np.asarray(cfg.tau_max, float)
-        return make_grid(path, robot, s, tm, self.all_constraints, cfg.viscous, cfg.coulomb)
+        return make_grid(path, robot, s, self.constraints_for(robot), cfg.viscous, cfg.coulomb)
 
 
 

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from planners.socp import END_TAU
-from testbed.errors import PathError
+from testbed.errors import ConfigError, PathError
 
 if TYPE_CHECKING:
     from testbed.model.robot import Robot
@@ -84,13 +84,18 @@ class Grid:
         return np.abs(self.A[3]) / self.tm
 
 
-def make_grid(path: JointPath, robot: Robot, s: np.ndarray, tau_max: np.ndarray, constraints: tuple[Any, ...],
+def make_grid(path: JointPath, robot: Robot, s: np.ndarray, constraints: tuple[Any, ...],
               viscous: bool = True, coulomb: bool = True) -> Grid:
     """The :class:`Grid` of ``path`` on the points ``s`` (N,), with each constraint's data.
 
-    ``constraints``: :class:`planners.constraints.Constraint` objects; their ``on_grid`` data is kept,
-    speed bounds (``bounds_b``) combine into ``b_max`` and the ``accel`` constraint's is ``prof``.
+    ``constraints``: :class:`planners.constraints.Constraint` objects, each carrying its numbers; their
+    ``on_grid`` data is kept, speed bounds (``bounds_b``) combine into ``b_max``, the ``accel`` constraint's is
+    ``prof`` and the ``torque`` constraint's ``tau_max`` is :attr:`Grid.tm`.
     """
+    torque = [c for c in constraints if c.kind == "torque"]
+    if len(torque) != 1:
+        raise ConfigError(f"a plan's grid needs one torque limit among its constraints, got {len(torque)}")
+    tau_max = np.asarray(torque[0].tau_max, float)
     A = path_coefficients(path, robot, s, viscous, coulomb)
     frac = np.asarray(END_TAU)
     s_end = np.concatenate([s[0] + (s[1] - s[0]) * frac, s[-1] - (s[-1] - s[-2]) * frac])

@@ -40,7 +40,7 @@ def feasibility_residual(plan: Plan, robot: Robot) -> float:
     out because Coulomb friction at rest is set-valued.
     """
     cfg = plan.config
-    inner = slice(1, plan.n - 1)
+    inner = slice(1, plan.N - 1)
     dq = plan.dq[inner]
     tau = inverse_dynamics(robot, plan.q[inner], dq, plan.ddq[inner], np.sign(dq), cfg.viscous, cfg.coulomb)
     return float(np.max(np.abs(plan.tau[inner] - tau)))

@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, replace
+from typing import Annotated
 
 import numpy as np
 
-from testbed.config import check_fields
+from testbed.config import FRACTION, NON_NEGATIVE, POSITIVE, check_fields
 from testbed.errors import ConfigError
 from testbed.reference import TS_DEFAULT
 from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N
@@ -35,8 +36,8 @@ class TimeOptimalConfig:
 
     Attributes
     ----------
-    n : int
-        Grid size N (>= :data:`MIN_N`).
+    N : int
+        Grid size, the thesis's N (>= :data:`MIN_N`).
     viscous, coulomb : bool
         Model viscous / Coulomb friction in the plan.
     tau_max : tuple of float or None
@@ -65,19 +66,21 @@ class TimeOptimalConfig:
         (3.5) with Clarabel. The jerk variant needs ``socp``.
     """
 
-    n: int = DEFAULT_N
+    N: int = DEFAULT_N
     viscous: bool = True
     coulomb: bool = True
-    tau_max: tuple[float, ...] | None = None
-    alpha: float = 0.5
+    tau_max: Annotated[tuple[float, ...], POSITIVE] | None = None
+    alpha: Annotated[float, FRACTION] = 0.5
     speed_limits: bool = True
-    servo_period: float | None = TS_DEFAULT
+    servo_period: Annotated[float, POSITIVE] | None = TS_DEFAULT
     method: str = "reach"
     grid_check: bool = True
-    time_budget: float = 120.0
+    time_budget: Annotated[float, POSITIVE] = 120.0
 
     def __post_init__(self) -> None:
-        check_fields(self)  # the types of every field (testbed.config); the ranges: validate_config, at make()
+        # the types and declared bounds of every field (testbed.config); what depends on several fields or on
+        # the machine (grid size, memory, time budget): validate_config, at make()
+        check_fields(self)
 
 
 @dataclass(frozen=True)
@@ -99,9 +102,9 @@ class AccelConfig(TimeOptimalConfig):
         forces ``s_dot ~ s``, so t_f grows with N (measured: see the README's planner notes).
     """
 
-    qdd_max: tuple[float, ...] | None = None
-    s_lo: float = 0.02
-    s_hi: float = 0.98
+    qdd_max: Annotated[tuple[float, ...], POSITIVE] | None = None
+    s_lo: Annotated[float, FRACTION] = 0.02
+    s_hi: Annotated[float, FRACTION] = 0.98
     ramp: str = "cbrt"
 
 
@@ -109,7 +112,7 @@ class AccelConfig(TimeOptimalConfig):
 class JerkConfig(AccelConfig):
     """Adds the total-jerk penalty with weight ``lam``, eq. (3.13) (an SOCP: ``method`` is ``socp``)."""
 
-    lam: float = DEFAULT_LAM
+    lam: Annotated[float, NON_NEGATIVE] = DEFAULT_LAM
     method: str = "socp"
 
 
@@ -126,14 +129,14 @@ BYTES_PER_POINT = 60_000  # peak memory per grid point of a jerk solve, bytes: 6
 
 def time_estimate(cfg: TimeOptimalConfig) -> float:
     """Rough planning time of ``cfg`` on this class of machine, s (:data:`SECONDS_PER_POINT`)."""
-    n = float(cfg.n)
+    N = float(cfg.N)
     per = SECONDS_PER_POINT.get(cfg.method, max(SECONDS_PER_POINT.values()))
-    return per * n * max(1.0, n / 1200.0) ** TIME_GROWTH
+    return per * N * max(1.0, N / 1200.0) ** TIME_GROWTH
 
 
-def memory_estimate(n: int) -> float:
-    """Rough peak memory of a solve on ``n`` grid points, bytes."""
-    return float(n) * BYTES_PER_POINT
+def memory_estimate(N: int) -> float:
+    """Rough peak memory of a solve on ``N`` grid points, bytes."""
+    return float(N) * BYTES_PER_POINT
 
 
 def _available_memory() -> float:
@@ -143,54 +146,42 @@ def _available_memory() -> float:
         return float("inf")
 
 
-def _positive_values(name: str, v: object, n_joints: int | None) -> None:
-    a = np.asarray(v, float)
-    if a.ndim != 1 or (n_joints is not None and a.shape != (n_joints,)) or not np.all(np.isfinite(a)) or np.any(
-            a <= 0):
-        count = f"{n_joints} " if n_joints is not None else ""
-        raise ConfigError(f"{name} must be {count}positive finite values, got {v!r}")
+def _per_joint(name: str, v: tuple[float, ...], n_joints: int | None) -> None:
+    if n_joints is not None and len(v) != n_joints:
+        raise ConfigError(f"{name} must be {n_joints} values (one per joint), got {len(v)}: {v!r}")
 
 
 def validate_config(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None:
     """Check a planner config; ``n_joints`` also checks the per-joint lengths (at plan time)."""
-    if not isinstance(cfg.n, (int, np.integer)) or isinstance(cfg.n, bool) or cfg.n < MIN_N:
-        raise ConfigError(f"grid points N (n) must be an integer >= {MIN_N} (coarser grids give travel times tens of "
-                          f"percent off), got {cfg.n!r}")
-    need, have = memory_estimate(cfg.n), _available_memory()
+    if not isinstance(cfg.N, (int, np.integer)) or isinstance(cfg.N, bool) or cfg.N < MIN_N:
+        raise ConfigError(f"grid points N must be an integer >= {MIN_N} (coarser grids give travel times tens of "
+                          f"percent off), got {cfg.N!r}")
+    need, have = memory_estimate(cfg.N), _available_memory()
     if need > 0.5 * have:
-        raise ConfigError(f"grid points N = {cfg.n} would need about {need / 2**30:.1f} GiB, more than half of the "
-                          f"machine's {have / 2**30:.1f} GiB; use n <= {int(0.5 * have / BYTES_PER_POINT)}")
+        raise ConfigError(f"grid points N = {cfg.N} would need about {need / 2**30:.1f} GiB, more than half of the "
+                          f"machine's {have / 2**30:.1f} GiB; use N <= {int(0.5 * have / BYTES_PER_POINT)}")
     b = cfg.time_budget
-    if isinstance(b, bool) or not isinstance(b, (int, float)) or not (np.isfinite(b) and b > 0):
-        raise ConfigError(f"time_budget must be a positive time in s, got {b!r}")
     est = time_estimate(cfg)
     if est > b:
-        n_ok = int(cfg.n)
-        while n_ok > MIN_N and time_estimate(replace(cfg, n=n_ok)) > b:
-            n_ok = int(n_ok * 0.9)
-        raise ConfigError(f"grid points N = {cfg.n} would take about {est:.0f} s to plan, over the time budget of "
-                          f"{b:g} s; use n <= {n_ok} or raise time_budget")
-    sp_ok = isinstance(cfg.servo_period, (int, float)) and not isinstance(cfg.servo_period, bool)
-    if cfg.servo_period is not None and not (sp_ok and np.isfinite(cfg.servo_period) and cfg.servo_period > 0):
-        raise ConfigError(f"servo_period must be a positive time in s or None, got {cfg.servo_period!r}")
+        N_ok = int(cfg.N)
+        while N_ok > MIN_N and time_estimate(replace(cfg, N=N_ok)) > b:
+            N_ok = int(N_ok * 0.9)
+        raise ConfigError(f"grid points N = {cfg.N} would take about {est:.0f} s to plan, over the time budget of "
+                          f"{b:g} s; use N <= {N_ok} or raise time_budget")
     if cfg.method not in METHODS:
         raise ConfigError(f"method must be one of {', '.join(METHODS)}, got {cfg.method!r}")
     if isinstance(cfg, JerkConfig) and cfg.method != "socp":
         raise ConfigError(f"the jerk variant is an SOCP: method must be 'socp', got {cfg.method!r}")
-    if not (0.0 < cfg.alpha < 1.0):
-        raise ConfigError(f"alpha must lie in (0, 1), got {cfg.alpha!r}")
     if cfg.tau_max is not None:
-        _positive_values("tau_max", cfg.tau_max, n_joints)
+        _per_joint("tau_max", cfg.tau_max, n_joints)
     if isinstance(cfg, AccelConfig):
         if cfg.qdd_max is not None:
-            _positive_values("qdd_max", cfg.qdd_max, n_joints)
-        if not (0.0 < cfg.s_lo < cfg.s_hi < 1.0):
+            _per_joint("qdd_max", cfg.qdd_max, n_joints)
+        if not cfg.s_lo < cfg.s_hi:
             raise ConfigError(f"need 0 < s_lo < s_hi < 1, got s_lo={cfg.s_lo!r}, s_hi={cfg.s_hi!r}")
         if cfg.ramp not in ("cbrt", "linear"):
             raise ConfigError(f"ramp must be 'cbrt' or 'linear', got {cfg.ramp!r}")
     if isinstance(cfg, JerkConfig):
-        if not np.isfinite(cfg.lam) or cfg.lam < 0:
-            raise ConfigError(f"lam must be a finite non-negative weight, got {cfg.lam!r}")
         if cfg.lam > LAM_MAX:
             raise ConfigError(f"lambda {cfg.lam:g} is outside the range where the solver is accurate, [0, {LAM_MAX:g}] "
                               "(planners.options.LAM_MAX; Table 3.1's largest is 1)")

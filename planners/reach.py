@@ -18,7 +18,7 @@ quadratic, so ``sqrt(b)`` is handled exactly, without the relaxation ``c <= sqrt
 
 - :func:`caps`: the maximum velocity curve, ``b_k`` for which some ``a`` meets the rows of a
   point (all row pairs, vectorized over the grid); :func:`coupled_caps` the same for a segment's
-  two ends together (vectorized Illinois regula falsi where it differs).
+  two ends together (the backward pass's Illinois search where it differs).
 - :func:`_backward_from`: the controllable sets ``[0, V_k]``: ``V_j`` is the largest ``b_j``
   from which some ``b_{j+1} <= V_{j+1}`` meets the segment's rows (closed form from necessary
   conditions, one vectorized check of all steps, a bracketed search where a step fails).
@@ -27,8 +27,8 @@ quadratic, so ``sqrt(b)`` is handled exactly, without the relaxation ``c <= sqrt
 - :class:`Solver`: these with their state (``cap``, ``ccap``, ``V``, ``b``), and the re-plan
   after a servo-rate repair.
 
-The passes' scalar steps (and the vectorized step interval) are compiled, in
-:mod:`planners.reach_kernels`; this module holds the vectorized set-up and the order of the passes.
+The passes' steps are compiled, one implementation each, in :mod:`planners.reach_kernels`; this module holds
+the vectorized set-up (the rows, the caps) and the order of the passes.
 
 A step whose feasible set comes out empty raises :class:`ReachFailure`; the planner then
 solves the SOCP instead (the sets need not be intervals in general).
@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import contextlib
 import gc
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -230,15 +230,12 @@ class _Passes:
         """Feasible ``b_{j+1}`` in ``[0, w_hi]`` for ``b_j = X``: (lo, hi), empty if lo > hi."""
         return rk.w_interval(self.arr0, self.arr1, j, X, w_hi)
 
-    def w_interval_vec(self, js: np.ndarray, X: np.ndarray, w_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`w_interval` for many segments at once, each (m,) (the vectorized arithmetic, compiled)."""
-        f = np.ascontiguousarray
-        return rk.w_interval_vec(self.arr0, self.arr1, f(js, dtype=np.int64), f(X, dtype=float), f(w_hi, dtype=float))
-
-
-def _empty(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Intervals empty beyond the tolerance, elementwise."""
-    return lo > hi + FEAS_TOL * np.maximum(1.0, np.abs(np.where(np.isfinite(hi), hi, 0.0)))
+    def intervals(self, js: np.ndarray, X: np.ndarray, w_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`w_interval` for segments ``js`` (m,) at ``b_j = X`` (m,) under ``w_hi`` (m,): (lo, hi), each (m,)."""
+        lo, hi = np.empty(len(js)), np.empty(len(js))
+        for i, (j, x, w) in enumerate(zip(js, X, w_hi)):
+            lo[i], hi[i] = self.w_interval(int(j), float(x), float(w))
+        return lo, hi
 
 
 def coupled_caps(ps: _Passes, cap: np.ndarray, only: np.ndarray | None = None,
@@ -248,7 +245,7 @@ def coupled_caps(ps: _Passes, cap: np.ndarray, only: np.ndarray | None = None,
 
     Computed only where it can bind: where ``cap_j`` is not above the closed-form bound of the
     backward step from ``cap_{j+1}`` (elsewhere ``V_j`` stays below it anyway). Where ``cap_j``
-    fails there, a bracket below it and vectorized bisection.
+    fails there, the backward pass's own search below it (:func:`planners.reach_kernels.largest_feasible`).
     """
     N = ps.N
     X = cap[:-1].copy()
@@ -257,92 +254,20 @@ def coupled_caps(ps: _Passes, cap: np.ndarray, only: np.ndarray | None = None,
         X = base.copy()
         X[only] = cap[:-1][only]
         js = only
-    can_bind = X[js] <= _fast_vec(ps, cap[1:], js) * (1.0 + 1e-9)
-    jc = js[can_bind]
-    lo, hi = ps.w_interval_vec(jc, X[jc], cap[1:][jc])
-    jf = jc[_empty(lo, hi)]
-    if not len(jf):
-        return X
-    w = cap[1:][jf]
-    a, b = np.zeros(len(jf)), X[jf].copy()
-    found = np.zeros(len(jf), bool)
-    for frac in (1e-6, 1e-4, 1e-2, 1.0):  # a bracket below the failing cap
-        t_ = X[jf] * (1.0 - frac)
-        lo, hi = ps.w_interval_vec(jf, t_, w)
-        ok = ~_empty(lo, hi) & ~found
-        a = np.where(ok, t_, a)
-        b = np.where(~found & ~ok, t_, b)
-        found |= ok
-    X[jf] = np.where(found, _illinois(lambda j_, x_: ps.w_interval_vec(jf[j_], x_, w[j_]), a, b), 0.0)
+    w = np.ascontiguousarray(cap[1:], dtype=float)
+    js = np.ascontiguousarray(js, dtype=np.int64)
+    can_bind = X[js] <= rk.fast_steps(ps.dec_arr, ps.upx_arr, js, w) * (1.0 + 1e-9)
+    rk.coupled(ps.arr0, ps.arr1, np.ascontiguousarray(js[can_bind]), X, w)
     return X
 
 
-def _illinois(interval: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]], a: np.ndarray,
-              b: np.ndarray) -> np.ndarray:
-    """The boundary between feasible ``a`` and infeasible ``b`` (elementwise), from the feasible side.
-
-    Illinois regula falsi on the emptiness ``lo - hi`` of the step's interval (negative inside),
-    bisection where that is not finite; stops at ``1e-10`` relative in ``b`` or where the feasible
-    end is within ``1e-13`` of the boundary in emptiness.
-    """
-    idx = np.arange(len(a))
-    lo, hi = interval(idx, a)
-    fa = lo - hi
-    lo, hi = interval(idx, b)
-    fb = lo - hi
-    side = np.zeros(len(a))
-    live = np.ones(len(a), bool)
-    for _ in range(BISECT):
-        live &= (b - a > 1e-10 * np.maximum(1.0, b)) & (fa < -1e-13 * np.maximum(1.0, b))
-        if not live.any():
-            break
-        k = idx[live]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            sec = b[k] - fb[k] * (b[k] - a[k]) / (fb[k] - fa[k])
-        good = np.isfinite(sec) & (sec > a[k]) & (sec < b[k])
-        m = np.where(good, sec, 0.5 * (a[k] + b[k]))
-        lo, hi = interval(k, m)
-        fm = lo - hi
-        ok = ~_empty(lo, hi)
-        fm = np.where(np.isfinite(fm), fm, np.where(ok, -1.0, 1.0))
-        # Illinois: halve the stale end's value when the same end moves twice
-        fb[k] = np.where(ok & (side[k] == 1), 0.5 * fb[k], fb[k])
-        fa[k] = np.where(~ok & (side[k] == -1), 0.5 * fa[k], fa[k])
-        a[k], fa[k] = np.where(ok, m, a[k]), np.where(ok, np.minimum(fm, 0.0), fa[k])
-        b[k], fb[k] = np.where(ok, b[k], m), np.where(ok, fb[k], np.maximum(fm, 1e-300))
-        side[k] = np.where(ok, 1.0, -1.0)
-    return a
-
-
-def _fast_vec(ps: _Passes, w_max: np.ndarray, js: np.ndarray) -> np.ndarray:
-    """:func:`planners.reach_kernels.fast_step` for segments ``js`` at once without the cap, shape (len(js),)."""
-    P, Q, S = (v[js] for v in ps.dec_arr)
-    E, F, G = (v[js] for v in ps.upx_arr)
-    w = w_max[js][:, None]
-    with np.errstate(invalid="ignore"):
-        disc = Q * Q - 4.0 * P * (S - w)
-        xr = (-Q + np.sqrt(np.maximum(disc, 0.0))) / (2.0 * P)
-    x2 = np.where((disc < 0) | (xr <= 0), 0.0, xr * xr).min(axis=1)
-    y = np.sqrt(w)
-    up = np.maximum(E * w + F * y + G, G)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        vert = np.where((E < 0) & (0 < -F) & (-F < -2 * E * y), G - F * F / (4 * E), -np.inf)
-    up = np.maximum(up, vert).min(axis=1)
-    return np.maximum(np.minimum(x2, up), 0.0)
-
-
 def forward(r: SegmentRows, V: np.ndarray, ps: _Passes | None = None) -> np.ndarray:
-    """Greedy forward pass from rest inside the controllable sets, ``b`` shape (N,).
-
-    Where ``b_j = V_j`` (the plan rides the controllable set) the step's interval is taken
-    from one vectorized evaluation along V.
-    """
+    """Greedy forward pass from rest inside the controllable sets, ``b`` shape (N,)."""
     ps = ps or _Passes(r)
     V = np.ascontiguousarray(V, dtype=float)
-    lo_v, hi_v = ps.w_interval_vec(np.arange(ps.N - 1), V[:-1], V[1:])
     b = np.zeros(ps.N)
-    j = rk.forward(ps.arr0, ps.arr1, V, lo_v, hi_v, b)
-    if j >= 0:
+    j = rk.forward(ps.arr0, ps.arr1, V, b)
+    if j != -1:  # the kernel returns the failing step, or -1
         raise ReachFailure(j, f"empty step from b = {b[j]:.6g} (V_next = {V[j + 1]:.6g})", empty=True)
     return b
 
@@ -382,16 +307,15 @@ class Solver:
 def _backward_from(ps: _Passes, ccap: np.ndarray, V: np.ndarray, j_top: int) -> np.ndarray:
     """Backward steps from segment ``j_top`` down: the controllable sets, a new ``V`` (N,).
 
-    Closed-form steps, then one vectorized check of the steps redone; each step that fails is redone
+    Closed-form steps, then one check of the steps redone; each step that fails is redone
     verified one by one (the slow path), down to where a set comes out as before (the rest of ``V`` is
     then unchanged)."""
     V = np.array(V, dtype=float)
     ccap = np.ascontiguousarray(ccap, dtype=float)
     rk.backward_fast(ps.dec_arr, ps.upx_arr, ccap, V, j_top)
-    lo, hi = ps.w_interval_vec(np.arange(j_top + 1), V[: j_top + 1], V[1: j_top + 2])
-    for j0 in np.nonzero(_empty(lo, hi))[0][::-1]:
+    for j0 in np.nonzero(rk.empty_steps(ps.arr0, ps.arr1, V, j_top))[0][::-1]:
         j = rk.backward_verified(ps.arr0, ps.arr1, ps.dec_arr, ps.upx_arr, ccap, V, int(j0), int(j0))
-        if j >= 0:
+        if j != -1:  # the kernel returns the failing step, or -1
             raise ReachFailure(j, "no feasible motion from rest", empty=True)
     return V
 

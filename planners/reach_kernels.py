@@ -2,16 +2,18 @@
 
 The passes of :mod:`planners.reach` are sequential: each step reads the one before, with about a dozen rows
 a step, so they run as scalar loops. In Python they were most of a plan's time on the servo-feasible path
-(``w_interval`` alone 0.05 s of a 0.16 s profiled plan, 28 us a call). These are the same loops, statement
-for statement, compiled: the same IEEE operations in the same order (no fast-math, so no fused
-multiply-add), so every ``b`` is bit for bit the interpreter's (a test runs each kernel's ``py_func``, the
-interpreted original, against the compiled one on random rows).
+(``w_interval`` alone 0.05 s of a 0.16 s profiled plan, 28 us a call). These are those loops, compiled (no
+fast-math). Each step has one implementation: the vectorized passes of :mod:`planners.reach` call the same
+scalar steps over many segments (:func:`fast_steps`, :func:`coupled`, :func:`empty_steps`), and the tests check
+each step against an independent oracle (tests/test_planners/test_reach_oracle.py: an LP per step solved by
+HiGHS, dense scans of the rows, roots in 50-digit arithmetic).
 
 The rows come as the arrays of :class:`planners.reach._Passes`, each (N-1, R): ``e0 = (p0, q0c, k0, g0)``
 (end 0: value ``p0 W + q0c X + k0 x + g0``), ``e1 = (A1, k1, g1, p1)`` (end 1: ``A1 W + k1 y + g1 - p1 X``),
 ``dec = (P, Q, S)`` and ``upx = (E, F, G)`` (the closed-form step's rows). ``max``/``min`` are written out as
-Python's (the first argument unless the second is strictly larger/smaller), so NaN and signed zeros pass as
-they did. Failures come back as a segment index (-1: none); the caller raises.
+Python's (the first argument unless the second is strictly larger/smaller). An interval is empty beyond the
+tolerance where :func:`empty` says so (NaN counts as empty). Failures come back as a segment index (-1: none);
+the caller raises.
 """
 
 from __future__ import annotations
@@ -46,10 +48,19 @@ def tol(v: float) -> float:
 
 
 @njit(cache=True)
+def empty(lo: float, hi: float) -> bool:
+    """Whether the interval ``[lo, hi]`` is empty beyond the tolerance :func:`tol` (NaN: empty)."""
+    return not lo <= hi + tol(hi)
+
+
+LINEAR = 1e-14  # |A| below this times |B| + |C|: the quadratic is read as linear (its roots are out of reach)
+
+
+@njit(cache=True)
 def y_cond(A: float, B: float, C: float, y_ref: float) -> tuple[float, float]:
     """``y >= 0`` with ``A y^2 + B y + C <= 0``: an interval (the component at ``y_ref`` if two)."""
     inf = math.inf
-    if abs(A) <= 1e-14 * (abs(B) + abs(C) + 1e-300):
+    if abs(A) <= LINEAR * (abs(B) + abs(C) + 1e-300):
         if B > 0:
             return 0.0, -C / B
         if B < 0:
@@ -73,34 +84,9 @@ def y_cond(A: float, B: float, C: float, y_ref: float) -> tuple[float, float]:
 
 @njit(cache=True)
 def _y_piece(A: float, B: float, C: float, x: float, y_lo: float, y_hi: float) -> tuple[float, float]:
-    """``[y_lo, y_hi]`` cut by ``A y^2 + B y + C <= 0``: the common case (convex with real roots) inline,
-    the rest through :func:`y_cond`."""
-    disc = B * B - 4.0 * A * C
-    big = abs(A) > 1e-9 * (abs(B) + abs(C))
-    if big and disc >= 0:
-        sq = math.sqrt(disc)
-        qq = -0.5 * (B + sq) if B >= 0 else -0.5 * (B - sq)
-        if qq != 0.0:
-            r1, r2 = qq / A, C / qq
-        else:
-            r1, r2 = 0.0, 0.0
-        if r1 > r2:
-            r1, r2 = r2, r1
-        if A > 0:  # between the roots
-            lo_c, hi_c = r1, r2
-        elif x <= 0.5 * (r1 + r2):  # concave: outside them, the piece holding y_ref = x
-            lo_c, hi_c = 0.0, r1
-        else:
-            lo_c, hi_c = r2, math.inf
-    elif big and A < 0:  # concave without real roots: no constraint
-        return y_lo, y_hi
-    else:
-        lo_c, hi_c = y_cond(A, B, C, x)
-    if lo_c > y_lo:
-        y_lo = lo_c
-    if hi_c < y_hi:
-        y_hi = hi_c
-    return y_lo, y_hi
+    """``[y_lo, y_hi]`` cut by ``A y^2 + B y + C <= 0`` (:func:`y_cond`, the piece holding ``y_ref = x``)."""
+    lo_c, hi_c = y_cond(A, B, C, x)
+    return pmax(y_lo, lo_c), pmin(y_hi, hi_c)
 
 
 @njit(cache=True)
@@ -119,7 +105,7 @@ def w_interval(e0: tuple, e1: tuple, j: int, X: float, w_hi: float) -> tuple[flo
             lo, hi = pmax(lo, (1.0 - q) / p), pmin(hi, (-1.0 - q) / p)
         elif abs(q) > 1.0 + 1e-12:
             return 1.0, 0.0
-    if lo > hi + tol(hi):
+    if empty(lo, hi):
         return lo, hi
     hi = pmax(hi, lo)  # an interval empty within the tolerance: its point, checked against end 1 too
     y_lo = math.sqrt(lo)
@@ -155,7 +141,7 @@ def fast_step(dec: tuple, upx: tuple, j: int, X: float, w_max: float) -> float:
         v = e * w_max + f * y + g
         if g > v:
             v = g
-        if e < 0 and 0 < -f and -f < -2 * e * y:
+        if e < 0 and 0 < f and f < -2 * e * y:  # the vertex -f / (2 e) inside (0, y)
             v = pmax(v, g - f * f / (4 * e))
         if v < X:
             X = v
@@ -174,7 +160,7 @@ def largest_feasible(e0: tuple, e1: tuple, j: int, X_hi: float, w_max: float) ->
     for frac in FRACS:
         a = X_hi * (1.0 - frac)
         lo, hi = w_interval(e0, e1, j, a, w_max)
-        if lo <= hi + tol(hi):
+        if not empty(lo, hi):
             fa = lo - hi
             found = True
             break
@@ -191,7 +177,7 @@ def largest_feasible(e0: tuple, e1: tuple, j: int, X_hi: float, w_max: float) ->
             if a < m2 and m2 < b:
                 m = m2
         lo, hi = w_interval(e0, e1, j, m, w_max)
-        if lo <= hi + tol(hi):
+        if not empty(lo, hi):
             a, fa = m, lo - hi
             if side == 1:
                 fb *= 0.5
@@ -222,7 +208,7 @@ def backward_verified(e0: tuple, e1: tuple, dec: tuple, upx: tuple, ccap: np.nda
         if j < j_stop and abs(X - V[j]) <= 1e-13 * pmax(1.0, V[j]):  # back on the last pass's sets
             break
         lo, hi = w_interval(e0, e1, j, X, V[j + 1])
-        if not lo <= hi + tol(hi):
+        if empty(lo, hi):
             X, found = largest_feasible(e0, e1, j, X, V[j + 1])
             if not found:
                 return j
@@ -231,17 +217,13 @@ def backward_verified(e0: tuple, e1: tuple, dec: tuple, upx: tuple, ccap: np.nda
 
 
 @njit(cache=True)
-def forward(e0: tuple, e1: tuple, V: np.ndarray, lo_v: np.ndarray, hi_v: np.ndarray, b: np.ndarray) -> int:
-    """Greedy forward pass from rest inside the controllable sets ``V`` (N,), into ``b`` (N,); ``lo_v``,
-    ``hi_v`` (N-1,): the step intervals along ``V``, used where the plan rides the set. Returns the
+def forward(e0: tuple, e1: tuple, V: np.ndarray, b: np.ndarray) -> int:
+    """Greedy forward pass from rest inside the controllable sets ``V`` (N,), into ``b`` (N,). Returns the
     segment of an empty step, -1 if none."""
     N = V.shape[0]
     b[0] = 0.0
     for j in range(N - 1):
-        if b[j] >= V[j] * (1.0 - 1e-12):  # riding the set: the vectorized interval
-            lo, hi = lo_v[j], hi_v[j]
-        else:
-            lo, hi = w_interval(e0, e1, j, b[j], V[j + 1])
+        lo, hi = w_interval(e0, e1, j, b[j], V[j + 1])
         # accepted with 10x the backward pass's tolerance: the sets are exact to round-off only
         if not lo <= hi + 10.0 * tol(hi):
             return j
@@ -251,85 +233,31 @@ def forward(e0: tuple, e1: tuple, V: np.ndarray, lo_v: np.ndarray, hi_v: np.ndar
 
 
 @njit(cache=True)
-def npmax(a: float, b: float) -> float:
-    """numpy's ``maximum(a, b)``: NaN propagates, and of two equal values the second (``maximum(0.0, -0.0)``
-    is ``-0.0``, measured on numpy 2.4)."""
-    return a if (a > b or a != a) else b
+def empty_steps(e0: tuple, e1: tuple, V: np.ndarray, j_top: int) -> np.ndarray:
+    """Whether the step from ``b_j = V_j`` to ``b_{j+1} <= V_{j+1}`` is empty, for ``j = 0 .. j_top``, (j_top+1,)."""
+    out = np.zeros(j_top + 1, dtype=np.bool_)
+    for j in range(j_top + 1):
+        lo, hi = w_interval(e0, e1, j, V[j], V[j + 1])
+        out[j] = empty(lo, hi)
+    return out
 
 
 @njit(cache=True)
-def npmin(a: float, b: float) -> float:
-    """numpy's ``minimum(a, b)``: NaN propagates, and of two equal values the second."""
-    return a if (a < b or a != a) else b
-
-
-@njit(cache=True, error_model="numpy")
-def y_cond_elem(A: float, B: float, C: float, y_ref: float) -> tuple[float, float]:
-    """One element of the vectorized ``y >= 0`` with ``A y^2 + B y + C <= 0`` (numpy's select of every
-    branch, taken per element: the same operations on the branch it keeps)."""
-    inf = math.inf
-    if abs(A) <= 1e-14 * (abs(B) + abs(C) + 1e-300):
-        lo = npmax(0.0, -C / B) if B < 0 else (inf if (B == 0 and C > 0) else 0.0)
-        hi = -C / B if B > 0 else (-inf if (B == 0 and C > 0) else inf)
-        return lo, hi
-    disc = B * B - 4.0 * A * C
-    sq = math.sqrt(npmax(disc, 0.0))
-    qq = -0.5 * (B + sq) if B >= 0 else -0.5 * (B - sq)
-    r1 = 0.0 if qq == 0 else qq / A
-    r2 = 0.0 if qq == 0 else C / qq
-    lo_r, hi_r = npmin(r1, r2), npmax(r1, r2)
-    real = disc >= 0
-    if A > 0:
-        return (npmax(0.0, lo_r) if real else inf), (hi_r if real else -inf)
-    below = y_ref <= 0.5 * (lo_r + hi_r)
-    return (npmax(0.0, hi_r) if (real and not below) else 0.0), (lo_r if (real and below) else inf)
+def fast_steps(dec: tuple, upx: tuple, js: np.ndarray, w_max: np.ndarray) -> np.ndarray:
+    """:func:`fast_step` without the cap (``X = inf``) for segments ``js`` (m,) under ``w_max[js]``, (m,)."""
+    out = np.empty(js.shape[0])
+    for i in range(js.shape[0]):
+        out[i] = fast_step(dec, upx, js[i], math.inf, w_max[js[i]])
+    return out
 
 
 @njit(cache=True)
-def empty(lo: float, hi: float) -> bool:
-    """An interval empty beyond the tolerance."""
-    return lo > hi + FEAS_TOL * npmax(1.0, abs(hi if math.isfinite(hi) else 0.0))
-
-
-@njit(cache=True, error_model="numpy")
-def w_interval_vec(e0: tuple, e1: tuple, js: np.ndarray, X: np.ndarray, w_hi: np.ndarray
-                   ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`w_interval` for segments ``js`` (m,) at ``b_j = X`` (m,) under ``w_hi`` (m,): (lo, hi), each
-    (m,), empty as (inf, -inf). The vectorized form's own arithmetic (its root helper is
-    :func:`y_cond_elem`, not the scalar's inline case), element by element; its reductions with numpy's
-    NaN rule."""
-    p0, q0c, k0, g0 = e0
-    A1, k1, g1, p1 = e1
-    inf = math.inf
-    m = js.shape[0]
-    lo_out, hi_out = np.empty(m), np.empty(m)
-    for i in range(m):
+def coupled(e0: tuple, e1: tuple, js: np.ndarray, X: np.ndarray, w_max: np.ndarray) -> None:
+    """The coupled caps of segments ``js`` in place: ``X[j]`` where its step to ``b_{j+1} <= w_max[j]`` is
+    feasible, else the largest feasible ``b_j`` below it (:func:`largest_feasible`; 0 where none)."""
+    for i in range(js.shape[0]):
         j = js[i]
-        Xi = npmax(X[i], 0.0)
-        x = math.sqrt(Xi)
-        lo, hmin, bad = 0.0, inf, False
-        for r in range(p0.shape[1]):
-            p = p0[j, r]
-            q = q0c[j, r] * Xi + k0[j, r] * x + g0[j, r]
-            pos, neg = p > TINY, p < -TINY
-            b1, b2 = (-1.0 - q) / p, (1.0 - q) / p
-            lo = npmax(lo, b1 if pos else (b2 if neg else -inf))
-            hmin = npmin(hmin, b2 if pos else (b1 if neg else inf))
-            if not (pos or neg) and abs(q) > 1.0 + 1e-12:
-                bad = True
-        hi = npmin(hmin, w_hi[i])
-        empty0 = bad or empty(lo, hi)
-        hi = npmax(hi, lo)
-        y_lo, y_hi = math.sqrt(lo), math.sqrt(hi)
-        for sgn in (1.0, -1.0):
-            lmax, hcmin = -inf, inf
-            for r in range(A1.shape[1]):
-                C0 = g1[j, r] - p1[j, r] * Xi
-                lc, hc = y_cond_elem(sgn * A1[j, r], sgn * k1[j, r], sgn * C0 - 1.0, x)
-                lmax, hcmin = npmax(lmax, lc), npmin(hcmin, hc)
-            y_lo, y_hi = npmax(y_lo, lmax), npmin(y_hi, hcmin)
-        w_lo = y_lo * y_lo if math.isfinite(y_lo) else inf
-        w_hi2 = y_hi * y_hi if y_hi >= 0 else -inf
-        lo_out[i] = inf if empty0 else npmax(lo, w_lo)
-        hi_out[i] = -inf if empty0 else npmin(hi, w_hi2)
-    return lo_out, hi_out
+        lo, hi = w_interval(e0, e1, j, X[j], w_max[j])
+        if empty(lo, hi):
+            x, found = largest_feasible(e0, e1, j, X[j], w_max[j])
+            X[j] = x if found else 0.0

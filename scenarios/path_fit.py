@@ -70,7 +70,7 @@ def plan_of(robot: Robot, path: Any, variant: str, lam: float | None, n: int, sp
     kw = {} if lam is None else {"lam": lam}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TestbedWarning)
-        return planners.make(variant, n=n, speed_limits=speed_limits, servo_period=None, **kw).plan(path, robot)
+        return planners.make(variant, N=n, speed_limits=speed_limits, servo_period=None, **kw).plan(path, robot)
 
 
 def travel_times(robot: Robot, shape: PathShape, n: int = FIT_N) -> np.ndarray | None:

@@ -39,7 +39,7 @@ AGREE = 2.0  # a reading agrees with a row when its predicted TCP error is withi
 
 
 def tcp_jacobians(robot: Any, q_d: np.ndarray) -> np.ndarray:
-    """Translational TCP Jacobians ``J(q)`` at the joint angles ``q_d`` (K, n): (K, 3, n), m/rad."""
+    """Translational TCP Jacobians ``J(q)`` at the joint angles ``q_d`` (n_ticks, n): (n_ticks, 3, n), m/rad."""
     rm = robot.rigid
     data = rm.new_data()
     out = np.empty((len(q_d), 3, rm.n))
@@ -49,7 +49,8 @@ def tcp_jacobians(robot: Any, q_d: np.ndarray) -> np.ndarray:
 
 
 def predicted_tcp(J: np.ndarray, e_joint: np.ndarray) -> np.ndarray:
-    """TCP RMS per axis (3,) m of uncorrelated joint errors of RMS ``e_joint`` (n,) rad through ``J`` (K, 3, n)."""
+    """TCP RMS per axis (3,) m of uncorrelated joint errors of RMS ``e_joint`` (n,) rad through ``J`` (m, 3, n),
+    m samples along the path."""
     return np.sqrt(np.mean(np.sum(J**2 * (e_joint**2)[None, None, :], axis=2), axis=0))
 
 

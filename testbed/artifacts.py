@@ -10,7 +10,6 @@ keeps its mode.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import os
 import stat
 import tempfile
@@ -90,11 +89,6 @@ def write_text(path: str | Path, text: str) -> Path:
             f.flush()
             os.fsync(f.fileno())
     return resolve_target(path)
-
-
-def file_hash(path: str | Path) -> str:
-    """First 12 hex digits of the SHA-256 of a file (a model file's identity in campaign rows)."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:12]
 
 
 def write_npz(path: str | Path, **arrays: object) -> Path:

@@ -11,6 +11,11 @@ configs call it in ``__post_init__``: the controllers', the planners', the plant
 - ``none`` / ``null`` for a field that may be unset.
 
 Anything else is refused with one line naming the field and the text.
+
+Bounds are declared once, with the field: ``eta: Annotated[float, POSITIVE] = 5.0``, or
+``Annotated[tuple[float, ...], NON_NEGATIVE]`` for a vector (each entry). :class:`Bound` is the one
+range check; :func:`require` and :func:`require_array` apply it to values that are not config fields
+(a function's argument, a number read from a file), so no module writes its own finite/positive test.
 """
 
 from __future__ import annotations
@@ -32,14 +37,134 @@ NONE = ("none", "null")
 
 @cache
 def _hints(cls: type) -> dict[str, Any]:
-    return typing.get_type_hints(cls)
+    return typing.get_type_hints(cls, include_extras=True)
+
+
+@dataclasses.dataclass(frozen=True)
+class Bound:
+    """The interval a finite number must lie in, open or closed at each end.
+
+    Attributes
+    ----------
+    lo, hi : float
+        The ends (``-inf``/``inf`` for none).
+    lo_open, hi_open : bool
+        Whether the end itself is excluded.
+    integer : bool
+        Whether the number must also be an integer.
+    """
+
+    lo: float = -math.inf
+    hi: float = math.inf
+    lo_open: bool = False
+    hi_open: bool = False
+    integer: bool = False
+
+    def holds(self, x: float) -> bool:
+        """Whether ``x`` is finite and inside the interval."""
+        if not math.isfinite(x):
+            return False
+        above = x > self.lo if self.lo_open else x >= self.lo
+        below = x < self.hi if self.hi_open else x <= self.hi
+        return above and below
+
+    def admits(self, x: Any) -> bool:
+        """Whether ``x`` is a number (an integer where :attr:`integer`; not a bool or a string) inside the bound."""
+        if self.integer:
+            import numpy as np
+
+            return isinstance(x, (int, np.integer)) and not isinstance(x, bool) and self.holds(float(x))
+        return _is_number(x) and self.holds(float(x))
+
+    def phrase(self, plural: bool = False) -> str:
+        """What the bound asks, for an error line: ``be a finite positive number``, ``lie in (0, 1]``."""
+        kind = ("integers" if plural else "an integer") if self.integer else ("values" if plural else "a number")
+        finite = "finite " if not self.integer else ""
+        if self.hi == math.inf and self.lo == 0:
+            word = "positive" if self.lo_open else "non-negative"
+            return f"be {finite}{word} {kind}" if plural else f"be a {finite}{word} {kind.split()[-1]}"
+        if self.lo == -math.inf and self.hi == math.inf:
+            return f"be finite {kind}" if plural else f"be a finite {kind.split()[-1]}"
+        if self.hi == math.inf:
+            return f"be {'>' if self.lo_open else '>='} {self.lo:g}" if not self.integer else \
+                f"be an integer {'>' if self.lo_open else '>='} {self.lo:g}"
+        left, right = "(" if self.lo_open else "[", ")" if self.hi_open else "]"
+        return f"lie in {left}{self.lo:g}, {self.hi:g}{right}"
+
+
+FINITE = Bound()
+POSITIVE = Bound(0.0, lo_open=True)
+NEGATIVE = Bound(hi=0.0, hi_open=True)
+NON_NEGATIVE = Bound(0.0)
+FRACTION = Bound(0.0, 1.0, lo_open=True, hi_open=True)  # (0, 1)
+COUNT = Bound(0.0, integer=True)  # 0, 1, 2, ...
+
+
+def _bound_of(tp: Any) -> Bound | None:
+    """The :class:`Bound` in an ``Annotated`` annotation's metadata, or None."""
+    if typing.get_origin(tp) is typing.Annotated:
+        return next((m for m in tp.__metadata__ if isinstance(m, Bound)), None)
+    return None
+
+
+def _plain(tp: Any) -> Any:
+    return typing.get_args(tp)[0] if typing.get_origin(tp) is typing.Annotated else tp
+
+
+def _is_number(x: Any) -> bool:
+    return hasattr(x, "__float__") and not isinstance(x, (bool, str, bytes)) and not hasattr(x, "__len__")
+
+
+def require(value: Any, what: str, bound: Bound = FINITE, error: type[Exception] = ConfigError) -> float:
+    """``value`` as a float, checked to be a number inside ``bound``.
+
+    Raises ``error`` (a :class:`testbed.errors.TestbedError`) in one line naming ``what`` and the value.
+    """
+    if not bound.admits(value):
+        raise error(f"{what} must {bound.phrase()}, got {value!r}")
+    return int(value) if bound.integer else float(value)
+
+
+def require_array(value: Any, what: str, bound: Bound = FINITE, shape: tuple[int | None, ...] | None = None,
+                  error: type[Exception] = ConfigError, axes: tuple[str, ...] | None = None) -> Any:
+    """``value`` as a float array, checked to have ``shape`` (None: any length on that axis) and every entry
+    inside ``bound``.
+
+    Raises ``error`` in one line naming ``what``, and the first bad entry: its 0-based index, or with ``axes``
+    (one name per axis, e.g. ``("waypoint", "joint")``) its 1-based position (``waypoint 3, joint 2``).
+    """
+    import numpy as np
+
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise error(f"{what} must be an array of numbers, got {value!r}") from None
+    if shape is not None and (a.ndim != len(shape) or any(w is not None and a.shape[i] != w
+                                                          for i, w in enumerate(shape))):
+        if len(shape) == 1 and shape[0] is not None and a.ndim == 1:
+            raise error(f"{what} must hold {shape[0]} values, got {a.shape[0]}")
+        want = " x ".join("any" if w is None else str(w) for w in shape)
+        raise error(f"{what} must have shape ({want}), got {a.shape}")
+    flat = a.ravel()
+    bad = [i for i, x in enumerate(flat) if not bound.holds(float(x))]
+    if bad:
+        idx = tuple(int(i) for i in np.unravel_index(bad[0], a.shape)) if a.ndim > 1 else (bad[0],)
+        if axes is not None and len(axes) == len(idx):
+            where = ", ".join(f"{name} {i + 1}" for name, i in zip(axes, idx))
+            x = float(flat[bad[0]])
+            raise error(f"{what}: {where} is {x!r}" + (": not finite" if not math.isfinite(x) else
+                                                       f"; it must {bound.phrase()}"))
+        where = ", ".join(map(str, idx)) if a.ndim else ""
+        raise error(f"{what} must {bound.phrase(plural=True)}; entry [{where}] is {float(flat[bad[0]])!r}")
+    return a
 
 
 def _kind(tp: Any) -> tuple[Any, bool]:
     """The base type of an annotation and whether it admits ``None``."""
+    tp = _plain(tp)
     args = typing.get_args(tp)
     if typing.get_origin(tp) in (typing.Union, types.UnionType):
-        rest = [a for a in args if a is not type(None)]
+        rest = [_plain(a) for a in args if a is not type(None)]
         return (rest[0] if len(rest) == 1 else tp), type(None) in args
     return tp, False
 
@@ -50,6 +175,14 @@ def field_kind(cls: type, name: str) -> tuple[Any, bool]:
     if name not in hints:
         raise ConfigError(f"{cls.__name__} has no field {name!r}")
     return _kind(hints[name])
+
+
+def field_bound(cls: type, name: str) -> Bound | None:
+    """The :class:`Bound` declared with field ``name`` of ``cls`` (``Annotated[...]``), or None."""
+    tp = _hints(cls)[name]
+    if typing.get_origin(tp) in (typing.Union, types.UnionType):  # Annotated[...] | None
+        return next((b for b in map(_bound_of, typing.get_args(tp)) if b is not None), None)
+    return _bound_of(tp)
 
 
 def _is_vector(tp: Any) -> bool:
@@ -178,6 +311,9 @@ def check_fields(cfg: Any) -> None:
         vals = v if isinstance(v, tuple) else (v,)
         if any(isinstance(x, float) and not math.isfinite(x) for x in vals):
             raise ConfigError(f"{f.name} must be finite, got {v!r}")
+        bound = field_bound(cls, f.name)
+        if bound is not None and not all(bound.holds(float(x)) for x in vals):
+            raise ConfigError(f"{f.name} must {bound.phrase(plural=isinstance(v, tuple))}, got {v!r}")
 
 
 def field_names(cls: type) -> list[str]:
@@ -194,23 +330,3 @@ def build(cls: type, values: dict[str, Any], what: str) -> Any:
         return cls(**values)
     except TypeError as exc:
         raise ConfigError(f"{what}: {exc}") from None
-
-
-def _number_bound(cfg: Any, names: tuple[str, ...], ok: Any, what: str) -> None:
-    import numpy as np
-
-    for name in names:
-        v = getattr(cfg, name)
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not (
-                math.isfinite(v) and ok(v)):
-            raise ConfigError(f"{name} must be a finite {what} number, got {v!r}")
-
-
-def check_positive(cfg: Any, names: tuple[str, ...]) -> None:
-    """Raise :class:`ConfigError` unless each named field of ``cfg`` is a finite positive number."""
-    _number_bound(cfg, names, lambda v: v > 0, "positive")
-
-
-def check_nonnegative(cfg: Any, names: tuple[str, ...]) -> None:
-    """Raise :class:`ConfigError` unless each named field of ``cfg`` is a finite non-negative number."""
-    _number_bound(cfg, names, lambda v: v >= 0, "non-negative")

@@ -6,6 +6,7 @@ without importing the campaign engine.
 
 from __future__ import annotations
 
+from testbed.config import POSITIVE, require
 from testbed.errors import ConfigError
 
 # One run's time on one core, s, for the estimate a campaign is refused by before any work: a default-study
@@ -24,8 +25,7 @@ def check_budget(runs: int, jobs: int, what: str, time_budget: float | None = No
     """Refuse (:class:`ConfigError`) ``what`` of ``runs`` runs whose estimate is over ``time_budget`` s
     (default :data:`TIME_BUDGET_S`), before any work; returns the estimate."""
     budget = TIME_BUDGET_S if time_budget is None else float(time_budget)
-    if not (budget > 0 and budget < float("inf")):
-        raise ConfigError(f"time budget must be a positive time in s, got {time_budget!r}")
+    require(budget, "time budget (s)", POSITIVE)
     est = estimate_s(runs, jobs)
     if est > budget:
         fit = int(budget / RUN_ESTIMATE_S * max(1, int(jobs)))

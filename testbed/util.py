@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from testbed.config import POSITIVE, Bound, require_array
 from testbed.errors import ConfigError
 
 
@@ -21,16 +22,6 @@ def dsatur(x: np.ndarray, eta: float) -> np.ndarray:
     return 2.0 / np.pi * eta / (1.0 + (eta * x) ** 2)
 
 
-def check_finite(name: str, value: np.ndarray) -> np.ndarray:
-    """Return ``value`` as a float array, or raise naming the first NaN/inf."""
-    arr = np.asarray(value, dtype=float)
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        idx = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise ConfigError(f"{name} contains a non-finite value {arr[idx]!r} at index {idx}")
-    return arr
-
-
 def check_psd(name: str, W: np.ndarray, strict: bool = False) -> np.ndarray:
     """Check that ``W`` is a symmetric positive (semi)definite matrix.
 
@@ -42,13 +33,14 @@ def check_psd(name: str, W: np.ndarray, strict: bool = False) -> np.ndarray:
     strict : bool
         Require positive definite instead of semidefinite.
     """
-    W = check_finite(name, W)
+    W = require_array(W, name)
     if W.ndim != 2 or W.shape[0] != W.shape[1]:
         raise ConfigError(f"{name} must be a square matrix, got shape {W.shape}")
     if not np.allclose(W, W.T, atol=1e-12 * max(1.0, np.abs(W).max())):
         raise ConfigError(f"{name} is not symmetric")
     lam = np.linalg.eigvalsh(W).min()
-    if (strict and lam <= 0.0) or (not strict and lam < -1e-12 * max(1.0, np.abs(W).max())):
+    floor = POSITIVE if strict else Bound(-1e-12 * max(1.0, np.abs(W).max()))  # rounding of a PSD matrix
+    if not floor.holds(lam):
         kind = "positive definite" if strict else "positive semidefinite"
         raise ConfigError(f"{name} is not {kind}: smallest eigenvalue {lam:.3g}")
     return W

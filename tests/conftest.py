@@ -31,6 +31,14 @@ if str(ROOT) not in sys.path:  # benchmarks/ (not installed) holds oracles the t
 M16IB = ROOT / "models" / "m16ib" / "m16ib.xml"
 
 
+def m16ib_text() -> str:
+    """The shipped M-16iB as one MJCF text: its model file with the identified values of its overlay applied
+    (``m16ib.identified.json``, :mod:`testbed.model.overlay`), the model ``Robot.load()`` compiles."""
+    from testbed.model.overlay import model_text
+
+    return model_text(M16IB)
+
+
 def m16ib_defaults(folder: Path) -> Path:
     """Make M-16iB model files written into ``folder`` robots of the M-16iB's folder: its robot.json (gains,
     limits, path) and prior beside them, as a robot folder has (a bare MJCF gets the rules instead)."""
@@ -93,7 +101,7 @@ def path(robot):
 @lru_cache(maxsize=16)
 def _plan(variant: str, n: int = 1200, viscous: bool = True, lam: float | None = None, tau_scale: float = 1.0):
     r = Robot.load()
-    kw: dict = {"n": n, "viscous": viscous}
+    kw: dict = {"N": n, "viscous": viscous}
     if lam is not None:
         kw["lam"] = lam
     if tau_scale != 1.0:

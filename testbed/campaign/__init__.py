@@ -90,7 +90,7 @@ def run_campaign(specs: Sequence[RunSpec], out: str | Path, backend: str = "loca
     ``executor`` (local backend): a caller's process pool reused across campaigns. A folder that
     holds runs of another model file (by hash) is refused: one campaign folder, one model.
     """
-    from testbed.artifacts import file_hash
+    from testbed.model.overlay import model_hash
     from testbed.model.robot import DEFAULT_MODEL
 
     if backend not in BACKENDS:
@@ -108,7 +108,7 @@ def run_campaign(specs: Sequence[RunSpec], out: str | Path, backend: str = "loca
     hashes: dict[str | None, str] = {}
     for s in specs:
         if s.model not in hashes:
-            hashes[s.model] = file_hash(Path(s.model) if s.model else DEFAULT_MODEL)
+            hashes[s.model] = model_hash(Path(s.model) if s.model else DEFAULT_MODEL)
     keyed = {s.key(hashes[s.model], pkg): s for s in specs}
     existing = read_rows(out)
     check_same_model(out, existing, set(hashes.values()))

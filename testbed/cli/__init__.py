@@ -13,16 +13,16 @@ import warnings
 from typing import NoReturn
 
 from testbed.cli import (
-    budget,
-    campaign,
-    certify,
-    compare,
-    export_urdf,
-    identify,
-    info,
-    plan,
-    simulate,
-    sweep,
+    budget_command,
+    campaign_command,
+    certify_command,
+    compare_command,
+    export_urdf_command,
+    identify_command,
+    info_command,
+    plan_command,
+    simulate_command,
+    sweep_command,
 )
 from testbed.cli.common import Parser
 from testbed.errors import TestbedError
@@ -33,7 +33,8 @@ from testbed.progress import log
 # measured). Set here, not on ``import testbed``: a user's own script may render. A value the user set wins.
 os.environ.setdefault("MUJOCO_GL", "disable")
 
-SUBCOMMANDS = (info, plan, simulate, compare, budget, campaign, sweep, identify, certify, export_urdf)
+SUBCOMMANDS = (info_command, plan_command, simulate_command, compare_command, budget_command, campaign_command,
+               sweep_command, identify_command, certify_command, export_urdf_command)
 
 
 def build_parser() -> Parser:

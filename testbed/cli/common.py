@@ -127,27 +127,34 @@ def planner_constraints(args: argparse.Namespace) -> dict[str, Any]:
         return {}
     from planners.constraints import TcpSpeedLimit
 
-    return {"constraints": (TcpSpeedLimit(v),)}
+    try:
+        return {"constraints": (TcpSpeedLimit(v),)}
+    except ConfigError as exc:
+        raise ConfigError(f"--tcp-speed (m/s): {exc}") from None
+
+
+def _integer_arg(value: str, what: str, bound: Any) -> int:
+    from testbed.config import require
+
+    try:
+        v = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{what} must be an integer, got {value!r}") from None
+    return int(require(v, what, bound, error=argparse.ArgumentTypeError))
 
 
 def seed_arg(value: str) -> int:
-    try:
-        v = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer seed, got {value!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"seed must be non-negative, got {v}")
-    return v
+    """A seed: an integer >= 0."""
+    from testbed.config import COUNT
+
+    return _integer_arg(value, "seed", COUNT)
 
 
 def positive_int(value: str) -> int:
-    try:
-        v = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value!r}") from None
-    if v <= 0:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {v}")
-    return v
+    """A count of at least one."""
+    from testbed.config import Bound
+
+    return _integer_arg(value, "the count", Bound(1.0, integer=True))
 
 
 def controllers_arg(value: str) -> list[str]:
@@ -225,11 +232,11 @@ class DeprecatedAlias(argparse.Action):
 
 
 def grid(sp: argparse.ArgumentParser) -> None:
-    sp.add_argument("--grid-points", "--N", dest="n", type=int, default=DEFAULT_N, metavar="N",
+    sp.add_argument("--grid-points", "--N", dest="N", type=int, default=DEFAULT_N, metavar="N",
                     help=f"planner grid points N (default {DEFAULT_N}): the points on s in [0, 1] where "
                     "the dynamics are enforced; at least 50, coarser than 1200 the plan also reports its grid "
                     "error. Time and memory grow about linearly to N = 1200 and faster above (docs/benchmarks.md)")
-    sp.add_argument("--n", dest="n", type=int, action=DeprecatedAlias, new="--grid-points", help=argparse.SUPPRESS)
+    sp.add_argument("--n", dest="N", type=int, action=DeprecatedAlias, new="--grid-points", help=argparse.SUPPRESS)
 
 
 def path_file(sp: argparse.ArgumentParser) -> None:
@@ -250,7 +257,7 @@ def plan_file(sp: argparse.ArgumentParser) -> None:
 
 
 CACHE_DIR = ".testbed-cache"  # testbed compare's cache folder, beside its recording (testbed.cache)
-PLANNING_OPTIONS = ("variant", "lam", "n", "path_file", "tcp_speed")
+PLANNING_OPTIONS = ("variant", "lam", "N", "path_file", "tcp_speed")
 
 
 def refuse_planning_with_plan(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 import planners
+from testbed.config import POSITIVE, require
 from testbed.errors import ConfigError
 from testbed.model.plant import Plant, PlantConfig
 from testbed.model.robot import Robot
@@ -42,13 +43,14 @@ def robot_of(model: str | None) -> Robot:
 
 
 @lru_cache(maxsize=8)
-def path_of(model: str | None, path_file: str | None = None) -> JointPath:
+def path_of(model: Robot | str | None, path_file: str | None = None) -> JointPath:
     """The joint path of a study, cached: a waypoint file (:func:`testbed.path.files.load_path`), or else the
     robot's default path (``robot.defaults.path``: the thesis's path through the IK at ``IK_SAMPLES`` points,
-    or its folder's path file). A robot without a default path is refused: no rule derives one."""
+    or its folder's path file). A robot without a default path is refused: no rule derives one. ``model``: the
+    robot itself, or its model file (None: the shipped model)."""
     from testbed.path.files import load_path
 
-    robot = robot_of(model)
+    robot = model if isinstance(model, Robot) else robot_of(model)
     if path_file is not None:
         return load_path(path_file, robot)
     return default_path(robot)
@@ -110,8 +112,7 @@ def duration_of(duration: float | str | None, variant: str, lam: float, path: st
         t = float(duration)
     except (TypeError, ValueError):
         raise ConfigError(f"duration must be 'thesis', 'planned' or a travel time in s, got {duration!r}") from None
-    if not (np.isfinite(t) and t > 0):
-        raise ConfigError(f"duration must be a positive travel time in s, got {duration!r}")
+    t = require(t, "duration (a travel time in s)", POSITIVE)
     from planners.options import MAX_TRAVEL_S
 
     if t > MAX_TRAVEL_S:  # an answer before the work: the 1 kHz reference alone would need this much memory
@@ -122,11 +123,14 @@ def duration_of(duration: float | str | None, variant: str, lam: float, path: st
     return t
 
 
-def setup(model: str | Path | None = None, variant: str = DEFAULT_VARIANT, lam: float = DEFAULT_LAM,
-          n: int = DEFAULT_N, viscous: bool = True, reference: str = "rigid", path: str | Path | None = None,
+def setup(model: Robot | str | Path | None = None, variant: str = DEFAULT_VARIANT, lam: float = DEFAULT_LAM,
+          N: int = DEFAULT_N, viscous: bool = True, reference: str = "rigid", path: str | Path | None = None,
           duration: float | str | None = DEFAULT_DURATION, plan_file: str | Path | None = None,
           **planner_options: Any) -> Setup:
     """Plan a path with ``variant``, run it at ``duration`` and sample it at 1 kHz (cached robot and path).
+
+    ``model``: the robot (a :class:`Robot`, used as it is), or its model file (None: the shipped model; loaded
+    once per process, :func:`robot_of`).
 
     ``reference``: ``rigid`` (``theta_d = G q_d``) or ``flexible`` (:mod:`testbed.reference.flexible`);
     ``path``: a waypoint file (default: the thesis's path); ``duration``: see :func:`duration_of` (the
@@ -135,12 +139,11 @@ def setup(model: str | Path | None = None, variant: str = DEFAULT_VARIANT, lam: 
     """
     if reference not in REFERENCES:
         raise ConfigError(f"reference must be one of {REFERENCES}, got {reference!r}")
-    key = None if model is None else str(model)
-    robot = robot_of(key)
+    robot = model if isinstance(model, Robot) else robot_of(None if model is None else str(model))
     if plan_file is not None:
         return saved_setup(robot, plan_file, reference, duration)
-    jp = path_of(key, None if path is None else str(path))
-    kw: dict[str, object] = {"n": n, "viscous": viscous, "speed_limits": robot.defaults.speed_limits,
+    jp = path_of(robot, None if path is None else str(path))
+    kw: dict[str, object] = {"N": N, "viscous": viscous, "speed_limits": robot.defaults.speed_limits,
                              **planner_options}
     if reference == "flexible":  # keep the flexible feedforward within the motor limits
         kw["tau_max"] = tuple((1.0 - FLEX_MARGIN) * robot.tau_max)

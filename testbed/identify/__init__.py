@@ -33,7 +33,7 @@ from testbed import BLAS_THREADS
 from testbed.errors import TestbedWarning
 from testbed.identify.gains import gain_table
 from testbed.identify.home import FAMILY, TARGETS, Start, estimate_home, speed_profile, targets_of
-from testbed.identify.model_io import check_estimates, check_writable, update_readme, write_model_xml
+from testbed.identify.model_io import check_estimates, write_model_xml
 from testbed.identify.params import YAW_NUMERIC, ModelParams, consistency, link_inertia_of
 from testbed.identify.posterior import posterior_json, posterior_path
 from testbed.identify.prior import DEFAULT_PRIOR, Prior, load_prior
@@ -48,6 +48,7 @@ from testbed.identify.stage2 import (
     prior_scales,
     target,
 )
+from testbed.identify.writer import check_writable, update_readme, write_identified
 from testbed.model.published import comparison_of
 from testbed.model.robot import DEFAULT_MODEL, Robot
 from testbed.procs import pool, warm
@@ -63,7 +64,7 @@ def _plan(robot: Robot) -> Any:
     from testbed.defaults import DEFAULT_DURATION, DEFAULT_LAM, DEFAULT_N, DEFAULT_VARIANT, duration_of
     from testbed.defaults.setup import default_path
 
-    plan = planners.make(DEFAULT_VARIANT, lam=DEFAULT_LAM, n=DEFAULT_N,
+    plan = planners.make(DEFAULT_VARIANT, lam=DEFAULT_LAM, N=DEFAULT_N,
                          speed_limits=robot.defaults.speed_limits).plan(default_path(robot), robot)
     t_f = duration_of(DEFAULT_DURATION, DEFAULT_VARIANT, DEFAULT_LAM, None)
     return plan.time_scaled(t_f, robot) if t_f is not None and t_f > plan.t_f else plan
@@ -297,4 +298,5 @@ def parameter_table(prior: Prior, mp: ModelParams, values: np.ndarray, s1: Stage
 
 
 __all__ = ["DEFAULT_PRIOR", "DELTA_NAMES", "FAMILY", "ROLES", "Start", "check_estimates", "check_writable",
-           "delta_numerics", "identify", "load_prior", "posterior_path", "rounding_warning", "update_readme"]
+           "delta_numerics", "identify", "load_prior", "posterior_path", "rounding_warning", "update_readme",
+           "write_identified"]

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 import controllers
-from testbed.identify.home import ETAS, HORIZON, TARGETS, TS, Start, Targets, rel_fro, start_motion
+from testbed.identify.home import ETAS, HORIZON, TARGETS, Start, Targets, rel_fro, start_motion
 from testbed.model.robot import Robot
 from testbed.reference import reference_from_trajectory
 
@@ -18,7 +18,8 @@ REPORT_HORIZON = HORIZON + 100  # ticks of the references the syntheses run on (
 def start_reference(robot: Robot, plan: Any, start: Start, ticks: int = REPORT_HORIZON) -> Any:
     """The first ``ticks`` ticks of a start of ``plan`` as a Reference (then a short hold)."""
     motion, _ = start_motion(plan, start)
-    return reference_from_trajectory(robot, motion, ticks * TS, TS, hold=10 * TS)
+    Ts = robot.defaults.servo_period
+    return reference_from_trajectory(robot, motion, ticks * Ts, Ts, hold=10 * Ts)
 
 
 def real_gains(robot: Robot, plan: Any, start: Start) -> dict[str, np.ndarray]:

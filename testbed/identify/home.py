@@ -31,7 +31,6 @@ from controllers.pwa import PWAConfig
 from testbed.model.robot import Robot
 from testbed.util import dsatur
 
-TS = 1e-3  # servo period of the printed syntheses, s
 HORIZON = 300  # ticks of K(0)'s backward recursion (converged to 1e-3 of 600 ticks, test)
 ETAS = (25.0, 5.0)
 PWA_ETA = PWAConfig().eta  # the PWA synthesis's satur parameter (its config's default)
@@ -55,6 +54,8 @@ class Targets:
     R_atv, R_pwa : ndarray, shape (n,)
         The ATV and PWA syntheses' torque weights, 1/Nm^2 (the robot's defaults: what the printed gains were
         synthesized with).
+    Ts : float
+        The syntheses' servo period, s (the robot's ``servo_period``: the thesis's 1 kHz on the M-16iB).
     weights : dict of str to float
         Per target, one over its path uncertainty (:func:`target_weights`; empty before it).
     """
@@ -62,6 +63,7 @@ class Targets:
     printed: dict[str, np.ndarray]
     R_atv: np.ndarray
     R_pwa: np.ndarray
+    Ts: float
     weights: dict[str, float] = field(default_factory=dict)
 
     def weighted(self, weights: dict[str, float]) -> Targets:
@@ -86,7 +88,7 @@ def targets_of(robot: Robot) -> Targets:
                          f"the file has ATV at {tuple(pg.atv_k0)} and PWA at {pg.pwa_eta}")
     printed = {f"atv_k{i + 1}_eta{eta:g}": pg.atv_k0[eta][i] for eta in ETAS for i in (0, 1)}
     printed["pwa_kpos_1"], printed["pwa_kvel_1"] = pg.pwa_k1
-    return Targets(printed, robot.defaults.R_atv, robot.defaults.R_pwa)
+    return Targets(printed, robot.defaults.R_atv, robot.defaults.R_pwa, float(robot.defaults.servo_period))
 
 
 @dataclass(frozen=True)
@@ -119,9 +121,10 @@ def start_motion(plan: object, start: Start):  # noqa: ANN201 - a motion callabl
 
 
 def speed_profile(plan: object, robot: Robot, start: Start, horizon: int = HORIZON) -> np.ndarray:
-    """Motor speeds ``dtheta_d`` of the first ``horizon + 1`` ticks of a start, (horizon + 1, n), rad/s."""
+    """Motor speeds ``dtheta_d`` of the first ``horizon + 1`` ticks (the robot's servo period) of a start,
+    (horizon + 1, n), rad/s."""
     motion, _ = start_motion(plan, start)
-    return motion(TS * np.arange(horizon + 1))[1] * robot.G
+    return motion(robot.defaults.servo_period * np.arange(horizon + 1))[1] * robot.G
 
 
 @dataclass(frozen=True)
@@ -225,16 +228,17 @@ def _state_matrices(h: list[Home], damping: np.ndarray) -> tuple[np.ndarray, np.
     return A, B
 
 
-def atv_k0(homes: list[Home], dtheta: np.ndarray, eta: float, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``K1(0), K2(0)`` of the thesis's ATV synthesis (forward Euler, Ch. 4 weights) on effective home
-    models, one per home (a batch), along the speeds ``dtheta`` (H + 1, n), torque weights ``R`` (n,);
-    each (b, n, n)."""
+def atv_k0(homes: list[Home], dtheta: np.ndarray, eta: float, R: np.ndarray, Ts: float
+           ) -> tuple[np.ndarray, np.ndarray]:
+    """``K1(0), K2(0)`` of the thesis's ATV synthesis (forward Euler at period ``Ts`` s, Ch. 4 weights) on
+    effective home models, one per home (a batch), along the speeds ``dtheta`` (H + 1, n), torque weights ``R``
+    (n,); each (b, n, n)."""
     n = len(homes[0].G)
     H = len(dtheta) - 1
     damping = np.array([h.damping(dtheta[:H], eta) for h in homes])
     A, B = _state_matrices(homes, damping)
-    Ad = np.eye(2 * n) + TS * A
-    Bd = np.broadcast_to(TS * B[:, None], (len(homes), H, 2 * n, n))
+    Ad = np.eye(2 * n) + Ts * A
+    Bd = np.broadcast_to(Ts * B[:, None], (len(homes), H, 2 * n, n))
     cfg = ATVConfig()  # the ATV synthesis's own weights (thesis Sec. 4.3)
     q1, q2 = weight("Q_pos", cfg.Q_pos, n), weight("Q_vel", cfg.Q_vel, n)
     Q = np.diag(np.r_[q1, q2])
@@ -266,7 +270,7 @@ def predict(homes: list[Home], dtheta: np.ndarray, tg: Targets) -> dict[str, np.
     """Every target's prediction for a batch of homes with ``tg``'s torque weights, ``{name: (b, n, n)}``."""
     out: dict[str, np.ndarray] = {}
     for eta in ETAS:
-        K1, K2 = atv_k0(homes, dtheta, eta, tg.R_atv)
+        K1, K2 = atv_k0(homes, dtheta, eta, tg.R_atv, tg.Ts)
         out[f"atv_k1_eta{eta:g}"], out[f"atv_k2_eta{eta:g}"] = K1, K2
     return out | pwa_predict(homes, tg)
 

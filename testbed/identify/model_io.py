@@ -1,4 +1,6 @@
-"""Writing the identified values into the model file, and the provenance table of ``models/m16ib/README.md``."""
+"""The identified model's text (:func:`write_model_xml`: the model file with the estimates in its elements, as the
+stage-2 runs, the ensemble's members and the report load it) and the check that a model file states them.
+The results are written by :mod:`testbed.identify.writer`."""
 
 from __future__ import annotations
 
@@ -8,7 +10,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from testbed.errors import ModelError, TestbedError
+from testbed.errors import ModelError
 from testbed.identify.params import BASE_NUMERIC, ModelParams
 
 
@@ -49,12 +51,18 @@ def check_estimates(path: Path, n: int) -> None:
 
 def write_model_xml(path: Path, mp: ModelParams, values: np.ndarray, numerics: dict[str, np.ndarray | float],
                     zeta: float | None = None) -> str:
-    """The MJCF text of ``path`` with ``values`` written into its elements and ``numerics`` into its
+    """The MJCF text of ``path`` (with its identified values, :mod:`testbed.model.overlay`: the numerics a caller
+    does not give are the overlay's) with ``values`` written into its elements and ``numerics`` into its
     ``<custom>`` block (comments kept)."""
-    try:
-        root = ET.parse(path, parser=ET.XMLParser(target=ET.TreeBuilder(insert_comments=True))).getroot()
-    except (ET.ParseError, OSError) as exc:
-        raise ModelError(f"cannot parse {path}: {exc}") from None
+    from testbed.model.overlay import model_root
+
+    def parse(p: Path) -> ET.Element:
+        try:
+            return ET.parse(p, parser=ET.XMLParser(target=ET.TreeBuilder(insert_comments=True))).getroot()
+        except (ET.ParseError, OSError) as exc:
+            raise ModelError(f"cannot parse {p}: {exc}") from None
+
+    root, _ = model_root(path, parse, for_text=False)
     m = mp.apply(values, zeta)
     r = mp.robot
     bodies = {b.get("name"): b for b in root.iter("body")}
@@ -106,26 +114,3 @@ def write_model_xml(path: Path, mp: ModelParams, values: np.ndarray, numerics: d
     except Exception as exc:  # pragma: no cover - mujoco's message is multi-line
         raise ModelError(f"identified model does not compile: {str(exc).splitlines()[0]}") from None
     return text
-
-
-def check_writable(path: Path) -> None:
-    """Raise before any work if ``path`` is not an existing regular file that can be replaced."""
-    from testbed.artifacts import check_writable as check
-
-    if not Path(path).is_file() or Path(path).is_symlink():
-        raise TestbedError(f"cannot write {path}: not a regular file")
-    check(path, "model file")
-
-
-PROVENANCE_BEGIN = "<!-- BEGIN identified -->"
-PROVENANCE_END = "<!-- END identified -->"
-
-
-def update_readme(readme: Path, table: str) -> str:
-    """``readme``'s text with the provenance block replaced (or appended)."""
-    text = readme.read_text() if readme.exists() else ""
-    if PROVENANCE_BEGIN in text and PROVENANCE_END in text:
-        head, rest = text.split(PROVENANCE_BEGIN, 1)
-        tail = rest.split(PROVENANCE_END, 1)[1]
-        return head + table + tail
-    return text.rstrip() + "\n\n## Identified parameters\n\n" + table + "\n"

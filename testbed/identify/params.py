@@ -31,9 +31,11 @@ BASE_NUMERIC = "payload_base"
 def link_box(m: mujoco.MjModel, body: int) -> tuple[np.ndarray, np.ndarray]:
     """Axis-aligned bounding box (body axes) of a body's geoms, m."""
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-    for g in range(m.ngeom):
-        if m.geom_bodyid[g] != body:
-            continue
+    geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] == body]
+    if not geoms:
+        raise ModelError(f"body {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, body)!r} has no geometry "
+                         "to bound its centre of mass")
+    for g in geoms:
         R = np.zeros(9)
         mujoco.mju_quat2Mat(R, m.geom_quat[g])
         R = R.reshape(3, 3)
@@ -48,9 +50,6 @@ def link_box(m: mujoco.MjModel, body: int) -> tuple[np.ndarray, np.ndarray]:
             half = np.full(3, size[0])
         lo = np.minimum(lo, m.geom_pos[g] - half)
         hi = np.maximum(hi, m.geom_pos[g] + half)
-    if not np.all(np.isfinite(lo)):
-        raise ModelError(f"body {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, body)!r} has no geometry "
-                         "to bound its centre of mass")
     return lo, hi
 
 

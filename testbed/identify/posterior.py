@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from testbed.config import require_array
 from testbed.errors import ConfigError
 
 SUFFIX = ".posterior.json"
@@ -52,9 +53,9 @@ def load(model: Path) -> dict[str, Any]:
     try:
         d = json.loads(p.read_text())
         s1 = d["stage1"]
-        z, cov = np.asarray(s1["z"], float), np.asarray(s1["cov"], float)
-        if cov.shape != (len(z), len(z)) or not np.all(np.isfinite(cov)) or not np.all(np.isfinite(z)):
-            raise ValueError("stage1.cov must be a finite square matrix of the size of stage1.z")
+        z = require_array(s1["z"], "stage1.z", shape=(None,), error=ValueError)
+        require_array(s1["cov"], "stage1.cov (square, the size of stage1.z)", shape=(len(z), len(z)),
+                      error=ValueError)
         if len(d["values"]) != len(d["parameters"]):
             raise ValueError("values and parameters differ in length")
     except FileNotFoundError:

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from testbed.config import NON_NEGATIVE, POSITIVE, Bound, require, require_array
 from testbed.errors import ConfigError
 
 DEFAULT_PRIOR = Path(__file__).resolve().parents[2] / "models" / "m16ib" / "prior.json"
@@ -84,9 +85,7 @@ LINEAR = ("com_x", "com_y", "com_z", "yaw")  # parameters fitted in linear scale
 
 
 def _number(v: object, what: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
-        raise ConfigError(f"{what} must be a finite number, got {v!r}")
-    return float(v)
+    return require(v, what)
 
 
 def load_prior(path: str | Path | None = None) -> Prior:
@@ -124,8 +123,8 @@ def load_prior(path: str | Path | None = None) -> Prior:
             raise ConfigError(f"prior file {p}: parameter {name}'s bounds [{lo:g}, {hi:g}] exclude its prior "
                               f"value {v:g}")
         log = not name.endswith(LINEAR)
-        if log and lo <= 0:
-            raise ConfigError(f"prior file {p}: parameter {name} is positive, its lower bound {lo:g} must be > 0")
+        if log:  # a positive quantity, fitted in log scale
+            require(lo, f"prior file {p}: parameter {name}'s lower bound (a positive quantity)", POSITIVE)
         params.append(PriorParam(name, v, lo, hi, str(e.get("unit", "")), src.strip(), log))
     ranges = {}
     for key in ("damping_ratio", "arm_mass"):
@@ -137,14 +136,15 @@ def load_prior(path: str | Path | None = None) -> Prior:
             raise ConfigError(f"prior file {p}: {key} has no source")
         lo, hi = _number(e.get("lo"), f"prior {key}.lo"), _number(e.get("hi"), f"prior {key}.hi")
         v = _number(e.get("value", 0.5 * (lo + hi)), f"prior {key}.value")
-        if not lo <= v <= hi or lo < 0:
-            raise ConfigError(f"prior file {p}: {key}'s range [{lo:g}, {hi:g}] must be non-negative and hold {v:g}")
+        require(lo, f"prior file {p}: {key}.lo", NON_NEGATIVE)
+        if not lo <= v <= hi:
+            raise ConfigError(f"prior file {p}: {key}'s range [{lo:g}, {hi:g}] must hold {v:g}")
         ranges[key] = Range(v, lo, hi, src.strip())
     share = data.get("friction_link_share")
     if not isinstance(share, dict) or not str(share.get("source", "")).strip():
         raise ConfigError(f"prior file {p}: friction_link_share needs 'viscous', 'coulomb' and a source")
-    sv, sc = (np.asarray(share.get(k), dtype=float) for k in ("viscous", "coulomb"))
-    if sv.ndim != 1 or sv.shape != sc.shape or np.any(~np.isfinite(sv)) or np.any((sv < 0) | (sv > 1)) or np.any(
-            (sc < 0) | (sc > 1)):
-        raise ConfigError(f"prior file {p}: friction_link_share values must be fractions in [0, 1] per joint")
+    sv, sc = (require_array(share.get(k), f"prior file {p}: friction_link_share.{k} (per joint)", Bound(0.0, 1.0),
+                            (None,)) for k in ("viscous", "coulomb"))
+    if sv.shape != sc.shape:
+        raise ConfigError(f"prior file {p}: friction_link_share's viscous and coulomb differ in length")
     return Prior(p, tuple(params), ranges["damping_ratio"], ranges["arm_mass"], sv, sc)

@@ -7,7 +7,9 @@ from typing import Any
 
 import numpy as np
 
-from testbed.identify.model_io import PROVENANCE_BEGIN, PROVENANCE_END
+PROVENANCE_BEGIN = "<!-- BEGIN identified -->"  # the provenance table's block in a model folder's README
+PROVENANCE_END = "<!-- END identified -->"
+
 
 
 def _g(v: float) -> str:

@@ -35,7 +35,7 @@ def u_peak_ratio(run: Run) -> np.ndarray:
 
 
 def reference_accelerometer(robot: Robot, run: Run) -> np.ndarray:
-    """What the IMU would read on the reference motion (rigid model), (K, 3), m/s^2.
+    """What the IMU would read on the reference motion (rigid model), (n_ticks, 3), m/s^2.
 
     Zeros for a robot without an ``imu`` frame.
     """

@@ -8,12 +8,12 @@ spring stiffness) is checked again after compilation, by :func:`check_drive`.
 
 from __future__ import annotations
 
-import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 
+from testbed.config import FINITE, NEGATIVE, NON_NEGATIVE, POSITIVE, Bound
 from testbed.errors import ModelError
 from testbed.model.model_error import FACTOR_RANGE
 
@@ -55,10 +55,11 @@ def parse(path: Path) -> ET.Element:
         raise ModelError(f"cannot read model {path}: {exc.strerror or exc}") from None
 
 
-def check_values(path: Path) -> None:
+def check_values(path: Path, root: ET.Element | None = None) -> None:
     """Raise :class:`ModelError` naming the element, the attribute and the value for the first
-    non-finite number or physically impossible value in the model file ``path``."""
-    root = parse(path)
+    non-finite number or physically impossible value in the model file ``path`` (its element tree ``root``
+    where given: the file with its identified values, :mod:`testbed.model.overlay`)."""
+    root = parse(path) if root is None else root
     _PARENT.clear()
     _PARENT.update({c: p for p in root.iter() for c in p})
     for el in root.iter():
@@ -68,7 +69,7 @@ def check_values(path: Path) -> None:
             vals = _numbers(el, attr)
             if vals is None:
                 continue
-            if not all(math.isfinite(v) for v in vals):
+            if not all(FINITE.holds(v) for v in vals):
                 raise ModelError(f"model {path}: {_where(el, attr)}={text!r} is not finite")
         _check_element(path, el)
     _check_numerics(path, {e.get("name", ""): _numbers(e, "data") or [] for e in root.iter("numeric")})
@@ -115,11 +116,11 @@ def _check_element(path: Path, el: ET.Element) -> None:
     tag = el.tag
     if tag == "inertial":
         mass = _numbers(el, "mass")
-        if mass is not None and mass and not 0.0 < mass[0] <= MASS_MAX:
+        if mass is not None and mass and not Bound(0.0, MASS_MAX, lo_open=True).holds(mass[0]):
             raise bad("mass", f"must be a positive mass up to {MASS_MAX:g} kg")
         d = _numbers(el, "diaginertia")
         if d:
-            if len(d) != 3 or min(d) <= 0:
+            if len(d) != 3 or not all(POSITIVE.holds(x) for x in d):
                 raise bad("diaginertia", "must be three positive principal moments (kg m^2)")
             if max(d) > sum(d) - max(d) + 1e-12 * sum(d):
                 raise bad("diaginertia", "violates the triangle inequality (no rigid body has these moments)")
@@ -129,12 +130,12 @@ def _check_element(path: Path, el: ET.Element) -> None:
                 raise bad("fullinertia", "must hold six numbers (Ixx Iyy Izz Ixy Ixz Iyz)")
             I = np.array([[f[0], f[3], f[4]], [f[3], f[1], f[5]], [f[4], f[5], f[2]]])
             w = np.linalg.eigvalsh(I)
-            if w.min() <= 0 or w.max() > w.sum() - w.max() + 1e-12 * w.sum():
+            if not POSITIVE.holds(w.min()) or w.max() > w.sum() - w.max() + 1e-12 * w.sum():
                 raise bad("fullinertia", "is not a physical inertia (positive definite, triangle inequality)")
     elif tag == "joint":
         for attr in ("armature", "damping", "frictionloss", "stiffness"):
             v = _numbers(el, attr)
-            if v and min(v) < 0:
+            if v and not all(NON_NEGATIVE.holds(x) for x in v):
                 raise bad(attr, "must be non-negative")
         r = _numbers(el, "range")
         if r and (len(r) != 2 or not r[0] < r[1]):
@@ -142,28 +143,28 @@ def _check_element(path: Path, el: ET.Element) -> None:
     elif tag == "fixed":  # the joint springs are fixed tendons
         for attr in ("stiffness", "damping"):
             v = _numbers(el, attr)
-            if v and min(v) < 0:
+            if v and not all(NON_NEGATIVE.holds(x) for x in v):
                 raise bad(attr, "must be non-negative")
         if (el.get("name") or "").startswith("spring"):
             v = _numbers(el, "stiffness")
-            if not v or v[0] <= 0:
+            if not v or not POSITIVE.holds(v[0]):
                 raise ModelError(f"model {path}: {_where(el, 'stiffness')}={el.get('stiffness')!r} must be a "
                                  "positive joint stiffness (Nm/rad); the rigid limit is the plant option rigid=true")
     elif tag in ("motor", "general"):
         g = _numbers(el, "gear")
-        if g and g[0] <= 0:
+        if g and not POSITIVE.holds(g[0]):
             raise bad("gear", "must be positive")
         for attr in ("ctrlrange", "forcerange"):
             v = _numbers(el, attr)
-            if v and (len(v) != 2 or not v[0] < 0 < v[1]):
+            if v and (len(v) != 2 or not (NEGATIVE.holds(v[0]) and POSITIVE.holds(v[1]))):
                 raise bad(attr, "must be two numbers, lower < 0 < upper (a torque limit)")
     elif tag == "option":
         ts = _numbers(el, "timestep")
-        if ts and ts[0] <= 0:
+        if ts and not POSITIVE.holds(ts[0]):
             raise bad("timestep", "must be positive")
     elif tag == "numeric" and el.get("name") == "max_speed":
         v = _numbers(el, "data")
-        if not v or min(v) <= 0:
+        if not v or not all(POSITIVE.holds(x) for x in v):
             raise bad("data", "must be positive rated speeds (rad/s)")
 
 
@@ -175,9 +176,9 @@ def check_drive(path: Path | str, G: np.ndarray, u_max: np.ndarray, max_speed: n
         v = np.asarray(v, dtype=float)
         if v.shape != (n,):
             raise ModelError(f"model {path}: {name} has {v.size} values for {n} joints")
-        bad = [i + 1 for i in range(n) if not (np.isfinite(v[i]) and v[i] > 0)]
+        bad = [i + 1 for i in range(n) if not POSITIVE.holds(v[i])]
         if bad:
             raise ModelError(f"model {path}: {name} of joint {bad[0]} is {v[bad[0] - 1]:g}{unit}; it must be positive")
-    bad = [i + 1 for i in range(n) if not (np.isfinite(K[i]) and K[i] >= 0)]
+    bad = [i + 1 for i in range(n) if not NON_NEGATIVE.holds(K[i])]
     if bad:
         raise ModelError(f"model {path}: joint {bad[0]} stiffness is {K[bad[0] - 1]:g} Nm/rad; it must be >= 0")

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from testbed.config import NEGATIVE
 from testbed.errors import ModelError
 from testbed.model.mjutil import names_of
 
@@ -73,7 +74,7 @@ def drive_data(m: mujoco.MjModel) -> DriveData:
         for w in range(adr, adr + num):
             coef[mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, m.wrap_objid[w])] = m.wrap_prm[w]
         cq, ct = coef.get(f"q{i + 1}"), coef.get(f"theta{i + 1}")
-        if cq is None or ct is None or cq != 1.0 or ct >= 0.0:
+        if cq is None or ct is None or cq != 1.0 or not NEGATIVE.holds(ct):
             raise ModelError(
                 f"tendon 'spring{i + 1}' must couple q{i + 1} (coef 1) and theta{i + 1} (coef -1/G < 0)"
             )

@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from testbed.config import Bound
 from testbed.errors import ConfigError
 
 DELTA_FIELDS = ("payload_rel", "links_rel", "friction_rel")  # the model error's factors (PlantConfig, model file)
 FACTOR_RANGE = (-0.5, 1.5)  # a factor of Delta keeps its parameter within 0.5x..2.5x of the synthesis model's
+FACTOR = Bound(*FACTOR_RANGE, lo_open=True, hi_open=True)
 
 
 def check_factor(name: str, v: object, scalar: bool = False, where: str = "") -> float | tuple[float, ...]:
@@ -18,8 +20,7 @@ def check_factor(name: str, v: object, scalar: bool = False, where: str = "") ->
     lo, hi = FACTOR_RANGE
     vals = [v] if scalar or np.ndim(v) == 0 else list(np.asarray(v, dtype=object).ravel())
     for x in vals:
-        if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)) or not (
-                np.isfinite(x) and lo < x < hi):
+        if not FACTOR.admits(x):
             raise ConfigError(f"{pre}{name} must be {'a number' if scalar else 'a number or one per joint'} in "
                               f"({lo:g}, {hi:g}) (a relative error: {100 * lo:+.0f} % .. {100 * hi:+.0f} %), got {v!r}")
     return float(vals[0]) if scalar or np.ndim(v) == 0 else tuple(float(x) for x in vals)

@@ -25,11 +25,12 @@ from __future__ import annotations
 import copy
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, replace
+from typing import Annotated
 
 import mujoco
 import numpy as np
 
-from testbed.config import check_fields
+from testbed.config import COUNT, NON_NEGATIVE, POSITIVE, Bound, check_fields, require
 from testbed.errors import ConfigError, ModelError, TestbedError
 from testbed.model.model_error import DELTA_FIELDS, FACTOR_RANGE, check_factor  # noqa: F401 (re-exported)
 from testbed.model.robot import Robot
@@ -81,37 +82,24 @@ class PlantConfig:
 
     rigid: bool = False
     perturb: bool = True
-    seed: int = 0
+    seed: Annotated[int, COUNT] = 0
     payload_rel: float | None = None
     links_rel: float | tuple[float, ...] | None = None
     friction_rel: float | tuple[float, ...] | None = None
     draw_stiffness: bool = True
-    encoder_bits: int | None = 20
+    encoder_bits: Annotated[int, Bound(8.0, 40.0, integer=True)] | None = 20
     velocity: str = "difference"
-    delay: int = 0
+    delay: Annotated[int, Bound(0.0, 1.0, integer=True)] = 0
     coulomb: str = "frictionloss"
-    joint_stiffness: tuple[float, ...] | None = None
-    joint_damping: tuple[float, ...] | None = None
+    joint_stiffness: Annotated[tuple[float, ...], NON_NEGATIVE] | None = None
+    joint_damping: Annotated[tuple[float, ...], NON_NEGATIVE] | None = None
 
     def __post_init__(self) -> None:
-        check_fields(self)  # the types of every field (testbed.config); the ranges below
-        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
-            raise ConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
-        for name in ("joint_stiffness", "joint_damping"):
-            v = getattr(self, name)
-            if v is not None:
-                a = np.asarray(v, dtype=float)
-                if a.ndim != 1 or not np.all(np.isfinite(a)) or np.any(a < 0):
-                    raise ConfigError(f"{name} must be finite non-negative values per joint, got {v!r}")
-                object.__setattr__(self, name, tuple(float(x) for x in a))
+        check_fields(self)  # the types and declared bounds of every field (testbed.config)
         if self.coulomb not in ("frictionloss", "sign"):
             raise ConfigError(f"coulomb must be 'frictionloss' or 'sign', got {self.coulomb!r}")
         if self.velocity not in ("difference", "exact"):
             raise ConfigError(f"velocity must be 'difference' or 'exact', got {self.velocity!r}")
-        if self.delay not in (0, 1):
-            raise ConfigError(f"delay must be 0 or 1 tick, got {self.delay!r}")
-        if self.encoder_bits is not None and not 8 <= int(self.encoder_bits) <= 40:
-            raise ConfigError(f"encoder_bits must lie in 8..40, got {self.encoder_bits!r}")
         for name in DELTA_FIELDS:
             v = getattr(self, name)
             if v is not None:
@@ -180,11 +168,12 @@ EXACT = PlantConfig(rigid=True, perturb=False, encoder_bits=None, velocity="exac
 
 
 def rigid_variant_xml(robot: Robot) -> str:
-    """MJCF text of the rigid variant derived from the flexible model file."""
-    try:
-        root = ET.parse(robot.path).getroot()
-    except ET.ParseError as exc:  # pragma: no cover - load() already compiled it
-        raise ModelError(f"cannot parse {robot.path}: {exc}") from None
+    """MJCF text of the rigid variant derived from the flexible model file (with its identified values,
+    :mod:`testbed.model.overlay`)."""
+    from testbed.model.checks import parse
+    from testbed.model.overlay import model_root
+
+    root, _ = model_root(robot.path, parse)  # load() already compiled it: no parse error here
     dr = robot.drive
     parents = {c: p for p in root.iter() for c in p}
     for body in list(root.iter("body")):
@@ -313,13 +302,13 @@ class Plant:
     def set_period(self, Ts: float) -> None:
         """Fix the servo period; it must be an integer multiple of the physics step."""
         h = float(self.model.opt.timestep)
-        n = Ts / h
-        if not (np.isfinite(Ts) and Ts > 0) or abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
+        substeps = require(Ts, "servo period (s)", POSITIVE) / h
+        if abs(substeps - round(substeps)) > 1e-9 * max(1.0, substeps) or round(substeps) < 1:
             raise ConfigError(
                 f"servo period {Ts!r} s is not an integer multiple of the physics step {h!r} s"
             )
         self.Ts = float(Ts)
-        self.substeps = int(round(n))
+        self.substeps = int(round(substeps))
         self._exact_speed = self.config.velocity == "exact"
         from testbed.model.encoder import encoder  # numba: imported by the runs only, not by every command
 
@@ -408,13 +397,14 @@ class Plant:
             mujoco.mj_step(m, d)
 
     def motor_state(self, qpos: np.ndarray, qvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Motor angles and speeds (K, n) of recorded positions (K, nq) and speeds (K, nv)."""
+        """Motor angles and speeds (n_ticks, n) of recorded positions (n_ticks, nq) and speeds (n_ticks, nv)."""
         if self.config.rigid:
             return self.G * qpos[:, self.q_adr], self.G * qvel[:, self.q_dof]
         return qpos[:, self.theta_adr].copy(), qvel[:, self.theta_dof].copy()
 
     def body_poses(self, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """World positions (K, nb, 3) and quaternions (K, nb, 4) of the recorded bodies at recorded positions."""
+        """World positions (n_ticks, nb, 3) and quaternions (n_ticks, nb, 4) of the recorded bodies at recorded
+        positions."""
         d = mujoco.MjData(self.model)
         pos = np.empty((len(qpos), len(self.bodies), 3))
         quat = np.empty((len(qpos), len(self.bodies), 4))

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from testbed.config import FINITE, POSITIVE, require, require_array
 from testbed.errors import ModelError
 
 # The two readings of a table's joint entries (scenarios.table_units): radians at the joints (motor angle / G)
@@ -50,9 +51,9 @@ class PublishedTable:
         if self.tcp_unit != "m":
             raise ValueError(f"{self.source}: tcp_unit must be 'm', got {self.tcp_unit!r}")
         for name, row in self.rows.items():
-            if len(row) < 4 or not all(np.isfinite(row)) or min(row) <= 0:
-                raise ValueError(f"{self.source}: row {name!r} must hold positive finite joint entries and x, y, z, "
-                                 f"got {row!r}")
+            if len(row) < 4:
+                raise ValueError(f"{self.source}: row {name!r} must hold joint entries and x, y, z, got {row!r}")
+            require_array(row, f"{self.source}: row {name!r}", POSITIVE, error=ValueError)
 
     def __getitem__(self, name: str) -> list[float]:
         """Row ``name`` as printed (joint entries in :attr:`joint_unit`, then x, y, z in m)."""
@@ -152,9 +153,7 @@ def _field(file: Path, data: dict[str, Any], key: str, kind: type | tuple[type, 
 
 
 def _time(file: Path, key: str, v: Any) -> float:
-    if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v) or v <= 0:
-        raise ModelError(f"{file}: {key} must be a positive finite time in s, got {v!r}")
-    return float(v)
+    return require(v, f"{file}: {key} (a time in s)", POSITIVE, error=ModelError)
 
 
 def load_comparison(file: Path, n: int) -> Comparison:
@@ -208,15 +207,8 @@ def _times(file: Path, data: dict[str, Any], key: str) -> dict[str, dict[float, 
 
 
 def _matrix(file: Path, key: str, v: Any, n: int) -> np.ndarray:
-    try:
-        m = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        m = None
-    if m is None or m.shape != (n, n) or not np.all(np.isfinite(m)):
-        shape = "not a matrix" if m is None else m.shape
-        raise ModelError(f"{file}: {key} must be a finite {n} x {n} matrix (the robot has {n} joints), got shape "
-                         f"{shape}")
-    return m
+    return require_array(v, f"{file}: {key} (a {n} x {n} matrix: the robot has {n} joints)", FINITE, (n, n),
+                         error=ModelError)
 
 
 def load_printed_gains(file: Path, n: int) -> PrintedGains:
@@ -230,11 +222,9 @@ def load_printed_gains(file: Path, n: int) -> PrintedGains:
         atv[float(e["eta"])] = (_matrix(file, f"atv_k0[{i}].K1", e.get("K1"), n),
                                 _matrix(file, f"atv_k0[{i}].K2", e.get("K2"), n))
     pwa = _field(file, data, "pwa_k1", dict)
-    eta = pwa.get("eta")
-    if not isinstance(eta, int | float) or isinstance(eta, bool) or eta <= 0:
-        raise ModelError(f"{file}: pwa_k1.eta must be a positive number, got {eta!r}")
+    eta = require(pwa.get("eta"), f"{file}: pwa_k1.eta", POSITIVE, error=ModelError)
     return PrintedGains(atv, (_matrix(file, "pwa_k1.K_pos", pwa.get("K_pos"), n),
-                              _matrix(file, "pwa_k1.K_vel", pwa.get("K_vel"), n)), float(eta), str(file))
+                              _matrix(file, "pwa_k1.K_vel", pwa.get("K_vel"), n)), eta, str(file))
 
 
 def comparison_of(robot: Any) -> Comparison:

@@ -14,6 +14,7 @@ with :math:`D_v = D_{link} + G^2 D_m` and :math:`F_C = F_{link} + G F_m`.
 
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import mujoco
@@ -21,9 +22,10 @@ import numpy as np
 import pinocchio as pin
 
 from testbed.errors import ModelError
-from testbed.model.checks import check_drive, check_values
+from testbed.model.checks import check_drive, check_values, parse
 from testbed.model.drive import DriveData, drive_data, joint_count
 from testbed.model.mjutil import full_inertia, names_of
+from testbed.model.overlay import model_root
 from testbed.model.robot_defaults import RobotDefaults, load_defaults
 from testbed.model.urdf import urdf_from_mjcf
 from testbed.util import dsatur, satur
@@ -51,14 +53,18 @@ def _required(n: int) -> dict[str, list[str]]:
 
 
 def compile_model(path: str | Path) -> mujoco.MjModel:
-    """Compile an MJCF file, turning every failure into a one-line :class:`ModelError`."""
+    """Compile an MJCF file with its identified values (:mod:`testbed.model.overlay`, where the file has an
+    overlay beside it), turning every failure into a one-line :class:`ModelError`."""
     p = Path(path)
     if not p.is_file():
         raise ModelError(f"model file not found: {p}")
-    check_values(p)
+    root, overlaid = model_root(p, parse)
+    check_values(p, root)
     log = Path("MUJOCO_LOG.TXT")
     had_log = log.exists()
     try:
+        if overlaid:
+            return mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
         return mujoco.MjModel.from_xml_path(str(p))
     except Exception as exc:  # mujoco raises ValueError with a multi-line message
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__

@@ -30,13 +30,13 @@ inertia of the rigid twin at home, ``Ts`` the servo period):
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from testbed.config import POSITIVE, Bound, require, require_array
 from testbed.errors import ModelError
 from testbed.model.published import Comparison, load_comparison, read_object
 
@@ -133,14 +133,10 @@ def qdd_rule(robot: Robot) -> np.ndarray:
 
 
 def _vector(file: Path, key: str, value: Any, n: int) -> np.ndarray:
-    try:
-        v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        v = None
-    if v is None or v.shape != (n,) or not np.all(np.isfinite(v)) or np.any(v <= 0):
-        raise ModelError(f"{file}: {key} must be {n} finite positive numbers (the model has {n} joints), "
-                         f"got {value!r}")
-    return v
+    if value is None:
+        raise ModelError(f"{file}: {key} must be {n} numbers (the model has {n} joints), got None")
+    return require_array(value, f"{file}: {key} ({n} values: the model has {n} joints)", POSITIVE, (n,),
+                         error=ModelError)
 
 
 def read_defaults(file: Path) -> dict[str, Any]:
@@ -176,8 +172,8 @@ def load_defaults(robot: Robot) -> RobotDefaults:
     Ts = given("servo_period")
     if Ts is None:
         Ts = TS_RULE
-    elif not (isinstance(Ts, int | float) and math.isfinite(Ts) and 0 < Ts <= 0.1):
-        raise ModelError(f"{where}: servo_period must be a period in (0, 0.1] s, got {Ts!r}")
+    else:
+        Ts = require(Ts, f"{where}: servo_period (s)", Bound(0.0, 0.1, lo_open=True), error=ModelError)
     vec = {k: given(k) for k in VECTORS}
     rule_pid = None
     if any(vec[k] is None for k in ("K_P", "K_V", "K_I")):

@@ -22,10 +22,11 @@ from functools import lru_cache
 
 import numpy as np
 
+from testbed.config import Bound
 from testbed.errors import ConfigError
 
 MARGIN = 1.5  # gain margin of the velocity loop the thesis's PID ran with (module doc)
-MAX_DELAY = 1  # ticks the plant implements (testbed.sim.kernels.command)
+MAX_DELAY = 1  # ticks the plant implements (testbed.sim.loop_kernels.command)
 
 
 def loop_matrix(kappa: float, delay: int) -> np.ndarray:
@@ -68,7 +69,7 @@ def rotor_floor(K_V: np.ndarray, Ts: float, delay: int, margin: float = MARGIN) 
 def check_delay(delay: object, J_m: np.ndarray, K_V: np.ndarray, Ts: float, where: str) -> None:
     """Refuse a delay the plant cannot apply, or one under which ``K_V`` makes a rotor's sampled velocity
     loop unstable (one line naming the joint, its ``K_V Ts / J_m`` and the stable limit)."""
-    if isinstance(delay, bool) or not isinstance(delay, (int, np.integer)) or not 0 <= delay <= MAX_DELAY:
+    if not Bound(0.0, MAX_DELAY, integer=True).admits(delay):
         raise ConfigError(f"{where}: delay must be 0 or {MAX_DELAY} tick, got {delay!r}")
     kappa = np.asarray(K_V, float) * Ts / np.asarray(J_m, float)
     limit = kappa_critical(int(delay))

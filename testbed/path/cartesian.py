@@ -16,6 +16,7 @@ import pinocchio as pin
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
+from testbed.config import require_array
 from testbed.errors import PathError
 from testbed.path.joint import MIN_SAMPLES, JointPath, check_s
 from testbed.path.shape import FAMILY_EULER, FAMILY_POSITION
@@ -52,9 +53,7 @@ class CartesianPath:
     def __post_init__(self) -> None:
         check_s(self.s_ctrl)
         for name in ("p_ctrl", "euler_ctrl"):
-            v = np.asarray(getattr(self, name))
-            if v.shape != (len(self.s_ctrl), 3) or not np.all(np.isfinite(v)):
-                raise PathError(f"{name} must be finite with shape ({len(self.s_ctrl)}, 3)")
+            require_array(getattr(self, name), name, shape=(len(self.s_ctrl), 3), error=PathError)
 
     def pose(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Positions (m, 3) and rotations (m, 3, 3) at ``s``, cubic splines through the controls."""

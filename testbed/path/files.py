@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from testbed.config import require_array
 from testbed.errors import PathError
 from testbed.path.joint import MIN_SAMPLES, JointPath
 
@@ -80,9 +81,7 @@ def _normalized_arc(d: np.ndarray, what: str, tol: float = 0.0) -> np.ndarray:
 
 def _check_finite(p: Path, v: np.ndarray, column: str) -> None:
     """Refuse the first non-finite entry of the waypoint table ``v`` (N, k), naming waypoint and ``column`` j."""
-    if not np.all(np.isfinite(v)):
-        k, j = (int(x) for x in np.argwhere(~np.isfinite(v))[0])
-        raise PathError(f"path file {p}: waypoint {k + 1}, {column} {j + 1} is {float(v[k, j])}: not finite")
+    require_array(v, f"path file {p}", error=PathError, axes=("waypoint", column))
 
 
 def chord_s(q: np.ndarray) -> np.ndarray:

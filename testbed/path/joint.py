@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from testbed.config import POSITIVE, require_array
 from testbed.errors import PathError
 
 MIN_SAMPLES = 4
@@ -20,11 +21,10 @@ def check_s(s: np.ndarray) -> np.ndarray:
         raise PathError(f"s must be numbers, got {np.asarray(s).dtype} values") from None
     if s.ndim != 1 or s.size < MIN_SAMPLES:
         raise PathError(f"a path needs at least {MIN_SAMPLES} samples of s, got shape {s.shape}")
-    if not np.all(np.isfinite(s)):
-        raise PathError(f"s contains a non-finite value at index {int(np.argmax(~np.isfinite(s)))}")
-    ds = np.diff(s)
-    if np.any(ds <= 0):
-        j = int(np.argmax(ds <= 0))
+    require_array(s, "s", error=PathError, axes=("sample",))
+    rising = [POSITIVE.holds(x) for x in np.diff(s)]
+    if not all(rising):
+        j = rising.index(False)
         raise PathError(f"s must increase strictly: s[{j}] = {s[j]!r} >= s[{j + 1}] = {s[j + 1]!r}")
     if abs(s[0]) > 1e-12 or abs(s[-1] - 1.0) > 1e-12:
         raise PathError(f"s must run from 0 to 1, got [{s[0]!r}, {s[-1]!r}]")
@@ -58,9 +58,7 @@ class JointPath:
         q = np.asarray(q, dtype=float)
         if q.ndim != 2 or q.shape[0] != s.size:
             raise PathError(f"q must have shape ({s.size}, n), got {q.shape}")
-        if not np.all(np.isfinite(q)):
-            k = int(np.argwhere(~np.isfinite(q))[0][0])
-            raise PathError(f"q contains a non-finite value at s = {s[k]:.6g} (sample {k})")
+        require_array(q, "q", error=PathError, axes=("sample", "joint"))
         return cls(CubicSpline(s, q, axis=0))
 
     @property

@@ -17,10 +17,10 @@ All ones is the default path of earlier rounds, bit for bit. A shape file is JSO
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
+from testbed.config import Bound, require
 from testbed.errors import ConfigError
 
 SHAPE_BOUNDS = (0.3, 3.0)  # each scale's allowed range (beyond it the loop leaves the M-16iB's workspace)
@@ -46,10 +46,7 @@ class PathShape:
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ConfigError(f"path shape field {f.name!r} must be a finite number, got {v!r}")
-            if not SHAPE_BOUNDS[0] <= v <= SHAPE_BOUNDS[1]:
-                raise ConfigError(f"path shape field {f.name!r} = {v!r} is outside {list(SHAPE_BOUNDS)}")
+            require(v, f"path shape field {f.name!r}", Bound(*SHAPE_BOUNDS))
 
     def as_tuple(self) -> tuple[float, ...]:
         """``(swing, reach, lift, turn)``."""

@@ -6,8 +6,8 @@ The planners (layer 4, the top-level ``planners`` package) produce Plans; contro
 
 from testbed.reference.flexible import FLEX_MARGIN, deflection, flexible_reference
 from testbed.reference.plan import Plan
-from testbed.reference.reference import HOLD_S, TS_DEFAULT, Reference, check_sampling
 from testbed.reference.sampling import reference_from_trajectory
+from testbed.reference.ticks import HOLD_S, TS_DEFAULT, Reference, check_sampling
 from testbed.reference.timing import grid_times, linear_segments, servo_samples, time_law
 
 __all__ = ["FLEX_MARGIN", "HOLD_S", "TS_DEFAULT", "Plan", "Reference", "check_sampling", "deflection",

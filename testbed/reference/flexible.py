@@ -31,10 +31,11 @@ from math import comb
 import numpy as np
 from numpy.polynomial import Polynomial
 
+from testbed.config import POSITIVE, require
 from testbed.errors import TrajectoryError
 from testbed.model.dynamics import inverse_dynamics
 from testbed.model.robot import Robot
-from testbed.reference.reference import HOLD_S, TS_DEFAULT, Reference
+from testbed.reference.ticks import HOLD_S, TS_DEFAULT, Reference, check_sampling
 
 # Half-width of the smoothing kernel (1 - (t/w)^2)^KERNEL_POWER, s. Measured on the identified model
 # (PID, flexible plant without mismatch, TCP RMS norm): 0.066 mm at 10 ms, 0.091 at 20 ms, 0.41 at 50 ms,
@@ -60,7 +61,7 @@ def link_torque(robot: Robot, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, sg
 def check_springs(robot: Robot) -> None:
     """Raise :class:`TrajectoryError` unless every joint has a spring (``K > 0``)."""
     K = robot.drive.K
-    bad = [i + 1 for i in range(robot.n) if not (np.isfinite(K[i]) and K[i] > 0)]
+    bad = [i + 1 for i in range(robot.n) if not POSITIVE.holds(K[i])]
     if bad:
         raise TrajectoryError(f"a flexible reference needs joint springs; joint(s) {bad} of {robot.path} have "
                               f"stiffness {K[[b - 1 for b in bad]].tolist()} Nm/rad")
@@ -160,10 +161,8 @@ def flexible_reference(robot: Robot, motion: Callable[[np.ndarray], tuple[np.nda
         before the first tick; its speed and acceleration are its exact derivatives.
     """
     check_springs(robot)
-    if not (np.isfinite(Ts) and Ts > 0 and np.isfinite(t_f) and t_f > 0):
-        raise TrajectoryError(f"servo period and duration must be positive, got {Ts!r}, {t_f!r}")
-    if hold < 0 or not np.isfinite(hold):
-        raise TrajectoryError(f"hold must be a finite non-negative time in s, got {hold!r}")
+    check_sampling(Ts, hold)
+    require(t_f, "duration t_f (s)", POSITIVE, error=TrajectoryError)
     dr = robot.drive
     G, K, Dk = dr.G, dr.K, dr.D_k
     H = int(np.floor(t_f / Ts + 1e-9)) + 1
@@ -202,5 +201,5 @@ def spring_remainder(robot: Robot, ref: Reference) -> np.ndarray:
 
 
 def deflection(robot: Robot, ref: Reference) -> np.ndarray:
-    """Planned spring deflection ``theta_d / G - q_d``, (K, n), rad (zero for a rigid reference)."""
+    """Planned spring deflection ``theta_d / G - q_d``, (n_ticks, n), rad (zero for a rigid reference)."""
     return robot.to_link(ref.theta_d) - ref.q_d

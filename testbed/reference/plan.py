@@ -9,10 +9,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from testbed.config import FINITE, NON_NEGATIVE, POSITIVE, require, require_array
 from testbed.errors import TrajectoryError
 from testbed.reference.flexible import flexible_reference
-from testbed.reference.reference import HOLD_S, TS_DEFAULT, Reference, check_sampling, read_npz
 from testbed.reference.sampling import reference_from_trajectory
+from testbed.reference.ticks import HOLD_S, TS_DEFAULT, Reference, check_sampling, read_npz
 from testbed.reference.timing import time_law
 
 # modules that held a built-in planner config in earlier releases, and where it lives now
@@ -90,7 +91,7 @@ class Plan:
     servo_check: dict[str, Any] | None = None
 
     @property
-    def n(self) -> int:
+    def N(self) -> int:
         """Grid size N."""
         return len(self.s)
 
@@ -163,8 +164,8 @@ class Plan:
 
         from testbed.model.dynamics import inverse_dynamics
 
-        t_f = float(t_f)
-        if not np.isfinite(t_f) or t_f < self.t_f * (1 - 1e-12):
+        t_f = require(t_f, "duration (s)", FINITE, error=TrajectoryError)
+        if t_f < self.t_f * (1 - 1e-12):
             raise TrajectoryError(f"duration {t_f!r} s is shorter than the plan's travel time {self.t_f:.4f} s: "
                                   "a time scaling may only slow the motion down")
         alpha = t_f / self.t_f
@@ -187,9 +188,10 @@ class Plan:
         return h, dh * sd_k[:, None], ddh * (sd_k**2)[:, None] + dh * sdd_k[:, None], np.sign(dh)
 
     # ---- files -------------------------------------------------------------------------
-    # the file layout's version: 1, the files of earlier releases (no version field); 2 adds the field itself.
+    # the file layout's version: 1, the files of earlier releases (no version field); 2 adds the field itself;
+    # 3 names the grid size N (the thesis's notation; it was n).
     # A reader takes every version up to its own and refuses a newer one, naming it.
-    VERSION = 2
+    VERSION = 3
     ARRAYS = ("s", "a", "b", "c", "d", "tau", "t")
     SCALARS = ("variant", "status", "solve_s", "compile_s", "iterations", "restorations", "gap_c_sqrt_b",
                "feas_residual", "torque_ratio", "repairs", "reading", "t_f", "grid_error", "time_scale")
@@ -232,11 +234,13 @@ class Plan:
         data = read_npz(path, ("meta", "path_x", "path_c", *cls.ARRAYS), "plan")
         for k in ("path_x", "path_c", *cls.ARRAYS):
             # d (the jerk planner's auxiliary variable) is NaN where a variant has none: numeric, not finite
-            if data[k].dtype.kind not in "fiu" or (k != "d" and not np.all(np.isfinite(data[k]))):
-                raise TrajectoryError(f"plan file {path}: field {k!r} holds non-finite or non-numeric values")
+            if data[k].dtype.kind not in "fiu":
+                raise TrajectoryError(f"plan file {path}: field {k!r} holds non-numeric values")
+            if k != "d":
+                require_array(data[k], f"plan file {path}: field {k!r} holds non-finite values:", error=TrajectoryError)
         for k in ("s", "t"):
             v = data[k]
-            if v.ndim != 1 or len(v) < 2 or v[0] < 0 or np.any(np.diff(v) <= 0):
+            if v.ndim != 1 or len(v) < 2 or not NON_NEGATIVE.holds(v[0]) or not all(map(POSITIVE.holds, np.diff(v))):
                 raise TrajectoryError(f"plan file {path}: field {k!r} must start at 0 or later and increase "
                                       f"strictly (got {v[:3].tolist()} ... {v[-1:].tolist()})")
         try:
@@ -254,6 +258,8 @@ class Plan:
         except (ImportError, AttributeError):
             raise TrajectoryError(f"plan file {path}: its planner config {mod}:{name} cannot be imported") from None
         fields = {k: (tuple(v) if isinstance(v, list) else v) for k, v in meta.pop("config").items()}
+        if version < 3 and mod == "planners.options" and "n" in fields:  # the grid size was ``n`` before version 3
+            fields["N"] = fields.pop("n")
         spline = CubicSpline.construct_fast(data["path_c"], data["path_x"], axis=0)
         return cls(path=JointPath(spline), config=cfg_cls(**fields), sizes=meta.pop("sizes"),
                    servo_check=meta.pop("servo_check", None),

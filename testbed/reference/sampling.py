@@ -7,9 +7,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from testbed.config import POSITIVE, require
 from testbed.errors import TrajectoryError
 from testbed.model.dynamics import inverse_dynamics
-from testbed.reference.reference import HOLD_S, TS_DEFAULT, Reference
+from testbed.reference.ticks import HOLD_S, TS_DEFAULT, Reference
 from testbed.reference.timing import servo_samples
 
 if TYPE_CHECKING:
@@ -35,10 +36,8 @@ def reference_from_trajectory(
     t_f : float
         Duration of the motion, s; the final pose is then held for ``hold`` s.
     """
-    if not (np.isfinite(Ts) and Ts > 0):
-        raise TrajectoryError(f"servo period must be positive, got {Ts!r}")
-    if not (np.isfinite(t_f) and t_f > 0):
-        raise TrajectoryError(f"motion duration must be positive, got {t_f!r}")
+    require(Ts, "servo period Ts (s)", POSITIVE, error=TrajectoryError)
+    require(t_f, "motion duration t_f (s)", POSITIVE, error=TrajectoryError)
     rm = robot.rigid
 
     def sampled(t: np.ndarray) -> tuple[np.ndarray, ...]:

@@ -27,19 +27,19 @@ class Run:
 
     Attributes
     ----------
-    t : (K,) s
-    theta, dtheta : (K, n) true motor angle (rad) and speed (rad/s)
-    theta_meas, dtheta_meas : (K, n) what the servo saw (encoder)
-    q, dq : (K, n) link angle (rad) and speed (rad/s)
-    u : (K, n) applied motor torque, Nm (saturated)
-    u_cmd : (K, n) commanded torque, Nm
-    u_ff : (K, n) the controller's feedforward (``u_hold`` or ``u_d``), Nm
-    u_fb : (K, n) ``u_cmd - u_ff``, Nm
-    sat : (K, n) bool, torque saturated
-    acc : (K, 3) accelerometer, m/s^2, sensor frame
-    tcp, tcp_ref : (K, 3) TCP actual and reference, m
-    body_pos, body_quat : (K, nb, 3), (K, nb, 4) link and payload poses (world)
-    controller_s : (K,) controller wall time per tick, s
+    t : (n_ticks,) s
+    theta, dtheta : (n_ticks, n) true motor angle (rad) and speed (rad/s)
+    theta_meas, dtheta_meas : (n_ticks, n) what the servo saw (encoder)
+    q, dq : (n_ticks, n) link angle (rad) and speed (rad/s)
+    u : (n_ticks, n) applied motor torque, Nm (saturated)
+    u_cmd : (n_ticks, n) commanded torque, Nm
+    u_ff : (n_ticks, n) the controller's feedforward (``u_hold`` or ``u_d``), Nm
+    u_fb : (n_ticks, n) ``u_cmd - u_ff``, Nm
+    sat : (n_ticks, n) bool, torque saturated
+    acc : (n_ticks, 3) accelerometer, m/s^2, sensor frame
+    tcp, tcp_ref : (n_ticks, 3) TCP actual and reference, m
+    body_pos, body_quat : (n_ticks, nb, 3), (n_ticks, nb, 4) link and payload poses (world)
+    controller_s : (n_ticks,) controller wall time per tick, s
     diagnostics : dict of per-tick arrays from the controller
     """
 
@@ -74,7 +74,7 @@ class Run:
 
 
 def reference_tcp(plant: Plant, reference: Reference) -> np.ndarray:
-    """TCP positions of the reference (rigid model forward kinematics), (K, 3), m.
+    """TCP positions of the reference (rigid model forward kinematics), (n_ticks, 3), m.
 
     Computed once per reference and kinematic model (kept on the reference, whose arrays never change)."""
     rm = plant.robot.rigid
@@ -117,15 +117,15 @@ def run(plant: Plant, controller: Controller, reference: Reference, progress: bo
             f"controller {getattr(controller, 'name', '?')!r} expects {expects!r} speed but the plant "
             f"measures {plant.config.velocity!r} speed; set the controller's velocity option to match"
         )
-    K = len(reference)
+    n_ticks = len(reference)
     m, d = plant.model, plant.data
     nq, nv, ns = m.nq, m.nv, m.nsensor and len(d.sensordata)
     # per tick only plain row copies into preallocated buffers; the named columns are sliced from them after
     # the loop (the state is recorded at the start of each tick, the sensors as the tick's first physics step
     # computes them: MuJoCo evaluates them there with the applied torque, so no extra mj_forward is needed)
-    qpos, qvel, sens = np.zeros((K, nq)), np.zeros((K, nv)), np.zeros((K, ns))
-    th_meas, dth_meas, u_cmd_all, u_all = np.zeros((K, n)), np.zeros((K, n)), np.zeros((K, n)), np.zeros((K, n))
-    ctl_s = np.zeros(K)
+    qpos, qvel, sens = np.zeros((n_ticks, nq)), np.zeros((n_ticks, nv)), np.zeros((n_ticks, ns))
+    th_meas, dth_meas, u_cmd_all, u_all = (np.zeros((n_ticks, n)) for _ in range(4))
+    ctl_s = np.zeros(n_ticks)
     name = getattr(controller, "name", type(controller).__name__)
     u_ff = np.array(getattr(controller, "u_ff", None) if getattr(controller, "u_ff", None) is not None
                     else reference.u_d, dtype=float)
@@ -136,10 +136,10 @@ def run(plant: Plant, controller: Controller, reference: Reference, progress: bo
     u_max = plant.robot.u_max
     u_prev = np.minimum(np.maximum(reference.u_d[0], -u_max), u_max)
     delay = bool(plant.config.delay)
-    from testbed.sim import kernels  # numba: imported by the runs only, not by every command
+    from testbed.sim import loop_kernels as kernels  # numba: imported by the runs only, not by every command
 
     w0 = warning_count(d)
-    # per tick: views of MuJoCo's buffers fetched once, the bookkeeping in compiled calls (testbed.sim.kernels)
+    # per tick: views of MuJoCo's buffers fetched once, the bookkeeping in compiled calls (testbed.sim.loop_kernels)
     warn_number, qpos_now, qvel_now = d.warning.number, d.qpos, d.qvel
     measure, advance, command, peak_speed = plant.measure, plant.advance, kernels.command, kernels.peak_speed
     speed_dofs = np.ascontiguousarray(plant.speed_dofs)
@@ -148,8 +148,8 @@ def run(plant: Plant, controller: Controller, reference: Reference, progress: bo
     shape = (n,)
     perf = time.perf_counter
     t_start = perf()
-    step = max(1, K // 20)
-    for k in range(K):
+    step = max(1, n_ticks // 20)
+    for k in range(n_ticks):
         qpos[k] = qpos_now
         qvel[k] = qvel_now
         th_m, dth_m = measure()
@@ -181,32 +181,34 @@ def run(plant: Plant, controller: Controller, reference: Reference, progress: bo
                 what = "MuJoCo warning " + ", ".join(warning_names(d))
             raise SimulationDiverged(f"{name} run diverged at tick {k} (t = {reference.t[k]:.3f} s): {what}", rec)
         if progress and k % step == 0:
-            progress_line(f"  {name}: {100 * k // K:3d} %")
+            progress_line(f"  {name}: {100 * k // n_ticks:3d} %")
     if progress:
         end_line(f"  {name}: 100 %")
     wall = perf() - t_start
     rec = _record(plant, controller, reference, name, u_ff, qpos, qvel, sens, th_meas, dth_meas, u_cmd_all, u_all,
-                  ctl_s, K)
+                  ctl_s, n_ticks)
     rec.wall_s = wall
     return rec
 
 
 def _record(plant: Plant, controller: Controller, reference: Reference, name: str, u_ff: np.ndarray,
             qpos: np.ndarray, qvel: np.ndarray, sens: np.ndarray, th_meas: np.ndarray, dth_meas: np.ndarray,
-            u_cmd: np.ndarray, u: np.ndarray, ctl_s: np.ndarray, K: int) -> Run:
-    """The :class:`Run` of the first ``K`` ticks from the loop's buffers (columns sliced in bulk)."""
-    qpos, qvel, sens = qpos[:K], qvel[:K], sens[:K]
+            u_cmd: np.ndarray, u: np.ndarray, ctl_s: np.ndarray, n_ticks: int) -> Run:
+    """The :class:`Run` of the first ``n_ticks`` ticks from the loop's buffers (columns sliced in bulk)."""
+    qpos, qvel, sens = qpos[:n_ticks], qvel[:n_ticks], sens[:n_ticks]
     theta, dtheta = plant.motor_state(qpos, qvel)
     body_pos, body_quat = plant.body_poses(qpos)
-    acc = sens[:, plant.acc_adr:plant.acc_adr + 3] if plant.acc_adr is not None else np.zeros((K, 3))
-    ref_tcp = reference_tcp(plant, reference)[:K]
-    rec = Run(controller=name, reference=reference, t=reference.t[:K].copy(), theta=theta, dtheta=dtheta,
-              theta_meas=th_meas[:K].copy(), dtheta_meas=dth_meas[:K].copy(), q=qpos[:, plant.q_adr].copy(),
-              dq=qvel[:, plant.q_dof].copy(), u=u[:K].copy(), u_cmd=u_cmd[:K].copy(), u_ff=u_ff,
-              u_fb=u_cmd[:K] - u_ff[:K], sat=np.abs(u_cmd[:K]) > plant.robot.u_max,
+    acc = sens[:, plant.acc_adr:plant.acc_adr + 3] if plant.acc_adr is not None else np.zeros((n_ticks, 3))
+    ref_tcp = reference_tcp(plant, reference)[:n_ticks]
+    rec = Run(controller=name, reference=reference, t=reference.t[:n_ticks].copy(), theta=theta, dtheta=dtheta,
+              theta_meas=th_meas[:n_ticks].copy(), dtheta_meas=dth_meas[:n_ticks].copy(),
+              q=qpos[:, plant.q_adr].copy(),
+              dq=qvel[:, plant.q_dof].copy(), u=u[:n_ticks].copy(), u_cmd=u_cmd[:n_ticks].copy(), u_ff=u_ff,
+              u_fb=u_cmd[:n_ticks] - u_ff[:n_ticks], sat=np.abs(u_cmd[:n_ticks]) > plant.robot.u_max,
               acc=acc.copy(), tcp=sens[:, plant.tcp_adr:plant.tcp_adr + 3].copy(), tcp_ref=ref_tcp,
-              body_pos=body_pos, body_quat=body_quat, controller_s=ctl_s[:K].copy(), u_max=plant.robot.u_max.copy())
+              body_pos=body_pos, body_quat=body_quat, controller_s=ctl_s[:n_ticks].copy(),
+              u_max=plant.robot.u_max.copy())
     rec.diagnostics = {k: np.asarray(v) for k, v in getattr(controller, "diagnostics", {}).items()}
-    if K < len(reference):
-        rec.diagnostics = {k: v[:K] for k, v in rec.diagnostics.items()}
+    if n_ticks < len(reference):
+        rec.diagnostics = {k: v[:n_ticks] for k, v in rec.diagnostics.items()}
     return rec

@@ -15,6 +15,7 @@ import numpy as np
 import controllers
 from testbed import metrics, sim
 from testbed.cache import Cache, code_digest, controller_from, controller_state, digest, robot_digest
+from testbed.config import require_array
 from testbed.defaults import (
     DEFAULT_DURATION,
     DEFAULT_LAM,
@@ -30,6 +31,7 @@ from testbed.defaults import (
 )
 from testbed.metrics import record
 from testbed.model.published import PublishedTable
+from testbed.model.robot import Robot
 from testbed.procs import pool
 
 
@@ -59,7 +61,7 @@ def run_controller(st: Setup, name: str, seed: int, options: dict[str, Any] | No
     return ctl, sim.run(default_plant(st.robot, seed, **(plant or {})), ctl, st.reference, progress=progress)
 
 
-def cached_setup(cache: Cache | None, model: str | None, reference: str, path: str | None,
+def cached_setup(cache: Cache | None, robot: Robot, reference: str, path: str | None,
                  duration: float | str | None, plan_file: str | None) -> Setup:
     """:func:`testbed.defaults.setup` of the comparison (the default plan), through ``cache``: the path, the
     plan and its 1 kHz reference are reused when the robot, the path (or the saved plan's file), the reference kind,
@@ -67,11 +69,10 @@ def cached_setup(cache: Cache | None, model: str | None, reference: str, path: s
     def made() -> Setup:
         if plan_file is None:
             log(f"planning the near time-optimal trajectory (jerk, lam = {DEFAULT_LAM}; {reference} reference) ...")
-        return setup(model, reference=reference, path=path, duration=duration, plan_file=plan_file)
+        return setup(robot, reference=reference, path=path, duration=duration, plan_file=plan_file)
 
     if cache is None or (plan_file is not None and not Path(plan_file).is_file()):
         return made()  # (no plan file: refused there, in one line)
-    robot = robot_of(None if model is None else str(model))
     # the path by its source (the IK of the thesis's path is a good part of a second): the file's bytes, or the
     # robot's default, which the robot's digest holds (its defaults) with the path file's bytes where it has one
     default = robot.defaults.path
@@ -185,9 +186,9 @@ def gain_info(ctl: Any) -> dict[str, Any]:
     pos, vel = np.asarray(pos, dtype=float), np.asarray(vel, dtype=float)
     n_j = len(K_P) if robot is None else robot.n
     for what, g in (("position", pos), ("speed", vel)):
-        if g.ndim != 3 or g.shape[1:] != (n_j, n_j) or len(g) < 1 or not np.all(np.isfinite(g)):
-            raise ConfigError(f"controller {name!r}: gains() returned {what} gains of shape {g.shape}; expected "
-                              f"finite (m, {n_j}, {n_j}) matrices, one per stored gain")
+        require_array(g, f"controller {name!r}: gains() returned {what} gains that", shape=(None, n_j, n_j))
+        if len(g) < 1:
+            raise ConfigError(f"controller {name!r}: gains() returned no {what} gains")
     sp = np.linalg.svd(pos, compute_uv=False)[:, 0]
     sv = np.linalg.svd(vel, compute_uv=False)[:, 0]
     n = pos.shape[-1]
@@ -327,11 +328,11 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
     plant = plant or {}
     if rrd:
         record.check_writable(rrd)
-    key = None if model is None else str(model)
-    if plan_file is None and (path is not None or robot_of(key).defaults.path is None):
-        path_of(key, None if path is None else str(path))  # a bad path file, or none: one line before any work
+    robot = robot_of(None if model is None else str(model))  # the robot, once: passed on from here
+    if plan_file is None and (path is not None or robot.defaults.path is None):
+        path_of(robot, None if path is None else str(path))  # a bad path file, or none: one line before any work
     store = None if cache is None else Cache(cache)
-    st = cached_setup(store, model, reference, path, duration, plan_file)
+    st = cached_setup(store, robot, reference, path, duration, plan_file)
     results, runs = run_all(st, names, seed, options, plant, jobs, store)
     for run in runs:
         for w in metrics.run_warnings(run):

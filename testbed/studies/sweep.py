@@ -21,7 +21,7 @@ def sweep_lambda(model: str | None, n: int, png: str | None) -> tuple[dict, str]
     published = robot.defaults.comparison  # the travel times of the robot's source, where it has them
     rows = []
     for i, lam in enumerate(LAMBDAS):
-        plan = planners.make("jerk", lam=lam, n=n).plan(path, robot)
+        plan = planners.make("jerk", lam=lam, N=n).plan(path, robot)
         log(f"  lambda = {lam:<6g} t_f = {plan.t_f:.3f} s ({i + 1}/{len(LAMBDAS)})")
         rows.append({"lam": lam, "t_f": plan.t_f, "solve_s": plan.solve_s, "gap_c_sqrt_b": plan.gap_c_sqrt_b,
                      "thesis_t_f": None if published is None else published.travel_time("jerk", lam)})

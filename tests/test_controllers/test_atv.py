@@ -177,18 +177,19 @@ def test_sharper_satur_makes_the_gains_spikier(robot, plan_of):
 
 def test_bad_input(robot, plan_of):
     ref = plan_of("jerk").sample(robot)
-    with pytest.raises(ConfigError, match="R must be 6 finite non-negative"):
+    with pytest.raises(ConfigError, match="R must be finite non-negative values"):
         controllers.make("atv", robot, ref, R=(1.0, 1.0, -1.0, 1.0, 1.0, 1.0))
     with pytest.raises(ConfigError, match="positive definite"):
         controllers.make("atv", robot, ref, R=(1.0, 1.0, 0.0, 1.0, 1.0, 1.0))
-    with pytest.raises(ConfigError, match="Q_pos must be 6 finite non-negative"):
+    with pytest.raises(ConfigError, match="Q_pos must be finite non-negative values"):
         controllers.make("atv", robot, ref, Q_pos=(1.0, -1.0, 1.0, 1.0, 1.0, 1.0))
     with pytest.raises(TrajectoryError, match="at least 2 ticks"):
         replace(ref, t=ref.t[:1], theta_d=ref.theta_d[:1], dtheta_d=ref.dtheta_d[:1], ddtheta_d=ref.ddtheta_d[:1],
                 u_d=ref.u_d[:1], u_hold=ref.u_hold[:1], q_d=ref.q_d[:1], H=1)
     bad = ref.u_d.copy()
     bad[3, 1] = np.nan
-    with pytest.raises(TrajectoryError, match="NaN"):
+    with pytest.raises(TrajectoryError, match=r"reference u_d \(ticks x joints\) must be finite values; "
+                                              r"entry \[3, 1\] is nan"):
         replace(ref, u_d=bad)
     with pytest.raises(ConfigError, match="drop_alpha"):
         controllers.make("atv", robot, ref, drop_alpha=(7,))

@@ -233,7 +233,7 @@ def test_certify_cli_json_and_npz(tmp_path):
 @pytest.mark.parametrize("args, needle", [
     (["certify", "--controller", "pid"], "needs a PWA controller"),
     (["certify", "-o", "pwa.synthesis=foo"], "synthesis must be one of lqr, hinf"),
-    (["certify", "-o", "pwa.hinf_gamma=-1"], "hinf_gamma must be a positive"),
+    (["certify", "-o", "pwa.hinf_gamma=-1"], "hinf_gamma must be a finite positive number, got -1.0"),
     (["certify", "-o", "pwa.hinf_ratio=0"], "hinf_ratio must lie in (0, 1]"),
     (["certify", "--out", "c.txt"], "ending in .npz"),
     (["compare", "-o", "pwa.synthesis=foo"], "synthesis must be one of"),

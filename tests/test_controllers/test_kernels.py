@@ -1,4 +1,4 @@
-"""The compiled servo ticks (controllers/kernels.py) against the numpy formulas they replace.
+"""The compiled servo ticks (controllers/tick_kernels.py) against the numpy formulas they replace.
 
 The reference is each controller's law written out in numpy once (``benchmarks/tick.py``, also the tick
 benchmark's baseline), on states the tests draw (random offsets of the reference, random gains, saturating
@@ -103,7 +103,7 @@ def test_loop_and_encoder_kernels_are_numpy_bit_for_bit():
     """The loop's saturation, records and divergence test, and the encoder, against their numpy formulas, on
     random values with NaN, infinities and saturating commands mixed in."""
     from testbed.model.encoder import encoder
-    from testbed.sim import kernels as loop
+    from testbed.sim import loop_kernels as loop
 
     rng = np.random.default_rng(14)
     n, K = 6, 40

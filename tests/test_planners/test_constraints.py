@@ -39,14 +39,14 @@ def tcp_speed(plan, robot, dt: float = 1e-4) -> np.ndarray:
 def case(request, robot, path):
     """A path, its unconstrained time-optimal plan, and a TCP limit at 60 % of that plan's peak speed."""
     p = path if request.param == "default" else random_path(robot, request.param)
-    free = planners.make("time-optimal", n=N).plan(p, robot)
+    free = planners.make("time-optimal", N=N).plan(p, robot)
     return p, free, 0.6 * float(tcp_speed(free, robot, 1e-3).max())
 
 
 @pytest.mark.parametrize("method", ["reach", "socp"])
 def test_tcp_speed_limit_holds_between_the_grid_points_and_binds(robot, case, method):
     p, free, v = case
-    lim = planners.make("time-optimal", n=N, method=method, constraints=(TcpSpeedLimit(v),)).plan(p, robot)
+    lim = planners.make("time-optimal", N=N, method=method, constraints=(TcpSpeedLimit(v),)).plan(p, robot)
     peak = float(tcp_speed(lim, robot).max())
     print(method, f"v_max {v:.4f} m/s, peak {peak:.7f} m/s, t_f {free.t_f:.4f} -> {lim.t_f:.4f} s")
     assert peak <= v * (1 + 1e-6)
@@ -61,7 +61,7 @@ def test_both_methods_plan_the_tcp_limit_alike(robot, case):
     model the same limit: their travel times differ by less than the coarser plan's own grid-error
     estimate (``Plan.grid_error``, from a plan on half the points)."""
     p, _, v = case
-    plans = [planners.make("time-optimal", n=N, method=m, constraints=(TcpSpeedLimit(v),)).plan(p, robot)
+    plans = [planners.make("time-optimal", N=N, method=m, constraints=(TcpSpeedLimit(v),)).plan(p, robot)
              for m in ("reach", "socp")]
     diff = abs(plans[1].t_f - plans[0].t_f) / plans[0].t_f
     print(f"t_f reach {plans[0].t_f:.5f} s, socp {plans[1].t_f:.5f} s ({100 * diff:.2f} %), grid errors "
@@ -71,9 +71,9 @@ def test_both_methods_plan_the_tcp_limit_alike(robot, case):
 
 def test_the_jerk_variant_keeps_a_tcp_limit(robot, path):
     """The jerk plan's coarse screening plan and its local re-solves see the user's constraint too."""
-    free = planners.make("jerk", n=N).plan(path, robot)
+    free = planners.make("jerk", N=N).plan(path, robot)
     v = 0.7 * float(tcp_speed(free, robot, 1e-3).max())
-    lim = planners.make("jerk", n=N, constraints=(TcpSpeedLimit(v),)).plan(path, robot)
+    lim = planners.make("jerk", N=N, constraints=(TcpSpeedLimit(v),)).plan(path, robot)
     assert tcp_speed(lim, robot).max() <= v * (1 + 1e-6)
     assert lim.t_f > free.t_f
 
@@ -81,9 +81,9 @@ def test_the_jerk_variant_keeps_a_tcp_limit(robot, path):
 def test_the_acceleration_variant_is_the_time_optimal_one_plus_its_constraint(robot, path):
     """The accel variant's limit as an object added to the time-optimal variant gives the same SOCP plan,
     bit for bit (the constraint object is the whole difference between the two variants)."""
-    acc = planners.make("accel", n=N, method="socp").plan(path, robot)
+    acc = planners.make("accel", N=N, method="socp").plan(path, robot)
     limit = AccelLimit(tuple(float(v) for v in robot.defaults.qdd_max))
-    added = planners.make("time-optimal", n=N, method="socp", constraints=(limit,)).plan(path, robot)
+    added = planners.make("time-optimal", N=N, method="socp", constraints=(limit,)).plan(path, robot)
     for f in ("a", "b", "c", "tau"):
         assert np.array_equal(getattr(acc, f), getattr(added, f))
 
@@ -101,9 +101,9 @@ class JointSpeedCap(Constraint):
 
 
 def test_a_constraint_without_a_reachability_form_plans_with_the_socp(robot, path):
-    free = planners.make("time-optimal", n=N).plan(path, robot)
+    free = planners.make("time-optimal", N=N).plan(path, robot)
     cap = 0.5 * float(free.b.max())
-    plan = planners.make("time-optimal", n=N, constraints=(JointSpeedCap(cap),)).plan(path, robot)
+    plan = planners.make("time-optimal", N=N, constraints=(JointSpeedCap(cap),)).plan(path, robot)
     assert "SOCP after" in plan.status and "JointSpeedCap" in plan.status
     assert plan.b.max() <= cap * (1 + 1e-7)
     assert plan.t_f > free.t_f
@@ -121,7 +121,7 @@ def test_bad_constraints_are_refused(robot, path):
     with pytest.raises(ConfigError, match="must be a tuple"):
         planners.make("time-optimal", constraints=TcpSpeedLimit(1.0))
     with pytest.raises(ConfigError, match="no frame 'nope'"):
-        planners.make("time-optimal", n=N, constraints=(TcpSpeedLimit(1.0, frame="nope"),)).plan(path, robot)
+        planners.make("time-optimal", N=N, constraints=(TcpSpeedLimit(1.0, frame="nope"),)).plan(path, robot)
 
 
 def test_tcp_speed_from_the_cli(robot, path):
@@ -141,3 +141,24 @@ def test_tcp_speed_from_the_cli(robot, path):
     r = cli("simulate", "--controller", "pid", "--tcp-speed", "1.5", "--duration", "planned", "--json")
     assert r.returncode == 0, r.stderr[-800:]
     assert json.loads(r.stdout)["t_f"] == d["t_f"]
+
+
+def test_each_constraint_is_built_from_the_robot_once_and_carries_its_numbers(robot):
+    """Issue 40: the built-in limits are constructed with their numbers (toppra's convention), so a user's
+    :class:`JointSpeedLimit` with its own ``v_max`` is the same class the variants use, and it binds."""
+    from planners.constraints import AccelLimit, JointSpeedLimit, TorqueLimit
+
+    pl = planners.make("accel", N=400, servo_period=None)
+    built = {type(c): c for c in pl.constraints_for(robot)}
+    assert built[TorqueLimit].tau_max == tuple(robot.tau_max)
+    assert built[JointSpeedLimit].v_max == tuple(robot.drive.max_speed)
+    assert built[AccelLimit].qdd_max == tuple(robot.defaults.qdd_max)
+    path = random_path(robot, 1733, style="sines")
+    half = tuple(0.5 * robot.drive.max_speed)
+    own = planners.make("time-optimal", N=400, servo_period=None, speed_limits=False,
+                        constraints=(JointSpeedLimit(half),)).plan(path, robot)
+    rated = planners.make("time-optimal", N=400, servo_period=None).plan(path, robot)
+    dq = path.dh(own.s) * np.sqrt(own.b)[:, None]  # the link speeds at the grid points
+    assert np.max(np.abs(dq) / np.array(half)) <= 1 + 1e-6
+    assert np.max(np.abs(dq) / np.array(half)) > 1 - 1e-3  # it binds: the plan rides the halved limit
+    assert own.t_f > rated.t_f

@@ -67,12 +67,12 @@ def _all_rows(monkeypatch: pytest.MonkeyPatch, whole_resolves: bool = True) -> N
 def test_screened_rows_give_the_optimum_of_all_rows(robot, seed, monkeypatch):
     p = suite_path(robot, seed)
     spy = Spy(monkeypatch)
-    screened = planners.make("jerk", n=1200, servo_period=None).plan(p, robot)
+    screened = planners.make("jerk", N=1200, servo_period=None).plan(p, robot)
     main = [c for c in spy.calls if c[0] > 4 * 1200]  # the fine grid's solves (not the coarse plan's)
     with monkeypatch.context() as m:
         _all_rows(m, whole_resolves=False)  # the same (local) restorations: screening alone differs
         spy.calls.clear()
-        full = planners.make("jerk", n=1200, servo_period=None).plan(p, robot)
+        full = planners.make("jerk", N=1200, servo_period=None).plan(p, robot)
     rows_all = spy.calls[0][1]
     assert max(r for _, r, _ in main) < 0.5 * rows_all  # screening left out most rows
     assert objective(screened) == pytest.approx(objective(full), rel=1e-6)
@@ -85,12 +85,12 @@ def test_rows_left_out_are_added_when_broken(robot, monkeypatch):
     p = suite_path(robot, SEEDS[2])
     monkeypatch.setattr(convex, "SCREEN_MARGIN", -10.0)
     spy = Spy(monkeypatch)
-    lazy = planners.make("jerk", n=600, servo_period=None).plan(p, robot)
+    lazy = planners.make("jerk", N=600, servo_period=None).plan(p, robot)
     rows = [r for nv, r, _ in spy.calls if nv > 4 * 600]
     assert len(rows) >= 2 and rows == sorted(rows) and rows[-1] > rows[0]
     with monkeypatch.context() as m:
         _all_rows(m, whole_resolves=False)
-        full = planners.make("jerk", n=600, servo_period=None).plan(p, robot)
+        full = planners.make("jerk", N=600, servo_period=None).plan(p, robot)
     assert objective(lazy) == pytest.approx(objective(full), rel=1e-6)
     assert lazy.torque_ratio <= 1 + 1e-6
 
@@ -99,7 +99,7 @@ def test_restrict_keeps_the_optimum(robot):
     """Fix the variables outside a window at the optimum: the window's optimum is the same value,
     and the assembled answer keeps every row of the whole problem."""
     p = suite_path(robot, SEEDS[3])
-    pl = planners.make("jerk", n=200, servo_period=None).for_robot(robot)
+    pl = planners.make("jerk", N=200, servo_period=None).for_robot(robot)
     g = pl._grid(p, robot, 200)
     N, n = g.A[0].shape
     prob, _ = socp.assemble(pl.config, g, pl._scales(g), np.zeros(N, bool), np.zeros(N))
@@ -122,10 +122,10 @@ def test_restrict_keeps_the_optimum(robot):
 @pytest.mark.parametrize("seed", SEEDS[:2])
 def test_a_local_repair_is_close_to_a_whole_resolve(robot, seed, monkeypatch):
     p = suite_path(robot, seed)
-    local = planners.make("jerk", n=1200).plan(p, robot)
+    local = planners.make("jerk", N=1200).plan(p, robot)
     with monkeypatch.context() as m:
         _all_rows(m)
-        full = planners.make("jerk", n=1200).plan(p, robot)
+        full = planners.make("jerk", N=1200).plan(p, robot)
     assert local.repairs >= 1 and local.sizes["local_resolves"] >= 1
     assert full.sizes["local_resolves"] == 0
     assert objective(local) == pytest.approx(objective(full), rel=1e-4)
@@ -145,7 +145,7 @@ def test_a_window_that_admits_no_motion_falls_back_to_the_whole_grid(robot, monk
     for seed in SEEDS:
         spy.calls.clear()
         p = suite_path(robot, seed)
-        plan = planners.make("jerk", n=1200).plan(p, robot)
+        plan = planners.make("jerk", N=1200).plan(p, robot)
         calls = list(spy.calls)
         local = [k for k, (nv, _, st) in enumerate(calls) if nv not in (whole_nv, coarse_nv)]
         if any("Infeasible" in calls[k][2] for k in local):
@@ -158,7 +158,7 @@ def test_a_window_that_admits_no_motion_falls_back_to_the_whole_grid(robot, monk
         if calls[k][2] != "Solved":
             assert any(nv == whole_nv for nv, _, _ in calls[k + 1:]), calls
     monkeypatch.setattr(convex, "WINDOW_S", 10.0)
-    whole = planners.make("jerk", n=1200).plan(p, robot)
+    whole = planners.make("jerk", N=1200).plan(p, robot)
     assert whole.sizes["local_resolves"] == 0
     assert objective(plan) == pytest.approx(objective(whole), rel=1e-4)
     assert max(servo_ratios(plan, robot)) <= 1 + TOL
@@ -171,7 +171,7 @@ def test_local_repairs_on_held_out_paths_at_half_torque(robot, seed, monkeypatch
     pinned window often admits no motion): the plan stays within 3e-4 of re-solving the whole grid
     (measured over seeds 500-529: median 4e-5, worst 1.9e-4 at seed 529)."""
     p = _coarse_path(robot, seed)
-    kw = {"n": 1200, "tau_max": tuple(robot.tau_max * 0.5)}
+    kw = {"N": 1200, "tau_max": tuple(robot.tau_max * 0.5)}
     plan = planners.make("jerk", **kw).plan(p, robot)
     with monkeypatch.context() as m:
         _all_rows(m)

@@ -21,7 +21,7 @@ VARIANTS = ["time-optimal", "accel", "jerk"]
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_exactness_at_1200(plan_of, robot, variant):
     p = plan_of(variant)
-    assert p.n == 1200
+    assert p.N == 1200
     assert p.gap_c_sqrt_b <= 1e-6
     assert p.feas_residual <= 1e-6 * robot.tau_max.max()
     assert np.all(np.abs(p.tau) <= robot.tau_max * (1 + 1e-6))
@@ -30,7 +30,7 @@ def test_exactness_at_1200(plan_of, robot, variant):
     rm = robot.rigid
     q, dh, ddh = p.path.h(p.s), p.path.dh(p.s), p.path.ddh(p.s)
     dq, ddq = dh * np.sqrt(p.b)[:, None], ddh * p.b[:, None] + dh * p.a[:, None]
-    for k in range(1, p.n - 1, 7):
+    for k in range(1, p.N - 1, 7):
         tau = rm.rnea(q[k], dq[k], ddq[k], friction=False) + rm.D_v * dq[k] + rm.F_C * np.sign(dh[k])
         assert np.allclose(tau, p.tau[k], rtol=0, atol=1e-9 * robot.tau_max.max()), k
 
@@ -64,7 +64,7 @@ def test_accel_profile_is_zero_at_the_ends_and_leaves_rest_in_finite_time(plan_o
     assert np.all(np.abs(p.ddq[[0, -1]]) < 0.05 * qm)
     assert accel_profile(np.array([0.0, 1.0]), cfg).tolist() == [0.0, 0.0]
     # linear ramp (literal Fig. 3.1): t_f grows with N; the cube-root ramp converges
-    lin = [planners.make("accel", ramp="linear", n=n).plan(p.path, robot).t_f for n in (300, 1200)]
+    lin = [planners.make("accel", ramp="linear", N=n).plan(p.path, robot).t_f for n in (300, 1200)]
     cbrt = [plan_of("accel", n).t_f for n in (300, 1200)]
     assert (lin[1] - lin[0]) / lin[0] > 3 * abs(cbrt[1] - cbrt[0]) / cbrt[0]
 
@@ -74,7 +74,7 @@ def test_peer_agreement_with_toppra(robot, path, which):
     pytest.importorskip("toppra")
     jp = path if which == "default" else random_path(robot, which, style="waypoints")
     # like for like: both grid-only (toppra does not check between its grid points)
-    ours = planners.make("time-optimal", viscous=False, n=1200, servo_period=None).plan(jp, robot).t_f
+    ours = planners.make("time-optimal", viscous=False, N=1200, servo_period=None).plan(jp, robot).t_f
     peer = toppra_time(jp, robot, 1200)
     assert abs(ours - peer) / peer < 0.005, (ours, peer)
 
@@ -120,13 +120,13 @@ def test_torque_limits_below_gravity_name_joint_and_s(robot, path):
     tm = robot.tau_max.copy()
     tm[1] = 100.0
     with pytest.raises(PlanningError, match=r"joint 2 .* s = "):
-        planners.make("time-optimal", tau_max=tuple(tm), n=200).plan(path, robot)
+        planners.make("time-optimal", tau_max=tuple(tm), N=200).plan(path, robot)
 
 
 def test_bad_paths():
     s = np.linspace(0, 1, 20)
     q = np.zeros((20, 6))
-    with pytest.raises(PathError, match="non-finite"):
+    with pytest.raises(PathError, match=r"q: sample 6, joint 1 is nan: not finite"):
         JointPath.from_samples(s, np.where(np.arange(20)[:, None] == 5, np.nan, q))
     s2 = s.copy()
     s2[4] = s2[6]
@@ -137,8 +137,8 @@ def test_bad_paths():
 
 
 def test_bad_planner_config(robot, path):
-    with pytest.raises(ConfigError, match=r"N \(n\) must be"):  # validated by make(), before any work
-        planners.make("jerk", n=5)
+    with pytest.raises(ConfigError, match=r"grid points N must be"):  # validated by make(), before any work
+        planners.make("jerk", N=5)
     with pytest.raises(ConfigError, match="lam"):
         planners.make("jerk", lam=-0.1).plan(path, robot)
     with pytest.raises(ConfigError, match="lam"):
@@ -157,7 +157,7 @@ def test_unreachable_cartesian_point_is_named(robot):
 
 
 @pytest.mark.parametrize("args, needle", [
-    (["plan", "--lam", "-1"], "lam"), (["plan", "--grid-points", "5"], "N (n) must be"),
+    (["plan", "--lam", "-1"], "lam"), (["plan", "--grid-points", "5"], "grid points N must be"),
     (["plan", "--variant", "x"], "invalid choice")])
 def test_plan_cli_bad_input_exit_2(args, needle):
     r = cli(*args)

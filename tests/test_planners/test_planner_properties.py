@@ -136,7 +136,7 @@ def _plan(variant: str, path, robot: Robot, tm: tuple[float, ...], **kw):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
-            return planners.make(variant, n=N, tau_max=tm, **kw).plan(path, robot)
+            return planners.make(variant, N=N, tau_max=tm, **kw).plan(path, robot)
         except PlanningError as exc:
             return exc
 
@@ -234,10 +234,10 @@ def test_a_truly_infeasible_model_gives_one_line_naming_joint_and_interval_with_
     """Bad input through the CLI: a model whose joint 2 motor cannot hold the default path against gravity
     (``--model``, its torque limit a quarter of the shipped one) is refused in one line that names the joint and the
     grid interval, with exit 2, and nothing is written."""
-    from conftest import M16IB, cli, m16ib_defaults
+    from conftest import cli, m16ib_defaults, m16ib_text
 
     folder = m16ib_defaults(tmp_path)
-    text = M16IB.read_text()
+    text = m16ib_text()
     old = 'joint="theta2" gear="1" ctrlrange="-10.21 10.21"'
     assert old in text
     (folder / "m16ib.xml").write_text(text.replace(old, 'joint="theta2" gear="1" ctrlrange="-2.5 2.5"'))

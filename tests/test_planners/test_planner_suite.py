@@ -37,7 +37,7 @@ def suite_path(robot: Robot, seed: int) -> JointPath:
 @cache
 def _plan(seed: int, variant: str, n: int):
     r = Robot.load()
-    return planners.make(variant, n=n).plan(suite_path(r, seed), r)
+    return planners.make(variant, N=n).plan(suite_path(r, seed), r)
 
 
 def servo_ratios(plan, robot) -> tuple[float, float, float]:
@@ -51,7 +51,7 @@ def servo_ratios(plan, robot) -> tuple[float, float, float]:
     cfg = plan.config
     if hasattr(cfg, "qdd_max"):
         s_t = plan.s_of_t(ref.t[:H])[0]
-        seg = np.clip(np.searchsorted(plan.s, s_t, side="right") - 1, 0, plan.n - 2)
+        seg = np.clip(np.searchsorted(plan.s, s_t, side="right") - 1, 0, plan.N - 2)
         prof = accel_profile(plan.s, cfg)
         bound = np.maximum(prof[seg], prof[seg + 1])[:, None] * np.asarray(cfg.qdd_max)
         ddq = np.abs(robot.to_link(ref.ddtheta_d[:H]))
@@ -90,7 +90,7 @@ def test_servo_feasibility_costs_little_time(robot):
     """The repairs tighten limits only locally: t_f grows by well under 1 % over the grid-only plan."""
     for seed in SEEDS[:4]:
         p = suite_path(robot, seed)
-        grid_only = planners.make("time-optimal", n=1200, servo_period=None).plan(p, robot)
+        grid_only = planners.make("time-optimal", N=1200, servo_period=None).plan(p, robot)
         assert servo_ratios(grid_only, robot)[0] > 1 + TOL  # between grid points the thesis's plan breaks the limit
         servo = _plan(seed, "time-optimal", 1200)
         assert grid_only.t_f <= servo.t_f < grid_only.t_f * 1.01, (seed, grid_only.t_f, servo.t_f)
@@ -103,7 +103,7 @@ def test_truly_infeasible_limits_still_raise(robot):
     tm = robot.tau_max.copy()
     tm[1] = 0.9 * need[1]
     with pytest.raises(PlanningError, match=r"infeasible: joint 2 needs"):
-        planners.make("accel", n=300, tau_max=tuple(tm)).plan(p, robot)
+        planners.make("accel", N=300, tau_max=tuple(tm)).plan(p, robot)
 
 
 def _cvxpy_thesis_socp(path, robot, n: int, lam: float | None):
@@ -143,7 +143,7 @@ def test_native_clarabel_assembly_matches_a_cvxpy_formulation(robot, variant, la
     p = suite_path(robot, SEEDS[1])
     n = 200
     # the cvxpy problem is the thesis's (no speed bound)
-    ours = planners.make(variant, n=n, servo_period=None, method="socp", speed_limits=False).plan(p, robot)
+    ours = planners.make(variant, N=n, servo_period=None, method="socp", speed_limits=False).plan(p, robot)
     s, a, b = _cvxpy_thesis_socp(p, robot, n, lam)
     b[[0, -1]] = 0.0
     t_ref = grid_times(s, a, b)[-1]
@@ -171,7 +171,7 @@ def test_an_inaccurate_solve_is_polished_or_refused(robot, monkeypatch):
 
     monkeypatch.setattr(socp, "solve", corrupt)
     with pytest.raises(PlanningError, match=r"not exactly feasible \(Clarabel status AlmostSolved"):
-        planners.make("time-optimal", n=N, servo_period=None, method="socp").plan(p, robot)
+        planners.make("time-optimal", N=N, servo_period=None, method="socp").plan(p, robot)
     assert calls[0] is False and calls[-1] is True  # the polish (iterative refinement) was tried before refusing
 
     def inaccurate_once(*args, **kw):  # an inaccurate fast answer; the polished one is exact
@@ -183,9 +183,9 @@ def test_an_inaccurate_solve_is_polished_or_refused(robot, monkeypatch):
         return socp.Solution(x, "AlmostSolved", sol.iterations, sol.solve_s)
 
     monkeypatch.setattr(socp, "solve", inaccurate_once)
-    plan = planners.make("time-optimal", n=N, servo_period=None, method="socp").plan(p, robot)
+    plan = planners.make("time-optimal", N=N, servo_period=None, method="socp").plan(p, robot)
     monkeypatch.setattr(socp, "solve", real)
-    exact = planners.make("time-optimal", n=N, servo_period=None, method="socp").plan(p, robot)
+    exact = planners.make("time-optimal", N=N, servo_period=None, method="socp").plan(p, robot)
     assert plan.status == "Solved (polished)"
     assert plan.t_f == pytest.approx(exact.t_f, rel=1e-7)
 
@@ -203,6 +203,6 @@ def test_the_coarsest_grid_plans_feasibly_at_1khz(robot, variant):
     from planners.convex import MIN_N
 
     for seed in (505, 508, 511, 513):
-        plan = planners.make(variant, n=MIN_N, grid_check=False).plan(_coarse_path(robot, seed), robot)
+        plan = planners.make(variant, N=MIN_N, grid_check=False).plan(_coarse_path(robot, seed), robot)
         r_d, r_h, r_a = servo_ratios(plan, robot)
         assert r_d <= 1 + TOL and r_h <= 1 + TOL and r_a <= 1 + TOL, (seed, plan.status, r_d, r_h, r_a)

@@ -102,8 +102,8 @@ def _rewrite_meta(src, dest, edit):
 
 def test_plan_files_carry_their_version_and_an_older_one_loads_the_same(saved, tmp_path):
     """Issue 40: a saved plan says its file version; one of an earlier release (no version field: version 1; its
-    config in the module planners.config, since renamed) loads and gives the same plan to the bit; a newer
-    version is refused in one line naming it."""
+    config in the module planners.config, since renamed; version 2: the grid size named n, now N) loads and gives
+    the same plan to the bit; a newer version is refused in one line naming it."""
     import numpy as np
 
     from testbed.reference import Plan
@@ -111,12 +111,19 @@ def test_plan_files_carry_their_version_and_an_older_one_loads_the_same(saved, t
     with np.load(saved / "p.npz") as z:
         assert json.loads(str(z["meta"]))["version"] == Plan.VERSION
     now = Plan.load(saved / "p.npz")
-    def earlier(m):  # as the earlier releases wrote it: no version, the configs in planners/config.py
+    def earlier(m):  # as the earlier releases wrote it: no version, the configs in planners/config.py, grid n
         m.pop("version")
         m["config_class"] = m["config_class"].replace("planners.options:", "planners.config:")
+        m["config"]["n"] = m["config"].pop("N")
 
-    old = Plan.load(_rewrite_meta(saved / "p.npz", tmp_path / "v1.npz", earlier))
-    assert old.t_f == now.t_f and np.array_equal(old.tau, now.tau) and old.config == now.config
+    def version2(m):  # the version field, the grid still n
+        m.update(version=2)
+        m["config"]["n"] = m["config"].pop("N")
+
+    for name, edit in (("v1", earlier), ("v2", version2)):
+        old = Plan.load(_rewrite_meta(saved / "p.npz", tmp_path / f"{name}.npz", edit))
+        assert old.t_f == now.t_f and np.array_equal(old.tau, now.tau) and old.config == now.config, name
+        assert old.config.N == now.N
     newer = _rewrite_meta(saved / "p.npz", tmp_path / "v9.npz", lambda m: m.update(version=9))
     r = cli("simulate", "--plan", str(newer))
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "has version 9" in r.stderr, r.stderr

@@ -24,9 +24,9 @@ TS = 1e-3
 
 def _check_inputs(robot, path, variant="time-optimal", n=300):
     """A plan without the servo check, its grid and its samples at the servo period."""
-    pl = planners.make(variant, n=n, servo_period=None)
+    pl = planners.make(variant, N=n, servo_period=None)
     plan = pl.plan(path, robot)
-    g = make_grid(path, robot, plan.s, robot.tau_max, pl.all_constraints, pl.config.viscous, pl.config.coulomb)
+    g = make_grid(path, robot, plan.s, pl.constraints_for(robot), pl.config.viscous, pl.config.coulomb)
     smp = sample(path, robot, plan.s, plan.a, plan.b, TS, linear=plan.reading == "linear")
     tc = next(c for c in g.constraints if c.kind == "torque")
     return g, smp, tc
@@ -37,7 +37,7 @@ def _paths(robot):
     for seed in range(1000, 1000 + 3 * PATHS):
         try:
             p = random_path(robot, seed)
-            planners.make("time-optimal", n=300, servo_period=None).plan(p, robot)
+            planners.make("time-optimal", N=300, servo_period=None).plan(p, robot)
         except PathError:  # this draw leaves a joint range
             continue
         out.append(p)
@@ -80,11 +80,11 @@ def test_plans_are_bit_for_bit_those_of_the_rnea_check(robot, random_paths, vari
     """The planner with the interpolated check gives the plan of the RNEA check, array for array, and reports
     what its checks did."""
     path = random_paths[1]
-    fast = planners.make(variant, n=600).plan(path, robot)
+    fast = planners.make(variant, N=600).plan(path, robot)
     rnea = samples.torque_ratio
     monkeypatch.setattr("planners.constraints.torque_ratio",
                         lambda g, smp, v, c, data=None: rnea(g, smp, v, c, None))
-    slow = planners.make(variant, n=600).plan(path, robot)
+    slow = planners.make(variant, N=600).plan(path, robot)
     for name in ("s", "a", "b", "c", "d", "tau", "t"):
         assert np.array_equal(getattr(fast, name), getattr(slow, name)), name
     sc = fast.servo_check

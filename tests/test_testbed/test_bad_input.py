@@ -17,10 +17,10 @@ import pytest
 
 import controllers
 import planners
-from conftest import ROOT, cli, m16ib_defaults
+from conftest import ROOT, cli, m16ib_defaults, m16ib_text
 from testbed.errors import ConfigError, ModelError, PathError, TestbedError, TrajectoryError
 
-MODEL = (ROOT / "models" / "m16ib" / "m16ib.xml").read_text()
+MODEL = m16ib_text()
 
 
 def _attr(text: str, element: str, attr: str, value: str) -> str:
@@ -50,6 +50,8 @@ def _motor(k: int, attr: str, v: str):
 def _joint(name: str, attr: str, v: str):
     return lambda t: _attr(t, rf'<joint[^>]*name="{name}"[^>]*>', attr, v)
 
+
+JOINTS = "(6 values: the model has 6 joints)"
 
 # name: (edit of the shipped model's text, what the one line must name)
 MODELS = {
@@ -108,12 +110,14 @@ def _beside(key: str, name: str, content: object):
 
 # A robot folder with a missing or malformed piece: (edit of the folder, what the one line names).
 ROBOT_FOLDERS = {
-    "gains-short": (_set("K_P", [1.0, 2.0]), "K_P must be 6 finite positive numbers (the model has 6 joints)"),
-    "gains-negative": (_set("K_V", [0.1, 0.1, -0.1, 0.1, 0.1, 0.1]), "K_V must be 6 finite positive numbers"),
-    "gains-nan": (_set("K_I", [0.1, 0.1, "nan", 0.1, 0.1, 0.1]), "K_I must be 6 finite positive numbers"),
-    "weights-short": (_set("R_atv", {"bryson": [1.0] * 7}), "R_atv.bryson must be 6 finite positive numbers"),
-    "qdd-zero": (_set("qdd_max", [0.0] * 6), "qdd_max must be 6 finite positive numbers"),
-    "servo-negative": (_set("servo_period", -0.001), "servo_period must be a period in (0, 0.1] s"),
+    "gains-short": (_set("K_P", [1.0, 2.0]), f"K_P {JOINTS} must hold 6 values, got 2"),
+    "gains-negative": (_set("K_V", [0.1, 0.1, -0.1, 0.1, 0.1, 0.1]),
+                       f"K_V {JOINTS} must be finite positive values; entry [2] is -0.1"),
+    "gains-nan": (_set("K_I", [0.1, 0.1, "nan", 0.1, 0.1, 0.1]),
+                  f"K_I {JOINTS} must be finite positive values; entry [2] is nan"),
+    "weights-short": (_set("R_atv", {"bryson": [1.0] * 7}), f"R_atv.bryson {JOINTS} must hold 6 values, got 7"),
+    "qdd-zero": (_set("qdd_max", [0.0] * 6), f"qdd_max {JOINTS} must be finite positive values; entry [0] is 0.0"),
+    "servo-negative": (_set("servo_period", -0.001), "servo_period (s) must lie in (0, 0.1], got -0.001"),
     "unknown-field": (_set("gain", 1), "unknown field 'gain'"),
     "no-model": (_set("model", "missing.xml"), "model 'missing.xml' not found"),
     "path-missing": (_set("path", "nowhere.csv"), "path file 'nowhere.csv' not found"),
@@ -139,7 +143,7 @@ ROBOT_FOLDERS = {
     "thesis-comparison": (_set("comparison", "thesis"), "comparison must name a file in"),
     "thesis-path": (_set("path", "thesis"), "path 'thesis' (the Sec. 2.5 path family) needs path_shape"),
     "model-elsewhere": (_set("model", str(ROOT / "models" / "toy_2dof" / "toy_2dof.xml")), "lies outside the folder"),
-    "plant-delay-negative": (_set("plant", {"delay": -1}), "delay must be 0 or 1 tick"),
+    "plant-delay-negative": (_set("plant", {"delay": -1}), "delay must lie in [0, 1], got"),
     "plant-mass-factor": (_set("plant", {"payload_rel": -1.0}), "payload_rel must be a number in (-0.5, 1.5)"),
 }
 for name, (_, needle) in ROBOT_FOLDERS.items():
@@ -149,7 +153,8 @@ for name, (_, needle) in ROBOT_FOLDERS.items():
 PRINTED = {"atv_k0": [{"eta": 25.0, "K1": [[1.0] * 6] * 5, "K2": [[1.0] * 6] * 6}],
            "pwa_k1": {"eta": 5.0, "K_pos": [[1.0] * 6] * 6, "K_vel": [[1.0] * 6] * 6}}
 ROBOT_FOLDERS["printed-shape"] = (_beside("printed_gains", "printed_gains.json", PRINTED),
-                                  "printed_gains.json: atv_k0[0].K1 must be a finite 6 x 6 matrix")
+                                  "printed_gains.json: atv_k0[0].K1 (a 6 x 6 matrix: the robot has 6 joints) must "
+                                  "have shape (6 x 6), got (5, 6)")
 CLI_CASES += [(["identify", "--robot", "{robot:printed-shape}"], ROBOT_FOLDERS["printed-shape"][1]),
               (["identify", "--robot", "puma560"], "has no printed gains to identify from")]
 
@@ -169,7 +174,7 @@ CLI_CASES += [
     (["simulate", "--model", "{bare:puma560}", "--controller", "pid"], "has no default path"),
     (["identify", "--model", "/nonexistent.xml"], "model file not found"),
     (["identify", "--model", "{model:payload-mass-negative}"], "mass='-18.37'"),
-    (["identify", "--jobs", "0"], "positive integer"),
+    (["identify", "--jobs", "0"], "the count must be an integer >= 1"),
     (["identify", "--prior", "/nonexistent.json"], "prior file not found"),
     # plan
     (["plan", "--variant", "fast"], "invalid choice 'fast'"),
@@ -177,8 +182,8 @@ CLI_CASES += [
     (["plan", "--lam", "-1"], "non-negative"),
     (["plan", "--lam", "nan"], "lam must be finite"),
     (["plan", "--lam", "inf"], "lam"),
-    (["plan", "--grid-points", "5"], "grid points N (n) must be an integer >= 50"),
-    (["plan", "--n", "5"], "grid points N (n) must be an integer >= 50"),  # the deprecated alias
+    (["plan", "--grid-points", "5"], "grid points N must be an integer >= 50"),
+    (["plan", "--n", "5"], "grid points N must be an integer >= 50"),  # the deprecated alias
     (["plan", "--grid-points", "49"], ">= 50"),
     (["plan", "--grid-points", "-3"], ">= 50"),
     (["plan", "--grid-points", "1000000000"], "GiB"),
@@ -189,10 +194,10 @@ CLI_CASES += [
     (["plan", "--out", "{tmp}/p.txt"], "ending in .npz"),
     (["plan", "--out", "/nonexistent/dir/p.npz"], "does not exist"),
     (["plan", "--out", "{tmp}"], "is a directory"),
-    (["plan", "--tcp-speed", "-1"], "positive finite speed in m/s, got -1"),
-    (["plan", "--tcp-speed", "nan"], "positive finite speed in m/s, got nan"),
+    (["plan", "--tcp-speed", "-1"], "--tcp-speed (m/s): v_max must be a finite positive number, got -1.0"),
+    (["plan", "--tcp-speed", "nan"], "--tcp-speed (m/s): v_max must be finite, got nan"),
     (["plan", "--tcp-speed", "fast"], "must be a number, got 'fast'"),
-    (["simulate", "--tcp-speed", "0"], "positive finite speed in m/s, got 0"),
+    (["simulate", "--tcp-speed", "0"], "--tcp-speed (m/s): v_max must be a finite positive number, got 0.0"),
     (["plan", "--path", "/nonexistent.csv"], "path file not found"),
     (["plan", "--path", "{path:words}"], "{path:words}"),
     (["plan", "--path", "{path:five}"], "5 joint values, the robot has 6"),
@@ -207,9 +212,9 @@ CLI_CASES += [
     (["simulate", "--controller", "/nonexistent/ctl.py:Ctl"], "/nonexistent/ctl.py"),
     (["simulate", "--controller", "{py:empty}:Missing"], "Missing"),
     (["simulate", "--controller", "{py:notcontroller}:Thing"], "Thing"),
-    (["simulate", "--seed", "-1"], "seed must be non-negative"),
-    (["simulate", "--seed", "abc"], "non-negative integer seed, got 'abc'"),
-    (["simulate", "--seed", "1.5"], "non-negative integer seed, got '1.5'"),
+    (["simulate", "--seed", "-1"], "seed must be a non-negative integer, got -1"),
+    (["simulate", "--seed", "abc"], "seed must be an integer, got 'abc'"),
+    (["simulate", "--seed", "1.5"], "seed must be an integer, got '1.5'"),
     (["simulate", "--rrd", ""], "empty path"),
     (["simulate", "--rrd", "/nonexistent/dir/x.rrd"], "does not exist"),
     (["simulate", "--rrd", "x.txt"], "ending in .rrd"),
@@ -271,9 +276,9 @@ CLI_CASES += [
     (["compare", "--seeds", "0-1", "--out", "{file}"], "not a directory"),
     (["compare", "--rrd", ""], "empty path"),
     (["compare", "--rrd", "c.mp4"], "ending in .rrd"),
-    (["compare", "--jobs", "0"], "positive integer"),
-    (["compare", "--jobs", "-1"], "positive integer"),
-    (["compare", "--jobs", "abc"], "positive integer, got 'abc'"),
+    (["compare", "--jobs", "0"], "the count must be an integer >= 1"),
+    (["compare", "--jobs", "-1"], "the count must be an integer >= 1"),
+    (["compare", "--jobs", "abc"], "the count must be an integer, got 'abc'"),
     (["compare", "--ensemble", "0"], "--ensemble"),
     (["compare", "--ensemble", "-1"], "--ensemble"),
     (["compare", "--ensemble", "abc"], "--ensemble"),
@@ -287,21 +292,24 @@ CLI_CASES += [
     (["budget", "--png", "b.jpg"], "ending in .png"),
     (["budget", "--png", "/nonexistent/b.png"], "does not exist"),
     (["budget", "--controllers", "lqg"], "unknown controller"),
-    (["budget", "--seed", "-1"], "seed must be non-negative"),
-    (["budget", "--jobs", "0"], "positive integer"),
+    (["budget", "--seed", "-1"], "seed must be a non-negative integer, got -1"),
+    (["budget", "--jobs", "0"], "the count must be an integer >= 1"),
     (["budget", "-o", "pid.K_V=[1]"], "K_V"),
     # campaign
     (["campaign", "--controllers", "pid", "--seeds", "3-1", "--out", "{tmp}/c"], "is empty"),
     (["campaign", "--controllers", "pid", "--seeds", "a-b", "--out", "{tmp}/c"], "seeds"),
-    (["campaign", "--controllers", "pid", "--seeds", "1", "--grid", "delay=5", "--out", "{tmp}/c"], "delay must be"),
+    (["campaign", "--controllers", "pid", "--seeds", "1", "--grid", "delay=5", "--out", "{tmp}/c"],
+     "delay must lie in [0, 1], got 5"),
     (["campaign", "--controllers", "pid", "--seeds", "1", "--grid", "payload_rel=abc", "--out", "{tmp}/c"],
      "payload_rel"),
     (["campaign", "--controllers", "pid", "--seeds", "1", "--grid", "bogus=1", "--out", "{tmp}/c"], "bogus"),
     (["campaign", "--controllers", "pid", "--seeds", "1", "--grid", "payload_rel", "--out", "{tmp}/c"], "FIELD=V1,V2"),
     (["campaign", "--controllers", "pid", "--seeds", "1", "--grid", "rigid=maybe", "--out", "{tmp}/c"], "rigid"),
     (["campaign", "--controllers", "pid", "--seeds", "1", "--grid", "velocity=warp", "--out", "{tmp}/c"], "velocity"),
-    (["campaign", "--controllers", "pid", "--seeds", "1", "--batch", "0", "--out", "{tmp}/c"], "positive integer"),
-    (["campaign", "--controllers", "pid", "--seeds", "1", "--jobs", "0", "--out", "{tmp}/c"], "positive integer"),
+    (["campaign", "--controllers", "pid", "--seeds", "1", "--batch", "0", "--out", "{tmp}/c"],
+     "the count must be an integer >= 1"),
+    (["campaign", "--controllers", "pid", "--seeds", "1", "--jobs", "0", "--out", "{tmp}/c"],
+     "the count must be an integer >= 1"),
     (["campaign", "--controllers", "pid", "--seeds", "1", "--out", "{file}"], "not a directory"),
     (["campaign", "--controllers", "pid", "--seeds", "1", "--address", "auto", "--out", "{tmp}/c"],
      "it needs --backend ray"),
@@ -338,7 +346,7 @@ USER_CODE = {
     "badgains": "import numpy as np\nfrom controllers.pid import PID\n\n\nclass C(PID):\n    def gains(self):\n"
                 "        return np.zeros((1, 3, 3)), np.zeros((1, 3, 3))\n",
     "raisesplan": "from dataclasses import dataclass\n\nfrom planners import Planner\n\n\n@dataclass(frozen=True)\n"
-                  "class Cfg:\n    n: int = 100\n\n\nclass P(Planner):\n    Config = Cfg\n    variant = 'p'\n\n"
+                  "class Cfg:\n    N: int = 100\n\n\nclass P(Planner):\n    Config = Cfg\n    variant = 'p'\n\n"
                   "    def plan(self, path, robot):\n        raise KeyError('no plan')\n",
 }
 USER_CASES = []
@@ -351,7 +359,8 @@ for cmd, prefix in ((["simulate", "--controller"], ""), (["compare", "--controll
     USER_CASES += [([*cmd, prefix + "{py:raisesreset}:C"], "in C.reset: ValueError: no reset"),
                    ([*cmd, prefix + "{py:sysexit}:C"], "raised in synthesis in C.__init__: SystemExit: 3")]
 USER_CASES += [
-    (["compare", "--controllers", "pid,{py:badgains}:C"], "gains() returned position gains of shape (1, 3, 3)"),
+    (["compare", "--controllers", "pid,{py:badgains}:C"],
+     "gains() returned position gains that must have shape (any x 6 x 6), got (1, 3, 3)"),
     # issue 41: answers before the work, in the user's terms
     (["plan", "--tcp-speed", "0.001"], "the TCP limit 0.001 m/s makes the plan at least"),
     (["simulate", "--tcp-speed", "0.001"], "over the travel-time budget"),
@@ -376,7 +385,7 @@ USER_CASES += [
     (["simulate", "--variant", "time-optimal", "--lam", "0.5"], "--lam applies to the jerk variant only"),
     (["certify", "--variant", "accel", "--lam", "0.1"], "--lam applies to the jerk variant only"),
     (["simulate", "--duration", "1.0"], "shorter than the plan's travel time"),
-    (["simulate", "--duration", "-3"], "positive travel time"),
+    (["simulate", "--duration", "-3"], "duration (a travel time in s) must be a finite positive number, got -3.0"),
     (["simulate", "--duration", "soon"], "duration must be"),
     (["compare", "--seeds", "1-2", "--duration", "5"], "--duration sets the single-plant"),
     (["compare", "--time-budget", "10"], "--time-budget"),
@@ -485,7 +494,7 @@ def _saved_plan() -> Path:
     from testbed.defaults import path_of, robot_of
 
     robot = robot_of(None)
-    plan = planners.make("time-optimal", n=60, servo_period=None, grid_check=False).plan(path_of(None), robot)
+    plan = planners.make("time-optimal", N=60, servo_period=None, grid_check=False).plan(path_of(None), robot)
     f = Path(tempfile.mkdtemp(prefix="saved-plan-")) / "plan.npz"
     plan.save(f)
     return f
@@ -625,7 +634,7 @@ API_CASES = [
     (lambda: planners.make("jerk", lam=-1), ConfigError, "lam"),
     (lambda: planners.make("accel", servo_period=0.0), ConfigError, "servo_period"),
     (lambda: planners.make("accel", servo_period="1ms"), ConfigError, "servo_period"),
-    (lambda: planners.make("jerk", n=3), ConfigError, "grid points N (n) must be"),
+    (lambda: planners.make("jerk", N=3), ConfigError, "grid points N must be"),
     (lambda: planners.make("warp"), ConfigError, "unknown planner variant"),
     (lambda: planners.make("jerk", foo=1), ConfigError, "foo"),
     (lambda: planners.make("accel", qdd_max=(1.0, -1.0)), ConfigError, "qdd_max"),
@@ -671,7 +680,8 @@ def test_api_bad_paths_and_references(robot):
     with pytest.raises(PathError):
         JointPath.from_samples(np.linspace(0, 1, 4), np.full((4, 6), np.nan))
     ref = _setup().reference
-    with pytest.raises(TrajectoryError, match="NaN"):
+    with pytest.raises(TrajectoryError,
+                       match=r"reference u_d \(ticks x joints\) must be finite values; entry \[0, 0\] is nan"):
         replace(ref, u_d=np.full_like(ref.u_d, np.nan))
     with pytest.raises(TrajectoryError):
         ref.__class__(Ts=-1.0, t=ref.t, theta_d=ref.theta_d, dtheta_d=ref.dtheta_d, ddtheta_d=ref.ddtheta_d,

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import ROOT, cli, m16ib_defaults
+from conftest import ROOT, cli, m16ib_defaults, m16ib_text
 from testbed import campaign as C
 from testbed.errors import ConfigError
 
@@ -108,7 +108,7 @@ def test_killed_worker_is_retried_and_no_row_is_lost(tmp_path):
 def test_diverging_run_is_recorded_and_the_campaign_goes_on(tmp_path):
     """A model whose joint-2 spring is 1000x too stiff for the 1 ms RK4 step (5e9 Nm/rad: omega h of 7.6, outside
     RK4's stability region): the flexible plant diverges, the rigid variant (no springs) of the same grid runs."""
-    text = (ROOT / "models" / "m16ib" / "m16ib.xml").read_text()
+    text = m16ib_text()
     i = text.index('name="spring2"')
     j = text.index('stiffness="', i) + len('stiffness="')
     k = text.index('"', j)

@@ -39,7 +39,8 @@ class _Gains:
 def test_gains_of_the_wrong_shape_are_refused_in_one_line(shape, robot):
     g = _Gains(shape)
     g.robot = robot
-    with pytest.raises(ConfigError, match=r"controller 'mine': gains\(\) returned position gains of shape"):
+    with pytest.raises(ConfigError, match=r"controller 'mine': gains\(\) returned (position gains that must have "
+                                          r"shape \(any x 6 x 6\), got|no position gains)"):
         compare.gain_info(g)
     g.shape = (2, 6, 6)
     assert compare.gain_info(g)["gain_matrices"] == 4

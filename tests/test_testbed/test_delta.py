@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import controllers
-from conftest import ROOT, THESIS, cli, m16ib_defaults
+from conftest import ROOT, THESIS, cli, m16ib_defaults, m16ib_text
 from testbed import metrics, sim
 from testbed.defaults import default_plant, setup
 from testbed.errors import ModelError
@@ -74,7 +74,7 @@ def test_seed_zero_is_the_identified_delta_and_seeds_draw_inside_the_intervals(r
 
 
 def _model_with(tmp_path, name: str, value: str) -> str:
-    text = (ROOT / "models" / "m16ib" / "m16ib.xml").read_text()
+    text = m16ib_text()
     text, n = re.subn(rf'<numeric name="{name}" data="[^"]*"', f'<numeric name="{name}" data="{value}"', text)
     if n == 0:  # a numeric the file does not have yet
         text = text.replace("<custom>", f'<custom><numeric name="{name}" data="{value}" />', 1)
@@ -243,7 +243,7 @@ def test_seed_ranges_too_large_are_refused_at_once():
 
 def test_a_plant_without_delta_numerics_is_its_own_model(tmp_path):
     """A model that was never identified: Delta is zero (no silent borrowing of the M-16iB's sizes)."""
-    text = (ROOT / "models" / "m16ib" / "m16ib.xml").read_text()
+    text = m16ib_text()
     text = re.sub(r'<numeric name="delta_[a-z_]*" data="[^"]*" ?/>', "", text)
     p = tmp_path / "bare.xml"
     p.write_text(text)
@@ -292,7 +292,7 @@ def test_ensemble_robots_keep_the_thesis_pid_stable(tmp_path):
     for k in range(1, 21):
         v = posterior.draw(post, np.random.default_rng([7, k]), floor)
         assert np.all(v[rotors] > floor), (k, v[rotors], floor)
-    text = (ROOT / "models" / "m16ib" / "m16ib.xml").read_text()
+    text = m16ib_text()
     bound = floor[0] / MARGIN
     for J1, breaks in ((0.8 * bound, True), (floor[0], False)):
         m = re.search(r'<joint[^>]*name="theta1"[^>]*>', text)

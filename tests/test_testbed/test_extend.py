@@ -125,7 +125,7 @@ def test_outside_planner_plans_like_the_builtin_it_wraps(outside):
     direct = planners.make("jerk", lam=0.02, tau_max=tuple(0.9 * st.robot.tau_max)).plan(st.path, st.robot)
     assert t_f == direct.t_f and t_f > st.plan.t_f  # less torque: slower, to the last digit the same plan
     r = cli("plan", "--variant", "margin:Margin", "--grid-points", "600", cwd=outside)
-    assert r.returncode == 2 and "has no option 'n'" in r.stderr
+    assert r.returncode == 2 and "has no option 'N'" in r.stderr
 
 
 def test_a_users_planner_refuses_a_tcp_speed_limit(outside):

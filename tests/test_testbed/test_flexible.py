@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import controllers
-from conftest import ROOT, cli, m16ib_defaults
+from conftest import cli, m16ib_defaults, m16ib_text
 from testbed import metrics, sim
 from testbed.defaults import setup
 from testbed.errors import TrajectoryError
@@ -110,7 +110,7 @@ def test_flexible_feedforward_within_limits_when_planned_with_margin():
     over = np.abs(st.plan.sample(st.robot, flexible=True).u_d).max(0) / st.robot.u_max
     print("flexible feedforward / u_max on the unmargined plan:", over.round(5))
     assert over.max() < 1 + FLEX_MARGIN, over
-    plan = planners.make("jerk", lam=0.02, n=1200, tau_max=tuple((1 - FLEX_MARGIN) * st.robot.tau_max),
+    plan = planners.make("jerk", lam=0.02, N=1200, tau_max=tuple((1 - FLEX_MARGIN) * st.robot.tau_max),
                          speed_limits=st.robot.defaults.speed_limits).plan(st.path, st.robot)
     ref = plan.sample(st.robot, flexible=True)
     flex = setup(reference="flexible", duration="planned")  # the default study plans with the margin
@@ -120,7 +120,7 @@ def test_flexible_feedforward_within_limits_when_planned_with_margin():
 
 
 def test_flexible_reference_on_a_model_without_springs_is_refused(tmp_path):
-    text = (ROOT / "models" / "m16ib" / "m16ib.xml").read_text()
+    text = m16ib_text()
     i = text.index('name="spring3"')
     j = text.index('stiffness="', i) + len('stiffness="')
     k = text.index('"', j)

@@ -7,6 +7,7 @@ carries a profile."""
 from __future__ import annotations
 
 import copy
+import hashlib
 import json
 import re
 import shutil
@@ -15,7 +16,7 @@ import warnings
 import numpy as np
 import pytest
 
-from conftest import IDENTIFY_GUARD_S, ROOT, cli, m16ib_defaults
+from conftest import IDENTIFY_GUARD_S, M16IB, ROOT, cli, m16ib_defaults, m16ib_text
 from testbed.errors import ConfigError, TestbedError
 from testbed.identify import load_prior
 from testbed.identify.gains import real_gains, sign_mismatches
@@ -259,7 +260,11 @@ def result(tmp_path_factory):
             "--write", "--json", timeout=IDENTIFY_GUARD_S)
     assert r.returncode == 0, r.stderr[-2000:]
     out = json.loads(r.stdout)
-    out["xml"] = (d / "m16ib.xml").read_text()
+    from testbed.model.overlay import model_text, overlay_path
+
+    out["model_unchanged"] = (d / "m16ib.xml").read_bytes() == M16IB.read_bytes()  # the results are the overlay's
+    out["overlay"] = json.loads(overlay_path(d / "m16ib.xml").read_text())
+    out["xml"] = model_text(d / "m16ib.xml")
     out["posterior_text"] = (d / "m16ib.posterior.json").read_text()
     return out
 
@@ -294,7 +299,11 @@ def test_identify_on_the_shipped_model_reproduces_it(result):
     1's numbers (a smooth objective) within 1e-6 relative; stage 2's (the springs, the sizes of Delta, their
     intervals, the spring damping that follows the stiffness) within ``REPRO_SHARE`` of their own 90 % interval's
     half-width, so that the test holds on a machine other than the one that wrote the model."""
-    ship = _model_values((ROOT / "models" / "m16ib" / "m16ib.xml").read_text())
+    assert result["model_unchanged"]  # the model file holds no results: identify wrote them beside it
+    ov = result["overlay"]
+    assert ov["version"] == 1 and ov["command"].startswith("testbed identify") and len(ov["prior"]["sha256"]) == 64
+    assert ov["model"]["sha256"] == hashlib.sha256(M16IB.read_bytes()).hexdigest()
+    ship = _model_values(m16ib_text())
     new = _model_values(result["xml"])
     assert ship.keys() == new.keys()
     num = lambda v, name: v[("numeric", name, "data")]  # noqa: E731
@@ -412,7 +421,7 @@ def test_printed_gains_within_the_reported_band_of_the_model(result):
 
 
 def test_model_without_estimates_exits_2(tmp_path):
-    text = (ROOT / "models" / "m16ib" / "m16ib.xml").read_text()
+    text = m16ib_text()
     start = text.index('<inertial pos="', text.index('name="link3"'))
     end = text.index("/>", start) + 2
     bad = m16ib_defaults(tmp_path) / "m16ib.xml"  # a robot folder: identify needs its printed gains
@@ -463,7 +472,7 @@ def test_stage2_evaluation_on_the_campaign_engine_equals_a_direct_run(robot):
     from testbed.identify.stage2 import PIDErrors
     from testbed.model.plant import Plant, PlantConfig
 
-    xml = (ROOT / "models" / "m16ib" / "m16ib.xml").read_text()
+    xml = m16ib_text()
     from testbed.identify.model_io import fmt
 
     K = np.array([float(fmt(v)) for v in robot.drive.K * 1.3])

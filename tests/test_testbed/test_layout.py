@@ -164,7 +164,7 @@ def test_help_defaults_are_the_study_defaults():
         defaults.DEFAULT_VARIANT, defaults.DEFAULT_LAM, defaults.DEFAULT_N, defaults.DEFAULT_SEED)
     from planners.convex import TimeOptimalConfig
 
-    assert defaults.DEFAULT_N == TimeOptimalConfig.n
+    assert defaults.DEFAULT_N == TimeOptimalConfig.N
     assert set(common.DEFAULT_COMPARE) <= set(controllers.BUILTIN)
     from testbed.campaign import RUNS_FILE
 
@@ -372,3 +372,15 @@ def test_a_dangling_reference_is_caught(tmp_path):
     planted.write_text(text + '\n"""See :func:`testbed.model.robot_defaults.no_such_rule` and testbed/nowhere.py."""\n')
     found = unresolved_references([planted], root=tmp_path)
     assert len(found) == 2 and "no_such_rule" in found[0] and "testbed/nowhere.py" in found[1], found
+
+
+def test_no_module_name_is_used_twice():
+    """Issue 40: one name per module across the packages (a package counts by its folder's name)."""
+    names: dict[str, list[str]] = {}
+    for pkg in ("testbed", "controllers", "planners", "scenarios", "benchmarks"):
+        for p in sorted((ROOT / pkg).rglob("*.py")):
+            if p.name == "__main__.py":
+                continue
+            name = p.parent.name if p.name == "__init__.py" else p.stem
+            names.setdefault(name, []).append(str(p.relative_to(ROOT)))
+    assert {k: v for k, v in names.items() if len(v) > 1} == {}

@@ -11,7 +11,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
-from conftest import ROOT, cli, rel_err
+from conftest import cli, m16ib_text, rel_err
 from testbed.errors import ModelError
 from testbed.model.mjutil import full_inertia, warning_count
 from testbed.model.plant import EXACT, Plant
@@ -228,7 +228,7 @@ def test_bad_model_gives_clear_error_and_exit_2(tmp_path, content, needle):
 
 
 def test_missing_elements_are_named(tmp_path):
-    s = (ROOT / "models" / "m16ib" / "m16ib.xml").read_text().replace('<motor name="u3"', '<motor name="other3"')
+    s = m16ib_text().replace('<motor name="u3"', '<motor name="other3"')
     s = s.replace('name="enc_vel5"', 'name="something"')
     f = tmp_path / "m.xml"
     f.write_text(s)

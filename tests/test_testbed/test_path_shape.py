@@ -53,7 +53,7 @@ def test_a_shape_that_leaves_the_ranges_or_nears_the_wrist_singularity_is_refuse
 
 
 @pytest.mark.parametrize(("body", "says"), [
-    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": float("nan")}, "'turn' must be a finite number, got nan"),
+    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": float("nan")}, "'turn' must lie in [0.3, 3], got nan"),
     ({"swing": 1.0, "reach": 1.0, "lift": 1.3, "turn": 1.0}, "singularity"),
     ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": 2.0}, "joint 5"),
 ])

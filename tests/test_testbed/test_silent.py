@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 
 import controllers
-from conftest import cli, m16ib_defaults
+from conftest import cli, m16ib_defaults, m16ib_text
 from testbed import campaign as C
 from testbed import sim
 from testbed.defaults import default_plant, setup
@@ -65,11 +65,10 @@ def test_grid_campaign_summary_has_one_row_per_controller_and_setting(tmp_path):
 
 
 def test_a_second_model_into_the_same_folder_is_refused(tmp_path):
-    from conftest import ROOT
 
     C.run_campaign(C.expand([0], ["pid"]), tmp_path / "c", jobs=1, progress=False)
     other = tmp_path / "other.xml"
-    other.write_text((ROOT / "models" / "m16ib" / "m16ib.xml").read_text().replace('mass="18.37"', 'mass="18.4"'))
+    other.write_text(m16ib_text().replace('mass="18.37"', 'mass="18.4"'))
     m16ib_defaults(tmp_path)
     with pytest.raises(TestbedError, match="another model"):
         C.run_campaign(C.expand([0], ["pid"], model=str(other)), tmp_path / "c", jobs=1, progress=False)

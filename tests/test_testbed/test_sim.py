@@ -117,7 +117,8 @@ def test_bad_reference(robot, plan_of):
     ref = plan_of("jerk").sample(robot)
     bad = ref.theta_d.copy()
     bad[10, 2] = np.nan
-    with pytest.raises(TrajectoryError, match="NaN"):
+    with pytest.raises(TrajectoryError,
+                       match=r"reference theta_d \(ticks x joints\) must be finite values; entry \[10, 2\] is nan"):
         replace(ref, theta_d=bad)
     with pytest.raises(TrajectoryError, match="shape"):
         replace(ref, u_d=ref.u_d[:-1])

@@ -8,7 +8,7 @@ import re
 
 import pytest
 
-from conftest import ROOT, cli, m16ib_defaults
+from conftest import cli, m16ib_defaults, m16ib_text
 from testbed.studies.step_rule import BUILTIN, REFERENCE_STEP, RULE, check_step
 
 
@@ -29,7 +29,7 @@ def test_a_step_that_fails_the_rule_still_loads_and_is_reported(tmp_path):
     """Euler at 1 ms (measured: an RMS axis off by 1.6x the rule on this round's plant, by a factor 2-3 on the
     earlier one) is the user's plant: ``info`` loads it, and ``info --check-step`` says the rule fails, with the
     change, exit 0."""
-    text = (ROOT / "models" / "m16ib" / "m16ib.xml").read_text()
+    text = m16ib_text()
     text = re.sub(r'integrator="RK4"', 'integrator="Euler"', text, count=1)
     model = tmp_path / "euler.xml"
     model.write_text(text)

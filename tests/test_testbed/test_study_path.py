@@ -55,7 +55,7 @@ def test_the_thesis_duration_still_stretches_a_faster_plan_and_never_shortens_on
 def test_a_folder_s_path_shape_and_speed_limits_are_checked(tmp_path):
     import shutil
 
-    for f in ("m16ib.xml", "prior.json", "path.json", "m16ib.posterior.json"):
+    for f in ("m16ib.xml", "m16ib.identified.json", "prior.json", "path.json", "m16ib.posterior.json"):
         shutil.copy(DEFAULT_MODEL.parent / f, tmp_path / f)
     data = json.loads((DEFAULT_MODEL.parent / "robot.json").read_text())
     cases = [({"path_shape": "nowhere.json"}, "path_shape must name a shape file"),
@@ -87,7 +87,7 @@ def test_a_tcp_limit_that_forces_too_long_a_plan_is_refused_before_the_solves(ro
 def test_lambda_outside_the_accurate_range_is_refused_and_its_edge_plans(robot):
     with pytest.raises(ConfigError, match=r"lambda 1e\+06 is outside the range where the solver is accurate"):
         planners.make("jerk", lam=1e6)
-    plan = planners.make("jerk", lam=planners.options.LAM_MAX, n=300).plan(default_path(robot), robot)
+    plan = planners.make("jerk", lam=planners.options.LAM_MAX, N=300).plan(default_path(robot), robot)
     assert plan.status.startswith("optimal") or "Solved" in plan.status, plan.status
 
 

@@ -22,7 +22,8 @@ def add(sub: argparse._SubParsersAction) -> None:
     common(sp)
     sp.add_argument("--prior", help="prior file, JSON (default models/m16ib/prior.json)")
     sp.add_argument("--write", action="store_true",
-                    help="write the identified values into the model file (default off: report only)")
+                    help="write the identified values beside the model file (<name>.identified.json, with their "
+                         "provenance), its posterior and the folder README's table (default off: report only)")
     jobs(sp, "processes for the stiffness stage")
     sp.set_defaults(func=run, parser=sp)
 
@@ -31,8 +32,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     from pathlib import Path
 
     from testbed import identify
-    from testbed.artifacts import write_text
-    from testbed.identify.report import human, jsonable_result, provenance_table
+    from testbed.identify.report import human, jsonable_result
     from testbed.model.robot import DEFAULT_MODEL as MODEL_FILE
     from testbed.model.robot import Robot
 
@@ -49,16 +49,14 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     identify.check_estimates(path, robot.n)
     if args.write:
         identify.check_writable(path)
-        from testbed.artifacts import check_writable
-
-        check_writable(identify.posterior_path(path), "posterior file", (".json",))
-        if readme.exists():
-            identify.check_writable(readme)
     result = identify.identify(path, args.prior, progress=log, jobs=args.jobs)
     if args.write:
-        write_text(path, result["xml"])
-        write_text(identify.posterior_path(path), result["posterior"])
-        write_text(readme, identify.update_readme(readme, provenance_table(result)))
-        log(f"identified values written to {path}; provenance table in {readme}")
-        result["written"] = str(path)
+        import shlex
+        import sys
+
+        command = "testbed " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "testbed identify"
+        files = identify.write_identified(path, result, command)
+        log(f"identified values written to {files[0]} (the model file {path.name} unchanged); provenance table in "
+            f"{readme}")
+        result["written"] = str(files[0])
     emit(args, jsonable_result(result), human(result))

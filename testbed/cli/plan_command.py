@@ -38,7 +38,7 @@ def plan_data(plan: Any, robot: Any) -> dict:
 
     data = {
         "variant": plan.variant, "t_f": plan.t_f, "solve_s": plan.solve_s, "compile_s": plan.compile_s,
-        "n": plan.n, "gap_c_sqrt_b": plan.gap_c_sqrt_b, "feas_residual": plan.feas_residual,
+        "n": plan.N, "gap_c_sqrt_b": plan.gap_c_sqrt_b, "feas_residual": plan.feas_residual,
         "torque_ratio": plan.torque_ratio, "status": plan.status, "iterations": plan.iterations,
         "restorations": plan.restorations, "sizes": plan.sizes, "repairs": plan.repairs, "reading": plan.reading,
         "grid_error": plan.grid_error,
@@ -73,14 +73,14 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     if args.out:
         check_writable(args.out, "--out", (".npz",))
     builtin = args.variant in planners.BUILTIN
-    kw: dict[str, Any] = {"n": args.n}
-    if not builtin:  # a user's planner gets --n and --lam when its config has them
+    kw: dict[str, Any] = {"N": args.N}
+    if not builtin:  # a user's planner gets --grid-points (N) and --lam when its config has them
         from testbed.config import field_names
         from testbed.defaults import DEFAULT_N
 
         own = set(field_names(planners.resolve(args.variant).Config))
         kw = {}
-        for key, value, default in (("n", args.n, DEFAULT_N), ("lam", args.lam, DEFAULT_LAM)):
+        for key, value, default in (("N", args.N, DEFAULT_N), ("lam", args.lam, DEFAULT_LAM)):
             if key in own:
                 kw[key] = value
             elif value != default:
@@ -93,7 +93,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     planner = planners.make(args.variant, **kw, **planner_constraints(args))  # config errors before any work
     robot = robot_of(model_of(args))
     path = path_of(model_of(args), args.path_file)
-    log(f"planning {args.variant} on N = {args.n} ...")
+    log(f"planning {args.variant} on N = {args.N} ...")
     from testbed.errors import user_call
 
     plan = user_call(f"planner {args.variant!r}", "planning", planner.plan, path, robot)
@@ -115,7 +115,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         f"t_f                {plan.t_f:.4f} s{ge}",
         f"method             {data.get('method', '-')} (status {plan.status}; {plan.repairs} servo-rate repairs)",
         f"solve / compile    {plan.solve_s:.3f} s / {plan.compile_s:.3f} s ({plan.iterations} iterations)",
-        f"grid N             {plan.n} (" + ", ".join(f"{v} {k}" for k, v in (plan.sizes or {}).items()) + ")",
+        f"grid N             {plan.N} (" + ", ".join(f"{v} {k}" for k, v in (plan.sizes or {}).items()) + ")",
         f"max |c - sqrt(b)|  {plan.gap_c_sqrt_b:.2e} (restorations: {plan.restorations})",
         f"feasibility        {plan.feas_residual:.2e} Nm",
         f"max |tau|/tau_max  {plan.torque_ratio:.6f} (plan's model)"

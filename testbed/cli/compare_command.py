@@ -78,7 +78,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     from pathlib import Path
 
     from testbed.cache import user_cache_dir
-    from testbed.cli.simulate import study_options
+    from testbed.cli.simulate_command import study_options
     from testbed.defaults import DEFAULT_SEED
     from testbed.errors import ConfigError
     from testbed.studies import compare

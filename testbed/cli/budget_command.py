@@ -30,7 +30,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     from pathlib import Path
 
     from testbed import artifacts, campaign
-    from testbed.cli.simulate import study_options
+    from testbed.cli.simulate_command import study_options
     from testbed.studies import budget
 
     args.plant_field = None

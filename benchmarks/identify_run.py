@@ -1,18 +1,18 @@
 """Identification timing and results (``testbed identify``), one full run from the prior.
 
-Run: python -m benchmarks.identify [--write]
-With ``--write`` the identified values replace ``models/m16ib/m16ib.xml`` and its posterior file (as ``testbed
-identify --write`` does). Results: ``benchmarks/results/identify.json``; the README section ``identify`` is generated
-from it by ``python -m benchmarks.readme``.
+Run: python -m benchmarks.identify_run [--write]
+With ``--write`` the identified values go beside ``models/m16ib/m16ib.xml`` (its overlay), with its posterior file
+and the folder README's table, by the writer ``testbed identify --write`` uses
+(:func:`testbed.identify.write_identified`). Results: ``benchmarks/results/identify.json``; the README section
+``identify`` is generated from it by ``python -m benchmarks.readme``.
 """
 
 from __future__ import annotations
 
 from benchmarks._util import save
 from testbed import identify
-from testbed.artifacts import write_text
 from testbed.defaults import log
-from testbed.identify.report import human, jsonable_result, provenance_table
+from testbed.identify.report import human, jsonable_result
 from testbed.model.robot import DEFAULT_MODEL
 from testbed.util import jsonable
 
@@ -27,10 +27,7 @@ def main() -> None:
         identify.check_writable(DEFAULT_MODEL)
     result = identify.identify(DEFAULT_MODEL, progress=log)
     if args.write:
-        readme = DEFAULT_MODEL.parent / "README.md"
-        write_text(DEFAULT_MODEL, result["xml"])
-        write_text(identify.posterior_path(DEFAULT_MODEL), result["posterior"])
-        write_text(readme, identify.update_readme(readme, provenance_table(result)))
+        identify.write_identified(DEFAULT_MODEL, result, "python -m benchmarks.identify_run --write")
     print(human(result))
     print(save("identify", jsonable(jsonable_result(result))))
 

@@ -82,7 +82,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         record.check_writable(args.rrd)
     options, fields = study_options(args, [args.controller])
     refuse_planning_with_plan(args, parser)
-    st = setup(model_of(args), args.variant, args.lam, args.n, reference=args.reference, path=args.path_file,
+    st = setup(model_of(args), args.variant, args.lam, args.N, reference=args.reference, path=args.path_file,
                duration=args.duration, plan_file=args.plan_file, **planner_constraints(args))
     log(f"synthesizing {args.controller} ...")
     ctl, run_ = run_controller(st, args.controller, args.seed, options.get(args.controller, {}), fields, progress=True)

@@ -23,5 +23,5 @@ def add(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     from testbed.studies import sweep
 
-    data, human = sweep.sweep_lambda(model_of(args), args.n, args.png)
+    data, human = sweep.sweep_lambda(model_of(args), args.N, args.png)
     emit(args, data, human)

@@ -1,6 +1,6 @@
 """Closed-loop speed: whole runs against real time, controller cost per tick, synthesis times.
 
-Run: python -m benchmarks.sim
+Run: python -m benchmarks.sim_speed
 """
 
 from __future__ import annotations

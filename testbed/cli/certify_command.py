@@ -50,7 +50,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     from controllers import certify as cert
     from controllers.pwa import PWA
     from testbed import artifacts
-    from testbed.cli.simulate import study_options
+    from testbed.cli.simulate_command import study_options
     from testbed.defaults import setup
     from testbed.errors import ConfigError
 
@@ -63,7 +63,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         raise ConfigError(f"certify needs a PWA controller (controllers.pwa.PWA or a subclass); {args.controller!r} "
                           f"is {cls.__name__}")
     refuse_planning_with_plan(args, parser)
-    st = setup(model_of(args), args.variant, args.lam, args.n, reference=args.reference, path=args.path_file,
+    st = setup(model_of(args), args.variant, args.lam, args.N, reference=args.reference, path=args.path_file,
                duration=args.duration, plan_file=args.plan_file, **planner_constraints(args))
     log(f"synthesizing {args.controller} ...")
     ctl = controllers.make(args.controller, st.robot, st.reference, **options.get(args.controller, {}))

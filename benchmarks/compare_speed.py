@@ -1,7 +1,7 @@
 """The main job end to end in fresh processes: ``testbed compare --json`` fresh (``--no-cache``) and
 rerun with its cache, and ``--seeds 20``.
 
-Run: python -m benchmarks.compare
+Run: python -m benchmarks.compare_speed
 """
 
 from __future__ import annotations

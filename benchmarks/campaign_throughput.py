@@ -1,6 +1,6 @@
 """Campaign throughput: 200 PID runs (seeds 1-200) on the local pool vs a serial loop, same run.
 
-Run: python -m benchmarks.campaign [--runs 200]
+Run: python -m benchmarks.campaign_throughput [--runs 200]
 """
 
 from __future__ import annotations

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from testbed.config import NON_NEGATIVE, POSITIVE, Bound, require, require_array
 from testbed.errors import TrajectoryError
 
 TS_DEFAULT = 1e-3  # servo period, s (thesis: 1 kHz)
@@ -29,11 +30,11 @@ class Reference:
     ----------
     Ts : float
         Servo period, s.
-    t : ndarray, shape (K,)
+    t : ndarray, shape (n_ticks,)
         Sample times, s.
-    theta_d, dtheta_d, ddtheta_d : ndarray, shape (K, n)
+    theta_d, dtheta_d, ddtheta_d : ndarray, shape (n_ticks, n)
         Motor angle (rad), speed (rad/s), acceleration (rad/s^2).
-    u_d : ndarray, shape (K, n)
+    u_d : ndarray, shape (n_ticks, n)
         Motor torque at the sample times, Nm: the rigid model's inverse dynamics of
         ``(theta_d, dtheta_d, ddtheta_d)`` with full friction, so the reference is exactly
         dynamically consistent with the controllers' model.
@@ -49,13 +50,13 @@ class Reference:
     of the segment on that side); with a plan that
     models less friction, ``u_d`` (full friction) may exceed them. The hold samples carry
     the gravity torque of the final pose.
-    u_hold : ndarray, shape (K, n)
+    u_hold : ndarray, shape (n_ticks, n)
         Feedforward to hold over tick k, Nm: the same inverse dynamics at mid-tick
         ``t_k + Ts/2``. A servo holds its torque for the whole period, so commanding
         ``u_d(t_k)`` lags the plan by half a tick; the mid-tick value is the
         period's torque to second order. On the exact rigid plant it cuts the PID
         tracking error about 40-fold (tests/test_testbed/test_sim.py).
-    q_d : ndarray, shape (K, n)
+    q_d : ndarray, shape (n_ticks, n)
         Link-side reference, rad.
     H : int
         Number of samples that belong to the moving trajectory (``t < t_f``);
@@ -76,27 +77,23 @@ class Reference:
         K = len(self.t)
         if K < 2:
             raise TrajectoryError(f"a reference needs at least 2 ticks, got {K}")
-        if not (np.isfinite(self.Ts) and self.Ts > 0):
-            raise TrajectoryError(f"servo period must be positive, got {self.Ts!r}")
+        require(self.Ts, "servo period Ts (s)", POSITIVE, error=TrajectoryError)
         object.__setattr__(self, "t", _frozen(self.t))
         for name in ("theta_d", "dtheta_d", "ddtheta_d", "u_d", "u_hold", "q_d"):
             v = np.asarray(getattr(self, name))
             if v.ndim != 2 or v.shape[0] != K:
                 raise TrajectoryError(f"reference {name} must have shape ({K}, n), got {v.shape}")
-            if not np.all(np.isfinite(v)):
-                k = int(np.argwhere(~np.isfinite(v))[0][0])
-                raise TrajectoryError(f"reference {name} contains NaN/inf at tick {k}")
+            require_array(v, f"reference {name} (ticks x joints)", error=TrajectoryError)
             # a reference is shared by the controllers built on it: its arrays are read-only copies
             object.__setattr__(self, name, _frozen(v))
-        if not 0 < self.H <= K:
-            raise TrajectoryError(f"H = {self.H} must lie in 1..{K}")
+        require(self.H, "H (ticks of the motion)", Bound(1.0, K, integer=True), error=TrajectoryError)
 
     def __len__(self) -> int:
         return len(self.t)
 
     @property
     def dtheta_diff(self) -> np.ndarray:
-        """Reference speed as the servo forms it: ``(theta_d[k] - theta_d[k-1]) / Ts``, (K, n).
+        """Reference speed as the servo forms it: ``(theta_d[k] - theta_d[k-1]) / Ts``, (n_ticks, n).
 
         The encoder speed of a real servo is a backward difference, which estimates the
         speed half a tick earlier; comparing it with this difference of position
@@ -109,7 +106,7 @@ class Reference:
 
     @property
     def x_d(self) -> np.ndarray:
-        """State reference ``(theta_d, dtheta_d)``, shape (K, 12)."""
+        """State reference ``(theta_d, dtheta_d)``, shape (n_ticks, 12)."""
         return np.hstack([self.theta_d, self.dtheta_d])
 
     # ---- files -------------------------------------------------------------------------
@@ -136,11 +133,8 @@ class Reference:
 
 def check_sampling(Ts: float, hold: float) -> None:
     """Raise :class:`TrajectoryError` unless the servo period is positive and the hold non-negative, s."""
-    for name, v, ok in (("servo period Ts", Ts, lambda x: x > 0), ("hold", hold, lambda x: x >= 0)):
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) or not (
-                np.isfinite(v) and ok(v)):
-            raise TrajectoryError(f"{name} must be a finite {'positive' if name != 'hold' else 'non-negative'} "
-                                  f"time in s, got {v!r}")
+    require(Ts, "servo period Ts (a time in s)", POSITIVE, error=TrajectoryError)
+    require(hold, "hold (a time in s)", NON_NEGATIVE, error=TrajectoryError)
 
 
 def read_npz(path: str | Path, keys: tuple[str, ...], what: str) -> dict[str, np.ndarray]:

@@ -22,7 +22,7 @@ def pid(k: int, theta: np.ndarray, dtheta: np.ndarray, theta_d: np.ndarray, dthe
         u_ff: np.ndarray, K_P: np.ndarray, K_V: np.ndarray, K_I: np.ndarray, integral: np.ndarray,
         integral_log: np.ndarray, u_max: np.ndarray, Ts: float, anti_windup: bool) -> np.ndarray:
     """PID tick ``u = u_d + K_P e + K_V de + K_I int(e)`` (n,), Nm; advances ``integral`` (n,), rad s, and
-    logs it in row ``k`` of ``integral_log`` (K, n). Anti-windup: a joint's integrator holds while its
+    logs it in row ``k`` of ``integral_log`` (n_ticks, n). Anti-windup: a joint's integrator holds while its
     command is saturated in the direction its error pushes it."""
     n = theta.shape[0]
     u = np.empty(n)
