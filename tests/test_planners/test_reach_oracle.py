@@ -342,3 +342,24 @@ def test_the_quadratic_interval_is_the_sampled_piece_nearest_the_reference():
         else:
             assert hi >= z[-1] - 2 * dz
     assert two >= 150  # the two-piece sets were exercised
+
+
+def test_the_sets_are_maximal_where_the_closed_form_step_missed_its_vertex(robot):
+    """The closed-form backward step once tested the vertex of ``E y^2 + F y + G`` with the sign of ``F``
+    flipped, and took a lower bound than the rows allow: on this path (``benchmarks/rebaseline.py``'s
+    ``random11-waypoints``, N = 300, rated speeds, no servo check) the sets of segments 139-156 came out up to
+    4e-6 below the largest controllable ``b_j``. Now each of them is maximal to 1e-7: a step from ``V_j`` is
+    feasible, and none from ``V_j (1 + 1e-7)`` (a bounded scalar search over the pseudo-acceleration, the rows
+    evaluated directly: tests/test_planners/test_reach.py)."""
+    from test_reach import _step_violation
+
+    from testbed.path.random import STYLES
+
+    cfg = make_config("time-optimal", N=300, servo_period=None)
+    ct = ConvexTopp("time-optimal", cfg).for_robot(robot)
+    g = ct._grid(random_path(robot, 11, style=STYLES[11 % len(STYLES)]), robot, 300)
+    r = ct._reach_rows(g, ct._scales(g))
+    V = np.asarray(reach.Solver(r).V)
+    for j in range(139, 157):
+        assert _step_violation(r, j, V[j], V[j + 1]) <= 1e-12, j
+        assert _step_violation(r, j, V[j] * (1 + 1e-7), V[j + 1]) > 0, j
