@@ -6,7 +6,8 @@ a gap in them.
 - controllers/tick_kernels.py and testbed/sim/loop_kernels.py: tests/test_controllers/test_kernels.py (the
   ticks written out in numpy, benchmarks/tick.py).
 
-Run: python -m benchmarks.mutation   (about a minute per mutation on 2 cores; the checkout is not touched)
+Run: python -m benchmarks.mutation   (about a minute per mutation on 2 cores; the checkout is not touched;
+     the results: benchmarks/results/mutation.json, docs/planner.md's block ``mutation``)
 """
 
 from __future__ import annotations
@@ -86,13 +87,44 @@ def run(kernel: tuple[Path, str], label: str, old: str, new: str) -> tuple[bool,
         return r.returncode != 0, (failed[0] if failed else "")
 
 
+def section(data: dict) -> str:
+    """docs/planner.md's block: each mutation, caught or missed, and by which test."""
+    rows = data["mutations"]
+    lines = ["| kernel | mutation | caught by |", "|---|---|---|"]
+    lines += [f"| {r['kernel']} | {r['label']} | {r['first'] or 'MISSED'} |" for r in rows]
+    caught = sum(bool(r["first"]) for r in rows)
+    return "\n".join(lines) + f"\n\n{caught} of {len(rows)} mutations caught by their kernels' oracle tests.\n"
+
+
+def from_log(text: str) -> list[dict]:
+    """The mutations of a run's printed lines (``caught  MODULE: LABEL: TEST`` or ``MISSED ...``)."""
+    out = []
+    for ln in text.splitlines():
+        if ln.startswith(("caught", "MISSED")):
+            state, rest = ln.split(None, 1)
+            kernel, label, first = (p.strip() for p in rest.split(": ", 2))
+            out.append({"kernel": kernel, "label": label, "first": first if state == "caught" else ""})
+    return out
+
+
 def main() -> None:
-    caught = 0
+    import argparse
+
+    from benchmarks._util import save
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--from-log", help="save the results a run printed (its log) instead of running")
+    args = ap.parse_args()
+    if args.from_log:
+        print(save("mutation", {"mutations": from_log(Path(args.from_log).read_text())}))
+        return
+    rows = []
     for kernel, label, old, new in MUTATIONS:
         ok, first = run(kernel, label, old, new)
-        caught += ok
+        rows.append({"kernel": str(kernel[0]), "label": label, "first": first if ok else ""})
         print(f"{'caught' if ok else 'MISSED'}  {kernel[0]}: {label}: {first}", flush=True)
-    print(f"{caught} of {len(MUTATIONS)} mutations caught by their kernels' oracle tests")
+    print(f"{sum(bool(r['first']) for r in rows)} of {len(MUTATIONS)} mutations caught by their kernels' oracle tests")
+    print(save("mutation", {"mutations": rows}))
 
 
 if __name__ == "__main__":

@@ -410,8 +410,25 @@ def conclusion_section(text: str | None = None) -> str:
 # equal the code's.
 # planner, sim, identify and campaign render the committed results (benchmarks/results/*.json): a table edited
 # by hand, or results rerun without rewriting the docs, make them stale.
+def rebaseline_section() -> str:
+    """From ``benchmarks/results/rebaseline.json`` (``python -m benchmarks.rebaseline --save``)."""
+    from benchmarks.rebaseline import section
+
+    d = json.loads((RESULTS / "rebaseline.json").read_text())
+    return section(d) + "\n" + machine_line(d["machine"])
+
+
+def mutation_section() -> str:
+    """From ``benchmarks/results/mutation.json`` (``python -m benchmarks.mutation``)."""
+    from benchmarks.mutation import section
+
+    d = json.loads((RESULTS / "mutation.json").read_text())
+    return section(d) + "\n" + machine_line(d["machine"])
+
+
 CHEAP = {"info": info_section, "conclusion": conclusion_section, "planner": planner_section, "sim": sim_section,
-         "identify": identify_section, "campaign": campaign_section, "table_units": table_units_section}
+         "identify": identify_section, "campaign": campaign_section, "table_units": table_units_section,
+         "rebaseline": rebaseline_section, "mutation": mutation_section}
 FROM_TEXT = {"conclusion": "ensemble"}  # made from another block's committed text (the README's from the ensemble's)
 # Every block main() writes, and the file that holds it (the docs test checks that each is there, so a partial
 # write cannot drop one).
@@ -426,7 +443,7 @@ DOCS: dict[str, str] = {
     "info": "docs/plant.md", "certify": "docs/certificates.md", "hinf": "docs/certificates.md",
     "budget": "docs/budget.md", "ablation": "docs/budget.md", "flexible": "docs/budget.md",
     "puma": "docs/robots.md", "campaign": "docs/campaigns.md", "planner": "docs/benchmarks.md",
-    "sim": "docs/benchmarks.md",
+    "sim": "docs/benchmarks.md", "rebaseline": "docs/planner.md", "mutation": "docs/planner.md",
 }
 SECTIONS = tuple(DOCS)
 # Blocks that hold example code the tests run as written (their text is the docs', not generated).
@@ -482,7 +499,7 @@ def main(argv: list[str] | None = None) -> None:
     unknown = [n for n in names if n not in SECTIONS]
     if unknown:
         raise SystemExit(f"unknown block(s) {unknown}; the blocks: {', '.join(SECTIONS)}")
-    optional = {"campaign": "campaign.json", "identify": "identify.json"}
+    optional = {"campaign": "campaign.json", "identify": "identify.json", "mutation": "mutation.json"}
     for name in names:
         if name in optional and not (RESULTS / optional[name]).exists():
             continue

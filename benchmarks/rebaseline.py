@@ -2,6 +2,8 @@
 
 Run: python -m benchmarks.rebaseline --out FILE   (records t_f, status and repairs of every case)
      python -m benchmarks.rebaseline --compare BEFORE AFTER   (the table of differences)
+     python -m benchmarks.rebaseline --save LABEL=FILE ...   (the records, in order, as
+     ``benchmarks/results/rebaseline.json``: docs/planner.md's block ``rebaseline``)
 
 156 cases: the robot's default path and twelve random paths (:func:`testbed.path.random.random_path`, seeds
 1-12, every style), the time-optimal and accel variants with the ``reach`` method, N = 300 and 1200, each with
@@ -79,11 +81,32 @@ def compare(before: list[dict], after: list[dict]) -> tuple[list[str], int]:
     return lines, bad
 
 
+def section(data: dict) -> str:
+    """docs/planner.md's block: each step of the rebaseline, its summary, and the cases that moved."""
+    steps = data["steps"]
+    out = []
+    for (la, a), (lb, b) in zip(steps, steps[1:]):
+        lines, _ = compare(a, b)
+        out.append(f"**{la} -> {lb}.** " + lines[-1].strip())
+        moved = [ln for ln in lines[2:-1] if float(ln.split("|")[7]) > T_F_RTOL]
+        if moved:
+            out += ["", *lines[:2], *moved]
+        out.append("")
+    return "\n".join(out).rstrip() + "\n"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out")
     ap.add_argument("--compare", nargs=2, metavar=("BEFORE", "AFTER"))
+    ap.add_argument("--save", nargs="+", metavar="LABEL=FILE")
     args = ap.parse_args()
+    if args.save:
+        from benchmarks._util import save
+
+        steps = [(lf.split("=", 1)[0], json.loads(Path(lf.split("=", 1)[1]).read_text())) for lf in args.save]
+        print(save("rebaseline", {"steps": steps}))
+        return
     if args.compare:
         lines, bad = compare(*(json.loads(Path(p).read_text()) for p in args.compare))
         print("\n".join(lines))

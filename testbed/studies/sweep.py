@@ -17,7 +17,8 @@ def sweep_lambda(model: str | None, n: int, png: str | None) -> tuple[dict, str]
         from testbed.artifacts import check_writable
 
         out = check_writable(png, "--png", (".png",))
-    robot, path = robot_of(model), path_of(model)
+    robot = robot_of(model)
+    path = path_of(robot)  # the robot itself, not its file looked up again
     published = robot.defaults.comparison  # the travel times of the robot's source, where it has them
     rows = []
     for i, lam in enumerate(LAMBDAS):
