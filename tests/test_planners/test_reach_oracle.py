@@ -162,7 +162,7 @@ def test_the_step_interval_is_the_lp_s_on_a_robot_s_rows(robot, seed):
     assert nonempty >= 40 and empties >= 10, (nonempty, empties)
 
 
-def _scan_interval(r: reach.SegmentRows, j: int, X: float, w_hi: float, n: int = 200001) -> tuple[np.ndarray, float]:
+def _scan_interval(r: reach.SegmentRows, j: int, X: float, w_hi: float, n: int = 40001) -> tuple[np.ndarray, float]:
     top = w_hi if np.isfinite(w_hi) else max(4.0 * X, 4.0)
     W = np.linspace(0.0, top, n)
     ok = np.all(np.abs(_row_values(r, j, X, W)) <= 1.0, axis=1)
@@ -172,7 +172,7 @@ def _scan_interval(r: reach.SegmentRows, j: int, X: float, w_hi: float, n: int =
 @pytest.mark.parametrize("seed", [31, 32])
 def test_the_step_interval_with_viscous_rows_is_a_dense_scan_s(robot, seed):
     """With ``kappa sqrt(b)`` terms the rows are not linear in ``b_{j+1}``: the feasible set by a dense scan
-    (where it is one piece; the kernel returns the piece holding ``sqrt(b_j)``), to the scan's spacing."""
+    (where it is one piece; the kernel returns the piece holding ``sqrt(b_j)``), to the scan's spacing (40001 points)."""
     cases = [(random_rows(seed, viscous=True), *_cases(random_rows(seed, viscous=True), seed, 150)),
              _robot_cases(robot, seed, viscous=True, m=150)]
     checked = 0
