@@ -172,7 +172,8 @@ def _scan_interval(r: reach.SegmentRows, j: int, X: float, w_hi: float, n: int =
 @pytest.mark.parametrize("seed", [31, 32])
 def test_the_step_interval_with_viscous_rows_is_a_dense_scan_s(robot, seed):
     """With ``kappa sqrt(b)`` terms the rows are not linear in ``b_{j+1}``: the feasible set by a dense scan
-    (where it is one piece; the kernel returns the piece holding ``sqrt(b_j)``), to the scan's spacing (40001 points)."""
+    (where it is one piece; the kernel returns the piece holding ``sqrt(b_j)``), to the scan's spacing (40001
+    points)."""
     cases = [(random_rows(seed, viscous=True), *_cases(random_rows(seed, viscous=True), seed, 150)),
              _robot_cases(robot, seed, viscous=True, m=150)]
     checked = 0
