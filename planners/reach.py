@@ -226,17 +226,6 @@ class _Passes:
         self.dec_arr = (np.where(use0, P, 1.0), np.where(use0, Q, 0.0), np.where(use0, S, -1e300))
         self.upx_arr = (np.where(use1, E, 0.0), np.where(use1, F, 0.0), np.where(use1, G, 1e300))
 
-    def w_interval(self, j: int, X: float, w_hi: float) -> tuple[float, float]:
-        """Feasible ``b_{j+1}`` in ``[0, w_hi]`` for ``b_j = X``: (lo, hi), empty if lo > hi."""
-        return rk.w_interval(self.arr0, self.arr1, j, X, w_hi)
-
-    def intervals(self, js: np.ndarray, X: np.ndarray, w_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`w_interval` for segments ``js`` (m,) at ``b_j = X`` (m,) under ``w_hi`` (m,): (lo, hi), each (m,)."""
-        lo, hi = np.empty(len(js)), np.empty(len(js))
-        for i, (j, x, w) in enumerate(zip(js, X, w_hi)):
-            lo[i], hi[i] = self.w_interval(int(j), float(x), float(w))
-        return lo, hi
-
 
 def coupled_caps(ps: _Passes, cap: np.ndarray, only: np.ndarray | None = None,
                  base: np.ndarray | None = None) -> np.ndarray:

@@ -8,7 +8,7 @@ shares none of its code.
   viscous rows: a dense scan of ``b_{j+1}``.
 - The slow path's search (:func:`largest_feasible`): the LP's feasibility bisected in ``b_j``.
 - The closed-form step (:func:`fast_step`): a dense scan of its rows' quadratics.
-- The many-segment loops (:func:`intervals` through :meth:`_Passes.intervals`, :func:`fast_steps`,
+- The many-segment loops (:func:`fast_steps`,
   :func:`empty_steps`, :func:`coupled`) against the scalar steps they loop over.
 
 Cases: random rows built here (seeds of this file), and the rows of two robots on random paths.
@@ -258,10 +258,12 @@ def test_the_many_segment_loops_are_their_scalar_steps(robot):
     solver = reach.Solver(r)
     ps, V = solver.ps, np.asarray(solver.V)
     js = np.arange(len(V) - 1)
-    lo, hi = ps.intervals(js, V[:-1], V[1:])
-    for j in js.tolist():
-        assert (lo[j], hi[j]) == rk.w_interval(ps.arr0, ps.arr1, j, V[j], V[j + 1])
     assert not rk.empty_steps(ps.arr0, ps.arr1, V, len(V) - 2).any()  # V is controllable: no empty step
+    above = np.ascontiguousarray(V * np.random.default_rng(61).uniform(0.3, 1.3, len(V)))  # some steps empty
+    empties = rk.empty_steps(ps.arr0, ps.arr1, above, len(V) - 2)
+    assert 0 < empties.sum() < len(js)
+    for j in js.tolist():
+        assert empties[j] == rk.empty(*rk.w_interval(ps.arr0, ps.arr1, j, above[j], above[j + 1]))
     w = np.ascontiguousarray(solver.cap[1:])
     fs = rk.fast_steps(ps.dec_arr, ps.upx_arr, js, w)
     assert all(fs[j] == rk.fast_step(ps.dec_arr, ps.upx_arr, j, math.inf, w[j]) for j in js.tolist())
