@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks._util import RESULTS, machine_line
-from testbed.identify.report import delta_line
+from testbed.identify.report import delta_line, ki_line
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -257,7 +257,8 @@ def identify_section() -> str:
     tm = d["timing"]
     lines += ["", "At a bound (within 1 % of its range, log range for positive quantities; each with its conditional "
               "profile in `testbed identify --json`): " + (", ".join(f"`{a}`" for a in at) or "none") + ".",
-              delta_line(d) + f". Spring damping ratio {d['damping_ratio']['value']:.4g} on every "
+              delta_line(d) + (f". {ki_line(d)}" if "K_I" in d else "")
+              + f". Spring damping ratio {d['damping_ratio']['value']:.4g} on every "
               f"joint (cited range {d['damping_ratio']['lo']:.4g}..{d['damping_ratio']['hi']:.4g}).",
               f"Time on {d['machine']['cpu_count']} cores: stage 1a {tm['stage1a_s']:.0f} s, "
               f"1b {tm['stage1b_s']:.0f} s, 2 {tm['stage2_s']:.0f} s, whole identification {tm['total_s']:.0f} s."]

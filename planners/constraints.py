@@ -329,6 +329,13 @@ class AccelLimit(Constraint):
 
     ``ddq = h' a + h'' b``: ``|h' a + h'' b| <= profile(s) qdd_max``. Attributes as in
     :class:`~planners.options.AccelConfig` (``qdd_max`` in rad/s^2, ``s_lo``, ``s_hi``, ``ramp``).
+
+    With ``ramp="linear"`` (the profile as drawn) the bound holds at the grid points, as eq. (3.4) states it,
+    and not between them at the servo rate: the linear ramp is zero at the rest point, so read at the servo
+    samples it admits no start in finite time (near rest ``s_ddot <= k s`` gives ``s ~ exp(k t)``), and the
+    plan's t_f would be the servo period's, not the thesis's (measured on the default path: +3 % at 1 kHz).
+    An acceleration ramp is a shaping choice, not a physical limit; the torque and speed limits keep the
+    servo-rate check.
     """
 
     kind: ClassVar[str] = "accel"
@@ -362,6 +369,8 @@ class AccelLimit(Constraint):
         return [socp.Rows(Q, z, K, bound), socp.Rows(-Q, z, K, bound)]
 
     def end_rows(self, g: Grid, scale: np.ndarray | None, nvar: int, side: int) -> list[socp.Rows]:
+        if self.ramp == "linear":  # a grid constraint (class doc)
+            return []
         N = len(g.s)
         k_in, k_rest, sgn, ds, frac = _end_segment(g, side)
         dh, ddh = g.end[4][side], g.end[5][side]
@@ -377,6 +386,8 @@ class AccelLimit(Constraint):
         return [socp.Rows(Mq, z, kk, rb), socp.Rows(-Mq, z, kk, rb)]
 
     def servo_overrun(self, g: Grid, smp: ServoSamples) -> Overrun | None:
+        if self.ramp == "linear":  # a grid constraint (class doc)
+            return None
         m, seg = smp.m, smp.seg[:smp.m]
         prof = g.of(self)
         qm = np.asarray(self.qdd_max, float)

@@ -403,7 +403,8 @@ class ConvexTopp(Planner):
                 continue
             raise PlanningError(
                 f"{self.variant} plan not exactly feasible (Clarabel status {sol.status}, N={N}): "
-                f"max |c - sqrt(b)| = {measures['gap']:.3g}, eq. (2.21) residual {measures['eq']:.3g}, "
+                f"max sqrt(b) - c = {measures['gap']:.3g}, cone residual max c^2 - b = {measures['cone']:.3g}, "
+                f"eq. (2.21) residual {measures['eq']:.3g}, "
                 f"max |tau / tau_max| = {measures['ratio']:.7f}")
         else:
             raise PlanningError(f"{self.variant} plan not exactly feasible at the servo rate after {MAX_SOLVES} "

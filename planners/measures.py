@@ -17,14 +17,24 @@ if TYPE_CHECKING:
 
 
 def exactness(g: Grid, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> dict:
-    """The acceptance measures: relaxation gap, eq. (2.21) residual, torque (and its ratio) at the points."""
+    """The acceptance measures: relaxation gap, cone residual, eq. (2.21) residual, torque (and its ratio) at the
+    points.
+
+    The relaxation gap is ``max(sqrt(b) - c)``: where ``c`` lies below ``sqrt(b)`` the relaxation is not tight
+    (:data:`~planners.options.GAP_TOL`). ``c`` above ``sqrt(b)`` is no gap but the solver's residual on the cone
+    ``c^2 <= b``, which it meets to its tolerance in the cone's own units, ``c^2 - b``: read as ``c - sqrt(b)`` it is
+    that residual over ``2 sqrt(b)``, large where the plan nearly stops (measured: 4.5e-6 at ``sqrt(b) = 0.01``,
+    a cone residual of 9e-8). The motion is ``(a, b)`` alone (its times come from ``b``), so either reading of
+    ``c`` leaves it as checked here.
+    """
     rb = np.sqrt(b)
     tau = g.A[0] * a[:, None] + g.A[1] * b[:, None] + g.A[2] * rb[:, None] + g.A[3]
-    gap = float(np.max(np.abs(c - rb)))
+    gap = float(max(0.0, np.max(rb - c)))
+    cone = float(max(0.0, np.max(c * c - b)))
     eq = float(np.max(np.abs(np.diff(b) - np.diff(g.s) * (a[1:] + a[:-1]))) / max(1.0, float(b.max())))
     ratio = float(np.max(np.abs(tau) / g.tm))
-    return {"gap": gap, "eq": eq, "ratio": ratio, "tau": tau,
-            "ok": gap <= GAP_TOL and eq <= EQ_TOL and ratio <= 1 + TORQUE_TOL}
+    return {"gap": gap, "cone": cone, "eq": eq, "ratio": ratio, "tau": tau,
+            "ok": gap <= GAP_TOL and cone <= GAP_TOL and eq <= EQ_TOL and ratio <= 1 + TORQUE_TOL}
 
 
 def speed_ratio(plan: Plan, robot: Robot, Ts: float = 1e-3) -> np.ndarray:

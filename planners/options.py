@@ -12,10 +12,10 @@ import numpy as np
 from testbed.config import FRACTION, NON_NEGATIVE, POSITIVE, check_fields
 from testbed.errors import ConfigError
 from testbed.reference import TS_DEFAULT
-from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N
+from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, RAMPS
 
 # acceptance of a plan (planners.convex) and of its samples at the servo rate (planners.servo)
-GAP_TOL = 1e-6  # max sqrt(b) - c: restores a point, and accepts a plan (one criterion)
+GAP_TOL = 1e-6  # max sqrt(b) - c: restores a point, and accepts a plan (one criterion); and the cone's c^2 - b
 EQ_TOL = 1e-8  # max residual of eq. (2.21), relative to max(1, max b)
 TORQUE_TOL = 1e-6  # relative torque overrun accepted (solver feasibility tolerance)
 SERVO_TOL = 5e-7  # overrun that triggers a repair: a margin under the guaranteed 1 + TORQUE_TOL
@@ -179,8 +179,8 @@ def validate_config(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None
             _per_joint("qdd_max", cfg.qdd_max, n_joints)
         if not cfg.s_lo < cfg.s_hi:
             raise ConfigError(f"need 0 < s_lo < s_hi < 1, got s_lo={cfg.s_lo!r}, s_hi={cfg.s_hi!r}")
-        if cfg.ramp not in ("cbrt", "linear"):
-            raise ConfigError(f"ramp must be 'cbrt' or 'linear', got {cfg.ramp!r}")
+        if cfg.ramp not in RAMPS:
+            raise ConfigError(f"ramp must be one of {', '.join(map(repr, RAMPS))}, got {cfg.ramp!r}")
     if isinstance(cfg, JerkConfig):
         if cfg.lam > LAM_MAX:
             raise ConfigError(f"lambda {cfg.lam:g} is outside the range where the solver is accurate, [0, {LAM_MAX:g}] "

@@ -6,7 +6,7 @@ moves by about 1e-7 relative with it; stage 2 fits closed-loop runs from there, 
 another path. This runs the whole identification in a fresh process per setting (a copy of the shipped model
 folder, the committed prior) and prints, per setting, stage 2's status, each stiffness with its interval, and
 whether the other setting's answer lies inside it, and for every fitted number (each ``log K``, each factor of
-``Delta``) how far it moved against its own interval's half-width (issue 39 asks for under one).
+``Delta``, K_I's log scale) how far it moved against its own interval's half-width (issue 39 asks for under one).
 
 Run: python -m scenarios.identify_rounding [--json]   (two identifications: about 3 minutes on 2 cores)
 """
@@ -46,6 +46,7 @@ def identify_with(threads: int) -> dict[str, Any]:
     s2 = out["stage2"]
     return {"status": s2["status"], "K": s2["K"], "interval": s2["interval"], "delta": out["delta"]["value"],
             "delta_interval": out["delta"]["interval"], "delta_names": out["delta"]["names"],
+            "ki": out["K_I"]["scale"], "ki_interval": out["K_I"]["interval"],
             "converged": sum(bool(st["converged"]) for st in s2["starts"]), "starts": len(s2["starts"])}
 
 
@@ -64,8 +65,10 @@ def study() -> dict[str, Any]:
                                                                                           1e-300)
     ivd = np.asarray(a["delta_interval"])
     move_d = np.abs(np.asarray(b["delta"]) - np.asarray(a["delta"])) / np.maximum((ivd[:, 1] - ivd[:, 0]) / 2, 1e-300)
-    names = [f"spring{j + 1}.K" for j in range(len(move_k))] + list(a["delta_names"])
-    moves = np.r_[move_k, move_d]
+    ivi = np.log(np.asarray(a["ki_interval"]))  # K_I's scale, in log as it is fitted
+    move_i = abs(np.log(b["ki"]) - np.log(a["ki"])) / max((ivi[1] - ivi[0]) / 2, 1e-300)
+    names = [f"spring{j + 1}.K" for j in range(len(move_k))] + list(a["delta_names"]) + ["K_I.scale"]
+    moves = np.r_[move_k, move_d, move_i]
     res["moves_over_half_width"] = dict(zip(names, moves.tolist(), strict=True))
     res["largest_move"] = {"name": names[int(np.argmax(moves))], "over_half_width": float(moves.max())}
     return res

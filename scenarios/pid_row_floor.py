@@ -9,8 +9,8 @@ This experiment isolates why, one change at a time on the default plant (seed 0)
    identified stiffness and is rerun after any change of it);
 2. the flexible-joint-aware reference (``--reference flexible``: the motors lead the links by the planned
    spring deflection), which the thesis's PID did not have;
-3. ``K_I`` (the thesis does not print it; the default is ``2 K_P``) halved and doubled: how much of the row
-   the assumption carries;
+3. ``K_I`` (the thesis does not print it; the study runs the rule ``2 K_P`` at stage 2's fitted scale) halved
+   and doubled: how much of the row the assumption carries;
 4. a payload error of 0.1 % (``payload_rel = 0.001``): the size of model error the row leaves room for.
 
 Run: python -m scenarios.pid_row_floor [--json]
@@ -58,12 +58,12 @@ def cases() -> list[tuple[str, dict[str, Any], dict[str, Any], str]]:
     """The module doc's cases: (name, plant fields, PID options, reference)."""
     from testbed.defaults import setup
 
-    KP = np.asarray(setup().robot.defaults.K_P, float)  # the robot's K_P (robot.json); K_I defaults to 2 K_P
+    KI = np.asarray(setup().robot.defaults.K_I, float)  # the study's K_I (robot.json: the rule at stage 2's scale)
     return [("default plant", {}, {}, "rigid"),
             ("joints 2, 3 x10 stiffer", {"stiffer": True}, {}, "rigid"),
             ("flexible reference", {}, {}, "flexible"),
-            ("K_I = K_P (half)", {}, {"K_I": tuple(KP)}, "rigid"),
-            ("K_I = 4 K_P (double)", {}, {"K_I": tuple(4 * KP)}, "rigid"),
+            ("K_I halved", {}, {"K_I": tuple(KI / 2)}, "rigid"),
+            ("K_I doubled", {}, {"K_I": tuple(2 * KI)}, "rigid"),
             ("payload error 0.1 %", {"payload_rel": 0.001}, {}, "rigid")]
 
 

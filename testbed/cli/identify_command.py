@@ -13,11 +13,13 @@ def add(sub: argparse._SubParsersAction) -> None:
         description="Starting from the prior (models/m16ib/prior.json: the round-1 estimate with physical bounds and "
         "sources), estimates the home quantities the six printed gain matrices fix (ATV K1(0), K2(0) at eta 25 and 5, "
         "the PWA region-1 pair) with 90 % intervals over a family of reference starts; fits the physically "
-        "consistent rigid model closest to the prior; fits the joint stiffnesses and the model error's sizes to the "
-        "PID row's joint entries on the default plant (damping from the cited damping ratio). The Cartesian PID row "
-        "and the ATV/PWA rows are reported, not fitted. Prints per-target errors, intervals, the fixed parameter "
-        "combinations and every parameter at a bound; writes nothing unless --write, which replaces the model file "
-        "and its posterior file (<model>.posterior.json, the ensemble's draws) atomically and regenerates the "
+        "consistent rigid model closest to the prior (the rotors above the delayed speed loop's floor); fits the joint "
+        "stiffnesses and the signed model error (the payload, each link, each joint's friction) to the whole PID row "
+        "(six joints and x y z) on the default plant (damping from the cited damping ratio). The ATV/PWA rows are "
+        "reported, not fitted. Prints per-target errors, intervals, the fixed parameter combinations and every "
+        "parameter at a bound; writes nothing unless --write, which writes the identified values beside the model "
+        "file (<model>.identified.json) and its posterior file (<model>.posterior.json, the ensemble's draws) "
+        "atomically and regenerates the "
         "provenance table in the model folder's README.md. Progress on stderr; the README gives its duration.")
     common(sp)
     sp.add_argument("--prior", help="prior file, JSON (default models/m16ib/prior.json)")

@@ -32,7 +32,7 @@ def _clean(v: Any) -> Any:
 
 def _src(source: str) -> str:
     """A default's source in a few words: the rule or the robot folder."""
-    return "rule" if source == "rule" else "robot.json"
+    return source if source == "rule" or source.startswith("identified") else "robot.json"
 
 
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
@@ -91,11 +91,13 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         f"physics step     {r.mj_model.opt.timestep:g} s, integrator {data['integrator']}",
         f"defaults         servo {d.servo_period * 1e3:g} ms; path {d.path or 'none (give --path)'}"
         + (f" (shape {Path(d.path_shape).name})" if d.path_shape else "")
-        + ("" if d.speed_limits else ", planned without the rated speeds") + "; comparison "
+        + ("" if d.speed_limits else ", planned without the rated speeds")
+        + (f", {d.ramp} acceleration ramps" if d.ramp != "cbrt" else "") + "; comparison "
         f"rows {'none' if d.comparison is None else Path(d.comparison.file).name}; arm joints {d.arm_joints}"
         + (f"; plant {d.plant}" if d.plant else ""),
         f"  K_P (Nm/rad)   {fmt(d.K_P)}  ({_src(d.source['K_P'])})",
         f"  K_V (Nm s/rad) {fmt(d.K_V)}  ({_src(d.source['K_V'])})",
+        f"  K_I (Nm/rad/s) {fmt(d.K_I)}  ({_src(d.source['K_I'])})",
         f"  R ATV / PWA    {fmt(d.R_atv)} / {fmt(d.R_pwa)} 1/Nm^2  ({_src(d.source['R_atv'])} / "
         f"{_src(d.source['R_pwa'])})",
         f"  qdd_max        {fmt(d.qdd_max)} rad/s^2  ({_src(d.source['qdd_max'])})",

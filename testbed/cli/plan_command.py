@@ -86,8 +86,12 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
             elif value != default:
                 raise TestbedError(f"planner {args.variant!r} has no option {key!r} (--{key})")
     if builtin:
-        speed = args.speed_limits if args.speed_limits is not None else robot_of(model_of(args)).defaults.speed_limits
-        kw.update(viscous=not args.no_viscous, coulomb=not args.no_coulomb, speed_limits=speed)
+        from testbed.defaults.setup import robot_plan_options
+
+        kw.update(robot_plan_options(robot_of(model_of(args)), args.variant))
+        if args.speed_limits is not None:
+            kw["speed_limits"] = args.speed_limits
+        kw.update(viscous=not args.no_viscous, coulomb=not args.no_coulomb)
         if args.variant == "jerk":
             kw["lam"] = args.lam
     planner = planners.make(args.variant, **kw, **planner_constraints(args))  # config errors before any work
@@ -116,7 +120,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         f"method             {data.get('method', '-')} (status {plan.status}; {plan.repairs} servo-rate repairs)",
         f"solve / compile    {plan.solve_s:.3f} s / {plan.compile_s:.3f} s ({plan.iterations} iterations)",
         f"grid N             {plan.N} (" + ", ".join(f"{v} {k}" for k, v in (plan.sizes or {}).items()) + ")",
-        f"max |c - sqrt(b)|  {plan.gap_c_sqrt_b:.2e} (restorations: {plan.restorations})",
+        f"max sqrt(b) - c    {plan.gap_c_sqrt_b:.2e} (restorations: {plan.restorations})",
         f"feasibility        {plan.feas_residual:.2e} Nm",
         f"max |tau|/tau_max  {plan.torque_ratio:.6f} (plan's model)"
         + (f", {data['full_model_torque_ratio']:.4f} (full model)" if "full_model_torque_ratio" in data else ""),

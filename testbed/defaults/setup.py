@@ -123,6 +123,20 @@ def duration_of(duration: float | str | None, variant: str, lam: float, path: st
     return t
 
 
+def robot_plan_options(robot: Robot, variant: str) -> dict[str, Any]:
+    """The planner options a built-in ``variant`` takes from the robot's folder (``robot.json``): its
+    ``speed_limits``, and for the accel and jerk variants its ``ramp``. With the linear ramp the accel plan is
+    the SOCP (``method="socp"``): that ramp's travel time is its grid's, and the thesis's grid is problem
+    (3.5)'s (the trapezoid ``b_{j+1} - b_j = ds (a_j + a_{j+1})``), which the reachability passes do not share."""
+    d = robot.defaults
+    kw: dict[str, Any] = {"speed_limits": d.speed_limits}
+    if variant in ("accel", "jerk"):
+        kw["ramp"] = d.ramp
+        if variant == "accel" and d.ramp == "linear":
+            kw["method"] = "socp"
+    return kw
+
+
 def setup(model: Robot | str | Path | None = None, variant: str = DEFAULT_VARIANT, lam: float = DEFAULT_LAM,
           N: int = DEFAULT_N, viscous: bool = True, reference: str = "rigid", path: str | Path | None = None,
           duration: float | str | None = DEFAULT_DURATION, plan_file: str | Path | None = None,
@@ -143,8 +157,7 @@ def setup(model: Robot | str | Path | None = None, variant: str = DEFAULT_VARIAN
     if plan_file is not None:
         return saved_setup(robot, plan_file, reference, duration)
     jp = path_of(robot, None if path is None else str(path))
-    kw: dict[str, object] = {"N": N, "viscous": viscous, "speed_limits": robot.defaults.speed_limits,
-                             **planner_options}
+    kw: dict[str, object] = {"N": N, "viscous": viscous, **robot_plan_options(robot, variant), **planner_options}
     if reference == "flexible":  # keep the flexible feedforward within the motor limits
         kw["tau_max"] = tuple((1.0 - FLEX_MARGIN) * robot.tau_max)
     if variant == "jerk":

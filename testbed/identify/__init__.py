@@ -40,6 +40,8 @@ from testbed.identify.prior import DEFAULT_PRIOR, Prior, load_prior
 from testbed.identify.stage1 import Stage1Result, combinations, fit_physical
 from testbed.identify.stage2 import (
     FIT_RANGE,
+    KI_PRIOR,
+    KI_RANGE,
     SMOOTH_PLANT,
     PIDErrors,
     Stage2Result,
@@ -51,6 +53,7 @@ from testbed.identify.stage2 import (
 from testbed.identify.writer import check_writable, update_readme, write_identified
 from testbed.model.published import comparison_of
 from testbed.model.robot import DEFAULT_MODEL, Robot
+from testbed.model.robot_defaults import KI_NUMERIC, ki_rule
 from testbed.procs import pool, warm
 
 ROLES = {t: "fit" for t in TARGETS} | {"row_pid": "fit", "row_atv": "validation", "row_pwa": "validation"}
@@ -58,14 +61,14 @@ DELTA_NAMES = ("delta_payload", "delta_links", "delta_friction")  # the model fi
 
 
 def _plan(robot: Robot) -> Any:
-    """The default study's plan (jerk, lambda 0.02, N = 1200, the robot's own speed-limit setting) of its
+    """The default study's plan (jerk, lambda 0.02, N = 1200, the robot's own speed-limit and ramp settings) of its
     default path on ``robot``, run at the default duration (:func:`testbed.defaults.duration_of`)."""
     import planners
     from testbed.defaults import DEFAULT_DURATION, DEFAULT_LAM, DEFAULT_N, DEFAULT_VARIANT, duration_of
-    from testbed.defaults.setup import default_path
+    from testbed.defaults.setup import default_path, robot_plan_options
 
     plan = planners.make(DEFAULT_VARIANT, lam=DEFAULT_LAM, N=DEFAULT_N,
-                         speed_limits=robot.defaults.speed_limits).plan(default_path(robot), robot)
+                         **robot_plan_options(robot, DEFAULT_VARIANT)).plan(default_path(robot), robot)
     t_f = duration_of(DEFAULT_DURATION, DEFAULT_VARIANT, DEFAULT_LAM, None)
     return plan.time_scaled(t_f, robot) if t_f is not None and t_f > plan.t_f else plan
 
@@ -174,8 +177,10 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
     hi = np.array([prior[f"spring{i + 1}.K"].hi for i in range(robot.n)])
 
     def numerics(s2: Stage2Result | None, v: np.ndarray, K_lo: np.ndarray, K_hi: np.ndarray) -> dict[str, Any]:
-        """The model's ``<custom>`` numbers: Delta's sizes, payload yaw, stiffness interval, damping ratio."""
-        return delta_numerics(s2, robot.n) | {
+        """The model's ``<custom>`` numbers: Delta's sizes, K_I's scale, payload yaw, stiffness interval, damping
+        ratio."""
+        ki = (1.0, 1.0, 1.0) if s2 is None else (s2.ki, *s2.ki_interval)
+        return delta_numerics(s2, robot.n) | dict(zip((KI_NUMERIC, f"{KI_NUMERIC}_lo", f"{KI_NUMERIC}_hi"), ki)) | {
             YAW_NUMERIC: v[mp.index["payload.yaw"]], "stiffness_lo": K_lo, "stiffness_hi": K_hi,
             "damping_ratio": zeta, "damping_ratio_lo": prior.damping_ratio.lo,
             "damping_ratio_hi": prior.damping_ratio.hi}
@@ -183,10 +188,10 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
     # every number the stage-2 runs could read comes from the prior, none from the file's last write
     xml1 = write_model_xml(path, mp, v1, numerics(None, v1, lo, hi))
     errors = PIDErrors(xml1, lambda K: 2.0 * zeta * np.sqrt(np.asarray(K) * I1), jobs=jobs, like=path,
-                       executor=workers)
+                       executor=workers, K_I=ki_rule(robot.defaults.K_P))
     try:
         s2 = fit_pid_row(errors, v1[kpos], lo, hi, row, progress, concurrent=jobs)
-        s2.profiles = stiffness_profiles(errors, s2.K, s2.delta, lo, hi, row)
+        s2.profiles = stiffness_profiles(errors, s2.K, np.r_[s2.delta, np.log(s2.ki)], lo, hi, row)
     finally:
         errors.close()
     v2 = v1.copy()
@@ -224,7 +229,7 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
                    "data_cost": s1.data_cost, "fixed_combinations": combinations(s1), "fixed": s1.fixed,
                    "of": len(s1.names), "at_bound": s1.at_bound, "profiles": s1.profiles},
         "stage2": {"status": s2.status, "iterations": s2.iterations, "evaluations": s2.evaluations,
-                   "starts": [{"start": r.start, "K": r.K, "delta": r.delta, "converged": r.converged,
+                   "starts": [{"start": r.start, "K": r.K, "delta": r.delta, "ki": r.ki, "converged": r.converged,
                                "iterations": r.iterations, "residual": r.residual, "at_bound": r.at_bound,
                                "status": r.status, "cost": r.cost}
                               for r in s2.starts],
@@ -238,6 +243,10 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
                   "starts": [r.delta for r in s2.starts],
                   "at_bound": [nm for nm, v in zip(factor_names(robot.n), s2.delta)
                                if v <= FIT_RANGE[0] + 1e-6 or v >= FIT_RANGE[1] - 1e-6]},
+        "K_I": {"scale": s2.ki, "interval": list(s2.ki_interval), "prior_log_scale": KI_PRIOR,
+                "bounds": [float(np.exp(b)) for b in KI_RANGE], "starts": [r.ki for r in s2.starts],
+                "at_bound": bool(np.log(s2.ki) <= KI_RANGE[0] + 1e-6 or np.log(s2.ki) >= KI_RANGE[1] - 1e-6),
+                "K_I": ki_rule(robot.defaults.K_P) * s2.ki},
         "damping_ratio": {"value": zeta, "lo": prior.damping_ratio.lo, "hi": prior.damping_ratio.hi,
                                         "per_joint": robot2.damping_ratios()},
         "consistency": consistency(robot2, prior),
@@ -248,11 +257,12 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
     }
 
 
-def stiffness_profiles(errors: PIDErrors, K: np.ndarray, delta: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+def stiffness_profiles(errors: PIDErrors, K: np.ndarray, rest: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                        row: np.ndarray, points: int = 7) -> dict[str, list[tuple[float, float]]]:
     """The stage-2 cost ``0.5 |log ratio|^2`` (joint entries) along the log range of every stiffness within
-    :data:`~testbed.identify.stage1.AT_BOUND` of a bound, the others and the model error held (a conditional
-    profile): ``{"springI.K": [(K_i, cost), ...]}``, all runs in one batch."""
+    :data:`~testbed.identify.stage1.AT_BOUND` of a bound, the others, the model error and K_I's scale (``rest``:
+    the candidate's columns after the stiffness) held (a conditional profile): ``{"springI.K": [(K_i, cost),
+    ...]}``, all runs in one batch."""
     from testbed.identify.stage1 import AT_BOUND
     from testbed.identify.stage2 import residual
 
@@ -267,7 +277,7 @@ def stiffness_profiles(errors: PIDErrors, K: np.ndarray, delta: np.ndarray, lo: 
             k = K.copy()
             k[i] = np.exp(np.log(lo[i]) + u * (np.log(hi[i]) - np.log(lo[i])))
             Ks.append(k)
-    r = residual(errors(np.column_stack([np.array(Ks), np.tile(delta, (len(Ks), 1))])), row)
+    r = residual(errors(np.column_stack([np.array(Ks), np.tile(rest, (len(Ks), 1))])), row)
     cost = 0.5 * np.sum(r**2, axis=1)
     return {f"spring{i + 1}.K": [(float(Ks[a * points + j][i]), float(cost[a * points + j])) for j in range(points)]
             for a, i in enumerate(at)}

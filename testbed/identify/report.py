@@ -58,6 +58,8 @@ def human(res: dict[str, Any]) -> str:
     for i, (k, iv) in enumerate(zip(s2["K"], s2["interval"])):
         out.append(f"  spring{i + 1}.K {k:10.4g} Nm/rad [{iv[0]:.4g}, {iv[1]:.4g}]")
     out.append(delta_line(res))
+    if "K_I" in res:
+        out.append(ki_line(res))
     idf = s2.get("identifiability")
     if idf:
         sv = np.asarray(idf["singular_values"])
@@ -112,6 +114,17 @@ def delta_line(res: dict[str, Any]) -> str:
             + ("; at a bound: " + ", ".join(bound) if bound else ""))
 
 
+def ki_line(res: dict[str, Any]) -> str:
+    """K_I's identified scale over the rule (a nuisance unknown of stage 2), in words."""
+    k = res["K_I"]
+    lo, hi = k["interval"]
+    spread = max(k["starts"]) / min(k["starts"])
+    return (f"K_I (nuisance, not printed in the thesis): the rule 2 K_P x {k['scale']:.3g} [{lo:.3g}, {hi:.3g}] "
+            f"(prior: a factor of {np.exp(k['prior_log_scale']):.3g} in log about the rule; fit bounds "
+            f"{k['bounds'][0]:.3g}..{k['bounds'][1]:.3g}{', at a bound' if k['at_bound'] else ''}; the starts' "
+            f"answers span a factor of {spread:.3g})")
+
+
 def jsonable_result(res: dict[str, Any]) -> dict[str, Any]:
     """The identification result without the model text (the JSON of ``testbed identify``)."""
     out = {k: v for k, v in res.items() if k not in ("xml", "posterior")}
@@ -119,4 +132,4 @@ def jsonable_result(res: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-__all__ = ["delta_line", "human", "jsonable_result", "provenance_table"]
+__all__ = ["delta_line", "human", "jsonable_result", "ki_line", "provenance_table"]

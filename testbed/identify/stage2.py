@@ -6,15 +6,18 @@ smooth: its runs read the encoders exactly (no quantization chatter; the answer 
 20-bit encoders, and reported beside it). The data are the nine entries of PID's row, the joints in the
 thesis's unit (rad at the joint: the table's ``joint_unit`` in ``models/m16ib/comparison.json``,
 ``python -m scenarios.table_units``)
-and x y z; the residual is ``log`` of the simulated RMS minus ``log`` of the entry over :data:`SIGMA_ROW`.
+and x y z; the residual is ``log`` of the simulated RMS minus ``log`` of the entry over :data:`SIGMA_ROW`, and one
+one-sided row keeps PID's commanded torque within the motors' limits (:func:`saturation_row`).
 
 The unknowns are ``log K`` (n springs, free inside their cited range, a pull to the prior over :data:`LOG_K_SHARE`
 of its cited log range, as stage 1's priors) and the signed, percent-sized model error the thesis names for its
 joints 4-6 ("modeling errors and parameter uncertainty", Sec. 3.3.1): the payload's mass and inertia (one factor),
 each link's mass and inertia and each joint's viscous and Coulomb friction (one factor each per joint), each with a
 Gaussian prior about 0 of scale :data:`PRIOR_SCALE` (its reason there). The spring damping follows the cited damping
-ratio (:mod:`testbed.identify.params`), not fitted. ``K_I`` is not printed in the thesis: it stays at the rule
-(``K_I = 2 K_P``, ``testbed/model/robot_defaults.py``), not fitted here.
+ratio (:mod:`testbed.identify.params`), not fitted. ``K_I`` is not printed in the thesis: it is a nuisance unknown,
+one scale of the rule ``K_I = 2 K_P`` (``testbed/model/robot_defaults.py``) for every joint, fitted in log with
+the prior :data:`KI_PRIOR` about the rule; the study's PID runs at the identified scale (``robot.json``
+``"K_I": "identified"``: the model's numeric ``ki_scale``).
 
 Bounded least squares (scipy's TRF) with a fixed-step finite-difference Jacobian (:data:`LOG_STEP` in
 ``log K``, :data:`FACTOR_STEP` in a factor) from several starts; each start reports its status, and the
@@ -62,6 +65,16 @@ PRIOR_SCALE = {
     "friction": 0.50,
 }
 FIT_RANGE = (-0.45, 1.4)  # each factor's bounds in the fit (inside PlantConfig's FACTOR_RANGE)
+# K_I's scale over the rule 2 K_P, in log: the thesis prints K_P and K_V only (Sec. 4.3), and the rule is ours (its
+# integral corner at 2 rad/s); one standard deviation of a factor of 2 keeps the corner within 0.5-8 rad/s at two,
+# below the PD corners K_P / K_V (10-23 rad/s), where the integral cannot change the transient: a scale of our choosing
+KI_PRIOR = float(np.log(2.0))
+KI_RANGE = (float(np.log(0.05)), float(np.log(4.0)))  # the fit's bounds of log(scale): the corner below 8 rad/s
+# PID's commanded torque: the thesis ran its PID at the printed gains on its robot and reports no saturation, and the
+# default plant must keep PID's peak |u_cmd| / u_max at most 1.02 (issue 39). A stiff one-sided row keeps the fit
+# there: log(peak / SAT_LIMIT) over SIGMA_SAT where the peak (over the joints, the seeds' mean) passes the limit
+SAT_LIMIT = 1.0
+SIGMA_SAT = 0.005
 SMOOTH_PLANT = (("encoder_bits", None),)  # the fit's runs: exact encoders (the module doc)
 def factor_names(n: int) -> list[str]:
     """Names of the model error's factors in the fit's order: the payload, then per joint the links, then the
@@ -72,6 +85,12 @@ def factor_names(n: int) -> list[str]:
 def prior_scales(n: int) -> np.ndarray:
     """:data:`PRIOR_SCALE` per factor, in :func:`factor_names`' order, (2n + 1,)."""
     return np.array([PRIOR_SCALE["payload"]] + [PRIOR_SCALE["links"]] * n + [PRIOR_SCALE["friction"]] * n)
+
+
+def unknown_steps(n: int, log_k: float, factor: float, log_ki: float) -> np.ndarray:
+    """A per-unknown vector in the fit's order (3n + 2,): ``log_k`` for the n springs, ``factor`` for the 2n + 1
+    factors of Delta, ``log_ki`` for the K_I scale."""
+    return np.r_[np.full(n, log_k), np.full(2 * n + 1, factor), log_ki]
 
 
 def split(delta: np.ndarray, n: int) -> dict[str, float | tuple[float, ...]]:
@@ -96,6 +115,7 @@ class StartResult:
     status: str = ""
     cost: float = 0.0
     delta: np.ndarray = field(default_factory=lambda: np.zeros(0))  # the factors of Delta (after the split)
+    ki: float = 1.0  # the K_I scale over the rule (after the split)
 
 
 @dataclass
@@ -120,6 +140,8 @@ class Stage2Result:
     directions: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # their right singular vectors
     names: list[str] = field(default_factory=list)  # the unknowns: springI.K, then factor_names
     delta_spread: np.ndarray = field(default_factory=lambda: np.zeros(0))  # half-range of the starts' factors
+    ki: float = 1.0  # K_I's scale over the rule 2 K_P
+    ki_interval: tuple[float, float] = (1.0, 1.0)
 
 
 class PIDErrors:
@@ -127,7 +149,7 @@ class PIDErrors:
     process pool).
 
     The stage-1 model is written to a temporary folder; one call evaluates a batch of candidates
-    ``(K (n), factors (2n + 1))`` on every seed (one campaign), each run a row.
+    ``(K (n), factors (2n + 1), log K_I scale)`` on every seed (one campaign), each run a row.
 
     Parameters
     ----------
@@ -137,14 +159,18 @@ class PIDErrors:
         ``K (n,) -> D_k (n,)``, the spring damping of a stiffness vector.
     smooth : bool
         Run the fit's plant (:data:`SMOOTH_PLANT`: exact encoders) instead of the default plant.
+    K_I : ndarray, shape (n,), optional
+        The PID integral gain that a candidate's K_I scale multiplies (Nm/(rad s), the rule ``2 K_P``); needed
+        for candidates of 3n + 2 columns.
     executor : ProcessPoolExecutor, optional
         A pool to run on, the caller's (it stays open at :meth:`close`); default a pool of ``jobs`` workers.
     """
 
     def __init__(self, xml: str, damping: Callable[[np.ndarray], np.ndarray], seeds: Sequence[int] = SEEDS,
                  jobs: int = 2, like: str | Path | None = None, smooth: bool = True,
-                 executor: ProcessPoolExecutor | None = None) -> None:
+                 executor: ProcessPoolExecutor | None = None, K_I: np.ndarray | None = None) -> None:
         self.seeds = list(seeds)
+        self.K_I = None if K_I is None else np.asarray(K_I, float)
         self.jobs = jobs
         self.damping = damping
         self.smooth = smooth
@@ -163,11 +189,12 @@ class PIDErrors:
 
         self.n = int(mujoco.MjModel.from_xml_string(xml).nu)  # joints: one motor each
 
-    def __call__(self, P: np.ndarray, smooth: bool | None = None) -> np.ndarray:
-        """RMS errors (b, seeds, 9) of candidates ``P`` (b, 3n + 1): theta_1..n rad (motor side), x y z m (a
+    def __call__(self, P: np.ndarray, smooth: bool | None = None, peak: bool = False) -> Any:
+        """RMS errors (b, seeds, 9) of candidates ``P`` (b, 3n + 2): theta_1..n rad (motor side), x y z m (a
         diverged run: 1 rad, 1 m). Columns: the stiffness (Nm/rad), then the factors of ``Delta``
-        (:func:`factor_names`); a candidate of n columns has no model error. ``smooth``: this call's plant
-        (default: the evaluator's)."""
+        (:func:`factor_names`), then log of K_I's scale; a candidate of n columns has no model error, one of
+        3n + 1 the rule's K_I. ``smooth``: this call's plant (default: the evaluator's). ``peak``: also return
+        each run's peak ``|u_cmd| / u_max`` over the joints, (b, seeds) (a diverged run: infinity)."""
         from testbed import campaign
         from testbed.identify.model_io import fmt
 
@@ -177,14 +204,19 @@ class PIDErrors:
         for row in np.atleast_2d(P):
             # as the model file holds them: the candidates' last bits must not reach the runs
             row = np.array([float(fmt(v)) for v in row])
-            K, delta = (row[:n], row[n:]) if len(row) > n else (row, None)
+            K, delta = (row[:n], row[n:3 * n + 1]) if len(row) > n else (row, None)
+            options: tuple[tuple[str, object], ...] = ()
+            if len(row) > 3 * n + 1:
+                if self.K_I is None:
+                    raise ValueError("a candidate with a K_I scale needs the evaluator's K_I")
+                options = (("K_I", tuple(float(fmt(v)) for v in self.K_I * np.exp(row[3 * n + 1]))),)
             plant: tuple[tuple[str, object], ...] = (
                 ("joint_damping", tuple(float(fmt(v)) for v in self.damping(K))),
                 ("joint_stiffness", tuple(float(v) for v in K)))
             plant += (("perturb", False),) if delta is None else tuple(split(delta, n).items())
             if smooth:
                 plant += SMOOTH_PLANT
-            specs += [campaign.RunSpec(s, "pid", plant, (), "rigid", self.model) for s in self.seeds]
+            specs += [campaign.RunSpec(s, "pid", plant, options, "rigid", self.model) for s in self.seeds]
         # one campaign folder per calling thread: concurrent starts (fit_pid_row) never write one table together
         out = Path(self.dir.name) / f"runs-{threading.get_ident()}"
         res = campaign.run_campaign(specs, out, jobs=self.jobs, batch=1, progress=False, executor=self.pool)
@@ -192,7 +224,13 @@ class PIDErrors:
             self.runs += len(specs)
         cols = campaign.axes(n)
         rows = np.array([[1.0] * len(cols) if r["error"] else [r[a] for a in cols] for r in res.rows])
-        return rows.reshape(len(np.atleast_2d(P)), len(self.seeds), len(cols))
+        shape = (len(np.atleast_2d(P)), len(self.seeds))
+        out = rows.reshape(*shape, len(cols))
+        if not peak:
+            return out
+        peaks = np.array([np.inf if r["error"] else max(r[f"u_peak_ratio_{i + 1}"] for i in range(n))
+                          for r in res.rows]).reshape(shape)
+        return out, peaks
 
     def close(self) -> None:
         """Stop the worker pool and remove its temporary model files."""
@@ -218,12 +256,13 @@ def _solve(evaluate: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lo: np.
            x_prior: np.ndarray, row: np.ndarray, progress: Callable[[str], None], label: str) -> StartResult:
     n = len(row) - 3
     sigma_log_k = LOG_K_SHARE * (hi[:n] - lo[:n])
-    """One start: bounded least squares (scipy's TRF) on ``x = (log K, factors of Delta)`` with a fixed-step
+    """One start: bounded least squares (scipy's TRF) on ``x = (log K, factors of Delta, log K_I scale)`` with a
+    fixed-step
     finite-difference Jacobian (the perturbed runs in one batch); the residual is the nine entries' log ratios
     over :data:`SIGMA_ROW`, then the priors' rows (:func:`prior_rows`)."""
     from scipy.optimize import least_squares
 
-    steps = np.r_[np.full(n, LOG_STEP), np.full(len(x0) - n, FACTOR_STEP)]
+    steps = unknown_steps(n, LOG_STEP, FACTOR_STEP, LOG_STEP)
     evals = 0
     cache: dict[bytes, np.ndarray] = {}
     rows: dict[bytes, np.ndarray] = {}
@@ -233,9 +272,9 @@ def _solve(evaluate: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lo: np.
         todo = [x for x in X if x.tobytes() not in cache]
         if todo:
             evals += len(todo)
-            e = evaluate(np.array([params(x, n) for x in todo]))
-            for x, r, got in zip(todo, residual(e, row), np.exp(np.mean(np.log(e), axis=-2))):
-                cache[x.tobytes()], rows[x.tobytes()] = r / SIGMA_ROW, got
+            e, pk = evaluate(np.array([params(x, n) for x in todo]), peak=True)
+            for x, r, got, p in zip(todo, residual(e, row), np.exp(np.mean(np.log(e), axis=-2)), pk):
+                cache[x.tobytes()], rows[x.tobytes()] = np.r_[r / SIGMA_ROW, saturation_row(p)], got
         return np.array([np.concatenate([cache[x.tobytes()], prior_rows(x, x_prior, sigma_log_k)]) for x in X])
 
     def fun(x: np.ndarray) -> np.ndarray:
@@ -256,21 +295,32 @@ def _solve(evaluate: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lo: np.
     fx = f(sol.x[None])[0]
     J = jac(sol.x)
     pressing = ((sol.x <= lo + 1e-6 * steps) & (sol.grad > 0)) | ((sol.x >= hi - 1e-6 * steps) & (sol.grad < 0))
-    trust = np.r_[np.full(n, TRUST[0]), np.full(len(x0) - n, TRUST[1])]
+    trust = unknown_steps(n, TRUST[0], TRUST[1], TRUST[0])
     ok = bool(sol.status > 0) or stationary(fx, J, sol.x, lo, hi, trust)
     return StartResult(params(x0, n), params(sol.x, n), fx, ok, [int(i) for i in np.flatnonzero(pressing)],
                        int(sol.nfev), evals, J, rows[sol.x.tobytes()], str(sol.message), float(sol.cost))
 
 
+def saturation_row(peaks: np.ndarray) -> float:
+    """The fit's one-sided row on PID's commanded torque: ``log(peak / SAT_LIMIT) / SIGMA_SAT`` where the seeds'
+    mean peak ``|u_cmd| / u_max`` (``peaks``, (seeds,)) passes :data:`SAT_LIMIT`, else 0 (a run that failed: the
+    row of a peak of 100)."""
+    m = float(np.mean(peaks))
+    if not np.isfinite(m):
+        m = 100.0
+    return max(0.0, float(np.log(m / SAT_LIMIT))) / SIGMA_SAT
+
+
 def prior_rows(x: np.ndarray, x_prior: np.ndarray, sigma_log_k: np.ndarray) -> np.ndarray:
     """The priors' residual rows at ``x`` (the fit's coordinates): ``(log K - log K_prior) / sigma_log_k`` (n,),
-    then each factor over its :data:`PRIOR_SCALE`."""
+    then each factor over its :data:`PRIOR_SCALE`, then log of K_I's scale over :data:`KI_PRIOR`."""
     n = len(x_prior)
-    return np.r_[(x[:n] - x_prior) / sigma_log_k, x[n:] / prior_scales(n)]
+    return np.r_[(x[:n] - x_prior) / sigma_log_k, x[n:3 * n + 1] / prior_scales(n), x[3 * n + 1:] / KI_PRIOR]
 
 
 def params(x: np.ndarray, n: int) -> np.ndarray:
-    """Physical candidate ``(K (n) Nm/rad, factors (2n + 1))`` of the optimizer coordinates ``(log K, factors)``."""
+    """Physical candidate ``(K (n) Nm/rad, factors (2n + 1), log K_I scale)`` of the optimizer coordinates
+    ``(log K, factors, log K_I scale)``."""
     return np.r_[np.exp(x[:n]), x[n:]]
 
 
@@ -290,7 +340,8 @@ def fit_pid_row(evaluate: Callable[[np.ndarray], np.ndarray], K_prior: np.ndarra
                 row: np.ndarray, progress: Callable[[str], None] = print, n_starts: int = 5,
                 concurrent: int = 1) -> Stage2Result:
     """Stage 2 from ``n_starts`` starts: the stiffness at the prior, x2 and /2 and two mixed ones; the factors
-    at 0, and at plus and minus half their prior scale (friction with links against it).
+    at 0, and at plus and minus half their prior scale (friction with links against it); K_I's scale at the
+    rule, and at plus and minus half its prior scale.
 
     The answer is the converged start of least cost. The intervals (90 %) are the Gauss-Newton covariance's at
     the answer, widened to hold every converged start's answer. ``concurrent``: starts solved at once (threads;
@@ -300,14 +351,15 @@ def fit_pid_row(evaluate: Callable[[np.ndarray], np.ndarray], K_prior: np.ndarra
     n = len(K_prior)
     xk = np.log(K_prior)
     nf = 2 * n + 1
-    L = np.r_[np.log(lo), np.full(nf, FIT_RANGE[0])]
-    U = np.r_[np.log(hi), np.full(nf, FIT_RANGE[1])]
+    L = np.r_[np.log(lo), np.full(nf, FIT_RANGE[0]), KI_RANGE[0]]
+    U = np.r_[np.log(hi), np.full(nf, FIT_RANGE[1]), KI_RANGE[1]]
     alt = np.where(np.arange(n) % 2 == 0, 0.7, -0.7)
     ks = (xk, xk + 0.7, xk - 0.7, xk + alt, xk - alt)
     sc = prior_scales(n)
     mixed = np.r_[sc[0], sc[1:n + 1], -sc[n + 1:]] / 2
     ds = (np.zeros(nf), sc / 2, -sc / 2, mixed, -mixed)
-    starts = [np.r_[k, d] for k, d in zip(ks, ds)][:n_starts]
+    kis = (0.0, KI_PRIOR / 2, -KI_PRIOR / 2, -KI_PRIOR / 2, KI_PRIOR / 2)
+    starts = [np.r_[k, d, ki] for k, d, ki in zip(ks, ds, kis)][:n_starts]
 
     def solve(k: int) -> StartResult:
         return _solve(evaluate, np.clip(starts[k], L, U), L, U, xk, row, progress, f"start {k + 1}/{len(starts)}")
@@ -326,18 +378,20 @@ def fit_pid_row(evaluate: Callable[[np.ndarray], np.ndarray], K_prior: np.ndarra
     hi_x = np.minimum(np.maximum(xb + half, xs.max(0)), U)
     # identifiability: the data rows' Jacobian in units of each unknown's prior scale (a singular value above 1:
     # the entries fix that combination better than its prior does)
-    scale = np.r_[LOG_K_SHARE * (U[:n] - L[:n]), sc]
+    scale = np.r_[LOG_K_SHARE * (U[:n] - L[:n]), sc, KI_PRIOR]
     _, sv, Vt = np.linalg.svd(J[:9] * scale[None, :], full_matrices=False)
     status = ("converged" if all(r.converged for r in results)
               else f"{sum(r.converged for r in results)} of {len(results)} starts converged")
     for r in results:  # the answers split into their parts
-        r.delta, r.K = r.K[n:], r.K[:n]
+        r.delta, r.ki, r.K = r.K[n:n + nf], float(np.exp(r.K[n + nf])), r.K[:n]
         r.start = r.start[:n]
     spread = 0.5 * (xs.max(0) - xs.min(0))
     return Stage2Result(best.K, np.column_stack([np.exp(lo_x[:n]), np.exp(hi_x[:n])]), best.residual[:9] * SIGMA_ROW,
                         results, spread[:n], status, sum(r.iterations for r in results),
                         sum(r.evaluations for r in results), time.perf_counter() - t0,
                         np.exp(best.residual[:9] * SIGMA_ROW), delta=best.delta,
-                        delta_interval=np.column_stack([lo_x[n:], hi_x[n:]]), rows=best.rows, singular=sv,
-                        directions=Vt, names=[f"spring{i + 1}.K" for i in range(n)] + factor_names(n),
-                        delta_spread=spread[n:])
+                        delta_interval=np.column_stack([lo_x[n:n + nf], hi_x[n:n + nf]]), rows=best.rows,
+                        singular=sv, directions=Vt,
+                        names=[f"spring{i + 1}.K" for i in range(n)] + factor_names(n) + ["K_I.scale"],
+                        delta_spread=spread[n:n + nf], ki=best.ki,
+                        ki_interval=(float(np.exp(lo_x[-1])), float(np.exp(hi_x[-1]))))

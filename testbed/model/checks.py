@@ -79,7 +79,8 @@ def check_values(path: Path, root: ET.Element | None = None) -> None:
 # lo/hi pairs are checked too. Delta's factors: testbed.model.model_error.FACTOR_RANGE, open at both ends.
 _F_LO, _F_HI = FACTOR_RANGE
 BOUNDED_NUMERICS = (("delta_payload", _F_LO, _F_HI, False), ("delta_links", _F_LO, _F_HI, False),
-                    ("delta_friction", _F_LO, _F_HI, False), ("damping_ratio", 0.0, None, True),
+                    ("delta_friction", _F_LO, _F_HI, False), ("ki_scale", 0.0, None, False),
+                    ("damping_ratio", 0.0, None, True),
                     ("stiffness", 0.0, None, True))
 
 

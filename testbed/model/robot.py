@@ -26,7 +26,7 @@ from testbed.model.checks import check_drive, check_values, parse
 from testbed.model.drive import DriveData, drive_data, joint_count
 from testbed.model.mjutil import full_inertia, names_of
 from testbed.model.overlay import model_root
-from testbed.model.robot_defaults import RobotDefaults, load_defaults
+from testbed.model.robot_defaults import KI_NUMERIC, RobotDefaults, load_defaults
 from testbed.model.urdf import urdf_from_mjcf
 from testbed.util import dsatur, satur
 
@@ -334,6 +334,13 @@ class Robot:
             return self.mj_model.numeric(name).data.copy()
         except KeyError:
             return None
+
+    @property
+    def ki_scale(self) -> float | None:
+        """The identified scale of the PID rule's ``K_I`` (the model's numeric ``ki_scale``), None where the model
+        has none."""
+        v = self._numeric(KI_NUMERIC)
+        return None if v is None else float(v[0])
 
     @property
     def plant_defaults(self) -> dict[str, float | tuple[float, ...]]:

@@ -39,17 +39,20 @@ import numpy as np
 from testbed.config import POSITIVE, Bound, require, require_array
 from testbed.errors import ModelError
 from testbed.model.published import Comparison, load_comparison, read_object
+from testbed.study_defaults import RAMPS
 
 Robot = Any  # a testbed.model.robot.Robot (that module imports this one: the annotation names it only)
 
 DEFAULTS_FILE = "robot.json"
 RULE = "rule"
+IDENTIFIED = "identified"  # K_I: the rule at the scale ``testbed identify`` fitted (the model's numeric ki_scale)
+KI_NUMERIC = "ki_scale"  # that scale's numeric in the model (testbed.identify.stage2), with _lo and _hi
 FAMILY = "thesis"  # the path value naming the Sec. 2.5 path family (testbed/path/shape.py), with a shape file
 ARM_RULE = 3  # joints before the wrist (a 6-axis arm's 3), where robot.json gives no arm_joints
 W_PID = 20.0  # rad/s, PID pole pair of the rule (the thesis's PD corners K_P / K_V: 10-23 rad/s)
 TS_RULE = 1e-3  # s, servo period of the rule
 FIELDS = ("servo_period", "K_P", "K_V", "K_I", "R_atv", "R_pwa", "qdd_max", "arm_joints", "path", "path_shape",
-          "speed_limits", "comparison", "printed_gains", "plant")
+          "speed_limits", "ramp", "comparison", "printed_gains", "plant")
 VECTORS = ("K_P", "K_V", "K_I", "R_atv", "R_pwa", "qdd_max")
 
 
@@ -76,6 +79,10 @@ class RobotDefaults:
     speed_limits : bool
         Whether the default study's plan keeps the rated joint speeds (``planners`` ``speed_limits``). The
         thesis plans with the torque limits alone (Sec. 2.5, 3.1, 3.2): the M-16iB's folder says false.
+    ramp : str
+        The acceleration ramps of the default study's accel and jerk plans (``planners`` ``ramp``:
+        ``"cbrt"``, the default, or ``"linear"``, the literal profile of Fig. 3.1, whose travel time is the
+        grid's: the M-16iB's folder says linear, the thesis's problem at its N = 1200).
     comparison : Comparison or None
         The robot's published rows and travel times (its folder's ``comparison.json``), None where it has none.
     printed_gains : str or None
@@ -101,6 +108,7 @@ class RobotDefaults:
     plant: dict[str, Any]
     path_shape: str | None = None
     speed_limits: bool = True
+    ramp: str = "cbrt"
     printed_gains: str | None = None
     arm_joints: int = ARM_RULE
 
@@ -119,7 +127,12 @@ def pid_rule(robot: Robot, Ts: float) -> tuple[np.ndarray, np.ndarray, np.ndarra
     if np.all(robot.drive.K > 0):
         w = np.minimum(w, 2 * np.pi * float(np.min(robot.locked_rotor_modes())) / 3.0)
     K_P = J * w**2
-    return K_P, 2.0 * J * w, 2.0 * K_P
+    return K_P, 2.0 * J * w, ki_rule(K_P)
+
+
+def ki_rule(K_P: np.ndarray) -> np.ndarray:
+    """``K_I`` (n,) of the rule, ``2 K_P`` (module doc; the thesis gives no K_I), Nm/(rad s)."""
+    return 2.0 * np.asarray(K_P, float)
 
 
 def bryson_rule(K_P: np.ndarray) -> np.ndarray:
@@ -162,6 +175,10 @@ def load_defaults(robot: Robot) -> RobotDefaults:
     n = robot.n
     src: dict[str, str] = {}
 
+    ki_identified = data.get("K_I") == IDENTIFIED
+    if ki_identified:
+        data = {k: v for k, v in data.items() if k != "K_I"}
+
     def given(key: str) -> Any:
         v = data.get(key, RULE)
         if isinstance(v, str) and v != RULE:
@@ -181,7 +198,11 @@ def load_defaults(robot: Robot) -> RobotDefaults:
     out: dict[str, np.ndarray] = {}
     for i, k in enumerate(("K_P", "K_V")):
         out[k] = rule_pid[i] if vec[k] is None else _vector(file, k, vec[k], n)
-    out["K_I"] = 2.0 * out["K_P"] if vec["K_I"] is None else _vector(file, "K_I", vec["K_I"], n)
+    out["K_I"] = ki_rule(out["K_P"]) if vec["K_I"] is None else _vector(file, "K_I", vec["K_I"], n)
+    if ki_identified and robot.ki_scale is not None:  # the rule at the identified scale (none: the rule)
+        out["K_I"] = out["K_I"] * require(robot.ki_scale, f"{robot.path}: numeric {KI_NUMERIC!r}", POSITIVE,
+                                          error=ModelError)
+        src["K_I"] = f"identified: the rule x {robot.ki_scale:.4g} (the model's numeric {KI_NUMERIC})"
     for k in ("R_atv", "R_pwa"):
         out[k] = bryson_rule(out["K_P"]) if vec[k] is None else _bryson(file, k, vec[k], n)
     out["qdd_max"] = qdd_rule(robot) if vec["qdd_max"] is None else _vector(file, "qdd_max", vec["qdd_max"], n)
@@ -212,6 +233,9 @@ def load_defaults(robot: Robot) -> RobotDefaults:
     speed = data.get("speed_limits", True)
     if not isinstance(speed, bool):
         raise ModelError(f"{where}: speed_limits must be true or false, got {speed!r}")
+    ramp = data.get("ramp", "cbrt")
+    if ramp not in RAMPS:
+        raise ModelError(f"{where}: ramp must be one of {', '.join(map(repr, RAMPS))}, got {ramp!r}")
     comparison = _beside(file, where, data, "comparison")
     src["comparison"] = comparison or "none"
     printed = _beside(file, where, data, "printed_gains")
@@ -220,7 +244,7 @@ def load_defaults(robot: Robot) -> RobotDefaults:
         raise ModelError(f"{where}: plant must be an object of PlantConfig fields, got {plant!r}")
     return RobotDefaults(float(Ts), out["K_P"], out["K_V"], out["K_I"], out["R_atv"], out["R_pwa"],
                          out["qdd_max"], path, None if comparison is None else load_comparison(Path(comparison), n),
-                         src, dict(plant), shape, speed, printed, int(arm))
+                         src, dict(plant), shape, speed, ramp, printed, int(arm))
 
 
 def _beside(file: Path | None, where: str, data: dict[str, Any], key: str) -> str | None:

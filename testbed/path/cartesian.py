@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 from testbed.config import require_array
 from testbed.errors import PathError
 from testbed.path.joint import MIN_SAMPLES, JointPath, check_s
-from testbed.path.shape import FAMILY_EULER, FAMILY_POSITION
+from testbed.path.shape import FAMILY_EULER, FAMILY_POSITION, parameter_of
 
 if TYPE_CHECKING:
     from testbed.model.robot import Robot
@@ -73,15 +73,16 @@ def default_cartesian_path(robot: Robot, shape: PathShape | None = None) -> Cart
     """The study's Cartesian path (thesis Sec. 2.5), :data:`N_CONTROL` control points starting and ending at
     home; the family's base terms (:data:`testbed.path.shape.FAMILY_POSITION`, ``FAMILY_EULER``), each group of
     terms scaled by ``shape`` (:class:`testbed.path.shape.PathShape`; None: all ones, the base as typed)."""
-    k = (1.0, 1.0, 1.0, 1.0) if shape is None else shape.as_tuple()  # swing, reach, lift, turn
+    k = (1.0, 1.0, 1.0, 1.0, 1.0) if shape is None else shape.as_tuple()  # swing, reach, lift, turn, ends
     scale_p = (k[1], k[0], k[2])  # x: reach, y: swing, z: lift
-    s = np.linspace(0.0, 1.0, N_CONTROL)
+    u = np.linspace(0.0, 1.0, N_CONTROL)
+    s = parameter_of(u, k[4])  # the terms' parameter; the controls stay at u
     p0, R0 = robot.rigid.frame_pose(robot.home_q, "tcp")
     env = np.sin(np.pi * s) ** 2  # zero with zero slope at both ends
     dp = np.stack([_wave(s, env, f * a, f * b, w, win) for f, (a, b, w, win) in zip(scale_p, FAMILY_POSITION,
                                                                                     strict=True)], axis=1)
     euler = np.stack([_wave(s, env, k[3] * a, k[3] * b, w, win) for a, b, w, win in FAMILY_EULER], axis=1)
-    return CartesianPath(s, p0 + dp, euler, R0)
+    return CartesianPath(u, p0 + dp, euler, R0)
 
 
 def solve_ik(

@@ -8,9 +8,14 @@ inside the joint ranges. The family keeps all of it: the base terms :data:`FAMIL
 - ``swing``: the y excursion (joint 1's swing about the base), 0.80 m at 1;
 - ``reach``: the x terms (in and out along the arm), -0.35 m and 0.20 m at 1;
 - ``lift``: the z terms (joints 2 and 3 lifting), -0.45 m and 0.30 m at 1;
-- ``turn``: every Euler term (the wrist's turning), up to 0.9 rad at 1.
+- ``turn``: every Euler term (the wrist's turning), up to 0.9 rad at 1;
+- ``ends``: the path parameter's speed at home, ``ds/du`` at both ends of the control points' parameter ``u``
+  (the terms are taken at ``s = u - (1 - ends) sin(2 pi u) / (2 pi)``, monotone for ``0 < ends < 2``): below 1
+  the control points crowd near home, as a path designed to leave home gently has them. It matters to the
+  planners through the acceleration ramps of Fig. 3.1, which are laid over the path parameter (``s_lo = 0.02``):
+  the slower the joints move per unit of it at home, the less the ramps cost.
 
-All ones is the default path of earlier rounds, bit for bit. A shape file is JSON with these four fields
+All ones is the default path of earlier rounds, bit for bit. A shape file is JSON with these five fields
 (``scenarios.path_fit`` writes the fitted one beside the robot's model).
 """
 
@@ -20,10 +25,13 @@ import json
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
+import numpy as np
+
 from testbed.config import Bound, require
 from testbed.errors import ConfigError
 
 SHAPE_BOUNDS = (0.3, 3.0)  # each scale's allowed range (beyond it the loop leaves the M-16iB's workspace)
+ENDS_BOUNDS = (0.02, 1.5)  # ``ends``: above 0 (the parameter must leave home), below 2 (s(u) monotone), with margin
 Q5_MARGIN = 0.15  # rad: least |q5| along a path (the wrist singularity of the M-16iB is q5 = 0)
 # The family's base terms about the home pose: per axis of the TCP's position (x, y, z, m) and of its ZYX Euler
 # angles about the home tool frame (yaw, pitch, roll, rad), ``(a, b, k, windowed)`` of ``a env(s) + b sin(k pi s)
@@ -36,28 +44,40 @@ FAMILY_EULER = ((0.0, 0.90, 2, False), (0.35, 0.25, 6, True), (0.0, 0.50, 4, Tru
 
 @dataclass(frozen=True)
 class PathShape:
-    """Scales of the default path's terms (module doc); each in :data:`SHAPE_BOUNDS`."""
+    """Scales of the default path's terms and the parameter's speed at home (module doc); each in
+    :func:`bounds_of` its field."""
 
     swing: float = 1.0
     reach: float = 1.0
     lift: float = 1.0
     turn: float = 1.0
+    ends: float = 1.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            v = getattr(self, f.name)
-            require(v, f"path shape field {f.name!r}", Bound(*SHAPE_BOUNDS))
+            require(getattr(self, f.name), f"path shape field {f.name!r}", Bound(*bounds_of(f.name)))
 
     def as_tuple(self) -> tuple[float, ...]:
-        """``(swing, reach, lift, turn)``."""
+        """``(swing, reach, lift, turn, ends)``."""
         return tuple(getattr(self, f.name) for f in fields(self))
 
 
 NAMES = tuple(f.name for f in fields(PathShape))
 
 
+def bounds_of(name: str) -> tuple[float, float]:
+    """The allowed range of the shape field ``name``: :data:`ENDS_BOUNDS` for ``ends``, else
+    :data:`SHAPE_BOUNDS`."""
+    return ENDS_BOUNDS if name == "ends" else SHAPE_BOUNDS
+
+
+def parameter_of(u: np.ndarray, ends: float) -> np.ndarray:
+    """The family's parameter ``s`` at the control points' ``u`` (module doc), same shape; ``ends = 1``: ``u``."""
+    return u - (1.0 - ends) * np.sin(2.0 * np.pi * u) / (2.0 * np.pi)
+
+
 def load_shape(path: str | Path) -> PathShape:
-    """A :class:`PathShape` from a JSON file with its four fields (a ``"shape"`` object, or the fields at the top).
+    """A :class:`PathShape` from a JSON file with its five fields (a ``"shape"`` object, or the fields at the top).
 
     Raises
     ------
@@ -86,5 +106,5 @@ def load_shape(path: str | Path) -> PathShape:
 
 
 def shape_json(shape: PathShape) -> dict[str, float]:
-    """The four fields of ``shape``, for a shape file."""
+    """The five fields of ``shape``, for a shape file."""
     return asdict(shape)

@@ -41,7 +41,7 @@ class Plan:
         Travel time, s, from the segment times.
     status, solve_s, compile_s, iterations, restorations, gap_c_sqrt_b, feas_residual, torque_ratio
         Solver status and timings (s), Clarabel iterations, tightness restorations,
-        ``max |c - sqrt(b)|``, ``max |tau - RNEA(q, dq, ddq)|`` (Nm), ``max |tau / tau_max|``.
+        ``max(sqrt(b) - c)`` (the relaxation gap), ``max |tau - RNEA(q, dq, ddq)|`` (Nm), ``max |tau / tau_max|``.
     sizes : dict
         Scalar variables and equality / inequality / cone constraints of the last solve.
     repairs : int

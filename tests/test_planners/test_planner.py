@@ -69,6 +69,25 @@ def test_accel_profile_is_zero_at_the_ends_and_leaves_rest_in_finite_time(plan_o
     assert (lin[1] - lin[0]) / lin[0] > 3 * abs(cbrt[1] - cbrt[0]) / cbrt[0]
 
 
+@pytest.mark.parametrize(("seed", "variant"), [(11, "jerk"), (12, "accel")])
+def test_the_linear_ramp_is_a_grid_constraint_and_the_torques_keep_the_servo_rate(robot, seed, variant):
+    """ramp="linear" (the thesis's eq. 3.4): the profile holds at every grid point (zero acceleration at both
+    ends, to the solver's tolerance), the 1 kHz feedforward keeps the torque limits, and the plan checked at
+    the servo rate is within 0.5 % of the grid-only plan (measured: 0.01-0.05 % on seeds 11-13; read at the
+    servo samples the linear ramp cost the default path 3 %)."""
+    jp = random_path(robot, seed, style="waypoints")
+    kw = {"ramp": "linear", "method": "socp", "speed_limits": False} | ({"lam": 0.02} if variant == "jerk" else {})
+    grid = planners.make(variant, servo_period=None, **kw).plan(jp, robot)
+    p = planners.make(variant, servo_period=1e-3, **kw).plan(jp, robot)
+    qm = np.asarray(p.config.qdd_max)
+    prof = accel_profile(p.s, p.config)[:, None] * qm
+    inner = slice(1, len(p.s) - 1)
+    assert np.all(np.abs(p.ddq[inner]) <= prof[inner] * (1 + 1e-6) + 1e-9 * qm)
+    assert np.all(np.abs(p.ddq[[0, -1]]) <= 1e-6 * qm)
+    assert np.max(np.abs(p.sample(robot, 1e-3).u_d) / robot.u_max) <= 1 + 1e-6
+    assert grid.t_f <= p.t_f <= 1.005 * grid.t_f
+
+
 @pytest.mark.parametrize("which", ["default", 11, 12, 13])
 def test_peer_agreement_with_toppra(robot, path, which):
     pytest.importorskip("toppra")
@@ -189,3 +208,25 @@ def test_sweep_lambda_cli(tmp_path):
     print("t_f / t_f(0):", (tf / tf[0]).round(3), "thesis:", (thesis / thesis[0]).round(3))
     assert tf[-1] / tf[0] > 2.0 and thesis[-1] / thesis[0] > 2.0
     assert png.stat().st_size > 0
+
+
+def test_exactness_reads_c_above_sqrt_b_as_the_cone_s_residual_not_a_gap(robot, path):
+    """A plan nearly at rest mid-path (sqrt(b) = 0.01): c above sqrt(b) by 4.5e-6 is a cone residual
+    c^2 - b of 9e-8 (accepted, the solver's tolerance), c below sqrt(b) by 2e-6 is a relaxation gap (refused), and
+    a cone residual of 2e-6 where b is large is refused too. Against hand values of the three measures."""
+    from planners.grid import make_grid
+    from planners.measures import exactness
+
+    p = planners.make("time-optimal").plan(path, robot)  # for its grid on the default path
+    g = make_grid(path, robot, p.s, planners.make("time-optimal").constraints_for(robot), True, True)
+    b = np.full(len(p.s), 1e-4)
+    a = np.zeros_like(b)
+    for c_shift, ok, gap, cone in ((4.5e-6, True, 0.0, (0.01 + 4.5e-6) ** 2 - 1e-4),
+                                   (-2e-6, False, 2e-6, 0.0)):
+        c = np.sqrt(b) + c_shift
+        m = exactness(g, a, b, c)
+        assert m["gap"] == pytest.approx(gap, abs=1e-15) and m["cone"] == pytest.approx(cone, rel=1e-9)
+        assert m["ok"] is (ok and m["ratio"] <= 1 + 1e-6), m
+    big = np.full(len(p.s), 4.0)
+    m = exactness(g, a, big, np.sqrt(big + 2e-6))
+    assert m["cone"] == pytest.approx(2e-6, rel=1e-6) and not m["ok"]

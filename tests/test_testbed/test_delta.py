@@ -145,20 +145,20 @@ def _pid_ratio(robot, default_pid) -> np.ndarray:
     return ratio
 
 
-MISSED = [0, 7]  # th1 and y: see the xfail below
+MISSED = [0]  # th1: see the xfail below
 
 
 def test_default_plants_pid_row_is_within_the_fit_tolerance(robot, default_pid):
     """The fit target on the plant ``testbed compare`` runs (its 20-bit encoders, not the fit's exact ones): the
-    entries of Table 5.1's PID row, the joints in rad at the joint, within a factor 1.5, but joint 1 and y."""
+    entries of Table 5.1's PID row, the joints in rad at the joint, within a factor 1.5, but joint 1."""
     ratio = np.delete(_pid_ratio(robot, default_pid), MISSED)
     assert np.all((ratio >= 1 / 1.5) & (ratio <= 1.5)), ratio
 
 
-@pytest.mark.xfail(strict=True, reason="measured on the identified plant: th1 0.33 and y 0.66 of Table 5.1's PID "
-                   "row, with joint 1's friction factor at the fit's bound (+140 %); joint 1's rotation moves the TCP "
-                   "along y, so y misses with it (README Identification)")
-def test_joint_1_and_y_of_the_pid_row_are_within_the_fit_tolerance(robot, default_pid):
+@pytest.mark.xfail(strict=True, reason="measured on the identified plant: th1 0.38 of Table 5.1's PID row, with "
+                   "joint 1's friction factor at the fit's bound (+140 %) and K_I's scale free; the plans load joint 1 "
+                   "to 0.68 of its limit where the thesis's saturate it (docs/identification.md, docs/study.md)")
+def test_joint_1_of_the_pid_row_is_within_the_fit_tolerance(robot, default_pid):
     ratio = _pid_ratio(robot, default_pid)[MISSED]
     assert np.all((ratio >= 1 / 1.5) & (ratio <= 1.5)), ratio
 
@@ -177,9 +177,10 @@ def test_without_model_error_pid_saturates_joint_2_on_the_rigid_reference_and_no
     """Issue 39, the ensemble's saturation isolated (scenarios.ensemble_saturation): the plan uses joint 2's whole
     torque range, so the plant's own need beyond the rigid model's (the springs' motion on a rigid reference)
     drives PID past u_max. Without model error the default plant saturates joint 2 on hundreds of ticks
-    (measured 978, peak 1.61 u_max); the flexible-joint-aware reference, which plans the springs' motion, leaves
-    almost none (measured 6, peak 1.003). The identified model error (lighter links) gives back the headroom
-    (peak 0.93: the test above); members whose draws do not, saturate."""
+    (measured 970, peak 1.29 u_max: well past the default plant's 1.02); the flexible-joint-aware reference, which
+    plans the springs' motion, leaves almost none (measured 2, peak 1.002). The identified model error gives back
+    the headroom (the test above; stage 2 keeps PID's commanded torque within the limits); members whose draws do
+    not, saturate."""
     plant = default_plant(robot, 0, **ZERO_DELTA)
     rigid = setup().reference
     flexible = setup(reference="flexible").reference
@@ -188,7 +189,7 @@ def test_without_model_error_pid_saturates_joint_2_on_the_rigid_reference_and_no
             for name, ref in (("rigid", rigid), ("flexible", flexible))}
     sat = {k: int(np.any(r.sat[:r.H], axis=1).sum()) for k, r in runs.items()}
     peak = {k: float(metrics.u_peak_ratio(r)[1]) for k, r in runs.items()}
-    assert sat["rigid"] > 300 and peak["rigid"] > 1.3, (sat, peak)
+    assert sat["rigid"] > 300 and peak["rigid"] > 1.1, (sat, peak)
     assert sat["flexible"] < 0.05 * sat["rigid"] and peak["flexible"] < 1.05, (sat, peak)
 
 
@@ -280,7 +281,7 @@ def test_ensemble_robots_keep_the_thesis_pid_stable(tmp_path):
     """Every drawn robot has its rotors above the floor (the velocity loop's gain margin with the plant's one-tick
     delay, testbed.model.servo_loop), and the loop's stability bound is where the thesis's PID breaks on the
     plant: joint 1's rotor at 0.8x the bound saturates PID on most ticks (and the default plant refuses it, naming
-    joint 1), at the floor it tracks with no saturation."""
+    joint 1), at the floor joint 1 tracks with no saturation."""
     from testbed.errors import ConfigError
     from testbed.identify import posterior
     from testbed.model.robot import Robot
@@ -310,18 +311,20 @@ def test_ensemble_robots_keep_the_thesis_pid_stable(tmp_path):
         saturated = int(np.any(run.sat[: run.H], axis=1).sum())
         print(J1, "saturated ticks", saturated, "joint 1 RMS", metrics.rms(run)["rms_theta"][0])
         assert (saturated > run.H // 4) == breaks, (J1, saturated)
-        if not breaks:
-            assert saturated == 0
+        if not breaks:  # joint 1's loop, the one the rotor sets (the default plant touches joint 4's limit)
+            assert int(run.sat[: run.H, 0].sum()) == 0
 
 
 def test_the_pid_row_experiment_halves_and_doubles_the_robot_s_own_k_i():
-    """``scenarios.pid_row_floor``'s K_I cases are half and double the robot's default K_I (2 K_P, robot.json),
-    taken from the robot folder (the experiment once read a PIDConfig default that the robot folders removed)."""
+    """``scenarios.pid_row_floor``'s K_I cases are half and double the robot's default K_I (robot.json: the rule
+    2 K_P at stage 2's scale), taken from the robot folder (the experiment once read a PIDConfig default that the
+    robot folders removed)."""
     from scenarios.pid_row_floor import cases
     from testbed.defaults import setup
 
     d = setup().robot.defaults
     opts = {name: options for name, _, options, _ in cases()}
-    np.testing.assert_allclose(d.K_I, 2 * np.asarray(d.K_P), rtol=1e-12)
-    np.testing.assert_allclose(opts["K_I = K_P (half)"]["K_I"], 0.5 * np.asarray(d.K_I), rtol=1e-12)
-    np.testing.assert_allclose(opts["K_I = 4 K_P (double)"]["K_I"], 2 * np.asarray(d.K_I), rtol=1e-12)
+    robot = setup().robot
+    np.testing.assert_allclose(d.K_I, 2 * np.asarray(d.K_P) * robot.ki_scale, rtol=1e-12)
+    np.testing.assert_allclose(opts["K_I halved"]["K_I"], 0.5 * np.asarray(d.K_I), rtol=1e-12)
+    np.testing.assert_allclose(opts["K_I doubled"]["K_I"], 2 * np.asarray(d.K_I), rtol=1e-12)

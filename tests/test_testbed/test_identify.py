@@ -273,7 +273,7 @@ def _numbers(text: str) -> np.ndarray:
     return np.array([float(x) for x in re.findall(r"-?\d+\.?\d*(?:e[-+]?\d+)?", text)])
 
 
-ROUGH_NUMERICS = ("delta_payload", "delta_links", "delta_friction")  # stage 2's factors of Delta (intervals beside)
+ROUGH_NUMERICS = ("delta_payload", "delta_links", "delta_friction", "ki_scale")  # stage 2's factors, K_I's scale
 ROUGH_INTERVALS = ("stiffness_lo", "stiffness_hi", *(f"{d}_{e}" for d in ROUGH_NUMERICS for e in ("lo", "hi")))
 REPRO_SHARE = 0.1  # a number of stage 2 (an optimizer's answer from finite differences of closed-loop runs)
 # reproduces within this share of its 90 % interval's half-width (issue 38: the shipped model moved by 100 %
@@ -478,21 +478,26 @@ def test_stage2_evaluation_on_the_campaign_engine_equals_a_direct_run(robot):
     K = np.array([float(fmt(v)) for v in robot.drive.K * 1.3])
     D = np.array([float(fmt(v)) for v in 2.0 * robot.damping_ratios() * np.sqrt(K * robot.link_inertia().diagonal())])
     from testbed.identify.stage2 import SMOOTH_PLANT, split
+    from testbed.model.robot_defaults import ki_rule
 
     n = robot.n
     delta = np.r_[0.02, np.linspace(-0.1, 0.1, n), np.linspace(0.3, -0.2, n)]  # payload, links, friction
-    errors = PIDErrors(xml, lambda _K: D, jobs=1, like=ROOT / "models" / "m16ib" / "m16ib.xml")
+    rule = ki_rule(robot.defaults.K_P)
+    errors = PIDErrors(xml, lambda _K: D, jobs=1, like=ROOT / "models" / "m16ib" / "m16ib.xml", K_I=rule)
     try:
         e = errors(np.vstack([np.r_[K, np.zeros(2 * n + 1)], np.r_[K, delta]]))
+        e_ki = errors(np.r_[K, delta, np.log(0.25)][None])  # K_I at a quarter of the rule
         e_bare = errors(K[None])
     finally:
         errors.close()
     st = setup()
     base = dict(robot.defaults.plant) | dict(SMOOTH_PLANT) | {"joint_stiffness": tuple(K), "joint_damping": tuple(D)}
-    for row, cfg in ((e[1, 0], base | split(delta, n)), (e_bare[0, 0], base | {"perturb": False})):
+    for row, cfg, opts in ((e[1, 0], base | split(delta, n), {}), (e_bare[0, 0], base | {"perturb": False}, {}),
+                           (e_ki[0, 0], base | split(delta, n), {"K_I": tuple(float(fmt(v)) for v in 0.25 * rule)})):
         plant = Plant(robot, PlantConfig(seed=0, **cfg))
-        run = sim.run(plant, controllers.make("pid", robot, st.reference), st.reference)
+        run = sim.run(plant, controllers.make("pid", robot, st.reference, **opts), st.reference)
         r = metrics.rms(run)
         direct = np.concatenate([r["rms_theta"], r["rms_xyz"]])
         assert np.allclose(row, direct, rtol=1e-9), (row, direct)
     assert e.shape == (2, 1, 9) and not np.allclose(e[0, 0], e[1, 0], rtol=1e-3)  # the factors reach the runs
+    assert not np.allclose(e_ki[0, 0], e[1, 0], rtol=1e-3)  # so does K_I's scale

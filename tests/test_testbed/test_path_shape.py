@@ -31,12 +31,38 @@ def test_a_scale_scales_its_terms_of_the_cartesian_path(robot):
     np.testing.assert_array_equal(big.euler_ctrl, base.euler_ctrl)
 
 
+def test_the_ends_parameter_is_monotone_with_its_slope_at_home():
+    """s(u) = u - (1 - e) sin(2 pi u) / (2 pi): s(0) = 0, s(1) = 1, ds/du = e at both ends (against a central
+    difference), strictly increasing on the allowed range."""
+    from testbed.path.shape import ENDS_BOUNDS, parameter_of
+
+    u = np.linspace(0.0, 1.0, 2001)
+    h = 1e-6
+    for e in (ENDS_BOUNDS[0], 0.1, 0.5, 1.0, ENDS_BOUNDS[1]):
+        s = parameter_of(u, e)
+        assert s[0] == 0.0 and abs(s[-1] - 1.0) < 1e-15 and np.all(np.diff(s) > 0)
+        for u0 in (h, 1.0 - h):
+            slope = (parameter_of(np.array([u0 + h]), e) - parameter_of(np.array([u0 - h]), e))[0] / (2 * h)
+            assert slope == pytest.approx(e, abs=1e-6)
+    np.testing.assert_array_equal(parameter_of(u, 1.0), u)
+
+
+def test_ends_below_one_slows_the_joints_at_home_in_proportion(robot):
+    """The joint path's h'(0) and h'(1) scale with ``ends`` (the spline through the 33 controls blurs it: 10 %)."""
+    s = np.array([0.0, 1.0])
+    base = thesis_path(robot, shape=PathShape()).dh(s)
+    slow = thesis_path(robot, shape=PathShape(ends=0.5)).dh(s)
+    big = np.abs(base) > 0.1 * np.abs(base).max()
+    np.testing.assert_allclose(slow[big] / base[big], 0.5, rtol=0.1)
+
+
 @pytest.mark.parametrize(("body", "field"), [
-    ({"swing": 1.0, "reach": 1.0, "lift": 1.0}, "turn"),
-    ({"swing": float("nan"), "reach": 1.0, "lift": 1.0, "turn": 1.0}, "swing"),
-    ({"swing": 1.0, "reach": "far", "lift": 1.0, "turn": 1.0}, "reach"),
-    ({"swing": 1.0, "reach": 1.0, "lift": -2.0, "turn": 1.0}, "lift"),
-    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": 1.0, "twist": 1.0}, "twist"),
+    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": 1.0}, "ends"),
+    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": 1.0, "ends": 0.0}, "ends"),
+    ({"swing": float("nan"), "reach": 1.0, "lift": 1.0, "turn": 1.0, "ends": 1.0}, "swing"),
+    ({"swing": 1.0, "reach": "far", "lift": 1.0, "turn": 1.0, "ends": 1.0}, "reach"),
+    ({"swing": 1.0, "reach": 1.0, "lift": -2.0, "turn": 1.0, "ends": 1.0}, "lift"),
+    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": 1.0, "ends": 1.0, "twist": 1.0}, "twist"),
 ])
 def test_a_bad_shape_file_names_the_file_and_the_field(tmp_path, body, field):
     f = tmp_path / "shape.json"
@@ -53,9 +79,11 @@ def test_a_shape_that_leaves_the_ranges_or_nears_the_wrist_singularity_is_refuse
 
 
 @pytest.mark.parametrize(("body", "says"), [
-    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": float("nan")}, "'turn' must lie in [0.3, 3], got nan"),
-    ({"swing": 1.0, "reach": 1.0, "lift": 1.3, "turn": 1.0}, "singularity"),
-    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": 2.0}, "joint 5"),
+    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": float("nan"), "ends": 1.0},
+     "'turn' must lie in [0.3, 3], got nan"),
+    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": 1.0, "ends": 2.5}, "'ends' must lie in [0.02, 1.5], got 2.5"),
+    ({"swing": 1.0, "reach": 1.0, "lift": 1.3, "turn": 1.0, "ends": 1.0}, "singularity"),
+    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": 2.0, "ends": 1.0}, "joint 5"),
 ])
 def test_the_path_fit_command_refuses_in_one_line_with_exit_2(tmp_path, body, says):
     f = tmp_path / "shape.json"

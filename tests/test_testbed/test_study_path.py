@@ -52,7 +52,7 @@ def test_the_thesis_duration_still_stretches_a_faster_plan_and_never_shortens_on
     assert slow.plan.t_f == pytest.approx(max(study.plan.t_f, THESIS.travel_time("jerk", 0.02)), rel=1e-12)
 
 
-def test_a_folder_s_path_shape_and_speed_limits_are_checked(tmp_path):
+def test_a_folder_s_path_shape_speed_limits_ramp_and_k_i_are_checked(tmp_path):
     import shutil
 
     for f in ("m16ib.xml", "m16ib.identified.json", "prior.json", "path.json", "m16ib.posterior.json"):
@@ -60,7 +60,9 @@ def test_a_folder_s_path_shape_and_speed_limits_are_checked(tmp_path):
     data = json.loads((DEFAULT_MODEL.parent / "robot.json").read_text())
     cases = [({"path_shape": "nowhere.json"}, "path_shape must name a shape file"),
              ({"path": None, "path_shape": "path.json"}, "with path 'thesis'"),
-             ({"speed_limits": "no"}, "speed_limits must be true or false")]
+             ({"speed_limits": "no"}, "speed_limits must be true or false"),
+             ({"ramp": "cubic"}, "ramp must be one of 'cbrt', 'linear', got 'cubic'"),
+             ({"K_I": "fitted"}, "K_I must be a value")]
     for change, words in cases:
         (tmp_path / "robot.json").write_text(json.dumps(data | change))
         with pytest.raises(ModelError, match=words) as exc:
@@ -124,27 +126,15 @@ def _travel_times():
     return [(v, lam, goal, plan_of(robot, path, v, lam, CHECK_N).t_f) for v, lam, goal in targets(robot)]
 
 
-MISSED_TARGETS = {("accel", None), ("jerk", 0.1)}
-
-
 @pytest.fixture(scope="module")
 def travel_times():
     return _travel_times()
 
 
 def test_the_fitted_path_s_plans_take_the_thesis_s_travel_times(travel_times):
-    """Issue 38's fit target on the default path and model (the thesis's constraint set, N = 1200): the
-    time-optimal, accel and every Table 3.1 plan within 2 % of the thesis's t_f, but the two of MISSED_TARGETS."""
+    """Issue 38's fit target on the default path and model (the thesis's constraint set, problem, grid and
+    ramps, N = 1200): the time-optimal, accel and every Table 3.1 plan within 2 % of the thesis's t_f."""
+    assert len(travel_times) == 12
     for v, lam, goal, t_f in travel_times:
         print(v, lam, round(t_f, 4), goal, round(t_f / goal, 4))
-        if (v, lam) not in MISSED_TARGETS:
-            assert abs(t_f / goal - 1) < 0.02, (v, lam, t_f, goal)
-
-
-@pytest.mark.xfail(strict=True, reason="measured on the re-identified model: accel 4.079 s against 3.987 s (+2.3 %), "
-                   "jerk at lambda 0.1 5.455 s against 5.633 s (-3.2 %): the shape was fitted on the model before the "
-                   "rotor floor (the fit's own residuals were +1.9 % and -3.2 %); README Reconstruction")
-def test_the_two_missed_travel_times_are_within_2_percent(travel_times):
-    for v, lam, goal, t_f in travel_times:
-        if (v, lam) in MISSED_TARGETS:
-            assert abs(t_f / goal - 1) < 0.02, (v, lam, t_f, goal)
+        assert abs(t_f / goal - 1) < 0.02, (v, lam, t_f, goal)
