@@ -39,7 +39,7 @@ from planners.samples import ServoSamples, torque_ratio
 from planners.socp import END_TAU
 from testbed.config import FRACTION, NON_NEGATIVE, POSITIVE, check_fields
 from testbed.errors import ConfigError
-from testbed.study_defaults import DEFAULT_LAM
+from testbed.study_defaults import DEFAULT_LAM, DEFAULT_RAMP
 
 if TYPE_CHECKING:
     from planners.grid import Grid
@@ -342,7 +342,7 @@ class AccelLimit(Constraint):
     qdd_max: Annotated[tuple[float, ...], POSITIVE] = ()
     s_lo: Annotated[float, FRACTION] = 0.02
     s_hi: Annotated[float, FRACTION] = 0.98
-    ramp: str = "cbrt"
+    ramp: str = DEFAULT_RAMP
 
     def __post_init__(self) -> None:
         check_fields(self)

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
-from planners import fallback, reach, socp
+from planners import fallback, ladder, reach, socp
 from planners.constraints import Constraint, Overrun, accel_profile, constraints_of, speed_bound
 from planners.fallback import (
     MAX_BACKOFFS,
@@ -213,6 +213,9 @@ class ConvexTopp(Planner):
             if over is None:
                 break
             points = tighten(scales, over, g.rest)
+            if points.size == 0:  # every limit about the overruns is at its floor: no repair left to the passes
+                raise reach.ReachFailure(-1, f"{len(over)} servo-rate overruns the repairs cannot reduce (limits "
+                                             "at the torque a point needs at rest)")
             repairs += 1
         else:
             raise reach.ReachFailure(-1, f"limits broken at the servo rate after {MAX_SOLVES} passes")
@@ -266,9 +269,9 @@ class ConvexTopp(Planner):
             plan = self._socp_loop(path, robot, g, careful=True)
             return replace(plan, status=f"{plan.status} (careful repair)")
         except RestorationEmptied:
-            anchor = self._reach_anchor(path, robot, g)
+            anchor, source = self._reach_anchor(path, robot, g)
         plan = self._socp_loop(path, robot, g, careful=True, anchor=anchor)
-        return replace(plan, status=f"{plan.status} (restored about the reachability plan)")
+        return replace(plan, status=f"{plan.status} (restored about {source})")
 
     def _socp_loop(self, path: JointPath, robot: Robot, g: Grid, careful: bool,
                    anchor: np.ndarray | None = None) -> Plan:
@@ -365,6 +368,12 @@ class ConvexTopp(Planner):
                 if not refine:  # a numerical failure: the same problem once more with iterative refinement
                     refine, changed, polished = True, None, polished + 1
                     continue
+                if anchor is not None and last_ok is not None and repairs and not accept:
+                    # the last way's repairs failing numerically: the last limits that solved, the overrun reported
+                    # (measured: a random robot that needs motion to hold the path, its sixth repair NumericalError)
+                    scales.update({k: v.copy() for k, v in last_ok[0].items()})
+                    restored, b0, accept, changed = last_ok[1].copy(), last_ok[2].copy(), True, None
+                    continue
                 fallback.numerical_failure(self.variant, sol.status, N, careful, anchor is not None)  # the next way
             last_ok = ({k: v.copy() for k, v in scales.items()}, restored.copy(), b0.copy())
             a, b, c, d = (sol.x[i * N:(i + 1) * N].copy() for i in range(4))
@@ -393,7 +402,7 @@ class ConvexTopp(Planner):
                     repairs += 1
                 b0 = np.where(restored, np.maximum(b, 1e-12), 0.0)
                 continue
-            measures = exactness(g, a, b, c)
+            measures = exactness(g, a, b, c, restored)
             if measures["ok"]:
                 break
             if not refine:  # polish: the same problem with iterative refinement, on the whole grid
@@ -401,6 +410,8 @@ class ConvexTopp(Planner):
                 polished += 1
                 changed = None
                 continue
+            if repairs and not (careful and anchor is not None):  # the repairs' solves left the solver inexact:
+                fallback.numerical_failure(self.variant, sol.status, N, careful, anchor is not None)  # the next way
             raise PlanningError(
                 f"{self.variant} plan not exactly feasible (Clarabel status {sol.status}, N={N}): "
                 f"max sqrt(b) - c = {measures['gap']:.3g}, cone residual max c^2 - b = {measures['cone']:.3g}, "
@@ -425,20 +436,11 @@ class ConvexTopp(Planner):
                     servo_check=check_summary(g))
         return replace(plan, feas_residual=feasibility_residual(plan, robot))
 
-    def _reach_anchor(self, path: JointPath, robot: Robot, g: Grid) -> np.ndarray:
-        """``b`` on ``g.s`` of the reachability passes' plan of the same limits (grid only), (N,), for an SOCP
-        whose relaxation admits motion but whose restorations of ``c = sqrt(b)`` do not.
-
-        The relaxation drops part of the viscous friction, so its answer proves nothing; the reachability passes,
-        exact in it, decide on the grid: no motion from rest is an infeasibility (raised, naming the segment and
-        the joint whose torque cannot hold the path there); a motion is where the SOCP restores about.
-
-        Raises
-        ------
-        PlanningError
-            The passes find no motion ("infeasible"), or cannot decide (sets that are not intervals, a
-            constraint without a reachability form).
-        """
+    def _reach_anchor(self, path: JointPath, robot: Robot, g: Grid) -> tuple[np.ndarray, str]:
+        """``b`` on ``g.s`` of a feasible motion of the same limits (grid only), (N,), and what it is, for an SOCP
+        whose relaxation admits motion but whose restorations of ``c = sqrt(b)`` do not: the reachability passes'
+        plan (exact in the viscous friction that the relaxation drops part of), or where they fail the ladder's
+        motion or the verdict (:func:`planners.ladder.anchor_or_verdict`; PlanningError)."""
         cfg = self.config
         N = len(g.s)
         base = AccelConfig if isinstance(cfg, AccelConfig) else TimeOptimalConfig  # jerk's set is accel's
@@ -448,16 +450,11 @@ class ConvexTopp(Planner):
         try:
             plan = peer._plan_reach(path, robot, gr)
         except reach.ReachFailure as exc:
-            if exc.empty:
-                k = exc.j
-                why = diagnose_infeasible(gr.s, gr.A[0], gr.A[3], gr.tm, gr.prof is not None)
-                raise PlanningError(
-                    f"{self.variant} plan infeasible: no motion from rest keeps the limits with the viscous friction "
-                    f"(the reachability passes, exact in it, find none past segment {k}, s in [{gr.s[k]:.4f}, "
-                    f"{gr.s[k + 1]:.4f}]); {why}") from None
-            raise PlanningError(f"{self.variant} plan not found (N={N}): the SOCP's restorations admit no motion, and "
-                                f"the reachability passes cannot decide ({exc})") from None
-        return np.interp(g.s, plan.s, plan.b)
+            gu = peer._grid(path, robot, N)  # the SOCP's own grid (uniform)
+            b = ladder.anchor_or_verdict(self.variant, exc, gr, peer._reach_rows(gr, peer._scales(gr)),
+                                         lambda: peer._reach_rows(gu, peer._scales(gu)))
+            return np.interp(g.s, gu.s, b), "a motion of the ladder search (planners.ladder)"
+        return np.interp(g.s, plan.s, plan.b), "the reachability plan"
 
     def _screen(self, path: JointPath, robot: Robot, g: Grid, prob: socp.Problem) -> np.ndarray | None:
         """Inequality rows that can bind, predicted by a coarse plan: (m,) bool, or None (all rows).

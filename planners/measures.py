@@ -16,9 +16,15 @@ if TYPE_CHECKING:
     from testbed.reference import Plan
 
 
-def exactness(g: Grid, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> dict:
+def exactness(g: Grid, a: np.ndarray, b: np.ndarray, c: np.ndarray, restored: np.ndarray | None = None) -> dict:
     """The acceptance measures: relaxation gap, cone residual, eq. (2.21) residual, torque (and its ratio) at the
     points.
+
+    ``restored`` (N,) bool: points whose viscous rows read the tangent of ``sqrt(b)`` (an upper bound,
+    :func:`planners.socp.apply_sqrt_terms`), not ``c``: their rows hold for the motion whatever ``c`` is, so they
+    have no relaxation gap (the loop restores only points outside them, by the same measure; an SOCP restored
+    everywhere about a feasible motion was refused at a gap of 4.3e-6 on such points, with its torque at
+    1.0000000 of the limits).
 
     The relaxation gap is ``max(sqrt(b) - c)``: where ``c`` lies below ``sqrt(b)`` the relaxation is not tight
     (:data:`~planners.options.GAP_TOL`). ``c`` above ``sqrt(b)`` is no gap but the solver's residual on the cone
@@ -29,7 +35,8 @@ def exactness(g: Grid, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> dict:
     """
     rb = np.sqrt(b)
     tau = g.A[0] * a[:, None] + g.A[1] * b[:, None] + g.A[2] * rb[:, None] + g.A[3]
-    gap = float(max(0.0, np.max(rb - c)))
+    open_ = np.ones(len(b), bool) if restored is None else ~np.asarray(restored, bool)
+    gap = float(max(0.0, np.max(rb - c, initial=0.0, where=open_)))
     cone = float(max(0.0, np.max(c * c - b)))
     eq = float(np.max(np.abs(np.diff(b) - np.diff(g.s) * (a[1:] + a[:-1]))) / max(1.0, float(b.max())))
     ratio = float(np.max(np.abs(tau) / g.tm))

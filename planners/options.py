@@ -12,7 +12,7 @@ import numpy as np
 from testbed.config import FRACTION, NON_NEGATIVE, POSITIVE, check_fields
 from testbed.errors import ConfigError
 from testbed.reference import TS_DEFAULT
-from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, RAMPS
+from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_RAMP, RAMPS
 
 # acceptance of a plan (planners.convex) and of its samples at the servo rate (planners.servo)
 GAP_TOL = 1e-6  # max sqrt(b) - c: restores a point, and accepts a plan (one criterion); and the cone's c^2 - b
@@ -98,14 +98,15 @@ class AccelConfig(TimeOptimalConfig):
         ``cbrt``: the bound grows like ``(s / s_lo)^(1/3)`` from exactly zero at
         ``s = 0`` (and mirrored at ``s = 1``): zero acceleration at the ends, a
         finite-time start (``s ~ t^3``) and a t_f that converges with N.
-        ``linear``: the literal ramp of Fig. 3.1, kept for comparison; near rest it
-        forces ``s_dot ~ s``, so t_f grows with N (measured: see the README's planner notes).
+        ``linear``: the literal ramp of Fig. 3.1, held at the grid points as eq. (3.4) holds it (the M-16iB's
+        study: its ``robot.json`` ``ramp``); near rest it forces ``s_dot ~ s``, so t_f grows with N (measured:
+        docs/planner.md).
     """
 
     qdd_max: Annotated[tuple[float, ...], POSITIVE] | None = None
     s_lo: Annotated[float, FRACTION] = 0.02
     s_hi: Annotated[float, FRACTION] = 0.98
-    ramp: str = "cbrt"
+    ramp: str = DEFAULT_RAMP
 
 
 @dataclass(frozen=True)

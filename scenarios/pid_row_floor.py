@@ -11,7 +11,13 @@ This experiment isolates why, one change at a time on the default plant (seed 0)
    spring deflection), which the thesis's PID did not have;
 3. ``K_I`` (the thesis does not print it; the study runs the rule ``2 K_P`` at stage 2's fitted scale) halved
    and doubled: how much of the row the assumption carries;
-4. a payload error of 0.1 % (``payload_rel = 0.001``): the size of model error the row leaves room for.
+4. a payload error of 0.1 % (``payload_rel = 0.001``): the size of model error the row leaves room for;
+5. joint 1's friction factor at zero and at half its identified value (the identified one is at the fit's upper
+   bound, and joint 1 is the entry the fit misses): joint 1's entry against the factor, and the factor a line
+   through the three would need for the entry to reach the fit's tolerance (1 / 1.5 of the row);
+6. the path family's ``swing`` (joint 1's swing about the base, :mod:`testbed.path.shape`) at 1 and at 1.2
+   (beyond about 1.2 the loop leaves the workspace), the study's plan re-planned on each: whether a family member
+   that moves joint 1 more raises its entry.
 
 Run: python -m scenarios.pid_row_floor [--json]
 """
@@ -27,6 +33,9 @@ from scenarios._common import emit, parser
 
 STIFFER = np.array([1.0, 10.0, 10.0, 1.0, 1.0, 1.0])
 STIFF_STEP = 2.5e-4  # s: the physics step of the stiffer plant
+TOLERANCE = 1.5  # the fit's tolerance on each entry of the row (issue 39)
+SWINGS = (1.0, 1.2)  # item 6: the family's swing, about the fitted one (the robot folder's path.json)
+JOINT_1_FRICTION = ("joint 1 friction error 0", "joint 1 friction error half")  # item 5's cases, factor x0 and x0.5
 
 
 def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, list[float], float]:
@@ -36,9 +45,10 @@ def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, l
     from testbed.model.published import comparison_of
 
     name, plant, options, reference = case
-    st = setup(reference=reference)
-    robot, ref = st.robot, st.reference
     kw = dict(plant)
+    swing = kw.pop("swing", None)
+    st = setup(reference=reference) if swing is None else _swung(swing)
+    robot, ref = st.robot, st.reference
     stiffer = kw.pop("stiffer", False)
     if stiffer:
         K0, D0 = robot.drive.K, robot.drive.D_k
@@ -54,24 +64,63 @@ def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, l
     return name, (e / row).tolist(), float(metrics.u_peak_ratio(run).max())
 
 
+def _swung(swing: float) -> Any:
+    """The default study's set-up on the robot's path with its shape's ``swing`` replaced, re-planned."""
+    import dataclasses
+
+    import planners
+    from testbed.defaults.setup import Setup, robot_of, robot_plan_options
+    from testbed.path import thesis_path
+    from testbed.path.shape import load_shape
+    from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_VARIANT
+
+    robot = robot_of(None)
+    path = thesis_path(robot, shape=dataclasses.replace(load_shape(robot.defaults.path_shape), swing=swing))
+    plan = planners.make(DEFAULT_VARIANT, N=DEFAULT_N, lam=DEFAULT_LAM,
+                         **robot_plan_options(robot, DEFAULT_VARIANT)).plan(path, robot)
+    return Setup(robot, path, plan, plan.sample(robot, robot.defaults.servo_period))
+
+
 def cases() -> list[tuple[str, dict[str, Any], dict[str, Any], str]]:
     """The module doc's cases: (name, plant fields, PID options, reference)."""
-    from testbed.defaults import setup
+    from testbed.defaults import default_plant, setup
 
-    KI = np.asarray(setup().robot.defaults.K_I, float)  # the study's K_I (robot.json: the rule at stage 2's scale)
+    robot = setup().robot
+    KI = np.asarray(robot.defaults.K_I, float)  # the study's K_I (robot.json: the rule at stage 2's scale)
+    fr = np.asarray(default_plant(robot, 0).delta.friction, float)  # seed 0: the identified factors
     return [("default plant", {}, {}, "rigid"),
             ("joints 2, 3 x10 stiffer", {"stiffer": True}, {}, "rigid"),
             ("flexible reference", {}, {}, "flexible"),
             ("K_I halved", {}, {"K_I": tuple(KI / 2)}, "rigid"),
             ("K_I doubled", {}, {"K_I": tuple(2 * KI)}, "rigid"),
-            ("payload error 0.1 %", {"payload_rel": 0.001}, {}, "rigid")]
+            ("payload error 0.1 %", {"payload_rel": 0.001}, {}, "rigid"),
+            (JOINT_1_FRICTION[0], {"friction_rel": tuple(np.r_[0.0, fr[1:]])}, {}, "rigid"),
+            (JOINT_1_FRICTION[1], {"friction_rel": tuple(np.r_[0.5 * fr[0], fr[1:]])}, {}, "rigid"),
+            *((f"path swing {w:g}", {"swing": w}, {}, "rigid") for w in SWINGS)]
+
+
+def joint_1_line(res: dict[str, Any], f1: float) -> dict[str, float]:
+    """Joint 1's entry against its friction factor (0, ``f1`` / 2, ``f1``: item 5's cases and the default plant):
+    the least-squares line's intercept and slope, its largest residual, the factor where it reaches
+    1 / :data:`TOLERANCE` of the row, and the TCP's y entry's slope against the same factor."""
+    f = np.array([0.0, 0.5 * f1, f1])
+    rows = np.array([res["cases"][n]["ratio"] for n in (*JOINT_1_FRICTION, "default plant")])
+    y = rows[:, 0]
+    slope, icept = np.polyfit(f, y, 1)
+    return {"factor": f1, "intercept": float(icept), "slope": float(slope),
+            "residual": float(np.max(np.abs(icept + slope * f - y))),
+            "needed": float((1.0 / TOLERANCE - icept) / slope), "y_slope": float(np.polyfit(f, rows[:, -2], 1)[0])}
 
 
 def study(jobs: int = 2) -> dict[str, Any]:
     """PID / thesis per axis for each case of the module doc."""
     with ProcessPoolExecutor(max_workers=jobs) as ex:
         res = list(ex.map(_case, cases()))
-    return {"cases": {n: {"ratio": r, "u_peak": u} for n, r, u in res}}
+    out: dict[str, Any] = {"cases": {n: {"ratio": r, "u_peak": u} for n, r, u in res}}
+    from testbed.defaults import default_plant, setup
+
+    out["joint_1"] = joint_1_line(out, float(default_plant(setup().robot, 0).delta.friction[0]))
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -79,8 +128,13 @@ def main(argv: list[str] | None = None) -> int:
     res = study()
     lines = ["PID RMS / thesis Table 5.1 per axis (th1..th6, x, y, z), default plant, one change at a time:"]
     for name, c in res["cases"].items():
-        lines.append(f"  {name:26s} " + " ".join(f"{v:5.2f}" for v in c["ratio"][:-3]) + " | "
+        lines.append(f"  {name:28s} " + " ".join(f"{v:5.2f}" for v in c["ratio"][:-3]) + " | "
                      + " ".join(f"{v:5.3f}" for v in c["ratio"][-3:]) + f" | peak |u|/u_max {c['u_peak']:.3f}")
+    j1 = res["joint_1"]
+    lines.append(f"joint 1's entry against its friction factor (0, {j1['factor'] / 2:+.0%}, {j1['factor']:+.0%}): "
+                 f"{j1['intercept']:.3f} {j1['slope']:+.3f} x factor (largest residual {j1['residual']:.3f}); it "
+                 f"reaches 1/{TOLERANCE:g} of the row at a factor of {j1['needed']:+.0%} (the joint's friction x "
+                 f"{1 + j1['needed']:.2f}); the TCP's y entry moves by {j1['y_slope']:+.3f} x factor")
     emit(res, "\n".join(lines), args.json)
     return 0
 

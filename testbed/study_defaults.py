@@ -9,4 +9,5 @@ DEFAULT_VARIANT = "jerk"
 DEFAULT_LAM = 0.02  # the jerk weight lambda of the experiment of Tables 4.1 and 5.1 (Sec. 4.3)
 DEFAULT_N = 1200  # planner grid points N on s in [0, 1]
 RAMPS = ("cbrt", "linear")  # the acceleration ramps of the accel and jerk planners (planners.options.AccelConfig)
+DEFAULT_RAMP = RAMPS[0]  # a planner's, and a robot folder's without "ramp"
 DEFAULT_SEED = 0  # plant seed: 0 is the identified model error, k >= 1 a draw from its intervals

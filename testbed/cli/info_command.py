@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from testbed.cli.common import common, emit, fmt, model_of
+from testbed.study_defaults import DEFAULT_RAMP
 
 
 def add(sub: argparse._SubParsersAction) -> None:
@@ -92,7 +93,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         f"defaults         servo {d.servo_period * 1e3:g} ms; path {d.path or 'none (give --path)'}"
         + (f" (shape {Path(d.path_shape).name})" if d.path_shape else "")
         + ("" if d.speed_limits else ", planned without the rated speeds")
-        + (f", {d.ramp} acceleration ramps" if d.ramp != "cbrt" else "") + "; comparison "
+        + (f", {d.ramp} acceleration ramps" if d.ramp != DEFAULT_RAMP else "") + "; comparison "
         f"rows {'none' if d.comparison is None else Path(d.comparison.file).name}; arm joints {d.arm_joints}"
         + (f"; plant {d.plant}" if d.plant else ""),
         f"  K_P (Nm/rad)   {fmt(d.K_P)}  ({_src(d.source['K_P'])})",

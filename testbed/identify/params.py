@@ -160,6 +160,10 @@ class ModelParams:
             m.tendon_stiffness[i] = v[f"spring{i + 1}.K"]
         m.tendon_damping[:n] = spring_damping(m, r, m.tendon_stiffness[:n], self.prior.damping_ratio.value
                                               if zeta is None else zeta)
+        # MuJoCo keeps a "simple" body's mass-matrix diagonal from compile time (dof_M0: rotor1, on the world, whose
+        # armature is J_m1): without this, the MuJoCo dynamics of the copy ignore the new J_m1 (measured: qacc of
+        # theta1 unchanged for J_m1 x3, MuJoCo 4.2)
+        mujoco.mj_setConst(m, mujoco.MjData(m))
         return m
 
     def robot_of(self, values: np.ndarray, zeta: float | None = None) -> Robot:

@@ -254,13 +254,14 @@ def residual(errors: np.ndarray, row: np.ndarray) -> np.ndarray:
 
 def _solve(evaluate: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lo: np.ndarray, hi: np.ndarray,
            x_prior: np.ndarray, row: np.ndarray, progress: Callable[[str], None], label: str) -> StartResult:
+    """One start: bounded least squares (scipy's TRF) on ``x = (log K, factors of Delta, log K_I scale)`` with a
+    fixed-step finite-difference Jacobian (the perturbed runs in one batch); the residual is the nine entries' log
+    ratios over :data:`SIGMA_ROW`, the one-sided torque row (:func:`saturation_row`), then the priors' rows
+    (:func:`prior_rows`)."""
+    from scipy.optimize import least_squares
+
     n = len(row) - 3
     sigma_log_k = LOG_K_SHARE * (hi[:n] - lo[:n])
-    """One start: bounded least squares (scipy's TRF) on ``x = (log K, factors of Delta, log K_I scale)`` with a
-    fixed-step
-    finite-difference Jacobian (the perturbed runs in one batch); the residual is the nine entries' log ratios
-    over :data:`SIGMA_ROW`, then the priors' rows (:func:`prior_rows`)."""
-    from scipy.optimize import least_squares
 
     steps = unknown_steps(n, LOG_STEP, FACTOR_STEP, LOG_STEP)
     evals = 0

@@ -39,7 +39,7 @@ import numpy as np
 from testbed.config import POSITIVE, Bound, require, require_array
 from testbed.errors import ModelError
 from testbed.model.published import Comparison, load_comparison, read_object
-from testbed.study_defaults import RAMPS
+from testbed.study_defaults import DEFAULT_RAMP, RAMPS
 
 Robot = Any  # a testbed.model.robot.Robot (that module imports this one: the annotation names it only)
 
@@ -108,7 +108,7 @@ class RobotDefaults:
     plant: dict[str, Any]
     path_shape: str | None = None
     speed_limits: bool = True
-    ramp: str = "cbrt"
+    ramp: str = DEFAULT_RAMP
     printed_gains: str | None = None
     arm_joints: int = ARM_RULE
 
@@ -233,7 +233,7 @@ def load_defaults(robot: Robot) -> RobotDefaults:
     speed = data.get("speed_limits", True)
     if not isinstance(speed, bool):
         raise ModelError(f"{where}: speed_limits must be true or false, got {speed!r}")
-    ramp = data.get("ramp", "cbrt")
+    ramp = data.get("ramp", DEFAULT_RAMP)
     if ramp not in RAMPS:
         raise ModelError(f"{where}: ramp must be one of {', '.join(map(repr, RAMPS))}, got {ramp!r}")
     comparison = _beside(file, where, data, "comparison")

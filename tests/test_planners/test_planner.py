@@ -230,3 +230,12 @@ def test_exactness_reads_c_above_sqrt_b_as_the_cone_s_residual_not_a_gap(robot, 
     big = np.full(len(p.s), 4.0)
     m = exactness(g, a, big, np.sqrt(big + 2e-6))
     assert m["cone"] == pytest.approx(2e-6, rel=1e-6) and not m["ok"]
+    # a restored point's rows read the tangent of sqrt(b), not c: its c below sqrt(b) is no gap; the points
+    # not restored keep theirs
+    c = np.sqrt(b) - 2e-6
+    restored = np.zeros(len(b), bool)
+    restored[: len(b) // 2] = True
+    assert exactness(g, a, b, c, restored)["gap"] == pytest.approx(2e-6, abs=1e-15)
+    c[len(b) // 2:] = np.sqrt(b[len(b) // 2:])
+    m = exactness(g, a, b, c, restored)
+    assert m["gap"] == 0.0 and m["ok"] is (m["ratio"] <= 1 + 1e-6)

@@ -16,7 +16,10 @@ torque limits 0.35-1.2x) on a random path of the ``wrist`` or ``knots`` style, a
 - every answer is certified independently: a plan by its torque from pinocchio's RNEA at the grid points,
   and an "infeasible" by cvxpy with Clarabel on a relaxation of the same discretized problem, with its
   coefficients from pinocchio (a relaxation that is infeasible proves the problem is), or, where the
-  relaxation's dropped viscous friction is what decides, by a brute-force search over a ladder of ``b``.
+  relaxation's dropped viscous friction is what decides, by a brute-force search over a ladder of ``b``; a
+  "not found" (a path that cannot be held at rest somewhere, where the planner's reachability sets are not
+  exact and its own ladder search finds no motion: no proof, so not called infeasible) by the brute force on the
+  whole constraint set, acceleration limits included, finding no motion either.
 
 The seeds (10 000 + seed for the scalings) are this file's own. Four cases run in the fast suite, 200 slow.
 """
@@ -85,10 +88,11 @@ def relaxation_feasible(path, robot: Robot, tm: np.ndarray, qdd_max: np.ndarray 
     return prob.status.startswith("optimal")
 
 
-def motion_exists(path, robot: Robot, tm: np.ndarray, levels: int = 800) -> bool:
+def motion_exists(path, robot: Robot, tm: np.ndarray, levels: int = 800, qdd_max: np.ndarray | None = None) -> bool:
     """Brute force, viscous friction exact: is there a motion from rest to rest on the uniform grid of ``N``
     points with ``b`` on ``levels`` values (0 and a geometric ladder up to the relaxation's largest ``b``),
-    constant ``a`` per segment and the torque limits at both ends of every segment?
+    constant ``a`` per segment and the torque limits at both ends of every segment (and, with ``qdd_max``, the
+    joint accelerations ``h' a + h'' b`` within ``qdd_max`` times the accel profile at the segment's middle)?
 
     A search over a ladder of ``b``, not a proof of infeasibility: it can miss a band of feasible ``b``
     narrower than a rung (1.3 % apart at 800 levels over eight decades). It uses no code of the planner.
@@ -100,6 +104,9 @@ def motion_exists(path, robot: Robot, tm: np.ndarray, levels: int = 800) -> bool
     lim = tm * (1 + TORQUE_TOL)
     reach = np.zeros(levels, bool)
     reach[0] = True
+    dh, ddh = path.dh(s), path.ddh(s)
+    if qdd_max is not None:
+        prof = accel_profile(0.5 * (s[1:] + s[:-1]), planners.make("accel").config)
     for k in range(N - 1):
         ds = s[k + 1] - s[k]
         i = np.nonzero(reach)[0]
@@ -109,6 +116,10 @@ def motion_exists(path, robot: Robot, tm: np.ndarray, levels: int = 800) -> bool
             left = A1[k, j] * a + (A2[k, j] * B[i] + A3[k, j] * rb[i] + A4[k, j])[:, None]
             right = A1[k + 1, j] * a + (A2[k + 1, j] * B + A3[k + 1, j] * rb + A4[k + 1, j])[None, :]
             ok &= (np.abs(left) <= lim[j]) & (np.abs(right) <= lim[j])
+            if qdd_max is not None:
+                q_lim = qdd_max[j] * prof[k] * (1 + TORQUE_TOL)
+                ok &= np.abs(dh[k, j] * a + (ddh[k, j] * B[i])[:, None]) <= q_lim
+                ok &= np.abs(dh[k + 1, j] * a + (ddh[k + 1, j] * B)[None, :]) <= q_lim
         reach = ok.any(axis=0)
         if k == N - 2:
             return bool(reach[0])
@@ -163,13 +174,21 @@ def _check_case(seed: int) -> None:
                  for k, lam in (("J0", 0.0), ("J2", 0.02), ("J20", 0.2))}
     failed = {k: p for k, p in plans.items() if isinstance(p, Exception)}
     assert ("J0" in failed) == ("As" in failed), (seed, failed)
-    # every failure is an infeasibility, said so and shown independently: the relaxation of the constraint set
-    # has no solution, or (the relaxation drops viscous friction) the brute-force search finds no motion
+    # every failure is an infeasibility, shown independently: said so, and the relaxation of the constraint set
+    # has no solution or (the relaxation drops viscous friction) the brute-force search finds no motion; or,
+    # where the path cannot be held at rest and the planner's own ladder search finds no motion (no proof, and
+    # the planner says "not found"), the brute force on the whole constraint set finds none either
     for k, exc in failed.items():
-        assert "infeasible" in str(exc), (seed, k, str(exc))
-        if k != "J0":  # one relaxation per constraint set
-            assert not relaxation_feasible(path, robot, tmv, None if k == "T" else qdd) or not motion_exists(
-                path, robot, tmv), (seed, k, str(exc))
+        if k == "J0":  # one check per constraint set: accel's, said the same way
+            assert ("infeasible" in str(exc)) == ("infeasible" in str(failed["As"])), (seed, str(exc))
+            continue
+        q = None if k == "T" else qdd
+        if "infeasible" in str(exc):
+            assert not relaxation_feasible(path, robot, tmv, q) or not motion_exists(path, robot, tmv), (
+                seed, k, str(exc))
+        else:
+            assert "not found" in str(exc) and "ladder" in str(exc), (seed, k, str(exc))
+            assert not motion_exists(path, robot, tmv, qdd_max=q), (seed, k, str(exc))
     # every plan keeps its limits at its grid points, by RNEA
     for k, p in plans.items():
         if k not in failed:
@@ -200,10 +219,11 @@ def test_planner_properties_on_random_robots(seed):
 
 
 # Cases the planner does not solve, each with its measurement (a one-line solver failure, never "infeasible"):
-# seed 100 on this round's re-identified model: the jerk plan at lambda 0.02 stops at Clarabel's NumericalError
-# with refinement, after the careful repair and about the reachability plan (the time-optimal and accel plans
-# plan); the case's own conditioning, not isolated further.
-KNOWN_NUMERICAL = {100}
+# seed 40 (rest cannot be held on a stretch; the time-optimal plan plans about the ladder's motion): the accel plan
+# about the ladder's motion, its repairs ending at Clarabel's NumericalError, the last limits that solved re-solved
+# to eq. (2.21)'s residual 1.6e-8 (EQ_TOL 1e-8) with refinement; the case's own conditioning at N = 150.
+# (Seed 100, listed at the last stop for a NumericalError of the jerk plan, plans on the model shipped now.)
+KNOWN_NUMERICAL = {40}
 
 
 @pytest.mark.slow
@@ -211,6 +231,23 @@ KNOWN_NUMERICAL = {100}
                                   if s in KNOWN_NUMERICAL else s for s in SLOW])
 def test_planner_properties_on_random_robots_slow(seed):
     _check_case(seed)
+
+
+def test_a_path_held_only_in_motion_is_planned_not_called_infeasible():
+    """Issue 37's kind, on slow case 40: the random robot's joint 5 needs more than its limit to hold the path at
+    rest on a stretch (the centrifugal term carries the rest in motion), where the reachability passes' sets
+    ``[0, V]`` are not exact. The time-optimal plan was refused as "infeasible" there while this file's brute
+    force found a motion; the planner's ladder search (planners.ladder) now anchors the SOCP, and the plan keeps
+    its limits at its grid points by RNEA."""
+    robot = Robot.load()
+    path, tm = case_robot(robot, 40)
+    s = np.linspace(0.0, 1.0, N)
+    A4 = coefficients(path, robot, s)[3]
+    assert np.max(np.abs(A4) / np.asarray(tm)) > 1.0  # the case: rest cannot be held on a stretch
+    p = _plan("time-optimal", path, robot, tm, speed_limits=False, servo_period=None, grid_check=False)
+    assert not isinstance(p, Exception), str(p)
+    assert "ladder" in p.status, p.status
+    assert certify(p, path, robot, np.asarray(tm)) <= 1 + 10 * TORQUE_TOL
 
 
 def test_the_issue_s_case_plans_every_variant():

@@ -162,11 +162,13 @@ def test_an_inaccurate_solve_is_polished_or_refused(robot, monkeypatch):
     real = socp.solve
     calls = []
 
-    def corrupt(*args, **kw):  # an "AlmostSolved" answer whose c lies 1e-3 below sqrt(b), every time
+    # an "AlmostSolved" answer that breaks eq. (2.21) at one point, every time (a c below sqrt(b) is no longer a
+    # refusal once the point is restored: its rows read the tangent, planners.measures.exactness)
+    def corrupt(*args, **kw):
         sol = real(*args, **kw)
         calls.append(_refine(args, kw))
         x = sol.x.copy()
-        x[2 * N + 1:3 * N - 1] = np.maximum(x[2 * N + 1:3 * N - 1] - 1e-3, 0.0)
+        x[N + 10] += 1e-3
         return socp.Solution(x, "AlmostSolved", sol.iterations, sol.solve_s)
 
     monkeypatch.setattr(socp, "solve", corrupt)

@@ -157,7 +157,8 @@ def test_default_plants_pid_row_is_within_the_fit_tolerance(robot, default_pid):
 
 @pytest.mark.xfail(strict=True, reason="measured on the identified plant: th1 0.38 of Table 5.1's PID row, with "
                    "joint 1's friction factor at the fit's bound (+140 %) and K_I's scale free; the plans load joint 1 "
-                   "to 0.68 of its limit where the thesis's saturate it (docs/identification.md, docs/study.md)")
+                   "to 0.68 of its limit where the thesis's saturate it; the entry grows in a line with the factor and "
+                   "would need about +290 % (scenarios.pid_row_floor; docs/identification.md, docs/study.md)")
 def test_joint_1_of_the_pid_row_is_within_the_fit_tolerance(robot, default_pid):
     ratio = _pid_ratio(robot, default_pid)[MISSED]
     assert np.all((ratio >= 1 / 1.5) & (ratio <= 1.5)), ratio
@@ -328,3 +329,37 @@ def test_the_pid_row_experiment_halves_and_doubles_the_robot_s_own_k_i():
     np.testing.assert_allclose(d.K_I, 2 * np.asarray(d.K_P) * robot.ki_scale, rtol=1e-12)
     np.testing.assert_allclose(opts["K_I halved"]["K_I"], 0.5 * np.asarray(d.K_I), rtol=1e-12)
     np.testing.assert_allclose(opts["K_I doubled"]["K_I"], 2 * np.asarray(d.K_I), rtol=1e-12)
+
+
+def test_the_joint_1_friction_line_of_the_pid_row_experiment():
+    """``scenarios.pid_row_floor.joint_1_line`` on made-up entries: an exact line ``a + b f`` through the three
+    cases gives back ``a`` and ``b``, no residual, the factor ``(1/1.5 - a) / b`` and the y entry's slope; a bent
+    one, its largest residual from the least-squares line (two thirds of the bend, at the middle point)."""
+    from scenarios.pid_row_floor import JOINT_1_FRICTION, joint_1_line
+
+    def res(th1, y):
+        names = (*JOINT_1_FRICTION, "default plant")
+        return {"cases": {n: {"ratio": [a] + [1.0] * 6 + [1.0, b, 1.0]} for n, a, b in zip(names, th1, y)}}
+
+    a, b, f1 = 0.1, 0.2, 1.4
+    out = joint_1_line(res([a, a + b * f1 / 2, a + b * f1], [0.8, 0.75, 0.7]), f1)
+    assert out["intercept"] == pytest.approx(a, abs=1e-12) and out["slope"] == pytest.approx(b, abs=1e-12)
+    assert out["residual"] < 1e-12 and out["needed"] == pytest.approx((1 / 1.5 - a) / b, rel=1e-12)
+    assert out["y_slope"] == pytest.approx(-0.1 / f1, rel=1e-12)
+    bent = joint_1_line(res([a, a + b * f1 / 2 + 0.03, a + b * f1], [0.8, 0.75, 0.7]), f1)
+    assert bent["residual"] == pytest.approx(2 * 0.03 / 3, rel=1e-9)
+
+
+def test_the_pid_row_experiment_s_swung_path_at_the_robot_s_own_swing_is_the_default_study():
+    """``scenarios.pid_row_floor``'s swing cases re-plan the study on a path of another ``swing``; at the robot
+    folder's own swing the set-up is the default study's (the same plan, bit for bit, and reference), so the cases
+    differ from the default plant by the path alone."""
+    from scenarios.pid_row_floor import _swung
+    from testbed.defaults import setup
+    from testbed.path.shape import load_shape
+
+    st = setup()
+    own = _swung(load_shape(st.robot.defaults.path_shape).swing)
+    assert own.plan.t_f == st.plan.t_f
+    np.testing.assert_array_equal(own.plan.b, st.plan.b)
+    np.testing.assert_array_equal(own.reference.theta_d, st.reference.theta_d)

@@ -159,6 +159,30 @@ def test_writer_round_trips_every_parameter_from_any_model_state(robot, prior, m
     assert np.allclose(again.drive.K, mp.robot_of(v).drive.K, rtol=1e-9)
 
 
+def test_applied_values_reach_mujocos_own_dynamics(robot, prior, mp):
+    """MuJoCo's mass matrix (rotors included) of ``apply(v)`` is that of the file the writer makes from ``v``,
+    compiled afresh, to 1e-9: the rotor on the world (joint 1's) is a "simple" body whose diagonal MuJoCo keeps
+    from compile time, so an armature written into a compiled model reached its dynamics only through
+    ``mj_setConst`` (before it, this test failed on ``theta1``'s entry: the prior's J_m1 in place of v's)."""
+    import mujoco
+
+    v = _draw(prior, np.random.default_rng(5), inner=0.2)
+    k = mp.index["theta1.J_m"]
+    v[k] = min(3.0 * prior.values()[k], prior.params[k].hi)
+    xml = write_model_xml(robot.path, mp, v, {"payload_yaw": v[mp.index["payload.yaw"]]})
+    full = []
+    for m in (mp.apply(v), mujoco.MjModel.from_xml_string(xml)):
+        d = mujoco.MjData(m)
+        d.qpos[:] = m.key_qpos[0] if m.nkey else 0.0
+        mujoco.mj_forward(m, d)
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, M)
+        full.append(M)
+    dof = robot.theta_dof[0]
+    assert full[0][dof, dof] == pytest.approx(v[k], rel=1e-9)
+    np.testing.assert_allclose(full[0], full[1], rtol=1e-9, atol=1e-9)
+
+
 def test_payload_turn_keeps_mass_inertia_and_tcp(robot, prior, mp):
     v = prior.values()
     v[mp.index["payload.yaw"]] = 1.1
