@@ -322,7 +322,10 @@ def test_identify_on_the_shipped_model_reproduces_it(result):
     """``identify`` starts from the prior, not from the file: on the model it wrote it writes the same model. Stage
     1's numbers (a smooth objective) within 1e-6 relative; stage 2's (the springs, the sizes of Delta, their
     intervals, the spring damping that follows the stiffness) within ``REPRO_SHARE`` of their own 90 % interval's
-    half-width, so that the test holds on a machine other than the one that wrote the model."""
+    half-width. It holds under the rounding that wrote the model (one BLAS thread, the testbed's setting); under
+    OpenBLAS at two threads it fails (measured: stage 1's damping and a rotor inertia up to 5.1e-6 relative, two
+    ends of Delta's link intervals 2.6x and 3.1x their tolerance; stage 2's fitted numbers within theirs):
+    docs/identification.md, Rounding."""
     assert result["model_unchanged"]  # the model file holds no results: identify wrote them beside it
     ov = result["overlay"]
     assert ov["version"] == 1 and ov["command"].startswith("testbed identify") and len(ov["prior"]["sha256"]) == 64
