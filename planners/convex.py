@@ -450,10 +450,12 @@ class ConvexTopp(Planner):
         try:
             plan = peer._plan_reach(path, robot, gr)
         except reach.ReachFailure as exc:
-            gu = peer._grid(path, robot, N)  # the SOCP's own grid (uniform)
-            b = ladder.anchor_or_verdict(self.variant, exc, gr, peer._reach_rows(gr, peer._scales(gr)),
-                                         lambda: peer._reach_rows(gu, peer._scales(gu)))
-            return np.interp(g.s, gu.s, b), "a motion of the ladder search (planners.ladder)"
+            def socp_rows() -> tuple[np.ndarray, reach.SegmentRows]:  # the SOCP's own grid (uniform)
+                gu = peer._grid(path, robot, N)
+                return gu.s, peer._reach_rows(gu, peer._scales(gu))
+
+            s, b = ladder.anchor_or_verdict(self.variant, exc, gr, peer._reach_rows(gr, peer._scales(gr)), socp_rows)
+            return np.interp(g.s, s, b), "a motion of the ladder search (planners.ladder)"
         return np.interp(g.s, plan.s, plan.b), "the reachability plan"
 
     def _screen(self, path: JointPath, robot: Robot, g: Grid, prob: socp.Problem) -> np.ndarray | None:

@@ -102,10 +102,10 @@ def ladder_motion(r: SegmentRows) -> np.ndarray | None:
 
 
 def anchor_or_verdict(variant: str, exc: ReachFailure, g: Grid, rows: SegmentRows,
-                      socp_rows: Callable[[], SegmentRows]) -> np.ndarray:
-    """After the reachability passes failed (``exc``) on grid ``g`` with ``rows``: a motion's ``b`` on the SOCP's
-    own grid (the rows ``socp_rows()`` give; measured, a random robot's accel plan: a motion on the uniform grid,
-    none on the passes' graded one), or the verdict.
+                      socp_rows: Callable[[], tuple[np.ndarray, SegmentRows]]) -> tuple[np.ndarray, np.ndarray]:
+    """After the reachability passes failed (``exc``) on grid ``g`` with ``rows``: a motion on the SOCP's own grid,
+    ``(s, b)`` (``socp_rows()`` gives that grid's points and rows, built only where the ladder runs; measured, a
+    random robot's accel plan: a motion on the uniform grid, none on the passes' graded one), or the verdict.
 
     The passes' sets ``[0, V]`` are exact where every point admits rest (``|g| <= 1``: the path held at rest within
     the limits): their "no motion" there is an infeasibility. Elsewhere, and where they cannot decide, the ladder.
@@ -117,6 +117,11 @@ def anchor_or_verdict(variant: str, exc: ReachFailure, g: Grid, rows: SegmentRow
         path), or "not found" (the ladder, no proof, finds none either).
     """
     at_rest = bool(np.all(np.abs(rows.g0) <= 1.0) and np.all(np.abs(rows.g1) <= 1.0))
+    if not (exc.empty and at_rest):
+        s, socp = socp_rows()
+        b = ladder_motion(socp)
+        if b is not None:
+            return s, b
     why = diagnose_infeasible(g.s, g.A[0], g.A[3], g.tm, g.prof is not None)
     if exc.empty and at_rest:
         k = exc.j
@@ -124,9 +129,6 @@ def anchor_or_verdict(variant: str, exc: ReachFailure, g: Grid, rows: SegmentRow
             f"{variant} plan infeasible: no motion from rest keeps the limits with the viscous friction (the "
             f"reachability passes, exact in it, find none past segment {k}, s in [{g.s[k]:.4f}, {g.s[k + 1]:.4f}]); "
             f"{why}") from None
-    b = ladder_motion(socp_rows())
-    if b is not None:
-        return b
     what = ("the path cannot be held at rest everywhere, so the reachability passes' sets do not represent it"
             if exc.empty else f"the reachability passes cannot decide ({exc})")
     raise PlanningError(f"{variant} plan not found (N={len(g.s)}): the SOCP's restorations admit no motion, {what}, "

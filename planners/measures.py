@@ -36,7 +36,7 @@ def exactness(g: Grid, a: np.ndarray, b: np.ndarray, c: np.ndarray, restored: np
     rb = np.sqrt(b)
     tau = g.A[0] * a[:, None] + g.A[1] * b[:, None] + g.A[2] * rb[:, None] + g.A[3]
     open_ = np.ones(len(b), bool) if restored is None else ~np.asarray(restored, bool)
-    gap = float(max(0.0, np.max(rb - c, initial=0.0, where=open_)))
+    gap = float(np.max(rb - c, initial=0.0, where=open_))
     cone = float(max(0.0, np.max(c * c - b)))
     eq = float(np.max(np.abs(np.diff(b) - np.diff(g.s) * (a[1:] + a[:-1]))) / max(1.0, float(b.max())))
     ratio = float(np.max(np.abs(tau) / g.tm))
