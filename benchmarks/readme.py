@@ -237,11 +237,14 @@ def identify_section() -> str:
               "combinations (singular value of the weighted data Jacobian above the prior's weight).",
               f"Stage 2 (joint stiffness and model error): {s2['status']}, {s2['iterations']} evaluations over "
               f"{len(s2['starts'])} "
-              "starts; per start (converged, evaluations, K in Nm/rad):"]
+              "starts; per start (converged, evaluations, cost, K in Nm/rad; *held*: within the 90 % cost threshold "
+              "of the least, `testbed.identify.stage2.COST_90`, so its answer is held in the intervals; the others "
+              "end in local minima the data reject):"]
     for k, st in enumerate(s2["starts"]):
         lines.append(f"- start {k + 1}: {'converged' if st['converged'] else 'not converged'} after "
-                     f"{st['iterations']} evaluations ({st.get('status', '')}), "
-                     f"cost {st.get('cost', float('nan')):.4g}, K = " + ", ".join(f"{v:.3g}" for v in st["K"])
+                     f"{st['iterations']} evaluations ({st['status']}), "
+                     f"cost {st['cost']:.4g}{', *held*' if st['consistent'] else ''}, K = "
+                     + ", ".join(f"{v:.3g}" for v in st["K"])
                      + ", Delta factors " + ", ".join(f"{v:+.3g}" for v in st["delta"])
                      + (f"; pressing on a bound: joint(s) {[i + 1 for i in st['at_bound']]}" if st["at_bound"] else ""))
     idf = s2.get("identifiability")

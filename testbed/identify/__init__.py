@@ -231,7 +231,7 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
         "stage2": {"status": s2.status, "iterations": s2.iterations, "evaluations": s2.evaluations,
                    "starts": [{"start": r.start, "K": r.K, "delta": r.delta, "ki": r.ki, "converged": r.converged,
                                "iterations": r.iterations, "residual": r.residual, "at_bound": r.at_bound,
-                               "status": r.status, "cost": r.cost}
+                               "status": r.status, "cost": r.cost, "consistent": r.consistent}
                               for r in s2.starts],
                    "spread": s2.spread, "K": s2.K, "interval": s2.interval, "ratio": s2.ratio,
                    "profiles": s2.profiles, "rows": s2.rows, "smooth_plant": dict(SMOOTH_PLANT),

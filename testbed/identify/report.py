@@ -50,11 +50,14 @@ def human(res: dict[str, Any]) -> str:
         out.append(f"  sigma {c['singular_value']:8.3g}: "
                    + ", ".join(f"{k} {v:+.2f}" for k, v in c["parameters"].items()))
     s2 = res["stage2"]
-    out.append(f"stage 2: {s2['status']}, {s2['iterations']} evaluations over {len(s2['starts'])} starts; spread of "
-               "the starts' log K: " + " ".join(f"{v:.3f}" for v in s2["spread"]))
+    near = sum(bool(st["consistent"]) for st in s2["starts"])
+    out.append(f"stage 2: {s2['status']}, {s2['iterations']} evaluations over {len(s2['starts'])} starts, {near} "
+               "within the 90 % cost threshold of the least (held in the intervals); spread of their log K: "
+               + " ".join(f"{v:.3f}" for v in s2["spread"]))
     for st in s2["starts"]:
+        held = ", held in the intervals" if st["consistent"] else ""
         out.append(f"  start: cost {st['cost']:.4g}, {st['iterations']} evaluations, "
-                   f"{'converged' if st['converged'] else 'not converged'} ({st['status']})")
+                   f"{'converged' if st['converged'] else 'not converged'} ({st['status']}){held}")
     for i, (k, iv) in enumerate(zip(s2["K"], s2["interval"])):
         out.append(f"  spring{i + 1}.K {k:10.4g} Nm/rad [{iv[0]:.4g}, {iv[1]:.4g}]")
     out.append(delta_line(res))

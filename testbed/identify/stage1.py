@@ -20,7 +20,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from testbed.errors import TestbedError
-from testbed.identify.home import HomeEstimate, home_of, predict, residuals
+from testbed.identify.home import Z_SIGMA, HomeEstimate, home_of, predict, residuals
 from testbed.identify.params import ModelParams
 from testbed.identify.prior import Prior
 
@@ -156,7 +156,7 @@ def fit_physical(mp: ModelParams, est: HomeEstimate, dtheta: np.ndarray, max_nfe
     dof = max(nq - int(np.sum(s > 1.0)), 1)
     s2 = max(2.0 * float(sol.fun[:nq] @ sol.fun[:nq]) / 2.0 / dof, 1.0)  # the data part's residual variance
     cov = s2 * np.linalg.pinv(J.T @ J)
-    sz = 1.645 * np.sqrt(np.maximum(np.diag(cov), 0.0))
+    sz = Z_SIGMA * np.sqrt(np.maximum(np.diag(cov), 0.0))
     interval = np.column_stack([sc.from_z(np.maximum(sol.x - sz, lo)), sc.from_z(np.minimum(sol.x + sz, hi))])
     place = sc.position(sol.x)
     at_bound = [n for n, p in zip(names, place) if p < AT_BOUND or p > 1 - AT_BOUND]

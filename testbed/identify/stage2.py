@@ -22,7 +22,9 @@ the prior :data:`KI_PRIOR` about the rule; the study's PID runs at the identifie
 Bounded least squares (scipy's TRF) with a fixed-step finite-difference Jacobian (:data:`LOG_STEP` in
 ``log K``, :data:`FACTOR_STEP` in a factor) from several starts; each start reports its status, and the
 answer is the converged start of least cost. The intervals (90 %) come from the Gauss-Newton covariance of
-the normalized residual at the answer (data and prior rows), widened to hold every converged start's answer.
+the normalized residual at the answer (data and prior rows), widened to hold the answer of every converged start
+whose cost is within :data:`COST_90` of the least (the others end in local minima the data reject at 90 %: they
+are reported with their cost, not held in the intervals).
 The singular values of the data rows' Jacobian (scaled by the prior) say which combinations the nine entries
 fix (above 1) and which stay at their prior.
 """
@@ -46,6 +48,10 @@ LOG_STEP = 0.05  # finite-difference step in log K (a 5 % change)
 FACTOR_STEP = 0.01  # finite-difference step of a factor of Delta (1 %)
 XTOL = 1e-6  # scipy's step tolerance, relative to |x|
 FTOL = 1e-2  # relative cost change that ends a start (1 %: below what a 2 % RMS change of one entry moves)
+COST_90 = 1.3527717  # chi2(1)'s 90 % quantile 2.7055435 over 2 (the cost is half the squared normalized residual):
+# a start above the least cost by more is rejected at 90 % by the likelihood-ratio test of one unknown. Measured
+# before this rule (shipped model, issue 39): starts at 1.1x-12.6x the least cost set 16 of the 40 interval ends,
+# and one of them (+7.5 in cost) ended 0.31 of a half-width elsewhere under two BLAS threads, the best within 5e-5
 MAX_ITER = 15  # residual evaluations of one start (each Jacobian costs 3n + 2 more runs, in one batch)
 SEEDS = (0,)  # seed 0: the identified model error itself, no draw
 SIGMA_ROW = 0.10  # log scale of a PID entry's mismatch: the row is printed to one or two digits (0.0006..0.0089:
@@ -114,6 +120,7 @@ class StartResult:
     rows: np.ndarray  # the nine RMS of the answer (rad motor side, m)
     status: str = ""
     cost: float = 0.0
+    consistent: bool = False  # converged within COST_90 of the least cost (its answer is held in the intervals)
     delta: np.ndarray = field(default_factory=lambda: np.zeros(0))  # the factors of Delta (after the split)
     ki: float = 1.0  # the K_I scale over the rule (after the split)
 
@@ -139,7 +146,8 @@ class Stage2Result:
     singular: np.ndarray = field(default_factory=lambda: np.zeros(0))  # of the data rows' scaled Jacobian
     directions: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # their right singular vectors
     names: list[str] = field(default_factory=list)  # the unknowns: springI.K, then factor_names
-    delta_spread: np.ndarray = field(default_factory=lambda: np.zeros(0))  # half-range of the starts' factors
+    delta_spread: np.ndarray = field(default_factory=lambda: np.zeros(0))  # half-range of the consistent starts'
+    # factors (``spread``: of their log K)
     ki: float = 1.0  # K_I's scale over the rule 2 K_P
     ki_interval: tuple[float, float] = (1.0, 1.0)
 
@@ -337,6 +345,21 @@ def stationary(r: np.ndarray, J: np.ndarray, x: np.ndarray, lo: np.ndarray, hi: 
     return now - then < FTOL * now
 
 
+def held_starts(results: Sequence[StartResult]) -> list[StartResult]:
+    """The starts whose answers the intervals hold, the answer (least cost) first: the converged ones within
+    :data:`COST_90` of the least converged cost (each start's ``consistent`` is set); where none converged, the
+    start of least cost alone."""
+    conv = [r for r in results if r.converged]
+    for r in results:
+        r.consistent = False
+    if not conv:
+        return [min(results, key=lambda r: r.cost)]
+    least = min(r.cost for r in conv)
+    for r in conv:
+        r.consistent = r.cost <= least + COST_90
+    return sorted((r for r in conv if r.consistent), key=lambda r: r.cost)
+
+
 def fit_pid_row(evaluate: Callable[[np.ndarray], np.ndarray], K_prior: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                 row: np.ndarray, progress: Callable[[str], None] = print, n_starts: int = 5,
                 concurrent: int = 1) -> Stage2Result:
@@ -345,7 +368,8 @@ def fit_pid_row(evaluate: Callable[[np.ndarray], np.ndarray], K_prior: np.ndarra
     rule, and at plus and minus half its prior scale.
 
     The answer is the converged start of least cost. The intervals (90 %) are the Gauss-Newton covariance's at
-    the answer, widened to hold every converged start's answer. ``concurrent``: starts solved at once (threads;
+    the answer, widened to hold the answer of every converged start within :data:`COST_90` of its cost (each
+    start's ``consistent``). ``concurrent``: starts solved at once (threads;
     ``evaluate`` must then be thread-safe, as :class:`PIDErrors` is).
     """
     t0 = time.perf_counter()
@@ -368,13 +392,15 @@ def fit_pid_row(evaluate: Callable[[np.ndarray], np.ndarray], K_prior: np.ndarra
     # the starts are independent: ``concurrent`` of them at once keep every worker of the evaluator's pool busy
     with ThreadPoolExecutor(max_workers=max(1, concurrent)) as ex:
         results = list(ex.map(solve, range(len(starts))))
-    conv = [r for r in results if r.converged] or results
-    best = min(conv, key=lambda r: r.cost)
+    near = held_starts(results)
+    best = near[0]
     xb = np.r_[np.log(best.K[:n]), best.K[n:]]
-    xs = np.array([np.r_[np.log(r.K[:n]), r.K[n:]] for r in conv])
+    xs = np.array([np.r_[np.log(r.K[:n]), r.K[n:]] for r in near])
     J = best.jacobian
     cov = np.linalg.pinv(J.T @ J)
-    half = 1.645 * np.sqrt(np.maximum(np.diag(cov), 0.0))
+    from testbed.identify.home import Z_SIGMA
+
+    half = Z_SIGMA * np.sqrt(np.maximum(np.diag(cov), 0.0))
     lo_x = np.maximum(np.minimum(xb - half, xs.min(0)), L)
     hi_x = np.minimum(np.maximum(xb + half, xs.max(0)), U)
     # identifiability: the data rows' Jacobian in units of each unknown's prior scale (a singular value above 1:

@@ -118,7 +118,7 @@ CONSTANTS: dict[str, tuple[str, str] | None] = {
     "5e6": ("models/m16ib/prior.json", '"hi": 5000000.0'),
     "50": ("testbed/reference/flexible.py", "END_S = 0.05"),
     "500": ("scenarios/toys.py", "Q_pos=(500.0,)"),
-    "90": ("testbed/identify/stage1.py", "sz = 1.645 * np.sqrt"),  # the 90 % intervals
+    "90": ("testbed/identify/home.py", "Z_SIGMA = 1.645  # the intervals are 90 %"),  # the 90 % intervals
     "80": ("testbed/studies/ensemble.py", "HELD = 0.8"),
     "95": ("testbed/studies/ensemble.py", "np.percentile(R, 95"),
     "93": ("tests/test_testbed/test_robots.py", '("2dof", 93'),

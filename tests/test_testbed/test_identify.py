@@ -293,95 +293,82 @@ def result(tmp_path_factory):
     return out
 
 
-def _numbers(text: str) -> np.ndarray:
-    return np.array([float(x) for x in re.findall(r"-?\d+\.?\d*(?:e[-+]?\d+)?", text)])
-
-
-ROUGH_NUMERICS = ("delta_payload", "delta_links", "delta_friction", "ki_scale")  # stage 2's factors, K_I's scale
-ROUGH_INTERVALS = ("stiffness_lo", "stiffness_hi", *(f"{d}_{e}" for d in ROUGH_NUMERICS for e in ("lo", "hi")))
-REPRO_SHARE = 0.1  # a number of stage 2 (an optimizer's answer from finite differences of closed-loop runs)
-# reproduces within this share of its 90 % interval's half-width (issue 38: the shipped model moved by 100 %
-# relative on another machine)
-
-
-def _model_values(text: str) -> dict[tuple[str, str, str], np.ndarray]:
-    """Every number of a model file by (tag, name, attribute), comments left out."""
-    import xml.etree.ElementTree as ET
-
-    out = {}
-    for el in ET.fromstring(text).iter():
-        for attr, value in el.attrib.items():
-            nums = _numbers(value)
-            if nums.size and attr != "name":
-                out[(el.tag, el.get("name", ""), attr)] = nums
-    return out
-
-
 @pytest.mark.slow
 def test_identify_on_the_shipped_model_reproduces_it(result):
-    """``identify`` starts from the prior, not from the file: on the model it wrote it writes the same model. Stage
-    1's numbers (a smooth objective) within 1e-6 relative; stage 2's (the springs, the sizes of Delta, their
-    intervals, the spring damping that follows the stiffness) within ``REPRO_SHARE`` of their own 90 % interval's
-    half-width. It holds under the rounding that wrote the model (one BLAS thread, the testbed's setting); under
-    OpenBLAS at two threads it fails (measured: stage 1's damping and a rotor inertia up to 5.1e-6 relative, two
-    ends of Delta's link intervals 2.6x and 3.1x their tolerance; stage 2's fitted numbers within theirs):
-    docs/identification.md, Rounding."""
+    """``identify`` starts from the prior, not from the file: on the model it wrote it writes the same model, every
+    number within what rounding may move it (:mod:`testbed.identify.reproduce`: a tenth of a fitted number's own
+    90 % half-width, stage 1b's and stage 2's alike, carried through the writer to the numbers derived from them;
+    1e-6 relative for a number no fit touches), and the same posterior. Checked under one BLAS thread (the
+    writer's) and OpenBLAS at two threads (docs/identification.md, Rounding)."""
+    from testbed.identify import reproduce
+
     assert result["model_unchanged"]  # the model file holds no results: identify wrote them beside it
     ov = result["overlay"]
     assert ov["version"] == 1 and ov["command"].startswith("testbed identify") and len(ov["prior"]["sha256"]) == 64
     assert ov["model"]["sha256"] == hashlib.sha256(M16IB.read_bytes()).hexdigest()
-    ship = _model_values(m16ib_text())
-    new = _model_values(result["xml"])
-    assert ship.keys() == new.keys()
-    num = lambda v, name: v[("numeric", name, "data")]  # noqa: E731
-    lo, hi = num(ship, "stiffness_lo"), num(ship, "stiffness_hi")
-    hw_K = (hi - lo) / 2
-    rough = {}
-    for key in ship:
-        tag, name, attr = key
-        if tag == "fixed" and attr == "stiffness":
-            rough[key] = REPRO_SHARE * hw_K[int(name.removeprefix("spring")) - 1]
-        elif tag == "fixed" and attr == "damping":  # ~ sqrt(K): half the stiffness's relative tolerance
-            i = int(name.removeprefix("spring")) - 1
-            K = ship[("fixed", name, "stiffness")][0]
-            rough[key] = 0.5 * REPRO_SHARE * hw_K[i] / K * abs(ship[key][0])
-        elif tag == "numeric" and name in ROUGH_NUMERICS:
-            rough[key] = REPRO_SHARE * (num(ship, f"{name}_hi") - num(ship, f"{name}_lo")) / 2
-        elif tag == "numeric" and name in ROUGH_INTERVALS:
-            base = name.rsplit("_", 1)[0]
-            w = (num(ship, f"{base}_hi") - num(ship, f"{base}_lo")) / 2
-            rough[key] = REPRO_SHARE * w
-    moved = []
-    for key, a in ship.items():
-        b = new[key]
-        assert a.shape == b.shape, key
-        tol = rough.get(key, 1e-6 * np.maximum(np.abs(a), 1e-12))
-        if np.any(np.abs(b - a) > tol + 1e-300):
-            rel = float(np.max(np.abs(b - a) / np.maximum(np.abs(a), 1e-300)))
-            over = float(np.max(np.abs(b - a) / tol))
-            moved.append(f"{'/'.join(key)}: {rel:.2e} relative, {over:.2g}x its tolerance")
+    moved = reproduce.moved(M16IB, result["xml"])
+    moved += reproduce.moved_parameters(M16IB, json.loads(result["posterior_text"]))
     assert not moved, "; ".join(moved)
-    # the synthesis model's uncertainty beside it (the ensemble's draws): stage 1's, the same numbers
-    a = json.loads((ROOT / "models" / "m16ib" / "m16ib.posterior.json").read_text())
-    b = json.loads(result["posterior_text"])
-    assert a["parameters"] == b["parameters"] and a["stage1"]["names"] == b["stage1"]["names"]
-    for key in ("values", "z", "cov"):
-        x, y = (a, b) if key == "values" else (a["stage1"], b["stage1"])
-        x, y = x[key], y[key]
-        x, y = np.asarray(x), np.asarray(y)
-        assert np.allclose(y, x, rtol=1e-6, atol=1e-9 * np.abs(x).max()), np.abs(y - x).max()
+
+
+def test_the_reproduction_tolerances_follow_the_writer_and_catch_a_move(tmp_path):
+    """The reproduction check's premise and its power, without an identification: the writer at the posterior's
+    values gives the shipped model's numbers; a fitted parameter moved by half its allowed step passes, by three
+    steps is caught (a body's inertia from a second moment, a spring's damping from its stiffness); a number no fit
+    touches moved by 1e-5 relative is caught."""
+    from testbed.identify import reproduce
+    from testbed.identify.params import YAW_NUMERIC
+    from testbed.identify.posterior import load
+    from testbed.model.overlay import model_text
+
+    post = load(M16IB)
+    mp = ModelParams(Robot.load(M16IB), load_prior(M16IB.parent / post["prior"]))
+    v0 = np.asarray(post["values"])
+    yaw = post["parameters"].index("payload.yaw")
+    write = lambda v: write_model_xml(M16IB, mp, v, {YAW_NUMERIC: v[yaw]})  # noqa: E731
+    ship = reproduce.numbers(model_text(M16IB))
+    again = reproduce.numbers(write(v0))
+    assert ship.keys() == again.keys()
+    assert all(np.allclose(again[k], ship[k], rtol=1e-9, atol=1e-12) for k in ship)
+    assert reproduce.moved(M16IB, model_text(M16IB)) == []
+    base = reproduce.numbers(model_text(M16IB))
+    step, log = reproduce.parameter_steps(post, base[("numeric", "stiffness_lo", "data")],
+                                          base[("numeric", "stiffness_hi", "data")])
+    for name, key in (("link3.sigma_y", "inertial/link3/inertial[0]/diaginertia"),
+                      ("spring5.K", "fixed/spring5/damping")):
+        i = post["parameters"].index(name)
+        for k, caught in ((0.5, False), (3.0, True)):
+            v = v0.copy()
+            v[i] = v[i] * np.exp(k * step[i]) if log[i] else v[i] + k * step[i]
+            found = reproduce.moved(M16IB, write(v))
+            assert any(m.startswith(key + ":") for m in found) == caught, (name, k, found)
+    text = model_text(M16IB)
+    size = re.search(r'<geom[^>]*size="([^" ]+)', text).group(1)
+    bumped = text.replace(f'size="{size}', f'size="{float(size) * (1 + 1e-5)!r}', 1)
+    assert any(m.startswith("geom/") for m in reproduce.moved(M16IB, bumped))
 
 
 @pytest.mark.slow
 def test_stage2_reports_convergence_and_its_starts_agree_within_the_intervals(result):
+    """Every start the data do not reject (converged, its cost within COST_90 of the least) lies in the intervals,
+    its factors of Delta and K_I's scale too; the answer is the least cost among them."""
+    from testbed.identify.stage2 import COST_90
+
     s2 = result["stage2"]
     assert len(s2["starts"]) >= 5
     assert "converged" in s2["status"]
     iv = np.asarray(s2["interval"])
+    div = np.asarray(result["delta"]["interval"])
+    kiv = result["K_I"]["interval"]
+    least = min(st["cost"] for st in s2["starts"] if st["converged"])
     for st in s2["starts"]:
-        if st["converged"]:
-            K = np.asarray(st["K"])
+        assert st["consistent"] == (st["converged"] and st["cost"] <= least + COST_90), st
+        if st["consistent"]:
+            K, d = np.asarray(st["K"]), np.asarray(st["delta"])
             assert np.all((K >= iv[:, 0] * (1 - 1e-9)) & (K <= iv[:, 1] * (1 + 1e-9))), (st["K"], iv)
+            assert np.all((d >= div[:, 0] - 1e-9) & (d <= div[:, 1] + 1e-9)), (st["delta"], div)
+            assert kiv[0] * (1 - 1e-9) <= st["ki"] <= kiv[1] * (1 + 1e-9)
+    assert np.allclose(s2["K"], min((st for st in s2["starts"] if st["consistent"]), key=lambda st: st["cost"])["K"])
     n_conv = sum(st["converged"] for st in s2["starts"])
     assert n_conv >= 1 and s2["status"] in ("converged", f"{n_conv} of {len(s2['starts'])} starts converged")
     print("stage 2:", s2["status"], "spread", np.round(s2["spread"], 3))

@@ -67,3 +67,25 @@ def test_the_saturation_row_is_one_sided_in_the_log_of_the_seeds_mean_peak():
     assert saturation_row(np.array([0.5, 0.9])) == 0.0 and saturation_row(np.array([SAT_LIMIT])) == 0.0
     assert saturation_row(np.array([1.02, 1.0])) == pytest.approx(np.log(1.01 / SAT_LIMIT) / SIGMA_SAT, rel=1e-12)
     assert saturation_row(np.array([np.inf])) == pytest.approx(np.log(100.0 / SAT_LIMIT) / SIGMA_SAT, rel=1e-12)
+
+
+def test_the_intervals_hold_only_the_starts_the_data_do_not_reject():
+    """A start's answer widens stage 2's intervals only where its cost is within chi2(1)'s 90 % quantile over two
+    of the least (scipy's quantile; the likelihood-ratio interval of one unknown); a converged start above it and a
+    start that did not converge are reported, not held; with none converged the least cost is the answer alone."""
+    from scipy.stats import chi2
+
+    from testbed.identify.stage2 import COST_90, StartResult, held_starts
+
+    assert COST_90 == pytest.approx(chi2.ppf(0.90, 1) / 2, rel=1e-7)
+
+    def start(cost: float, converged: bool = True) -> StartResult:
+        return StartResult(np.zeros(1), np.zeros(1), np.zeros(1), converged, [], 1, 1, np.zeros((1, 1)), np.zeros(1),
+                           cost=cost)
+
+    rs = [start(75.2), start(67.7), start(67.7 + 0.99 * COST_90), start(67.7 + 1.01 * COST_90), start(1.0, False)]
+    held = held_starts(rs)
+    assert [r.cost for r in held] == [67.7, 67.7 + 0.99 * COST_90]
+    assert [r.consistent for r in rs] == [False, True, True, False, False]
+    none = [start(3.0, False), start(2.0, False)]
+    assert [r.cost for r in held_starts(none)] == [2.0] and not any(r.consistent for r in none)
