@@ -6,7 +6,9 @@ moves by about 1e-7 relative with it; stage 2 fits closed-loop runs from there, 
 another path. This runs the whole identification in a fresh process per setting (a copy of the shipped model
 folder, the committed prior) and prints, per setting, stage 2's status, each stiffness with its interval, and
 whether the other setting's answer lies inside it, and for every fitted number (each ``log K``, each factor of
-``Delta``, K_I's log scale) how far it moved against its own interval's half-width (issue 39 asks for under one).
+``Delta``, K_I's log scale) how far it moved against its own interval's half-width (issue 39 asks for under one),
+and how far the farthest end of each interval moved against the same half-width (the reproduction test's
+:mod:`testbed.identify.reproduce` holds both to a tenth).
 
 Run: python -m scenarios.identify_rounding [--json]   (two identifications: about 3 minutes on 2 cores)
 """
@@ -47,7 +49,8 @@ def identify_with(threads: int) -> dict[str, Any]:
     return {"status": s2["status"], "K": s2["K"], "interval": s2["interval"], "delta": out["delta"]["value"],
             "delta_interval": out["delta"]["interval"], "delta_names": out["delta"]["names"],
             "ki": out["K_I"]["scale"], "ki_interval": out["K_I"]["interval"],
-            "converged": sum(bool(st["converged"]) for st in s2["starts"]), "starts": len(s2["starts"])}
+            "converged": sum(bool(st["converged"]) for st in s2["starts"]), "starts": len(s2["starts"]),
+            "held": sum(bool(st["consistent"]) for st in s2["starts"])}
 
 
 def study() -> dict[str, Any]:
@@ -71,6 +74,12 @@ def study() -> dict[str, Any]:
     moves = np.r_[move_k, move_d, move_i]
     res["moves_over_half_width"] = dict(zip(names, moves.tolist(), strict=True))
     res["largest_move"] = {"name": names[int(np.argmax(moves))], "over_half_width": float(moves.max())}
+    # the interval ends too (the reproduction test holds them to a tenth of the half-width)
+    half = np.r_[(ivk[:, 1] - ivk[:, 0]) / 2, (ivd[:, 1] - ivd[:, 0]) / 2, (ivi[1] - ivi[0]) / 2]
+    ends = [np.c_[np.log(np.asarray(x["interval"])).T, np.asarray(x["delta_interval"]).T,
+                  np.log(np.asarray(x["ki_interval"]))[:, None]] for x in (a, b)]
+    end_moves = np.abs(ends[1] - ends[0]).max(axis=0) / np.maximum(half, 1e-300)
+    res["largest_end_move"] = {"name": names[int(np.argmax(end_moves))], "over_half_width": float(end_moves.max())}
     return res
 
 
@@ -80,7 +89,8 @@ def report(res: dict[str, Any]) -> str:
              "setting's K lies outside it):"]
     for t in SETTINGS:
         r = res[f"blas_threads_{t}"]
-        lines.append(f"  {t} BLAS thread(s): {r['converged']} of {r['starts']} starts converged; Delta factors "
+        lines.append(f"  {t} BLAS thread(s): {r['converged']} of {r['starts']} starts converged, {r['held']} held in "
+                     "the intervals; Delta factors "
                      + " ".join(f"{v:+.3f}" for v in r["delta"]))
         lines.append("    " + "  ".join(f"K{j + 1} {k:.4g} [{lo:.4g}, {hi:.4g}]{'' if ok else '*'}"
                                         for j, (k, (lo, hi), ok) in enumerate(zip(r["K"], r["interval"],
@@ -89,6 +99,9 @@ def report(res: dict[str, Any]) -> str:
     big = res["largest_move"]
     lines.append(f"  every fitted number's move / its 90 % half-width: largest {big['over_half_width']:.2g} "
                  f"({big['name']}); " + ("all under 1" if big["over_half_width"] < 1 else "NOT all under 1"))
+    end = res["largest_end_move"]
+    lines.append(f"  every interval end's move / its 90 % half-width: largest {end['over_half_width']:.2g} "
+                 f"({end['name']})")
     return "\n".join(lines)
 
 

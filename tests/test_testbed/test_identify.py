@@ -272,6 +272,28 @@ def test_another_blas_thread_count_is_warned_before_the_work(tmp_path, monkeypat
             identify.identify(prior_file=bad, jobs=1)
 
 
+def test_the_rounding_study_measures_answers_and_interval_ends_in_their_half_widths(monkeypatch):
+    """scenarios.identify_rounding without its two identifications: an answer moved by 0.02 of its half-width and
+    an interval end by 0.3 of it come out as those shares (log K for a stiffness, linear for a factor)."""
+    from scenarios import identify_rounding as ir
+
+    one = {"status": "converged", "K": [1e5, 2e5], "interval": [[1e4, 1e6], [1e5, 4e5]], "delta": [0.1, -0.2],
+           "delta_interval": [[-0.3, 0.5], [-0.4, 0.0]], "delta_names": ["payload", "links1"], "ki": 0.5,
+           "ki_interval": [0.25, 1.0], "converged": 5, "starts": 5, "held": 1}
+    two = copy.deepcopy(one)
+    two["K"][0] = float(np.exp(np.log(1e5) + 0.02 * np.log(100.0) / 2))  # 0.02 of log K's half-width
+    two["delta_interval"][1][1] = 0.0 + 0.3 * 0.2  # links1's upper end: 0.3 of its half-width (0.2)
+    monkeypatch.setattr(ir, "identify_with", lambda t: copy.deepcopy(one if t == 1 else two))
+    res = ir.study()
+    assert res["largest_move"]["name"] == "spring1.K"
+    assert res["largest_move"]["over_half_width"] == pytest.approx(0.02, rel=1e-9)
+    assert res["largest_end_move"]["name"] == "links1"
+    assert res["largest_end_move"]["over_half_width"] == pytest.approx(0.3, rel=1e-9)
+    text = ir.report(res)
+    assert "1 held in the intervals" in text
+    assert "interval end's move / its 90 % half-width: largest 0.3 (links1)" in text
+
+
 # --- the whole identification on the shipped model (slow) ----------------------------------------------------
 
 @pytest.fixture(scope="module")
