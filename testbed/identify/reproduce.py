@@ -20,40 +20,42 @@ from typing import Any
 
 import numpy as np
 
+from testbed.identify.home import Z_SIGMA
+from testbed.identify.model_io import write_model_xml
+from testbed.identify.params import YAW_NUMERIC, ModelParams
+from testbed.identify.posterior import load
+from testbed.identify.prior import load_prior
+from testbed.model.overlay import element_keys, model_text
+from testbed.model.robot import Robot
+
 SHARE = 0.1  # of a fitted number's 90 % interval half-width: the move rounding may make (issue 39)
 EXACT = 1e-6  # relative: a number no fit touches
-INTERVALS = ("stiffness",)  # the model file's interval numerics beside the fitted ones' (``name_lo``, ``name_hi``)
-FITTED_NUMERICS = ("delta_payload", "delta_links", "delta_friction", "ki_scale")  # stage 2's, each with _lo, _hi
+# the model file's interval numerics (each with ``_lo`` and ``_hi``): stage 2's fitted ones (with the value) and the
+# stiffness's (the springs' values are elements' attributes)
+INTERVAL_NUMERICS = ("delta_payload", "delta_links", "delta_friction", "ki_scale", "stiffness")
 
-Key = tuple[str, str, str]  # (tag, name, attribute) of a number in a model file
+Key = tuple[str, str]  # (element key of testbed.model.overlay, attribute) of a number in a model file
 
 
 def numbers(text: str) -> dict[Key, np.ndarray]:
-    """Every number of model text ``text`` by (tag, element, attribute), comments and names left out: an element
-    is its name, or (unnamed) its nearest named ancestor's with its tag and place among its like siblings
-    (``link3/inertial[0]``)."""
+    """Every number of model text ``text`` by its element's key (:func:`testbed.model.overlay.element_keys`:
+    ``joint:theta1``, ``body:link3/inertial[0]``) and attribute, names left out."""
     out: dict[Key, np.ndarray] = {}
-
-    def walk(el: ET.Element, where: str) -> None:
-        seen: dict[str, int] = {}
-        for child in el:
-            if not isinstance(child.tag, str):
+    for key, el in element_keys(ET.fromstring(text)).items():
+        for attr, value in el.attrib.items():
+            if attr == "name":
                 continue
-            k = seen[child.tag] = seen.get(child.tag, -1) + 1
-            ident = child.get("name") or f"{where}/{child.tag}[{k}]"
-            for attr, value in child.attrib.items():
-                if attr == "name":
-                    continue
-                try:
-                    nums = np.array([float(x) for x in value.split()])
-                except ValueError:
-                    continue
-                if nums.size:
-                    out[(child.tag, ident, attr)] = nums
-            walk(child, child.get("name") or ident)
-
-    walk(ET.fromstring(text), "")
+            try:
+                nums = np.array([float(x) for x in value.split()])
+            except ValueError:
+                continue
+            if nums.size:
+                out[(key, attr)] = nums
     return out
+
+
+def _numeric(base: dict[Key, np.ndarray], name: str) -> np.ndarray:
+    return base[(f"numeric:{name}", "data")]
 
 
 def parameter_steps(post: dict[str, Any], stiffness_lo: np.ndarray, stiffness_hi: np.ndarray,
@@ -61,8 +63,6 @@ def parameter_steps(post: dict[str, Any], stiffness_lo: np.ndarray, stiffness_hi
     """The move each prior parameter of posterior ``post`` may make: ``(step, log)``, (P,) each, in the fit's
     coordinate (``log`` of the value where ``log``): ``share`` of the 90 % interval's half-width, stage 1b's from
     its covariance (clipped to its bounds), a spring's from the model's stiffness interval (Nm/rad, (n,) each)."""
-    from testbed.identify.home import Z_SIGMA
-
     names = post["parameters"]
     s1 = post["stage1"]
     step, log = np.zeros(len(names)), np.zeros(len(names), bool)
@@ -80,18 +80,14 @@ def parameter_steps(post: dict[str, Any], stiffness_lo: np.ndarray, stiffness_hi
 def tolerances(model: str | Path, share: float = SHARE) -> dict[Key, np.ndarray]:
     """How far a rerun of the identification may move each number of model file ``model`` (with its identified
     values and posterior), by the rules of the module doc."""
-    from testbed.identify.model_io import write_model_xml
-    from testbed.identify.params import YAW_NUMERIC, ModelParams
-    from testbed.identify.posterior import load
-    from testbed.identify.prior import load_prior
-    from testbed.model.overlay import model_text
-    from testbed.model.robot import Robot
+    return _tolerances(Path(model), share)[1]
 
-    model = Path(model)
+
+def _tolerances(model: Path, share: float) -> tuple[dict[Key, np.ndarray], dict[Key, np.ndarray]]:
+    """The numbers of ``model`` and their :func:`tolerances`."""
     post = load(model)
     base = numbers(model_text(model))
-    num = lambda name: base[("numeric", name, "data")]  # noqa: E731
-    step, log = parameter_steps(post, num("stiffness_lo"), num("stiffness_hi"), share)
+    step, log = parameter_steps(post, _numeric(base, "stiffness_lo"), _numeric(base, "stiffness_hi"), share)
     mp = ModelParams(Robot.load(model), load_prior(model.parent / post["prior"]))
     v0 = np.asarray(post["values"], float)
     yaw = post["parameters"].index("payload.yaw")
@@ -107,22 +103,20 @@ def tolerances(model: str | Path, share: float = SHARE) -> dict[Key, np.ndarray]
         v[i] = np.exp(x + step[i]) if log[i] else x + step[i]
         for key, a in written(v).items():
             tol[key] += np.abs(a - at0[key])
-    for name in (*FITTED_NUMERICS, *INTERVALS):
-        half = share * (num(f"{name}_hi") - num(f"{name}_lo")) / 2
-        for key in [("numeric", f"{name}{e}", "data") for e in ("", "_lo", "_hi")]:
+    for name in INTERVAL_NUMERICS:
+        half = share * (_numeric(base, f"{name}_hi") - _numeric(base, f"{name}_lo")) / 2
+        for key in [(f"numeric:{name}{e}", "data") for e in ("", "_lo", "_hi")]:
             if key in tol:
                 tol[key] = tol[key] + half
-    return {key: t + EXACT * np.abs(base[key]) for key, t in tol.items()}
+    return base, {key: t + EXACT * np.abs(base[key]) for key, t in tol.items()}
 
 
 def moved(model: str | Path, text: str, share: float = SHARE) -> list[str]:
     """The numbers of model text ``text`` (a rerun of the identification of model file ``model``) further from
-    ``model``'s than :func:`tolerances` allows, each as ``tag/name/attribute: how far, in its tolerances``; numbers
+    ``model``'s than :func:`tolerances` allows, each as ``key/attribute: how far, in its tolerances``; numbers
     one file has and the other lacks are named too."""
-    from testbed.model.overlay import model_text
-
-    a, b = numbers(model_text(Path(model))), numbers(text)
-    tol = tolerances(model, share)
+    a, tol = _tolerances(Path(model), share)
+    b = numbers(text)
     out = [f"{'/'.join(k)}: only in {'the rerun' if k in b else 'the model'}" for k in sorted(set(a) ^ set(b))]
     for key in sorted(set(a) & set(b)):
         if a[key].shape != b[key].shape:
@@ -138,13 +132,9 @@ def moved_parameters(model: str | Path, post_b: dict[str, Any], share: float = S
     """The prior parameters and stage-1 coordinates of posterior ``post_b`` (a rerun's) further from model file
     ``model``'s posterior than ``share`` of their 90 % half-widths; its covariance is held to ``share`` of each
     entry's scale ``sigma_i sigma_j`` (the ensemble's draws scale with it), its names, logs and bounds exactly."""
-    from testbed.identify.posterior import load
-    from testbed.model.overlay import model_text
-
     post_a = load(Path(model))
     base = numbers(model_text(Path(model)))
-    step, log = parameter_steps(post_a, base[("numeric", "stiffness_lo", "data")],
-                                base[("numeric", "stiffness_hi", "data")], share)
+    step, log = parameter_steps(post_a, _numeric(base, "stiffness_lo"), _numeric(base, "stiffness_hi"), share)
     a, b = post_a["stage1"], post_b["stage1"]
     out = [f"posterior {k} differs" for k in ("names", "log", "z_lo", "z_hi") if a[k] != b[k]]
     if post_a["parameters"] != post_b["parameters"]:

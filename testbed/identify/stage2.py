@@ -42,6 +42,7 @@ from typing import Any
 
 import numpy as np
 
+from testbed.identify.home import Z_SIGMA
 from testbed.procs import pool
 
 LOG_STEP = 0.05  # finite-difference step in log K (a 5 % change)
@@ -398,8 +399,6 @@ def fit_pid_row(evaluate: Callable[[np.ndarray], np.ndarray], K_prior: np.ndarra
     xs = np.array([np.r_[np.log(r.K[:n]), r.K[n:]] for r in near])
     J = best.jacobian
     cov = np.linalg.pinv(J.T @ J)
-    from testbed.identify.home import Z_SIGMA
-
     half = Z_SIGMA * np.sqrt(np.maximum(np.diag(cov), 0.0))
     lo_x = np.maximum(np.minimum(xb - half, xs.min(0)), L)
     hi_x = np.minimum(np.maximum(xb + half, xs.max(0)), U)

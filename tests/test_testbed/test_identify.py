@@ -354,10 +354,10 @@ def test_the_reproduction_tolerances_follow_the_writer_and_catch_a_move(tmp_path
     assert all(np.allclose(again[k], ship[k], rtol=1e-9, atol=1e-12) for k in ship)
     assert reproduce.moved(M16IB, model_text(M16IB)) == []
     base = reproduce.numbers(model_text(M16IB))
-    step, log = reproduce.parameter_steps(post, base[("numeric", "stiffness_lo", "data")],
-                                          base[("numeric", "stiffness_hi", "data")])
-    for name, key in (("link3.sigma_y", "inertial/link3/inertial[0]/diaginertia"),
-                      ("spring5.K", "fixed/spring5/damping")):
+    step, log = reproduce.parameter_steps(post, base[("numeric:stiffness_lo", "data")],
+                                          base[("numeric:stiffness_hi", "data")])
+    for name, key in (("link3.sigma_y", "body:link3/inertial[0]/diaginertia"),
+                      ("spring5.K", "fixed:spring5/damping")):
         i = post["parameters"].index(name)
         for k, caught in ((0.5, False), (3.0, True)):
             v = v0.copy()
@@ -367,7 +367,8 @@ def test_the_reproduction_tolerances_follow_the_writer_and_catch_a_move(tmp_path
     text = model_text(M16IB)
     size = re.search(r'<geom[^>]*size="([^" ]+)', text).group(1)
     bumped = text.replace(f'size="{size}', f'size="{float(size) * (1 + 1e-5)!r}', 1)
-    assert any(m.startswith("geom/") for m in reproduce.moved(M16IB, bumped))
+    found = reproduce.moved(M16IB, bumped)
+    assert len(found) == 1 and "geom" in found[0] and "/size:" in found[0], found
 
 
 @pytest.mark.slow
