@@ -1,5 +1,5 @@
 """The main job end to end in fresh processes: ``testbed compare --json`` fresh (``--no-cache``) and
-rerun with its cache, and ``--seeds 20``.
+rerun with its cache, and ``--seeds 1-20`` (twenty plants: ``--seeds 20`` is the one seed 20).
 
 Run: python -m benchmarks.compare_speed
 """
@@ -16,6 +16,7 @@ from pathlib import Path
 from benchmarks._util import save
 
 ROOT = Path(__file__).resolve().parent.parent
+SEEDS = "1-20"  # the robustness campaign's seeds, campaign --seeds grammar
 
 
 def timed(args: list[str]) -> tuple[float, dict]:
@@ -42,11 +43,12 @@ def main() -> None:
         walls.sort()
         cached.sort()
         # a fresh folder: a rerun into one with rows reuses them (and takes seconds)
-        w20, rob = timed(["compare", "--seeds", "20", "--json", "--out", str(Path(d) / "seeds")])
-    print(f"compare --seeds 20: {w20:.1f} s", flush=True)
+        w20, rob = timed(["compare", "--seeds", SEEDS, "--json", "--out", str(Path(d) / "seeds")])
+    print(f"compare --seeds {SEEDS}: {w20:.1f} s", flush=True)
     print("wrote", save("compare", {"compare_wall_s_median": walls[1], "compare_walls": walls,
                                     "compare_cached_wall_s_median": cached[1], "compare_cached_walls": cached,
-                                    "robustness_20_wall_s": w20, "compare": data, "robustness": rob}))
+                                    "robustness_seeds": SEEDS, "robustness_20_wall_s": w20, "compare": data,
+                                    "robustness": rob}))
 
 
 if __name__ == "__main__":

@@ -28,7 +28,12 @@ def _replace(text: str, name: str, body: str) -> str:
 
 
 def compare_section() -> str:
-    out = subprocess.run([sys.executable, "-m", "testbed.cli", "compare", "--rrd", "compare.rrd"], cwd=ROOT,
+    """``testbed compare`` as the README shows it: the command as typed, its recording in the user cache folder
+    (``~/.cache/testbed``: XDG_CACHE_HOME unset, so the recording line is the one a user reads)."""
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k != "XDG_CACHE_HOME"}
+    out = subprocess.run([sys.executable, "-m", "testbed.cli", "compare"], cwd=ROOT, env=env,
                          capture_output=True, text=True, check=True).stdout
     return "```\n$ testbed compare\n" + out.rstrip() + "\n```"
 
@@ -190,16 +195,19 @@ def sim_section() -> str:
                      f"one thread against {two[own]['atv']:.2f} s and {two[own]['pwa']:.2f} s with OpenBLAS's "
                      f"{b['cores']}; alone, ATV {one['threads_1']['atv']:.2f} s against {one[own]['atv']:.2f} s.")
     if "budget_3_controllers_s" in d:
-        lines.append(f"\n`testbed budget` (PID, ATV, PWA; 15 runs, fresh folder): {d['budget_3_controllers_s']:.1f} s "
-                     "(median of 3).")
+        lines.append(f"\n`testbed budget` (PID, ATV, PWA; {d['budget_runs']} runs, fresh folder): "
+                     f"{d['budget_3_controllers_s']:.1f} s (median of 3).")
     if c:
         rerun = (f"; rerun with its cache (the plan and every synthesis reused): "
                  f"{c['compare_cached_wall_s_median']:.1f} s (median of 3)" if "compare_cached_wall_s_median" in c
                  else "")
         lines.append(f"\n`testbed compare --json` in a fresh process, `--no-cache`: {c['compare_wall_s_median']:.1f} s "
-                     f"(median of 3){rerun}; `testbed compare --seeds 20`: {c['robustness_20_wall_s']:.1f} s on "
+                     f"(median of 3){rerun}; `testbed compare --seeds {c['robustness_seeds']}`: "
+                     f"{c['robustness_20_wall_s']:.1f} s on "
                      f"{d['machine']['cpu_count']} cores.")
     lines.append("\n" + machine_line(d["machine"]))
+    if c and c.get("machine") != d["machine"]:  # benchmarks.compare_speed ran in another session
+        lines.append("\n`testbed compare` timings: " + machine_line(c["machine"]))
     return "\n".join(lines)
 
 
@@ -430,14 +438,24 @@ def mutation_section() -> str:
     return section(d) + "\n" + machine_line(d["machine"])
 
 
+def suite_section() -> str:
+    """The README's test command's time (``python -m benchmarks.suite_time``: one run, a TMPDIR of 60 characters)."""
+    d = json.loads((RESULTS / "suite.json").read_text())
+    c = d["counts"]
+    counts = ", ".join(f"{c[k]} {k}" for k in ("passed", "failed", "xfailed", "skipped") if c.get(k))
+    return (f"`{d['command']}`: {d['wall_s']:.0f} s ({counts}; exit {d['returncode']}), with a TMPDIR of "
+            f"{d['tmpdir_chars']} characters (`python -m benchmarks.suite_time`, one run). "
+            + machine_line(d["machine"]))
+
+
 CHEAP = {"info": info_section, "conclusion": conclusion_section, "planner": planner_section, "sim": sim_section,
          "identify": identify_section, "campaign": campaign_section, "table_units": table_units_section,
-         "rebaseline": rebaseline_section, "mutation": mutation_section}
+         "rebaseline": rebaseline_section, "mutation": mutation_section, "suite": suite_section}
 FROM_TEXT = {"conclusion": "ensemble"}  # made from another block's committed text (the README's from the ensemble's)
 # Every block main() writes, and the file that holds it (the docs test checks that each is there, so a partial
 # write cannot drop one).
 DOCS: dict[str, str] = {
-    "compare": "README.md", "conclusion": "README.md",
+    "compare": "README.md", "conclusion": "README.md", "suite": "README.md",
     "table_units": "docs/study.md", "ensemble": "docs/study.md", "path_fit": "docs/study.md",
     "ensemble_saturation": "docs/study.md",
     "identify": "docs/identification.md", "error_mechanism": "docs/identification.md",

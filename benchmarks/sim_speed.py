@@ -66,6 +66,7 @@ def main() -> None:
             budget.budget(["pid", "atv", "pwa"], d, progress=False)
             walls.append(time.perf_counter() - t0)
     out["budget_3_controllers_s"] = statistics.median(walls)
+    out["budget_runs"] = 3 * len(budget.STEPS)  # three controllers on every step of the ladder
     print(f"budget (pid, atv, pwa): {out['budget_3_controllers_s']:.1f} s (median of 3)", flush=True)
     print("wrote", save("sim", out))
 

@@ -12,7 +12,7 @@ import numpy as np
 from testbed.config import FRACTION, NON_NEGATIVE, POSITIVE, check_fields
 from testbed.errors import ConfigError
 from testbed.reference import TS_DEFAULT
-from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_RAMP, RAMPS
+from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_RAMP, N_MAX, RAMPS
 
 # acceptance of a plan (planners.convex) and of its samples at the servo rate (planners.servo)
 GAP_TOL = 1e-6  # max sqrt(b) - c: restores a point, and accepts a plan (one criterion); and the cone's c^2 - b
@@ -23,7 +23,10 @@ MIN_N = 50  # coarsest grid accepted: t_f is 24-28 % off N = 4800 at N = 40 on t
 # planning time per grid point at N = 1200, s, measured on 2 cores (benchmarks.planner; the slowest method
 # of a variant), and the growth exponent of the time per point beyond that
 SECONDS_PER_POINT = {"reach": 2.0e-4, "socp": 5.0e-4}
-TIME_GROWTH = 0.35
+# growth above N = 1200: `testbed plan` (the jerk SOCP, default path, 2 cores) took 1.2 / 1.5 / 2.9 / 10.6 / 16.1 s
+# at N = 1200 / 2400 / 4800 / 6000 / 8000 (servo-rate repairs from 6000 on), measured 2026-12-24; 0.8 keeps the
+# estimate above each of them from 6000 on (0.35 gave 10.5 s at N = 10000, where 38-64 s were measured)
+TIME_GROWTH = 0.8
 MAX_TRAVEL_S = 600.0  # s: the longest travel time a constraint may force (a 1 kHz run of it: 600 000 ticks)
 # lambda's range where Clarabel solves eq. (3.13) to its tolerances on the default path: at lambda 1e6 the jerk
 # term swamps t_f by 7 decades and the solver stops at AlmostSolved (issue 41); Table 3.1 goes to 1.
@@ -161,6 +164,10 @@ def validate_config(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None
     if need > 0.5 * have:
         raise ConfigError(f"grid points N = {cfg.N} would need about {need / 2**30:.1f} GiB, more than half of the "
                           f"machine's {have / 2**30:.1f} GiB; use N <= {int(0.5 * have / BYTES_PER_POINT)}")
+    if cfg.N > N_MAX:
+        raise ConfigError(f"grid points N = {cfg.N} is above N_MAX = {N_MAX}, the finest grid the planner is "
+                          "measured to solve exactly (finer grids end at the solver's accuracy, not a plan; "
+                          "testbed.study_defaults.N_MAX); the thesis's grid is 1200")
     b = cfg.time_budget
     est = time_estimate(cfg)
     if est > b:

@@ -41,8 +41,18 @@ def user_cache_dir() -> Path:
     ``--out`` name a place, so that a run leaves the working folder (the repository, in the Quickstart) clean."""
     import os
 
+    from testbed.errors import ConfigError
+
     base = os.environ.get(CACHE_ENV) or str(Path.home() / ".cache")
-    return Path(base) / "testbed"
+    d = Path(base) / "testbed"
+    up = d
+    while not up.exists() and up.parent != up:  # the folder and its missing parents are made: the first that exists
+        up = up.parent
+    if not up.is_dir():
+        where = f"${CACHE_ENV} = {base}" if os.environ.get(CACHE_ENV) else f"the user cache folder {base}"
+        raise ConfigError(f"{where}: {up} is not a folder, so the user cache folder {d} cannot be made; point "
+                          f"{CACHE_ENV} at a folder (or give --rrd FILE and --cache DIR / --no-cache, or --out DIR)")
+    return d
 
 
 def _feed(h: Any, obj: Any, depth: int = 0) -> None:

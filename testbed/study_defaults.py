@@ -8,6 +8,10 @@ command line's help texts read these names, so that ``--help`` loads nothing hea
 DEFAULT_VARIANT = "jerk"
 DEFAULT_LAM = 0.02  # the jerk weight lambda of the experiment of Tables 4.1 and 5.1 (Sec. 4.3)
 DEFAULT_N = 1200  # planner grid points N on s in [0, 1]
+# the finest grid the planner takes: the largest measured to solve exactly (the jerk SOCP at N = 8000 on the default
+# path: eq. (2.21) residual 4e-12, 16 s); at N = 10000 Clarabel stops at AlmostSolved with a residual of 2.0e-8, over
+# the planner's 1e-8, after 38 s (measured 2026-12-24), so a finer grid would be refused after the work (issue 55)
+N_MAX = 8000
 RAMPS = ("cbrt", "linear")  # the acceleration ramps of the accel and jerk planners (planners.options.AccelConfig)
 DEFAULT_RAMP = RAMPS[0]  # a planner's, and a robot folder's without "ramp"
 DEFAULT_SEED = 0  # plant seed: 0 is the identified model error, k >= 1 a draw from its intervals

@@ -7,7 +7,9 @@ the package version, which together with the inputs form the row's ``key``), its
 (:func:`testbed.campaign.worker.outputs` of the robot's joint count, units in
 :func:`~testbed.campaign.worker.units`: RMS in rad and m), and an ``error`` column for a run that failed.
 Rows already present with the same key are reused, new rows are appended in batches (the file is replaced
-atomically after each batch), so a killed campaign loses at most the batch in flight.
+atomically after each batch, under a lock of the folder that campaigns writing into it share:
+:func:`~testbed.campaign.store.merge_rows`), so a killed campaign loses at most the batch in flight and two
+campaigns into one folder both keep every row.
 
 Plan, reference and controller synthesis happen once per worker process (a per-process cache
 keyed by model, reference kind, controller and options), not once per run. The local backend is
@@ -28,7 +30,7 @@ from typing import Any
 
 from testbed.campaign.backends import BACKENDS, MAX_RETRIES, Progress, check_address, run_local, run_ray
 from testbed.campaign.spec import GRID_FIELDS, REFERENCES, RunSpec, expand, parse_options, parse_plant, parse_seeds
-from testbed.campaign.store import RUNS_FILE, check_out, read_rows, write_rows
+from testbed.campaign.store import RUNS_FILE, check_out, merge_rows, read_rows, write_rows
 from testbed.campaign.summary import axes, axes_of, summarize, summary_table
 from testbed.campaign.worker import joints_of, outputs, run_batch, run_one, units
 from testbed.errors import ConfigError
@@ -37,8 +39,8 @@ from testbed.time_budget import RUN_ESTIMATE_S, TIME_BUDGET_S, check_budget, est
 __all__ = ["BACKENDS", "CampaignResult", "GRID_FIELDS", "MAX_RETRIES", "REFERENCES", "RUNS_FILE", "RUN_ESTIMATE_S",
            "RunSpec", "TIME_BUDGET_S", "axes", "axes_of", "check_address", "check_budget", "check_out",
            "check_same_model", "estimate_s", "expand", "jobs_default", "joints_of", "outputs", "package_version",
-           "parse_options", "parse_plant", "parse_seeds", "read_rows", "run_batch", "run_campaign", "run_one",
-           "summarize", "summary_table", "units"]
+           "merge_rows", "parse_options", "parse_plant", "parse_seeds", "read_rows", "run_batch", "run_campaign",
+           "run_one", "summarize", "summary_table", "units", "write_rows"]
 
 
 def package_version() -> str:
@@ -116,14 +118,14 @@ def run_campaign(specs: Sequence[RunSpec], out: str | Path, backend: str = "loca
     todo = [s for k, s in keyed.items() if k not in have]
     reused = len(keyed) - len(todo)
     out.mkdir(parents=True, exist_ok=True)
-    store = list(existing)
 
     def sink(batch_specs: list[RunSpec], rows: list[dict[str, Any]]) -> None:
+        new = []
         for s, r in zip(batch_specs, rows):
             k = s.key(hashes[s.model], pkg)
-            store.append({"key": k, **s.inputs(hashes[s.model], pkg), **r})
-            have[k] = store[-1]
-        write_rows(out, store)
+            new.append({"key": k, **s.inputs(hashes[s.model], pkg), **r})
+            have[k] = new[-1]
+        merge_rows(out, new)  # another campaign into the same folder keeps its rows (issue 55)
 
     bar = Progress(len(todo), f"campaign ({backend}, {jobs} jobs)", progress)
     try:

@@ -132,9 +132,35 @@ def run_ray(specs: Sequence[RunSpec], jobs: int, batch: int, address: str | None
         return _run_ray(ray, specs, jobs, batch, address, sink, progress, started)
 
 
+# Ray's sockets live under its temp folder, <temp>/session_<date>_<time>_<us>_<pid>/sockets/plasma_store, and a
+# Unix socket's path holds at most 107 bytes (AF_UNIX's sun_path): the session's part takes up to 64 of them.
+UNIX_PATH_MAX = 107
+RAY_SESSION_TAIL = 64  # len("/session_2026-12-24_21-15-41_123456_4194304/sockets/plasma_store") + 1, rounded up
+RAY_TEMP_PREFIX = "testbed-ray-"  # + mkdtemp's 8 characters
+
+
+def ray_temp_dir() -> Path:
+    """A fresh folder for a local Ray cluster's files, short enough for its Unix sockets: under ``$RAY_TMPDIR``
+    or ``$TMPDIR`` where that leaves room, else under ``/tmp`` (a long ``TMPDIR``, as pytest's or a CI's, would
+    make Ray fail with "AF_UNIX path length cannot exceed 107 bytes"). The caller removes it."""
+    import tempfile
+
+    room = UNIX_PATH_MAX - RAY_SESSION_TAIL - len(RAY_TEMP_PREFIX) - 9
+    bases = [os.environ.get("RAY_TMPDIR"), os.environ.get("TMPDIR"), "/tmp"]
+    for base in dict.fromkeys(b for b in bases if b):
+        if len(os.path.abspath(base)) <= room and os.path.isdir(base) and os.access(base, os.W_OK | os.X_OK):
+            return Path(tempfile.mkdtemp(prefix=RAY_TEMP_PREFIX, dir=os.path.abspath(base)))
+    raise ConfigError(f"no folder for a local Ray cluster's sockets: TMPDIR {os.environ.get('TMPDIR')!r} is longer "
+                      f"than {room} characters (Unix sockets hold {UNIX_PATH_MAX} bytes) and /tmp is not writable; "
+                      "set RAY_TMPDIR to a short writable folder")
+
+
 def _run_ray(ray: Any, specs: Sequence[RunSpec], jobs: int, batch: int, address: str | None,
              sink: Callable[[list[RunSpec], list[dict[str, Any]]], None], progress: Progress, started: bool) -> int:
     """:func:`run_ray` once Ray is imported (``started``: this call starts the cluster or connects to it)."""
+    import shutil
+
+    temp = None
     if started:
         kw: dict[str, Any] = {"log_to_driver": False, "include_dashboard": False, "logging_level": "ERROR"}
         # a user's module:Class in the working folder (or on PYTHONPATH) imports on the workers too
@@ -144,10 +170,12 @@ def _run_ray(ray: Any, specs: Sequence[RunSpec], jobs: int, batch: int, address:
             if address:
                 ray.init(address=address, **kw)
             else:
-                ray.init(num_cpus=jobs, **kw)
+                temp = ray_temp_dir()  # the local cluster's own folder, removed with it (Ray leaves its files)
+                ray.init(num_cpus=jobs, _temp_dir=str(temp), **kw)
         except (ConnectionError, RuntimeError, ValueError) as exc:
+            if temp is not None:
+                shutil.rmtree(temp, ignore_errors=True)
             raise ConfigError(f"cannot start or reach a Ray cluster ({address or 'local'}): {exc}") from None
-    session = _session_dir(ray) if started and not address else None  # a local cluster's own folder
     try:
         task = ray.remote(max_retries=MAX_RETRIES)(run_batch)
         bs = _batches(specs, batch)
@@ -162,31 +190,6 @@ def _run_ray(ray: Any, specs: Sequence[RunSpec], jobs: int, batch: int, address:
     finally:
         if started:
             ray.shutdown()
-        if session is not None:
-            remove_session(session)
+        if temp is not None:
+            shutil.rmtree(temp, ignore_errors=True)
     return 0
-
-
-def _session_dir(ray: Any) -> Path | None:
-    """The folder of the local Ray cluster this process started (``<temp>/ray/session_<date>_<pid>``), or None
-    where this Ray version does not say."""
-    try:
-        return Path(ray._private.worker._global_node.get_session_dir_path())
-    except Exception:  # noqa: BLE001 - a private API: without it the folder stays, as Ray leaves it
-        return None
-
-
-def remove_session(session: Path) -> None:
-    """Remove a finished local cluster's session folder, and Ray's ``session_latest`` link where it points there
-    (Ray itself leaves both behind, one per command)."""
-    import shutil
-
-    shutil.rmtree(session, ignore_errors=True)
-    latest = session.parent / "session_latest"
-    try:
-        if latest.is_symlink() and Path(os.readlink(latest)).name == session.name:
-            latest.unlink()
-    except OSError:
-        pass
-
-

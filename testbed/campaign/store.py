@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +41,36 @@ def write_rows(out: Path, rows: list[dict[str, Any]]) -> None:
     p = Path(out) / RUNS_FILE
     with atomic_path(p) as tmp:
         pq.write_table(pa.Table.from_pylist(rows), tmp)
+
+
+@contextlib.contextmanager
+def folder_lock(out: Path) -> Iterator[None]:
+    """Hold an exclusive lock on the campaign folder ``out`` (``flock`` of the folder itself: no lock file is
+    left behind, and a killed holder's lock goes with its process). Campaigns writing into one folder take turns
+    at each read-merge-write of ``runs.parquet``, so that none replaces the file with a copy lacking the other's
+    rows."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not on Linux or macOS: no lock (one writer per folder)
+        yield
+        return
+    fd = os.open(out, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # closing the descriptor releases the lock
+
+
+def merge_rows(out: Path, rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Add ``rows`` to ``out/runs.parquet`` under the folder's lock: the file as it is now on disk (another
+    campaign's rows included), then each of ``rows`` whose ``key`` it lacks; returns what was written."""
+    with folder_lock(out):
+        on_disk = read_rows(out)
+        keys = {r["key"] for r in on_disk}
+        merged = on_disk + [r for r in rows if r["key"] not in keys]
+        write_rows(out, merged)
+    return merged
 
 
 def check_out(out: Path) -> None:

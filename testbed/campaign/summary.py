@@ -42,13 +42,23 @@ def varying_inputs(rows: list[dict[str, Any]]) -> tuple[list[str], list[str], di
     controller's option fields."""
     glob = [k for k in GLOBAL_INPUTS if len({r.get(k) for r in rows}) > 1]
     fields = sorted({f for r in rows for f in _plant(r)})
-    plant = [f for f in fields if len({json.dumps(_plant(r).get(f)) for r in rows}) > 1]
+    plant = [f for f in fields if len({json.dumps(_plant(r).get(f, UNSET)) for r in rows}) > 1]
     opts: dict[str, list[str]] = {}
     for c in dict.fromkeys(r["controller"] for r in rows):
         mine = [r for r in rows if r["controller"] == c]
         names = sorted({f for r in mine for f in _options(r)})
-        opts[c] = [f for f in names if len({json.dumps(_options(r).get(f)) for r in mine}) > 1]
+        opts[c] = [f for f in names if len({json.dumps(_options(r).get(f, UNSET)) for r in mine}) > 1]
     return glob, plant, opts
+
+
+UNSET = "default"  # an input a run left unset (the robot's default plant, the controller's own value)
+
+
+def setting_text(inputs: dict[str, Any]) -> str:
+    """A setting as the tables print it, `` [payload_rel=0.05, delay=default]``."""
+    if not inputs:
+        return ""
+    return " [" + ", ".join(f"{k}={v}" for k, v in inputs.items()) + "]"
 
 
 def _label(controller: str, opts: dict[str, Any]) -> str:
@@ -79,11 +89,11 @@ def summarize(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
 
     def setting(r: dict[str, Any]) -> dict[str, Any]:
         p = _plant(r)
-        return {**{k: r.get(k) for k in glob}, **{f: p.get(f) for f in plant_vary}}
+        return {**{k: r.get(k) for k in glob}, **{f: p.get(f, UNSET) for f in plant_vary}}  # unset: not None
 
     def contestant(r: dict[str, Any]) -> tuple[str, dict[str, Any]]:
         o = _options(r)
-        own = {f"{r['controller']}.{f}": o.get(f) for f in opt_vary.get(r["controller"], [])}
+        own = {f"{r['controller']}.{f}": o.get(f, UNSET) for f in opt_vary.get(r["controller"], [])}
         return _label(r["controller"], {k.split(".", 1)[1]: v for k, v in own.items()}), own
 
     groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
@@ -101,7 +111,7 @@ def summarize(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
                  "mean": a.mean(0).tolist(), "std": a.std(0).tolist()}
         by_inputs.append(entry)
         st = json.loads(key[1])
-        label = meta[key]["label"] + ("" if not st else " [" + ", ".join(f"{k}={v}" for k, v in st.items()) + "]")
+        label = meta[key]["label"] + setting_text(st)
         stats[label] = {"runs": len(rs), "mean": entry["mean"], "std": entry["std"]}
     wins = []
     settings = list(dict.fromkeys(json.dumps(setting(r), sort_keys=True) for r in rows))
@@ -141,7 +151,7 @@ def summary_table(s: dict[str, Any]) -> str:
         xyz = " ".join(f"{1e3 * m:.3f}+-{1e3 * d:.3f}" for m, d in zip(st["mean"][nj:], st["std"][nj:]))
         lines.append(f"{label:6s} ({st['runs']} runs) theta {th}  xyz {xyz}")
     for w in s["wins"]:
-        where = "" if not w["inputs"] else " [" + ", ".join(f"{k}={v}" for k, v in w["inputs"].items()) + "]"
+        where = setting_text(w["inputs"])
         for m, d in w["wins"].items():
             lines.append(f"wins on {m:10s}{where}: " + ", ".join(f"{n} {c}" for n, c in d.items())
                          + f" (of {w['seeds']} seeds)")

@@ -76,6 +76,21 @@ def glued(argv: list[str]) -> list[str]:
     return out
 
 
+# the options that name a file or folder: an empty value is refused by name before any work (``--out ''`` wrote
+# nothing without a word, ``--model ''`` said "model file not found: .")
+PATH_OPTIONS = ("out", "png", "rrd", "cache", "prior", "plan_file", "path_file", "model", "robot", "summarize")
+
+
+def refuse_empty_paths(args: object, parser: Parser) -> None:
+    """Raise a one-line error for a path option given as an empty string."""
+    from testbed.cli.common import flag_of
+    from testbed.errors import ConfigError
+
+    for dest in PATH_OPTIONS:
+        if getattr(args, dest, None) == "":
+            raise ConfigError(f"{flag_of(parser, dest)}: empty path (name a file or folder)")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``testbed`` console script."""
     parser = build_parser()
@@ -86,6 +101,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(glued(argv))
     warnings.showwarning = _warning
     try:
+        refuse_empty_paths(args, args.parser)
         code = args.func(args, args.parser)
     except TestbedError as exc:
         log(f"testbed: error: {exc}")

@@ -6,12 +6,16 @@ import argparse
 
 from testbed.cli.common import RUNS_FILE, common, controllers_arg, emit, jobs, model_of, option, reference, seed
 
+# the ladder's steps in words (testbed.studies.budget.STEPS holds them with their plants; a test holds the two
+# equal, so that the help loads no study)
+LADDER = "exact -> +delay -> +stiction -> +encoders -> +flexibility -> +model error"
+
 
 def add(sub: argparse._SubParsersAction) -> None:
     sp = sub.add_parser(
         "budget", help="error budget: each controller from its own model to the default plant",
-        description="Runs each controller on the plant ladder exact -> +stiction -> +encoders -> +flexibility "
-        "-> +model error (the default plant) through the campaign engine, with a progress bar; prints the RMS per axis "
+        description=f"Runs each controller on the plant ladder {LADDER} (the default plant) through the campaign "
+        "engine, with a progress bar; prints the RMS per axis "
         f"per step (rad, mm) and writes the runs into --out/{RUNS_FILE}; with --png, also stacked bars of what each "
         "effect adds.")
     common(sp)

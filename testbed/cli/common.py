@@ -11,7 +11,7 @@ import json
 from typing import Any, NoReturn
 
 from testbed.progress import log  # the subcommands' progress and messages (one shared line state)
-from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED, DEFAULT_VARIANT
+from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED, DEFAULT_VARIANT, N_MAX
 
 DEFAULT_MODEL = "models/m16ib/m16ib.xml"
 # the main job: the thesis's three controllers, ATV and PWA also as the thesis's literal variants
@@ -44,9 +44,10 @@ def fmt(v: Any, digits: int = 4) -> str:
     return " ".join(f"{x:.{digits}g}" for x in np.atleast_1d(v))
 
 
-def model_of(args: argparse.Namespace) -> str | None:
+def model_of(args: argparse.Namespace, identified: bool = True) -> str | None:
     """The ``--robot`` folder's or the ``--model`` file's MJCF, or None for the shipped default robot (also when
-    run outside the repository)."""
+    run outside the repository). ``identified``: refuse a folder that names identified values its model lacks
+    (:func:`~testbed.model.robot_defaults.require_identified`; off for ``testbed identify``, which makes them)."""
     robot = getattr(args, "robot", None)
     if robot is not None:
         from testbed.errors import ConfigError
@@ -55,15 +56,19 @@ def model_of(args: argparse.Namespace) -> str | None:
             raise ConfigError(f"give --robot or --model, not both (--robot {robot}, --model {args.model})")
         from testbed.model import robots
 
-        return checked(str(robots.model_of(robot)))
-    return checked(args.model)
+        return checked(str(robots.model_of(robot)), identified)
+    return checked(args.model, identified)
 
 
-def checked(model: str | None) -> str | None:
+def checked(model: str | None, identified: bool = True) -> str | None:
     """``model`` after its robot loaded with its defaults (a malformed robot folder: one line before any work)."""
     from testbed.defaults import robot_of
+    from testbed.model.robot_defaults import require_identified
 
-    _ = robot_of(model).defaults
+    robot = robot_of(model)
+    _ = robot.defaults
+    if identified:
+        require_identified(robot)
     return model
 
 
@@ -235,7 +240,8 @@ def grid(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--grid-points", "--N", dest="N", type=int, default=DEFAULT_N, metavar="N",
                     help=f"planner grid points N (default {DEFAULT_N}): the points on s in [0, 1] where "
                     "the dynamics are enforced; at least 50, coarser than 1200 the plan also reports its grid "
-                    "error. Time and memory grow about linearly to N = 1200 and faster above (docs/benchmarks.md)")
+                    f"error; at most {N_MAX}, the finest grid measured to solve exactly. Time and memory grow about "
+                    "linearly to N = 1200 and faster above (docs/benchmarks.md)")
     sp.add_argument("--n", dest="N", type=int, action=DeprecatedAlias, new="--grid-points", help=argparse.SUPPRESS)
 
 
@@ -250,10 +256,15 @@ def path_file(sp: argparse.ArgumentParser) -> None:
 
 
 def plan_file(sp: argparse.ArgumentParser) -> None:
+    """``--plan FILE``; its help names the planning options of ``sp`` (added before it) that it refuses."""
+    dests = {a.dest for a in sp._actions}
+    flags = [flag_of(sp, n) for n in PLANNING_OPTIONS if n in dests]
+    refused = ", ".join(flags[:-1]) + f" or {flags[-1]}" if len(flags) > 1 else "".join(flags)
     sp.add_argument("--plan", dest="plan_file", metavar="FILE",
                     help="run a plan saved by testbed plan --out FILE (.npz) instead of planning: its path and "
-                    "timing as saved (--duration T rescales it to T s); refused with --variant, --lam, --n, --path "
-                    "or --tcp-speed (default: plan the default study)")
+                    "timing as saved (--duration T rescales it to T s)" + (f"; refused with {refused}" if refused
+                                                                          else "")
+                    + " (default: plan the default study)")
 
 
 CACHE_DIR = ".testbed-cache"  # testbed compare's cache folder, beside its recording (testbed.cache)

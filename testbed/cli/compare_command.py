@@ -22,6 +22,7 @@ from testbed.cli.common import (
     plant,
     positive_int,
     reference,
+    refuse_planning_with_plan,
     refuse_unused,
     seed,
     time_budget,
@@ -130,6 +131,11 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     else:
         refuse_unused(args, parser, "without --seeds or --ensemble", ("backend", "address", "out", "time_budget",
                                                                         "allow_failures"))
+        refuse_planning_with_plan(args, parser)
+        if args.spawn:
+            from testbed.metrics.record import check_spawn
+
+            check_spawn()
         if args.cache is not None:
             c = Path(args.cache)
             if c.exists() and not c.is_dir():

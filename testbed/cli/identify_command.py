@@ -38,7 +38,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     from testbed.model.robot import DEFAULT_MODEL as MODEL_FILE
     from testbed.model.robot import Robot
 
-    path = Path(model_of(args) or MODEL_FILE)
+    path = Path(model_of(args, identified=False) or MODEL_FILE)
     readme = path.parent / "README.md"
     if args.prior is None and (path.parent / "prior.json").is_file():  # the robot folder's own prior
         args.prior = str(path.parent / "prior.json")

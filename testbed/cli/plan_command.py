@@ -70,7 +70,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     from testbed.defaults import path_name, path_of, robot_of
     from testbed.errors import TestbedError
 
-    if args.out:
+    if args.out is not None:
         check_writable(args.out, "--out", (".npz",))
     builtin = args.variant in planners.BUILTIN
     kw: dict[str, Any] = {"N": args.N}
@@ -103,6 +103,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     plan = user_call(f"planner {args.variant!r}", "planning", planner.plan, path, robot)
     data = plan_data(plan, robot)
     data["path"] = path_name(robot, args.path_file)
+    data["planner"] = args.variant  # what was asked for (a user's module:Class); "variant" is the plan's own
     data["tcp_speed_limit"] = args.tcp_speed
     if args.tcp_speed is not None:
         data["tcp_speed_peak"] = tcp_speed_peak(plan, robot)
@@ -110,11 +111,12 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         j = int(np.argmax(data["speed_ratio"]))
         log(f"testbed: warning: the plan exceeds joint {j + 1}'s rated speed by "
             f"{100 * (data['speed_ratio'][j] - 1):.1f} %")
-    if args.out:
+    if args.out is not None:
         data["file"] = str(plan.save(args.out))
     ge = "" if not np.isfinite(plan.grid_error) else f"; grid error about {100 * plan.grid_error:.2f} %"
     human = "\n".join([
-        f"variant            {plan.variant}" + (f" (lam = {kw['lam']})" if "lam" in kw else ""),
+        f"variant            {args.variant}" + (f" (lam = {kw['lam']})" if "lam" in kw else "")
+        + ("" if plan.variant == args.variant else f"; the plan it returned: {plan.variant}"),
         f"path               {data['path']}",
         f"t_f                {plan.t_f:.4f} s{ge}",
         f"method             {data.get('method', '-')} (status {plan.status}; {plan.repairs} servo-rate repairs)",
@@ -126,5 +128,5 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         + (f", {data['full_model_torque_ratio']:.4f} (full model)" if "full_model_torque_ratio" in data else ""),
         f"max |dq|/max_speed {fmt(data['speed_ratio'], 4)} (1 kHz samples"
         + (", rated speeds enforced)" if data.get("speed_limits", True) else "; rated speeds not enforced)"),
-    ] + ([f"plan written to   {data['file']}"] if args.out else []))
+    ] + ([f"plan written to   {data['file']}"] if args.out is not None else []))
     emit(args, data, human)

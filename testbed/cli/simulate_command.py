@@ -78,6 +78,8 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
 
     if args.spawn and not args.rrd:
         raise ConfigError("--spawn opens the viewer on the recording: it needs --rrd PATH")
+    if args.spawn:
+        record.check_spawn()
     if args.rrd is not None:
         record.check_writable(args.rrd)
     options, fields = study_options(args, [args.controller])

@@ -31,6 +31,23 @@ def check_writable(path: str | Path) -> Path:
     return check(path, "recording", (".rrd",))
 
 
+DISPLAY_VARIABLES = ("DISPLAY", "WAYLAND_DISPLAY")  # where a Linux viewer window can open
+
+
+def check_spawn() -> None:
+    """Raise before the work where ``--spawn`` cannot open the viewer: on Linux without a display (rerun's
+    window then fails with its own ``winit EventLoopError`` after the work, and the command still exited 0)."""
+    import os
+    import sys
+
+    from testbed.errors import ConfigError
+
+    if sys.platform.startswith("linux") and not any(os.environ.get(v) for v in DISPLAY_VARIABLES):
+        raise ConfigError("--spawn opens the rerun viewer, which needs a display, and neither DISPLAY nor "
+                          "WAYLAND_DISPLAY is set: drop --spawn and replay the recording where there is one "
+                          "(rerun FILE)")
+
+
 def _geometry(rec: rr.RecordingStream, base: str, m: mujoco.MjModel, body: int) -> None:
     import mujoco
 

@@ -178,7 +178,7 @@ def read(model: str | Path) -> dict[str, Any] | None:
     if want != have:
         raise ModelError(f"{ov} was computed for a model file with SHA-256 {want[:12]}, but {p.name} now has "
                          f"{have[:12]}: the model was edited after its identification; identify it again "
-                         f"(testbed identify --write) or remove {ov.name}")
+                         f"(testbed identify --write rewrites {ov.name})")
     return data
 
 

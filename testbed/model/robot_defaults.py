@@ -46,6 +46,7 @@ Robot = Any  # a testbed.model.robot.Robot (that module imports this one: the an
 DEFAULTS_FILE = "robot.json"
 RULE = "rule"
 IDENTIFIED = "identified"  # K_I: the rule at the scale ``testbed identify`` fitted (the model's numeric ki_scale)
+UNIDENTIFIED = "identified, but the model carries no identified values"  # source of K_I without them (the rule)
 KI_NUMERIC = "ki_scale"  # that scale's numeric in the model (testbed.identify.stage2), with _lo and _hi
 FAMILY = "thesis"  # the path value naming the Sec. 2.5 path family (testbed/path/shape.py), with a shape file
 ARM_RULE = 3  # joints before the wrist (a 6-axis arm's 3), where robot.json gives no arm_joints
@@ -203,6 +204,8 @@ def load_defaults(robot: Robot) -> RobotDefaults:
         out["K_I"] = out["K_I"] * require(robot.ki_scale, f"{robot.path}: numeric {KI_NUMERIC!r}", POSITIVE,
                                           error=ModelError)
         src["K_I"] = f"identified: the rule x {robot.ki_scale:.4g} (the model's numeric {KI_NUMERIC})"
+    elif ki_identified:  # the folder says identified, the model carries no identified values: not a study's robot
+        src["K_I"] = UNIDENTIFIED
     for k in ("R_atv", "R_pwa"):
         out[k] = bryson_rule(out["K_P"]) if vec[k] is None else _bryson(file, k, vec[k], n)
     out["qdd_max"] = qdd_rule(robot) if vec["qdd_max"] is None else _vector(file, "qdd_max", vec["qdd_max"], n)
@@ -245,6 +248,21 @@ def load_defaults(robot: Robot) -> RobotDefaults:
     return RobotDefaults(float(Ts), out["K_P"], out["K_V"], out["K_I"], out["R_atv"], out["R_pwa"],
                          out["qdd_max"], path, None if comparison is None else load_comparison(Path(comparison), n),
                          src, dict(plant), shape, speed, ramp, printed, int(arm))
+
+
+def require_identified(robot: Robot) -> None:
+    """Raise :class:`ModelError` where the robot's folder names identified values (``K_I: "identified"``) that its
+    model does not carry (no ``<name>.identified.json`` beside the model file, or one without ``ki_scale``): the
+    study would run on the prior and say nothing (issue 55). ``testbed identify`` itself does not ask."""
+    if robot.defaults.source.get("K_I") != UNIDENTIFIED:
+        return
+    from testbed.model.overlay import overlay_path
+
+    ov = overlay_path(robot.path)
+    why = f"{ov.name} is missing beside it" if not ov.is_file() else f"{ov.name} holds no {KI_NUMERIC!r}"
+    raise ModelError(f"{defaults_file(robot.path)}: K_I is {IDENTIFIED!r}, but the model {robot.path.name} carries "
+                     f"no identified values ({why}): identify it (testbed identify --write), or set K_I to a value "
+                     "or 'rule'")
 
 
 def _beside(file: Path | None, where: str, data: dict[str, Any], key: str) -> str | None:

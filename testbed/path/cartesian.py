@@ -85,6 +85,14 @@ def default_cartesian_path(robot: Robot, shape: PathShape | None = None) -> Cart
     return CartesianPath(u, p0 + dp, euler, R0)
 
 
+class Unreachable(PathError):
+    """A pose of an IK sequence the IK cannot reach; ``k`` is its index in the sequence."""
+
+    def __init__(self, message: str, k: int) -> None:
+        super().__init__(message)
+        self.k = k
+
+
 def solve_ik(
     robot: Robot,
     p: np.ndarray,
@@ -137,15 +145,15 @@ def solve_ik(
             q = q + np.linalg.solve(Jl.T @ Jl + lam * np.eye(len(q)), Jl.T @ err)
         where = f"s = {s[k]:.4f}, " if s is not None else ""
         if not ok:
-            raise PathError(
+            raise Unreachable(
                 f"unreachable Cartesian point at {where}TCP ({p[k][0]:.3f}, {p[k][1]:.3f}, "
-                f"{p[k][2]:.3f}) m: IK did not converge"
+                f"{p[k][2]:.3f}) m: IK did not converge", k
             )
         if np.any(q < lo) or np.any(q > hi):
             j = int(np.argmax((q < lo) | (q > hi)))
-            raise PathError(
+            raise Unreachable(
                 f"unreachable Cartesian point at {where}TCP ({p[k][0]:.3f}, {p[k][1]:.3f}, "
-                f"{p[k][2]:.3f}) m: joint {j + 1} = {q[j]:.3f} rad outside [{lo[j]:.3f}, {hi[j]:.3f}]"
+                f"{p[k][2]:.3f}) m: joint {j + 1} = {q[j]:.3f} rad outside [{lo[j]:.3f}, {hi[j]:.3f}]", k
             )
         out[k] = q
     return out

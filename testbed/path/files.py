@@ -41,6 +41,7 @@ TCP_HEADERS = (("x", "y", "z"), ("x", "y", "z", "psi", "theta", "phi"))
 
 if TYPE_CHECKING:
     from testbed.model.robot import Robot
+    from testbed.path.cartesian import CartesianPath, Unreachable  # noqa: F401 - annotations
 
 SUFFIXES = (".csv", ".npz")
 
@@ -199,7 +200,7 @@ def load_tcp(file: str | Path, robot: Robot, pos: np.ndarray, euler: np.ndarray 
     """
     from scipy.spatial.transform import Rotation
 
-    from testbed.path.cartesian import IK_SAMPLES, CartesianPath, solve_ik
+    from testbed.path.cartesian import IK_SAMPLES, CartesianPath, Unreachable, solve_ik
 
     p = Path(file)
     pos = _finite_table(p, "p", pos, 3, "m")
@@ -230,8 +231,32 @@ def load_tcp(file: str | Path, robot: Robot, pos: np.ndarray, euler: np.ndarray 
         near = np.min(np.abs(grid[:, None] - cart.s_ctrl[None, :]), axis=1) < 0.25 / (IK_SAMPLES - 1)
         s_ik = np.union1d(grid[~near], cart.s_ctrl)
         pose_p, pose_R = cart.pose(s_ik)
+    except PathError as exc:
+        raise PathError(f"path file {p}: {exc}") from None
+    try:
         q = solve_ik(robot, pose_p, pose_R, robot.home_q, s_ik)
+    except Unreachable as exc:
+        raise PathError(f"path file {p}: {unreached(robot, cart, s_ik, exc)}") from None
+    try:
         path = JointPath.from_samples(s_ik, q)
     except PathError as exc:
         raise PathError(f"path file {p}: {exc}") from None
     return path
+
+
+def unreached(robot: Robot, cart: CartesianPath, s_ik: np.ndarray, exc: Unreachable) -> str:
+    """What the IK could not reach, in the user's terms: the first waypoint the IK cannot reach on its own
+    (from home), else the waypoints between which the path leaves the reach (the sample's ``s`` named too)."""
+    from testbed.path.cartesian import solve_ik
+
+    pos, rot = cart.pose(cart.s_ctrl)
+    for k in range(len(cart.s_ctrl)):
+        try:
+            solve_ik(robot, pos[k : k + 1], rot[k : k + 1], robot.home_q)
+        except PathError as own:
+            why = str(own).split(": ", 1)[-1]
+            return (f"waypoint {k + 1} at TCP ({pos[k][0]:.3f}, {pos[k][1]:.3f}, {pos[k][2]:.3f}) m cannot be "
+                    f"reached: {why}")
+    s = float(s_ik[exc.k])
+    j = int(np.clip(np.searchsorted(cart.s_ctrl, s, side="right"), 1, len(cart.s_ctrl) - 1))
+    return f"between waypoints {j} and {j + 1}, the spline through them leaves the reach: {exc}"

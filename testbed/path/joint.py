@@ -25,7 +25,7 @@ def check_s(s: np.ndarray) -> np.ndarray:
     rising = [POSITIVE.holds(x) for x in np.diff(s)]
     if not all(rising):
         j = rising.index(False)
-        raise PathError(f"s must increase strictly: s[{j}] = {s[j]!r} >= s[{j + 1}] = {s[j + 1]!r}")
+        raise PathError(f"s must increase strictly: s[{j}] = {float(s[j])!r} >= s[{j + 1}] = {float(s[j + 1])!r}")
     if abs(s[0]) > 1e-12 or abs(s[-1] - 1.0) > 1e-12:
         raise PathError(f"s must run from 0 to 1, got [{s[0]!r}, {s[-1]!r}]")
     return s

@@ -192,6 +192,7 @@ class Plan:
     # 3 names the grid size N (the thesis's notation; it was n).
     # A reader takes every version up to its own and refuses a newer one, naming it.
     VERSION = 3
+    TIME_RTOL = 1e-9  # of t_f: a saved t against grid_times(s, a, b), t_f against t[-1] (bit-equal as written)
     ARRAYS = ("s", "a", "b", "c", "d", "tau", "t")
     SCALARS = ("variant", "status", "solve_s", "compile_s", "iterations", "restorations", "gap_c_sqrt_b",
                "feas_residual", "torque_ratio", "repairs", "reading", "t_f", "grid_error", "time_scale")
@@ -222,6 +223,52 @@ class Plan:
                 np.savez(f, meta=np.array(json.dumps(meta)), **arrays)
         return target
 
+    @staticmethod
+    def _check_shapes(path: str | Path, data: dict[str, np.ndarray]) -> None:
+        """The arrays of a plan file agree in shape: the grid's N for ``s, a, b, c, d, t`` and ``tau`` (N, n), the
+        path spline's coefficients (4, pieces, n) on its ``pieces + 1`` breakpoints, strictly increasing."""
+        N = len(data["s"])
+        for k in ("a", "b", "c", "d", "t"):
+            if data[k].shape != (N,):
+                raise TrajectoryError(f"plan file {path}: field {k!r} has shape {data[k].shape}, the grid 's' "
+                                      f"({N},)")
+        x, c = data["path_x"], data["path_c"]
+        if x.ndim != 1 or len(x) < 2 or not all(map(POSITIVE.holds, np.diff(x))):
+            raise TrajectoryError(f"plan file {path}: field 'path_x' (the path spline's breakpoints) must be "
+                                  f"increasing values, got shape {x.shape}")
+        if c.ndim != 3 or c.shape[:2] != (4, len(x) - 1) or c.shape[2] < 1:
+            raise TrajectoryError(f"plan file {path}: field 'path_c' (the path spline's coefficients) has shape "
+                                  f"{c.shape}; its {len(x)} breakpoints need (4, {len(x) - 1}, joints)")
+        if data["tau"].shape != (N, c.shape[2]):
+            raise TrajectoryError(f"plan file {path}: field 'tau' has shape {data['tau'].shape}; the grid and the "
+                                  f"path need ({N}, {c.shape[2]})")
+
+    @staticmethod
+    def _check_times(path: str | Path, data: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
+        """The times of a plan file follow from its grid: ``t`` is :func:`grid_times` of ``s, a, b`` and ``t_f``
+        its last value, each to TIME_RTOL of ``t_f`` (an edited ``t`` or ``t_f`` would run another motion than
+        the file's torques were planned for, under a header with the wrong travel time)."""
+        from testbed.reference.timing import grid_times
+
+        reading = meta.get("reading", "quadratic")
+        if reading not in ("quadratic", "linear"):
+            raise TrajectoryError(f"plan file {path}: field 'reading' must be 'quadratic' or 'linear', got "
+                                  f"{reading!r}")
+        t, t_f = data["t"], meta.get("t_f")
+        if isinstance(t_f, bool) or not isinstance(t_f, int | float):
+            raise TrajectoryError(f"plan file {path}: field 't_f' must be a travel time in s, got {t_f!r}")
+        t_f = require(t_f, f"plan file {path}: field 't_f' (a travel time in s)", POSITIVE, error=TrajectoryError)
+        tg = grid_times(data["s"], data["a"], data["b"], reading == "linear")
+        off = float(np.max(np.abs(tg - t)))
+        if not off <= Plan.TIME_RTOL * t_f:
+            k = int(np.argmax(np.abs(tg - t)))
+            raise TrajectoryError(f"plan file {path}: field 't' is not the time law of its grid (s, a, b): "
+                                  f"t[{k}] = {t[k]:g} s where the grid gives {tg[k]:g} s (an edited file: plan it "
+                                  "again)")
+        if abs(t_f - t[-1]) > Plan.TIME_RTOL * t_f:
+            raise TrajectoryError(f"plan file {path}: its travel time t_f = {t_f:g} s is not the last grid time "
+                                  f"t[-1] = {t[-1]:g} s (an edited file: plan it again)")
+
     @classmethod
     def load(cls, path: str | Path) -> Plan:
         """Read a plan written by :meth:`save`; raises :class:`TrajectoryError` naming what is wrong."""
@@ -243,10 +290,14 @@ class Plan:
             if v.ndim != 1 or len(v) < 2 or not NON_NEGATIVE.holds(v[0]) or not all(map(POSITIVE.holds, np.diff(v))):
                 raise TrajectoryError(f"plan file {path}: field {k!r} must start at 0 or later and increase "
                                       f"strictly (got {v[:3].tolist()} ... {v[-1:].tolist()})")
+        cls._check_shapes(path, data)
         try:
             meta = json.loads(str(data["meta"]))
         except ValueError:
             raise TrajectoryError(f"plan file {path}: field 'meta' is not the JSON Plan.save() writes") from None
+        if not isinstance(meta, dict):
+            raise TrajectoryError(f"plan file {path}: field 'meta' is not the JSON Plan.save() writes")
+        cls._check_times(path, data, meta)
         version = meta.pop("version", 1)  # files of earlier releases carry none: version 1
         if isinstance(version, bool) or not isinstance(version, int) or not 1 <= version <= cls.VERSION:
             raise TrajectoryError(f"plan file {path} has version {version!r}; this testbed reads plan files of "

@@ -91,6 +91,9 @@ def cached_setup(cache: Cache | None, robot: Robot, reference: str, path: str | 
     return st
 
 
+NO_ERROR = 1e-12  # rad or m: an axis whose PID RMS is below this has no error to compare (no ratio)
+
+
 def ratios_to_pid(results: dict[str, dict],
                   published: PublishedTable | None) -> dict[str, dict[str, list[float] | None]]:
     """Per axis (theta_1..n, x, y, z): each controller's RMS over PID's, ours and the published table's (None
@@ -99,14 +102,16 @@ def ratios_to_pid(results: dict[str, dict],
     if "pid" not in results:
         return {}
     ours_pid = np.r_[results["pid"]["rms_theta"], results["pid"]["rms_xyz"]]
+    still = ours_pid <= NO_ERROR  # an axis without error (a planar arm's y): no ratio (None, JSON null)
     out: dict[str, dict[str, list[float] | None]] = {}
     for name, r in results.items():
         if name == "pid":
             continue
-        ours = np.r_[r["rms_theta"], r["rms_xyz"]] / ours_pid
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ours = np.where(still, np.nan, np.r_[r["rms_theta"], r["rms_xyz"]] / np.where(still, 1.0, ours_pid))
         row = controllers.thesis_row(name) if published is not None else None
         th = None if row is None else (np.array(published[row]) / np.array(published["pid"])).tolist()
-        out[name] = {"ours": ours.tolist(), "thesis": th}
+        out[name] = {"ours": [None if not np.isfinite(x) else x for x in ours.tolist()], "thesis": th}
     return out
 
 
@@ -122,12 +127,15 @@ def ratio_table(ratios: dict[str, dict[str, list[float] | None]]) -> str:
         if r["thesis"] is not None and row not in shown:
             shown.add(row)
             lines.append(f"{row + '/PID thesis':22s}" + _row(r["thesis"]))
+    if any(x is None for r in ratios.values() for x in r["ours"]):
+        lines.append(f"(-: PID's error on that axis is below {NO_ERROR:g}, the robot does not move it: no ratio)")
     return "\n".join(lines)
 
 
 def _row(v: list[float]) -> str:
     n = len(v) - 3  # joints, then x, y, z
-    return " ".join(f"{x:7.2f}" for x in v[:n]) + "   " + " ".join(f"{x:7.2f}" for x in v[n:])
+    cell = lambda x: "      -" if x is None or not np.isfinite(x) else f"{x:7.2f}"  # noqa: E731 - no ratio: '-'
+    return " ".join(map(cell, v[:n])) + "   " + " ".join(map(cell, v[n:]))
 
 
 def verdict(ratios: dict[str, dict[str, list[float] | None]]) -> dict[str, dict[str, Any]]:
@@ -135,12 +143,13 @@ def verdict(ratios: dict[str, dict[str, list[float] | None]]) -> dict[str, dict[
     count for the same controller (None where the thesis has no such row)."""
     out: dict[str, dict[str, Any]] = {}
     for name, r in ratios.items():
-        ours = np.asarray(r["ours"])
+        ours = np.asarray(r["ours"], float)
+        has = np.isfinite(ours)  # axes without error have no ratio and no side
         th = None if r["thesis"] is None else np.asarray(r["thesis"])
-        out[name] = {"better_axes": int(np.sum(ours < 1)), "of": int(len(ours)),
-                     "better": [bool(x) for x in ours < 1],
-                     "thesis_better_axes": None if th is None else int(np.sum(th < 1)),
-                     "agrees_with_thesis_axes": None if th is None else int(np.sum((ours < 1) == (th < 1)))}
+        out[name] = {"better_axes": int(np.sum(ours[has] < 1)), "of": int(np.sum(has)),
+                     "better": [bool(x < 1) if h else None for x, h in zip(ours, has)],
+                     "thesis_better_axes": None if th is None else int(np.sum(th[has] < 1)),
+                     "agrees_with_thesis_axes": None if th is None else int(np.sum((ours < 1)[has] == (th < 1)[has]))}
     return out
 
 

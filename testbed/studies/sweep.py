@@ -6,13 +6,17 @@ import numpy as np
 
 import planners
 from testbed.defaults import log, path_of, robot_of
+from testbed.defaults.setup import robot_plan_options
 from testbed.metrics.plots import pyplot, save_png
 
 LAMBDAS = (0.0, 0.004, 0.008, 0.01, 0.02, 0.06, 0.1, 0.4, 0.8, 1.0)  # the lambdas of thesis Table 3.1
 
 
-def sweep_lambda(model: str | None, n: int, png: str | None) -> tuple[dict, str]:
-    """Solve the jerk variant for each lambda of Table 3.1; write a Fig. 3.5 style PNG."""
+def sweep_lambda(model: str | None, n: int, png: str | None,
+                 lambdas: tuple[float, ...] = LAMBDAS) -> tuple[dict, str]:
+    """Solve the jerk variant for each lambda of Table 3.1 as the study plans it (the robot folder's planner
+    options: its ramp and speed limits, :func:`robot_plan_options`, so each t_f is ``testbed plan``'s at that
+    lambda); write a Fig. 3.5 style PNG."""
     if png is not None:
         from testbed.artifacts import check_writable
 
@@ -21,12 +25,13 @@ def sweep_lambda(model: str | None, n: int, png: str | None) -> tuple[dict, str]
     path = path_of(robot)  # the robot itself, not its file looked up again
     published = robot.defaults.comparison  # the travel times of the robot's source, where it has them
     rows = []
-    for i, lam in enumerate(LAMBDAS):
-        plan = planners.make("jerk", lam=lam, N=n).plan(path, robot)
-        log(f"  lambda = {lam:<6g} t_f = {plan.t_f:.3f} s ({i + 1}/{len(LAMBDAS)})")
+    options = robot_plan_options(robot, "jerk")
+    for i, lam in enumerate(lambdas):
+        plan = planners.make("jerk", lam=lam, N=n, **options).plan(path, robot)
+        log(f"  lambda = {lam:<6g} t_f = {plan.t_f:.3f} s ({i + 1}/{len(lambdas)})")
         rows.append({"lam": lam, "t_f": plan.t_f, "solve_s": plan.solve_s, "gap_c_sqrt_b": plan.gap_c_sqrt_b,
                      "thesis_t_f": None if published is None else published.travel_time("jerk", lam)})
-    data: dict = {"n": n, "rows": rows}
+    data: dict = {"n": n, "rows": rows, "planner_options": options}
     if png:
         plt = pyplot()
         lam = np.array([r["lam"] for r in rows])

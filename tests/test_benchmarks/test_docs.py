@@ -25,7 +25,10 @@ def test_every_generated_block_is_in_its_file():
 
 
 def test_the_cheap_blocks_equal_what_the_code_prints():
-    """The info block (drive data, modes, model error, defaults): python -m benchmarks.readme writes it."""
+    """The cheap blocks, regenerated and compared as text, exactly: all but two render committed result files
+    (benchmarks/results/*.json: no arithmetic that rounding moves); info and table_units compute from the model
+    and print 3-4 significant digits, measured the same under one and two OpenBLAS threads and its Haswell
+    kernels (issue 55). python -m benchmarks.readme writes them."""
     assert docs.stale() == []
 
 
@@ -122,7 +125,7 @@ CONSTANTS: dict[str, tuple[str, str] | None] = {
     "80": ("testbed/studies/ensemble.py", "HELD = 0.8"),
     "95": ("testbed/studies/ensemble.py", "np.percentile(R, 95"),
     "93": ("tests/test_testbed/test_robots.py", '("2dof", 93'),
-    "300": ("tests/test_testbed/test_bad_input.py", ">= 300"),
+    "375": ("tests/test_testbed/test_bad_input.py", ">= 375"),
     "3600": ("testbed/time_budget.py", "TIME_BUDGET_S = 3600.0"),
     # names, not quantities: FANUC M-16iB/20, the PUMA 560, the sources' years, Ray's port, a screenshot's size
     **dict.fromkeys(("16", "20", "560", "1986", "1994", "2013", "6379", "1600"), None),
@@ -183,14 +186,64 @@ def test_the_readme_is_a_guide_of_at_most_300_lines_that_links_every_doc():
         assert name in text, name
 
 
+GAP_ROUNDING = 1e-8  # "numpy vs solver": |lambda_min(numpy) - mu (solver)| / |mu|, Clarabel's own tolerance (1e-8)
+
+
+def last_place(text: str) -> float:
+    """One unit in the last printed place of the number ``text`` (``0.988`` -> 1e-3, ``2.9e-11`` -> 1e-12)."""
+    mant, _, exp = text.lower().partition("e")
+    decimals = len(mant.partition(".")[2])
+    return 10.0 ** (int(exp or 0) - decimals)
+
+
+def same_cell(committed: str, now: str, column: str) -> bool:
+    """A cell of the certify block as reproducible as it is: text cells exactly; numbers within one unit of the
+    committed cell's last printed place (a rounding boundary may move the last digit on another BLAS or CPU);
+    the "numpy vs solver" gap, a rounding-level number (measured 2.9e-11 here, 5.7e-11 on another machine),
+    only as being below GAP_ROUNDING on both."""
+    import math
+
+    try:
+        a, b = float(committed), float(now)
+    except ValueError:
+        return committed == now
+    if math.isnan(a) or math.isnan(b):
+        return math.isnan(a) and math.isnan(b)
+    if column == "numpy vs solver":
+        return a <= GAP_ROUNDING and b <= GAP_ROUNDING
+    return abs(a - b) <= last_place(committed) * (1 + 1e-9)
+
+
+def _cells(row: str) -> list[str]:
+    return [c.strip() for c in row.strip().strip("|").split("|")]
+
+
 def test_the_certify_block_s_toy_rows_are_what_the_code_gives():
     """The certify block (docs/certificates.md) regenerated where it is cheap: each toy row equals its certificate
-    now, but for the solve time (issue 41: the committed table said a row the code no longer gave)."""
-    committed = [ln for ln in docs.committed("certify").splitlines() if ln.startswith("| toy ")]
+    now (issue 41: the committed table said a row the code no longer gave), each cell to what rounding may move
+    it (same_cell; issue 55: the gap cell, compared as text, failed on another machine), but for the solve
+    time."""
+    block = docs.committed("certify").splitlines()
+    header = _cells(next(ln for ln in block if ln.startswith("| controller ")))
+    committed = [ln for ln in block if ln.startswith("| toy ")]
     assert len(committed) == 2, committed
-    untimed = lambda row: row.rsplit(",", 1)[0]  # noqa: E731 - the last cell ends with the wall time
     now = [docs.certify_row(label, ctl) for label, ctl in docs.toy_certify_cases()]
-    assert [untimed(r) for r in now] == [untimed(r) for r in committed]
+    for row_c, row_n in zip(committed, now):
+        cells_c, cells_n = _cells(row_c)[:-1], _cells(row_n)[:-1]  # the last cell ends with the wall time
+        assert len(cells_c) == len(cells_n) == len(header) - 1, (row_c, row_n)
+        assert _cells(row_c)[-1].rsplit(",", 1)[0] == _cells(row_n)[-1].rsplit(",", 1)[0]  # solver and status
+        bad = [(h, c, n) for h, c, n in zip(header, cells_c, cells_n) if not same_cell(c, n, h)]
+        assert not bad, bad
+
+
+def test_the_cell_comparison_catches_a_moved_digit():
+    """same_cell's tolerance: one unit in the last place passes, two fail; the gap passes at any value below
+    its rounding level and fails above it."""
+    assert same_cell("0.988", "0.989", "decay") and not same_cell("0.988", "0.990", "decay")
+    assert same_cell("0.000972", "0.000973", "margin") and not same_cell("0.000972", "0.000975", "margin")
+    assert same_cell("2.9e-11", "5.7e-11", "numpy vs solver") and not same_cell("2.9e-11", "3e-6", "numpy vs solver")
+    assert same_cell("nan", "nan", "margin") and not same_cell("nan", "0.1", "margin")
+    assert not same_cell("certified", "not certified", "status")
 
 
 def test_ci_runs_the_readme_s_test_command():

@@ -187,7 +187,9 @@ CLI_CASES += [
     (["plan", "--grid-points", "49"], ">= 50"),
     (["plan", "--grid-points", "-3"], ">= 50"),
     (["plan", "--grid-points", "1000000000"], "GiB"),
-    (["plan", "--grid-points", "200000"], "budget"),
+    (["plan", "--grid-points", "200000"], "above N_MAX = 8000"),
+    (["plan", "--grid-points", "10000"], "above N_MAX = 8000"),  # issue 55: 64 s of work, then refused
+    (["plan", "--grid-points", "20000"], "above N_MAX = 8000"),  # issue 55: no progress, over 150 s
     (["plan", "--grid-points", "x"], "invalid int value: 'x'"),
     (["plan", "--grid-points", "12.5"], "invalid int value: '12.5'"),
     (["plan", "--variant", "accel", "--lam", "0.5"], "jerk variant only"),
@@ -396,6 +398,25 @@ USER_CASES += [
      "over the time budget of 1 s"),
     (["campaign", "--controllers", "pid", "--seeds", "0-100000000", "--out", "{tmp}/c"], "more than 1000000"),
     (["compare", "--allow-failures"], "--allow-failures"),
+    # issue 55: a plan file edited or cut, a path beside a plan, empty paths
+    (["compare", "--plan", "{plan:tf}"], "its travel time t_f = 2 s is not the last grid time"),
+    (["simulate", "--plan", "{plan:tf}"], "is not the last grid time"),
+    (["simulate", "--plan", "{plan:halft}"], "field 't' is not the time law of its grid"),
+    (["compare", "--plan", "{plan:halft}"], "field 't' is not the time law of its grid"),
+    (["simulate", "--controller", "pid", "--plan", "{plan:shortc}"], "field 'path_c' (the path spline's coeffic"),
+    (["compare", "--plan", "{plan:good}", "--path", "{path:one}"], "--path is not used with --plan"),
+    (["plan", "--out", ""], "--out: empty path"),
+    (["info", "--model", ""], "--model: empty path"),
+    (["compare", "--cache", ""], "--cache: empty path"),
+    (["sweep", "--png", ""], "--png: empty path"),
+    (["export-urdf", "--out", ""], "--out: empty path"),
+    # issue 55: a folder that names identified values its model lacks runs on nothing silently
+    *[([*cmd, "--robot", "{m16ib:nooverlay}"], "K_I is 'identified', but the model m16ib.xml carries no identified "
+       "values (m16ib.identified.json is missing beside it)") for cmd in (["info"], ["plan"], ["compare"],
+                                                                        ["simulate"], ["budget"], ["certify"])],
+    # issue 55: the user's waypoint named, numbers without numpy's reprs
+    (["plan", "--path", "{tcp:far}"], "waypoint 3 at TCP"),
+    (["plan", "--path", "{npz:repeats}"], "s must increase strictly: s[1] = 0.5 >= s[2] = 0.5"),
 ]
 for name, value in (("delta_payload", "-0.7"), ("delta_links", "1.5"), ("delta_friction", "nan"),
                     ("delta_payload_lo", "0.9"), ("damping_ratio_lo", "-1"), ("stiffness_hi", "1 1 1 1 1 1")):
@@ -450,7 +471,8 @@ def _fill(tmp_path: Path, arg: str) -> str:
 
     def plan(m: re.Match) -> str:
         """A plan file of the default robot (``good``), or one broken: ``negt`` (its times negated), ``nan`` (a NaN
-        torque), ``text`` / ``csv`` (not an archive at all)."""
+        torque), ``tf`` (its t_f edited), ``halft`` (its grid times halved), ``shortc`` (its path spline cut),
+        ``text`` / ``csv`` (not an archive at all)."""
         f = inputs / f"{m.group(1)}.npz"
         kind = m.group(1)
         if kind == "text":
@@ -463,6 +485,14 @@ def _fill(tmp_path: Path, arg: str) -> str:
                 arrays = {k: z[k] for k in z.files}
             if kind == "negt":
                 arrays["t"] = -arrays["t"]
+            elif kind == "tf":  # issue 55: the stored travel time edited
+                meta = json.loads(str(arrays["meta"]))
+                meta["t_f"] = 2.0
+                arrays["meta"] = np.array(json.dumps(meta))
+            elif kind == "halft":  # issue 55: the grid times halved
+                arrays["t"] = arrays["t"] / 2
+            elif kind == "shortc":  # issue 55: the path spline cut to part of its pieces
+                arrays["path_c"] = arrays["path_c"][:, : arrays["path_c"].shape[1] // 2]
             elif kind == "nan":
                 arrays["tau"] = arrays["tau"].copy()
                 arrays["tau"][len(arrays["tau"]) // 2, 0] = np.nan
@@ -475,12 +505,39 @@ def _fill(tmp_path: Path, arg: str) -> str:
         f.write_bytes((ROOT / "models" / m.group(1) / f"{m.group(1)}.xml").read_bytes())
         return str(f)
 
+    def m16ib(m: re.Match) -> str:
+        """A copy of the M-16iB's folder; ``nooverlay``: without its identified values (m16ib.identified.json)."""
+        d = inputs / f"m16ib-{m.group(1)}"
+        d.mkdir(exist_ok=True)
+        for f in (ROOT / "models" / "m16ib").iterdir():
+            if f.is_file() and not (m.group(1) == "nooverlay" and f.name.endswith(".identified.json")):
+                (d / f.name).write_bytes(f.read_bytes())
+        return str(d)
+
+    def tcp(m: re.Match) -> str:
+        """TCP waypoints (x,y,z, m) from the home TCP; ``far``: waypoint 3 five metres out."""
+        home = _robot().rigid.frame_pose(_robot().home_q, "tcp")[0]
+        steps = {"far": [0.0, 0.03, 5.0, 0.06, 0.09]}[m.group(1)]
+        f = inputs / f"tcp-{m.group(1)}.csv"
+        f.write_text("x,y,z\n" + "".join(f"{home[0] + dx},{home[1]},{home[2]}\n" for dx in steps))
+        return str(f)
+
+    def npz(m: re.Match) -> str:
+        """A joint-waypoint .npz; ``repeats``: its s holds 0.5 twice."""
+        f = inputs / f"npz-{m.group(1)}.npz"
+        q = _robot().home_q[None] + np.linspace(0.0, 0.3, 4)[:, None]
+        np.savez(f, q=q, s=np.array([0.0, 0.5, 0.5, 1.0]))
+        return str(f)
+
     (tmp_path / "afile").write_text("x")
     arg = arg.replace("{tmp}", str(tmp_path)).replace("{file}", str(tmp_path / "afile"))
     arg = re.sub(r"\{model:([\w-]+)\}", model, arg)
     arg = re.sub(r"\{robot:([\w-]+)\}", robot, arg)
     arg = re.sub(r"\{bare:([\w-]+)\}", bare, arg)
     arg = re.sub(r"\{plan:(\w+)\}", plan, arg)
+    arg = re.sub(r"\{m16ib:(\w+)\}", m16ib, arg)
+    arg = re.sub(r"\{tcp:(\w+)\}", tcp, arg)
+    arg = re.sub(r"\{npz:(\w+)\}", npz, arg)
     arg = re.sub(r"\{path:(\w+)\}", path, arg)
     arg = re.sub(r"\{numeric:(\w+)=([^}]*)\}", numeric, arg)
     return re.sub(r"\{py:(\w+)\}", py, arg)
@@ -516,7 +573,8 @@ def _listing(d: Path) -> list[tuple[str, int]]:
 
 
 def test_catalogue_has_at_least_300_cases():
-    assert len(CLI_CASES) + len(USER_CASES) + len(API_CASES) >= 300, len(CLI_CASES) + len(API_CASES)
+    # issue 55: 352 before this round's cases (the catalogue of issue 41), 375 with them
+    assert len(CLI_CASES) + len(USER_CASES) + len(API_CASES) >= 375, len(CLI_CASES) + len(USER_CASES) + len(API_CASES)
 
 
 @pytest.mark.parametrize("args, needle", USER_CASES, ids=[" ".join(a) for a, _ in USER_CASES])
@@ -638,6 +696,8 @@ API_CASES = [
     (lambda: planners.make("warp"), ConfigError, "unknown planner variant"),
     (lambda: planners.make("jerk", foo=1), ConfigError, "foo"),
     (lambda: planners.make("accel", qdd_max=(1.0, -1.0)), ConfigError, "qdd_max"),
+    (lambda: planners.make("jerk", N=8001), ConfigError, "above N_MAX = 8000"),  # issue 55
+    (lambda: planners.make("jerk", N=4000, time_budget=1.0), ConfigError, "over the time budget of 1 s"),
     (lambda: planners.make("time-optimal", tau_max=(1.0,) * 5).plan(_setup().path, _robot()), ConfigError, "tau_max"),
     (lambda: planners.make("jerk").plan(_five_joint_path(), _robot()), PathError, "5 joints"),
     (lambda: controllers.make("pid", None, None), TestbedError, None),

@@ -18,28 +18,70 @@ from testbed import campaign as C
 from testbed.errors import ConfigError
 
 
-def _ray_sessions() -> set[str]:
+def _ray_leftovers() -> set[str]:
+    """Ray's folders where a local cluster could leave them: ``$TMPDIR/ray`` (Ray's default) and the testbed's own
+    cluster folders (testbed.campaign.backends.ray_temp_dir) under ``$TMPDIR`` and ``/tmp``."""
     import tempfile
 
-    root = Path(tempfile.gettempdir()) / "ray"
-    return {p.name for p in root.glob("session_*")} if root.is_dir() else set()
+    from testbed.campaign.backends import RAY_TEMP_PREFIX
+
+    roots = {Path(tempfile.gettempdir()), Path("/tmp")}
+    found = {str(p) for r in roots if r.is_dir() for p in r.glob(RAY_TEMP_PREFIX + "*")}
+    return found | {str(r / "ray") for r in roots if (r / "ray").exists() and r != Path("/tmp")}
 
 
-def test_backends_agree_bit_for_bit(tmp_path):
-    """The local and Ray backends give the same rows to the bit, and the local Ray cluster's session folder is gone
-    when the campaign ends (issue 41: Ray leaves one per command under the temp folder)."""
+def test_backends_agree_bit_for_bit(tmp_path, monkeypatch):
+    """The local and Ray backends give the same rows to the bit, and the local Ray cluster's folder is gone when
+    the campaign ends (issue 41: Ray leaves one per command under the temp folder). It runs under a TMPDIR of
+    over 107 - 64 characters (issue 55: Ray's Unix sockets under a long TMPDIR failed with "AF_UNIX path length
+    cannot exceed 107 bytes"): the cluster takes a short folder of its own."""
     pytest.importorskip("ray", reason="the cluster extra is installed by .ci/run")
+    import tempfile
+
+    long = tmp_path / ("long-temp-folder-" + "x" * 60)
+    long.mkdir()
+    monkeypatch.setenv("TMPDIR", str(long))
+    monkeypatch.setattr(tempfile, "tempdir", None)
+    assert len(str(long)) > 60
     specs = C.expand([1, 2], ["pid", "pwa"])
     a = C.run_campaign(specs, tmp_path / "local", jobs=2, progress=False)
-    before = _ray_sessions()
+    before = _ray_leftovers()
     b = C.run_campaign(specs, tmp_path / "ray", backend="ray", jobs=2, progress=False)
-    assert _ray_sessions() <= before, _ray_sessions() - before
+    assert _ray_leftovers() <= before, _ray_leftovers() - before
+    assert list(long.iterdir()) == [], list(long.iterdir())  # no $TMPDIR/ray left, empty or not
     assert a.computed == b.computed == 4 and a.failed == b.failed == 0
     for ra, rb in zip(a.rows, b.rows):
         assert ra["key"] == rb["key"]
         for k in C.outputs(6):
             if k != "wall_s":
                 assert ra[k] == rb[k], (k, ra[k], rb[k])
+
+
+def test_the_ray_folder_is_short_under_a_long_tmpdir(tmp_path, monkeypatch):
+    """ray_temp_dir: under TMPDIR where Ray's socket paths fit in 107 bytes, else under /tmp."""
+    from testbed.campaign.backends import RAY_SESSION_TAIL, UNIX_PATH_MAX, ray_temp_dir
+
+    long = tmp_path / ("y" * 80)
+    long.mkdir()
+    monkeypatch.delenv("RAY_TMPDIR", raising=False)
+    monkeypatch.setenv("TMPDIR", str(long))
+    d = ray_temp_dir()
+    try:
+        assert d.parent == Path("/tmp") and len(str(d)) + RAY_SESSION_TAIL <= UNIX_PATH_MAX, d
+        tail = len("/session_2026-12-24_21-15-41_123456_4194304/sockets/plasma_store")
+        assert len(str(d)) + tail <= UNIX_PATH_MAX
+    finally:
+        d.rmdir()
+    import tempfile
+
+    short = Path(tempfile.mkdtemp(prefix="s", dir="/tmp"))  # /tmp/sXXXXXXXX: room enough
+    monkeypatch.setenv("TMPDIR", str(short))
+    try:
+        d = ray_temp_dir()
+        assert d.parent == short
+        d.rmdir()
+    finally:
+        short.rmdir()
 
 
 def test_resume_reuses_rows(tmp_path):
@@ -211,3 +253,26 @@ def test_reading_a_campaign_starts_no_arrow_thread(tmp_path):
             "print(before, len(os.listdir('/proc/self/task')), len(rows))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out[0] == out[1] and out[2] == "50", out
+
+
+def test_two_campaigns_into_one_folder_keep_every_row(tmp_path):
+    """Issue 55: two ``testbed campaign`` processes into one folder at once, over overlapping seeds (30-35 and
+    33-38, one run per batch so that their writes interleave). Each replaced runs.parquet with its own copy, so
+    the last writer's rows were all that was left (16 of 24); under the folder's lock each write merges the file
+    as it is, so afterwards it holds every seed of both, each run once."""
+    from conftest import HANG_GUARD_S
+
+    out = tmp_path / "shared"
+    cmd = [sys.executable, "-m", "testbed.cli", "campaign", "--controllers", "pid", "--jobs", "1", "--batch", "1",
+           "--out", str(out), "--json", "--seeds"]
+    procs = [subprocess.Popen([*cmd, seeds], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for seeds in ("30-35", "33-38")]
+    results = [p.communicate(timeout=HANG_GUARD_S) for p in procs]
+    for p, (o, e) in zip(procs, results):
+        assert p.returncode == 0, e[-800:]
+        assert json.loads(o)["rows"] == 6
+    rows = C.read_rows(out)
+    seeds = sorted(r["seed"] for r in rows)
+    assert seeds == list(range(30, 39)), seeds  # 9 runs: 30-38, none lost, none twice
+    assert len({r["key"] for r in rows}) == len(rows)
+    assert not [r for r in rows if r["error"]]

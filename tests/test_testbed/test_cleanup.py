@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -15,6 +16,19 @@ import pytest
 from conftest import ROOT, cli
 
 GUARD_S = 300  # hang guard of the waits below (the workers appear within seconds)
+# how long the killed command's processes may take to go: the reapers act within a second or two unloaded; a
+# loaded machine (the suite's two workers and a Ray cluster starting) has taken over 5 s, so this is a hang guard
+REAP_GUARD_S = 60
+
+
+def _until_gone(alive: Callable[[], set[int]]) -> set[int]:
+    """Poll ``alive()`` until it is empty or REAP_GUARD_S pass; returns what is still alive then."""
+    t0 = time.monotonic()
+    left = alive()
+    while left and time.monotonic() - t0 < REAP_GUARD_S:
+        time.sleep(0.5)
+        left = alive()
+    return left
 
 
 def _children(pid: int) -> set[int]:
@@ -63,9 +77,8 @@ def test_sigkill_of_the_parent_leaves_no_worker(tmp_path, args):
         assert len(kids) >= 2, "the workers never started"
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(timeout=GUARD_S)
-        time.sleep(5.0)
-        left = [k for k in kids if _alive(k)]
-        assert not left, f"workers alive 5 s after SIGKILL of their parent: {left}"
+        left = _until_gone(lambda: {k for k in kids if _alive(k)})
+        assert not left, f"workers alive {REAP_GUARD_S} s after SIGKILL of their parent: {left}"
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -89,9 +102,9 @@ def _with_cmdline(text: str) -> set[int]:
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_sigkill_of_a_ray_campaign_leaves_no_ray_process(tmp_path):
     """Issue 41: a local Ray cluster's raylet, GCS server and agents are their own process trees (no prctl of the
-    command reaches them); after a kill -9 of ``testbed campaign --backend ray`` none is alive 5 s later
-    (testbed.procs.Reaper). The cluster's processes are told apart from any other Ray on the machine by their
-    session folder, under this test's own temp folder."""
+    command reaches them); after a kill -9 of ``testbed campaign --backend ray`` none is left alive
+    (testbed.procs.Reaper; polled, REAP_GUARD_S a hang guard). The cluster's processes are told apart from any
+    other Ray on the machine by their session folder, under this test's own temp folder."""
     pytest.importorskip("ray")
     import tempfile
 
@@ -116,10 +129,9 @@ def test_sigkill_of_a_ray_campaign_leaves_no_ray_process(tmp_path):
         assert len(ray) >= 3, f"the local Ray cluster never started: {(tmp_path / 'err.txt').read_text()[-500:]}"
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(timeout=GUARD_S)
-        time.sleep(5.0)
-        left = _with_cmdline(str(temp))
+        left = _until_gone(lambda: _with_cmdline(str(temp)))
         what = {p: Path(f"/proc/{p}/cmdline").read_bytes().replace(b"\0", b" ")[:90] for p in left if _alive(p)}
-        assert not left, f"Ray processes alive 5 s after SIGKILL of the command: {what}"
+        assert not left, f"Ray processes alive {REAP_GUARD_S} s after SIGKILL of the command: {what}"
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -193,7 +193,8 @@ def test_the_pipeline_on_a_one_joint_robot(tmp_path):
             str(tmp_path / "c.rrd"))
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
-    assert len(d["ratios_to_pid"]["pwa"]["ours"]) == 4 and d["verdict"]["pwa"]["of"] == 4
+    # four axes, of which y (the planar arm does not move it) has no ratio: three count (issue 55)
+    assert len(d["ratios_to_pid"]["pwa"]["ours"]) == 4 and d["verdict"]["pwa"]["of"] == 3
     r = cli("certify", "--robot", "toy_1dof", "--json")
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["status"] in ("certified", "not certified")

@@ -12,7 +12,7 @@ import pytest
 from conftest import m16ib_defaults, m16ib_text
 from testbed.errors import ModelError
 from testbed.model.robot import Robot
-from testbed.model.robot_defaults import KI_NUMERIC, ki_rule
+from testbed.model.robot_defaults import KI_NUMERIC, UNIDENTIFIED, ki_rule, require_identified
 
 
 def _with_scale(tmp_path, value: str | None):
@@ -35,7 +35,12 @@ def test_an_identified_k_i_is_the_rule_at_the_model_s_scale(tmp_path):
     bare = _with_scale(tmp_path, None)
     assert bare.ki_scale is None
     np.testing.assert_array_equal(bare.defaults.K_I, ki_rule(bare.defaults.K_P))
-    assert bare.defaults.source["K_I"] == "rule"
+    # issue 55: the folder says identified and the model is not: the rule's values, a source that says so, and a
+    # study refuses the robot (testbed identify, which makes the values, does not ask)
+    assert bare.defaults.source["K_I"] == UNIDENTIFIED
+    with pytest.raises(ModelError, match="K_I is 'identified', but the model m.xml carries no identified values"):
+        require_identified(bare)
+    require_identified(r)
 
 
 @pytest.mark.parametrize("value", ["-1", "0"])

@@ -85,7 +85,8 @@ def test_tcp_file_plans_and_simulates_from_the_cli(robot, tmp_path):
 
 
 @pytest.mark.parametrize(("text", "match"), [
-    ("x,y,z\n5,0,1\n5.1,0,1\n5.2,0,1\n5.3,0,1\n", "unreachable Cartesian point at s = 0.0000"),
+    # issue 55: the user's waypoint named (it named a spline sample, s = 0.0000)
+    ("x,y,z\n5,0,1\n5.1,0,1\n5.2,0,1\n5.3,0,1\n", "waypoint 1 at TCP (5.000, 0.000, 1.000) m cannot be reached"),
     ("x,y,z,psi\n1,0,1,0\n1.1,0,1,0\n1.2,0,1,0\n1.3,0,1,0\n", "header is x,y,z or x,y,z,psi,theta,phi"),
     ("x,y,z\n1,0,1,0\n1.1,0,1,0\n1.2,0,1,0\n1.3,0,1,0\n", "header names 3 columns, the rows have 4"),
     ("x,y,z\n1,0,1\n1,0,1\n1.2,0,1\n1.3,0,1\n", "TCP waypoints 1 and 2 are equal"),
@@ -110,7 +111,7 @@ def test_an_unreachable_tcp_file_exits_2_from_the_cli(tmp_path):
     f = tmp_path / "far.csv"
     f.write_text("x,y,z\n5,0,1\n5.1,0,1\n5.2,0,1\n5.3,0,1\n")
     r = cli("plan", "--path", str(f))
-    assert r.returncode == 2 and "unreachable Cartesian point" in r.stderr and r.stderr.strip().count("\n") == 0
+    assert r.returncode == 2 and "waypoint 1 at TCP" in r.stderr and r.stderr.strip().count("\n") == 0
 
 
 def test_euler_angles_that_wrap_at_pi_are_unwrapped(robot, tmp_path):
