@@ -86,7 +86,7 @@ def test_tcp_file_plans_and_simulates_from_the_cli(robot, tmp_path):
 
 @pytest.mark.parametrize(("text", "match"), [
     # issue 55: the user's waypoint named (it named a spline sample, s = 0.0000)
-    ("x,y,z\n5,0,1\n5.1,0,1\n5.2,0,1\n5.3,0,1\n", "waypoint 1 at TCP (5.000, 0.000, 1.000) m cannot be reached"),
+    ("x,y,z\n5,0,1\n5.1,0,1\n5.2,0,1\n5.3,0,1\n", "waypoint 1 at TCP .5.000, 0.000, 1.000. m cannot be reached"),
     ("x,y,z,psi\n1,0,1,0\n1.1,0,1,0\n1.2,0,1,0\n1.3,0,1,0\n", "header is x,y,z or x,y,z,psi,theta,phi"),
     ("x,y,z\n1,0,1,0\n1.1,0,1,0\n1.2,0,1,0\n1.3,0,1,0\n", "header names 3 columns, the rows have 4"),
     ("x,y,z\n1,0,1\n1,0,1\n1.2,0,1\n1.3,0,1\n", "TCP waypoints 1 and 2 are equal"),
