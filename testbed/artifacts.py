@@ -18,6 +18,8 @@ from pathlib import Path
 
 from testbed.errors import ConfigError, TestbedError
 
+RUNS_FILE = "runs.parquet"  # a campaign's table, DIR/runs.parquet (testbed.campaign.store)
+
 
 def _umask() -> int:
     u = os.umask(0)

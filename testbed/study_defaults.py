@@ -14,4 +14,5 @@ DEFAULT_N = 1200  # planner grid points N on s in [0, 1]
 N_MAX = 8000
 RAMPS = ("cbrt", "linear")  # the acceleration ramps of the accel and jerk planners (planners.options.AccelConfig)
 DEFAULT_RAMP = RAMPS[0]  # a planner's, and a robot folder's without "ramp"
+REFERENCES = ("rigid", "flexible")  # the 1 kHz reference's kinds: theta = G q, or flexible-joint-aware
 DEFAULT_SEED = 0  # plant seed: 0 is the identified model error, k >= 1 a draw from its intervals

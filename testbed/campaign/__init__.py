@@ -19,7 +19,6 @@ Summaries (:mod:`testbed.campaign.summary`) group the rows by every input that v
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -29,7 +28,18 @@ from pathlib import Path
 from typing import Any
 
 from testbed.campaign.backends import BACKENDS, MAX_RETRIES, Progress, check_address, run_local, run_ray
-from testbed.campaign.spec import GRID_FIELDS, REFERENCES, RunSpec, expand, parse_options, parse_plant, parse_seeds
+from testbed.campaign.spec import (
+    GRID_FIELDS,
+    REFERENCES,
+    STUDY_FIELDS,
+    RunSpec,
+    check_study,
+    expand,
+    parse_grid,
+    parse_options,
+    parse_plant,
+    parse_seeds,
+)
 from testbed.campaign.store import RUNS_FILE, check_out, merge_rows, read_rows, write_rows
 from testbed.campaign.summary import axes, axes_of, summarize, summary_table
 from testbed.campaign.worker import joints_of, outputs, run_batch, run_one, units
@@ -37,10 +47,10 @@ from testbed.errors import ConfigError
 from testbed.time_budget import RUN_ESTIMATE_S, TIME_BUDGET_S, check_budget, estimate_s
 
 __all__ = ["BACKENDS", "CampaignResult", "GRID_FIELDS", "MAX_RETRIES", "REFERENCES", "RUNS_FILE", "RUN_ESTIMATE_S",
-           "RunSpec", "TIME_BUDGET_S", "axes", "axes_of", "check_address", "check_budget", "check_out",
-           "check_same_model", "estimate_s", "expand", "jobs_default", "joints_of", "outputs", "package_version",
-           "merge_rows", "parse_options", "parse_plant", "parse_seeds", "read_rows", "run_batch", "run_campaign",
-           "run_one", "summarize", "summary_table", "units", "write_rows"]
+           "RunSpec", "STUDY_FIELDS", "TIME_BUDGET_S", "axes", "axes_of", "check_address", "check_budget",
+           "check_out", "check_same_model", "check_study", "estimate_s", "expand", "joints_of", "merge_rows",
+           "outputs", "package_version", "parse_grid", "parse_options", "parse_plant", "parse_seeds", "read_rows",
+           "run_batch", "run_campaign", "run_one", "summarize", "summary_table", "units", "write_rows"]
 
 
 def package_version() -> str:
@@ -57,11 +67,6 @@ def check_same_model(out: Path, rows: list[dict[str, Any]], hashes: set[str]) ->
     if old:
         raise ConfigError(f"{out} holds runs of another model (hash {', '.join(old)}; this campaign's: "
                           f"{', '.join(sorted(hashes))}): use another --out, so that summaries never pool models")
-
-
-def jobs_default() -> int:
-    """Default number of worker processes: the CPUs, at most 2 (the CI machine)."""
-    return max(1, min(2, os.cpu_count() or 1))
 
 
 @dataclass

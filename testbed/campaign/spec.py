@@ -11,9 +11,15 @@ from typing import Any
 from testbed import config
 from testbed.errors import ConfigError
 from testbed.model.plant import PlantConfig
+from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_VARIANT, REFERENCES
 
-REFERENCES = ("rigid", "flexible")
 GRID_FIELDS = tuple(f.name for f in fields(PlantConfig) if f.name != "seed")
+# the study fields a campaign run may set beside the plant and the controller, and their defaults (the
+# single-plant study's: the robot's default path, planned with the default planner, run as planned)
+STUDY_DEFAULTS: dict[str, Any] = {"path": None, "plan": None, "duration": "planned", "variant": DEFAULT_VARIANT,
+                                  "lam": DEFAULT_LAM, "N": DEFAULT_N}
+STUDY_FIELDS = tuple(STUDY_DEFAULTS)
+FILE_FIELDS = ("path", "plan")  # study fields that name a file: keyed by its content too
 
 
 @dataclass(frozen=True)
@@ -31,6 +37,11 @@ class RunSpec:
     reference : {"rigid", "flexible"}
     model : str or None
         Model file (None: the shipped model).
+    study : tuple of (field, value)
+        The study fields the campaign sets (:data:`STUDY_FIELDS`: ``path``, a waypoint file; ``plan``, a plan
+        file saved by ``testbed plan --out``; ``duration``, the travel time the plan runs at; the planner's
+        ``variant``, ``lam`` and grid ``N``); unset: the robot's default path, planned as the default study
+        plans it, run as planned.
     """
 
     seed: int
@@ -39,6 +50,25 @@ class RunSpec:
     options: tuple[tuple[str, Any], ...] = ()
     reference: str = "rigid"
     model: str | None = None
+    study: tuple[tuple[str, Any], ...] = ()
+
+    def study_of(self) -> dict[str, Any]:
+        """The run's study fields (:data:`STUDY_FIELDS`: a path file, a saved plan file, a travel time), with the
+        defaults for those it does not set."""
+        return {**STUDY_DEFAULTS, **dict(self.study)}
+
+    def _study_key(self) -> dict[str, Any]:
+        """The study fields as the row's identity: each file by its content's SHA-256 beside its name (an edited
+        file with the same name is another run); empty for the default study, so that its keys stay as they
+        were."""
+        from testbed.model.overlay import sha256
+
+        out: dict[str, Any] = {}
+        for k, v in sorted(dict(self.study).items()):
+            out[k] = v
+            if k in FILE_FIELDS and v is not None:
+                out[f"{k}_sha256"] = sha256(v)
+        return out
 
     def inputs(self, model_hash: str, pkg: str) -> dict[str, Any]:
         """The row's input columns: ``plant`` and ``options`` as JSON (authoritative), and one
@@ -49,13 +79,16 @@ class RunSpec:
                 for k in GRID_FIELDS}
         return {"seed": self.seed, "controller": self.controller, "reference": self.reference,
                 "plant": json.dumps(plant, sort_keys=True), "options": json.dumps(dict(self.options), sort_keys=True),
-                "model_hash": model_hash, "version": pkg, **cols}
+                "study": json.dumps(self._study_key(), sort_keys=True), "model_hash": model_hash, "version": pkg,
+                **cols}
 
     def key(self, model_hash: str, pkg: str) -> str:
-        """Identity of the run: its inputs, the model file's hash and the package version."""
+        """Identity of the run: its inputs, the model file's hash and the package version (and the study fields
+        with their files' hashes, where the campaign sets any)."""
+        study = self._study_key()
         return json.dumps({"seed": self.seed, "controller": self.controller, "reference": self.reference,
                            "plant": dict(self.plant), "options": dict(self.options), "model_hash": model_hash,
-                           "version": pkg}, sort_keys=True)
+                           "version": pkg, **({"study": study} if study else {})}, sort_keys=True)
 
 
 MAX_SEEDS = 1_000_000  # more seeds than this is refused while parsing (before the list is built)
@@ -101,7 +134,8 @@ def parse_plant(items: Sequence[str], flag: str = "--grid", single: bool = False
         if not sep or not name:
             raise ConfigError(f"{flag} takes FIELD={'V' if single else 'V1,V2,...'}, got {item!r}")
         if name not in GRID_FIELDS:
-            raise ConfigError(f"unknown plant field {name!r} in {flag}; choose from {', '.join(GRID_FIELDS)}")
+            extra = f" (or, in --grid, a study field: {', '.join(STUDY_FIELDS)})" if flag == "--grid" else ""
+            raise ConfigError(f"unknown plant field {name!r} in {flag}; choose from {', '.join(GRID_FIELDS)}{extra}")
         if name in grid:
             raise ConfigError(f"plant field {name} given twice in {flag}")
         kind, _ = config.field_kind(PlantConfig, name)
@@ -116,6 +150,52 @@ def parse_plant(items: Sequence[str], flag: str = "--grid", single: bool = False
             values.append(v)
         grid[name] = values
     return grid
+
+
+def parse_study_value(name: str, text: str, flag: str = "--grid") -> Any:
+    """One value of study field ``name`` written as ``text``, checked as the planner and the set-up check it
+    (``lam`` and ``N`` by the jerk planner's config, ``variant`` against the registry, ``duration`` a travel
+    time or 'planned' / 'thesis')."""
+    import planners
+    from planners.options import JerkConfig
+
+    t = str(text).strip()
+    if name in ("lam", "N"):
+        v = config.parse(JerkConfig, name, t, f"{flag} {name}")
+        planners.make("jerk", **{name: v})  # its range (and N's machine limits)
+        return v
+    if name == "variant":
+        if t not in planners.names() and ":" not in t:
+            raise ConfigError(f"{flag} variant: {t!r} is no planner; choose from {', '.join(planners.names())} or "
+                              "give module:Class")
+        return t
+    if name == "duration":
+        if t in ("planned", "thesis"):
+            return t
+        try:
+            v = float(t)
+        except ValueError:
+            raise ConfigError(f"{flag} duration must be 'planned', 'thesis' or a travel time in s, got {t!r}") from None
+        return config.require(v, f"{flag} duration (a travel time in s)", config.POSITIVE)
+    return t  # path, plan: a file, checked with the set-up
+
+
+def parse_grid(items: Sequence[str]) -> tuple[dict[str, list[Any]], dict[str, list[Any]]]:
+    """``--grid`` items into the plant fields' values (:func:`parse_plant`) and the study fields' values
+    (:data:`STUDY_FIELDS`, :func:`parse_study_value`): a campaign can vary the planner and the path too."""
+    plant_items, study = [], {}
+    for item in items:
+        name, sep, vals = item.partition("=")
+        name = name.strip()
+        if name not in STUDY_FIELDS:
+            plant_items.append(item)
+            continue
+        if not sep or not vals.strip():
+            raise ConfigError(f"--grid takes FIELD=V1,V2,..., got {item!r}")
+        if name in study:
+            raise ConfigError(f"study field {name} given twice in --grid")
+        study[name] = [parse_study_value(name, v) for v in config.split_values(vals)]
+    return parse_plant(plant_items), study
 
 
 def parse_options(items: Sequence[str], controllers: Sequence[str],
@@ -145,10 +225,29 @@ def parse_options(items: Sequence[str], controllers: Sequence[str],
     return out
 
 
+def check_study(study: dict[str, Any] | None) -> tuple[tuple[str, Any], ...]:
+    """``study`` (:data:`STUDY_FIELDS`) as a RunSpec's field: the fields set to other than their defaults, files
+    as absolute paths; an unknown field is refused, naming it."""
+    from pathlib import Path
+
+    study = dict(study or {})
+    bad = sorted(set(study) - set(STUDY_FIELDS))
+    if bad:
+        raise ConfigError(f"unknown study field(s) {', '.join(map(repr, bad))}; choose from {', '.join(STUDY_FIELDS)}")
+    out = {}
+    for k, v in study.items():
+        if v == STUDY_DEFAULTS[k]:
+            continue
+        out[k] = str(Path(v).resolve()) if k in FILE_FIELDS else v
+    return tuple(sorted(out.items()))
+
+
 def expand(seeds: Sequence[int], controllers: Sequence[str], grid: dict[str, list[Any]] | None = None,
            options: dict[str, dict[str, Any]] | None = None, reference: str = "rigid",
-           model: str | None = None) -> list[RunSpec]:
-    """All runs of the grid, in a deterministic order.
+           model: str | None = None, study: dict[str, Any] | None = None,
+           study_grid: dict[str, list[Any]] | None = None) -> list[RunSpec]:
+    """All runs of the grid, in a deterministic order; ``study``: the study fields every run takes
+    (:func:`check_study`), ``study_grid``: study fields whose values the grid runs through (:func:`parse_grid`).
 
     A plant field ``velocity`` in the grid sets every controller's ``velocity`` option to the same
     value (a controller compares its speed reference with the speed the plant measures); a
@@ -160,11 +259,19 @@ def expand(seeds: Sequence[int], controllers: Sequence[str], grid: dict[str, lis
         raise ConfigError(f"controller listed twice: {','.join(controllers)}")
     grid = grid or {}
     options = options or {}
+    fixed = dict(check_study(study))
+    both = set(fixed) & set(study_grid or {})
+    if both:
+        raise ConfigError(f"study field(s) {', '.join(sorted(both))} given both fixed and in --grid: give one")
+    studies: list[tuple[tuple[str, Any], ...]] = [()]
+    for name, values in (study_grid or {}).items():
+        studies = [c + ((name, v),) for c in studies for v in values]
     combos: list[tuple[tuple[str, Any], ...]] = [()]
     for name, values in grid.items():
         combos = [c + ((name, v),) for c in combos for v in values]
     specs = []
-    for combo in combos:
+    for combo, st in ((c, sg) for sg in studies for c in combos):
+        own = check_study({**fixed, **dict(st)})
         plant = dict(combo)
         for c in controllers:
             opt = dict(options.get(c, {}))
@@ -174,7 +281,7 @@ def expand(seeds: Sequence[int], controllers: Sequence[str], grid: dict[str, lis
                                       f"{plant['velocity']}: a controller must compare the speed the plant measures")
                 opt["velocity"] = plant["velocity"]
             for s in seeds:
-                specs.append(RunSpec(int(s), c, combo, tuple(sorted(opt.items())), reference, model))
+                specs.append(RunSpec(int(s), c, combo, tuple(sorted(opt.items())), reference, model, own))
     if not specs:
         raise ConfigError("the campaign grid is empty")
     return specs

@@ -8,9 +8,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from testbed.artifacts import RUNS_FILE
 from testbed.errors import ConfigError, TestbedError
-
-RUNS_FILE = "runs.parquet"
 
 
 def read_rows(out: Path) -> list[dict[str, Any]]:
@@ -39,8 +38,9 @@ def write_rows(out: Path, rows: list[dict[str, Any]]) -> None:
     from testbed.artifacts import atomic_path
 
     p = Path(out) / RUNS_FILE
+    columns = list(dict.fromkeys(k for r in rows for k in r))  # every row's columns: pyarrow reads the first's only
     with atomic_path(p) as tmp:
-        pq.write_table(pa.Table.from_pylist(rows), tmp)
+        pq.write_table(pa.Table.from_pylist([{k: r.get(k) for k in columns} for r in rows]), tmp)
 
 
 @contextlib.contextmanager

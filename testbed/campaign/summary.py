@@ -33,16 +33,26 @@ def _plant(r: dict[str, Any]) -> dict[str, Any]:
     return json.loads(r["plant"]) if r.get("plant") else {}
 
 
+def _study(r: dict[str, Any]) -> dict[str, Any]:
+    """The row's study fields (:data:`testbed.campaign.spec.STUDY_FIELDS`; files by name, their hashes left out)."""
+    from testbed.campaign.spec import STUDY_FIELDS
+
+    d = json.loads(r["study"]) if r.get("study") else {}
+    return {k: v for k, v in d.items() if k in STUDY_FIELDS}
+
+
 def _options(r: dict[str, Any]) -> dict[str, Any]:
     return json.loads(r["options"]) if r.get("options") else {}
 
 
 def varying_inputs(rows: list[dict[str, Any]]) -> tuple[list[str], list[str], dict[str, list[str]]]:
-    """Inputs that take more than one value among ``rows``: global ones, plant fields, and each
+    """Inputs that take more than one value among ``rows``: global ones, plant and study fields, and each
     controller's option fields."""
     glob = [k for k in GLOBAL_INPUTS if len({r.get(k) for r in rows}) > 1]
     fields = sorted({f for r in rows for f in _plant(r)})
     plant = [f for f in fields if len({json.dumps(_plant(r).get(f, UNSET)) for r in rows}) > 1]
+    studied = sorted({f for r in rows for f in _study(r)})
+    plant += [f for f in studied if len({json.dumps(_study(r).get(f, UNSET)) for r in rows}) > 1]
     opts: dict[str, list[str]] = {}
     for c in dict.fromkeys(r["controller"] for r in rows):
         mine = [r for r in rows if r["controller"] == c]
@@ -88,7 +98,7 @@ def summarize(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
     glob, plant_vary, opt_vary = varying_inputs(rows)
 
     def setting(r: dict[str, Any]) -> dict[str, Any]:
-        p = _plant(r)
+        p = {**_plant(r), **_study(r)}  # plant and study fields share no name
         return {**{k: r.get(k) for k in glob}, **{f: p.get(f, UNSET) for f in plant_vary}}  # unset: not None
 
     def contestant(r: dict[str, Any]) -> tuple[str, dict[str, Any]]:

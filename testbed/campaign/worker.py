@@ -33,21 +33,25 @@ def joints_of(rows: Sequence[dict[str, Any]]) -> int:
 _CACHE: dict[tuple, Any] = {}
 
 
-def _setup(model: str | None, reference: str) -> Any:
+def _setup(spec: RunSpec) -> Any:
+    """The run's plan and reference (:func:`testbed.defaults.setup` of its model, reference and study fields),
+    made once per worker process."""
     from testbed.defaults import setup
 
-    key = ("setup", model, reference)
+    key = ("setup", spec.model, spec.reference, spec.study)
     if key not in _CACHE:
-        _CACHE[key] = setup(model, reference=reference)
+        study = spec.study_of()
+        _CACHE[key] = setup(spec.model, study["variant"], study["lam"], study["N"], reference=spec.reference,
+                            path=study["path"], duration=study["duration"], plan_file=study["plan"])
     return _CACHE[key]
 
 
 def _controller(spec: RunSpec) -> Any:
     import controllers
 
-    key = ("ctl", spec.model, spec.reference, spec.controller, spec.options)
+    key = ("ctl", spec.model, spec.reference, spec.study, spec.controller, spec.options)
     if key not in _CACHE:
-        st = _setup(spec.model, spec.reference)
+        st = _setup(spec)
         _CACHE[key] = controllers.make(spec.controller, st.robot, st.reference, **dict(spec.options))
     return _CACHE[key]  # sim.run resets it
 
@@ -60,7 +64,7 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     t0 = time.perf_counter()
     out: dict[str, Any] = {"error": None}
     try:
-        st = _setup(spec.model, spec.reference)
+        st = _setup(spec)
         out = {**{k: float("nan") for k in outputs(st.robot.n)}, "error": None}
         ctl = _controller(spec)
         plant = Plant(st.robot, PlantConfig(seed=spec.seed, **{**st.robot.defaults.plant, **dict(spec.plant)}))

@@ -10,18 +10,22 @@ from testbed.cli.common import (
     check_backend,
     common,
     controllers_arg,
+    duration,
     emit,
     jobs,
     log,
     model_of,
     option,
+    path_file,
+    plan_file,
     positive_int,
     reference,
+    study_fields,
     time_budget,
 )
 
 RUN_OPTIONS = ("controllers", "seeds", "grid", "reference", "backend", "address", "jobs", "out", "batch", "option",
-               "time_budget", "model", "robot", "allow_failures")
+               "time_budget", "model", "robot", "allow_failures", "path_file", "plan_file", "duration")
 
 
 def add(sub: argparse._SubParsersAction) -> None:
@@ -41,7 +45,9 @@ def add(sub: argparse._SubParsersAction) -> None:
     sp.add_argument("--grid", action="append", metavar="FIELD=V1,V2",
                     help="plant field values in the field's unit (any PlantConfig field: the model error's sizes "
                     "payload_rel, links_rel, friction_rel as fractions, encoder_bits, velocity, delay in ticks, "
-                    "rigid, ...; a vector value in brackets, [a, b, ...]); repeatable (default: the default plant)")
+                    "rigid, ...; a vector value in brackets, [a, b, ...]) or a study field (the planner's variant, lam "
+                    "and N, duration, path, plan: testbed.campaign.STUDY_FIELDS); repeatable (default: the default "
+                    "plant and study)")
     reference(sp)
     time_budget(sp)
     backend(sp, "the runs")
@@ -54,7 +60,22 @@ def add(sub: argparse._SubParsersAction) -> None:
     sp.add_argument("--allow-failures", action="store_true",
                     help="exit 0 when some runs fail (default off: exit 1, naming the count and the first error)")
     option(sp)
+    path_file(sp)
+    plan_file(sp)
+    duration(sp)
     sp.set_defaults(func=run, parser=sp)
+
+
+def check_study_grid(study_grid: dict[str, list], model: str | None) -> None:
+    """Each path and plan file of a ``--grid`` over them loads on the robot, before any run."""
+    from testbed.defaults import path_of, robot_of
+    from testbed.defaults.setup import saved_setup
+
+    robot = robot_of(model)
+    for f in study_grid.get("path", []):
+        path_of(robot, f)
+    for f in study_grid.get("plan", []):
+        saved_setup(robot, f)
 
 
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
@@ -76,7 +97,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         raise ConfigError("campaign needs --controllers, --seeds and --out (or --summarize DIR)")
     check_backend(args)
     seeds = campaign.parse_seeds(args.seeds)
-    grid = campaign.parse_plant(args.grid or [])
+    grid, study_grid = campaign.parse_grid(args.grid or [])
     from testbed.model.robot import Robot
 
     robot = Robot.load(model_of(args))  # the model file's checks, before any run
@@ -86,7 +107,9 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         import controllers
 
         controllers.check_options(name, options.get(name, {}), robot.n)
-    specs = campaign.expand(seeds, args.controllers, grid, options, args.reference, model_of(args))
+    study = study_fields(args, model_of(args))  # the path, plan and travel time of every run, checked here
+    check_study_grid(study_grid, model_of(args))
+    specs = campaign.expand(seeds, args.controllers, grid, options, args.reference, model_of(args), study, study_grid)
     campaign.check_budget(len(specs), args.jobs, "the campaign", args.time_budget)
     campaign.check_out(Path(args.out))
     if args.backend == "ray" and args.address:

@@ -10,13 +10,13 @@ import argparse
 import json
 from typing import Any, NoReturn
 
+from testbed.artifacts import RUNS_FILE  # noqa: F401 - the subcommands' help texts name it
 from testbed.progress import log  # the subcommands' progress and messages (one shared line state)
 from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED, DEFAULT_VARIANT, N_MAX
 
 DEFAULT_MODEL = "models/m16ib/m16ib.xml"
 # the main job: the thesis's three controllers, ATV and PWA also as the thesis's literal variants
 DEFAULT_COMPARE = ("pid", "atv", "pwa", "atv-thesis", "pwa-thesis")
-RUNS_FILE = "runs.parquet"
 
 
 class Parser(argparse.ArgumentParser):
@@ -276,6 +276,31 @@ def refuse_planning_with_plan(args: argparse.Namespace, parser: argparse.Argumen
     if getattr(args, "plan_file", None) is not None:
         refuse_unused(args, parser, "with --plan (the saved plan is run as saved)",
                       tuple(n for n in PLANNING_OPTIONS if hasattr(args, n)))
+
+
+def study_fields(args: argparse.Namespace, model: str | None) -> dict[str, Any]:
+    """The study fields of a campaign (``--path``, ``--plan``, ``--duration``: :data:`testbed.campaign.STUDY_FIELDS`),
+    each checked before any run: the path file loads on the robot, the plan file is one of this robot, the
+    travel time is one; ``--path`` with ``--plan`` is refused (the saved plan has its path)."""
+    from testbed.defaults import DEFAULT_DURATION, duration_of, path_of, robot_of
+    from testbed.errors import ConfigError
+
+    path, plan, duration = getattr(args, "path_file", None), getattr(args, "plan_file", None), args.duration
+    if path is not None and plan is not None:
+        raise ConfigError("--path is not used with --plan (the saved plan is run on its own path); drop it")
+    robot = robot_of(model)
+    if path is not None or (plan is None and robot.defaults.path is None):
+        path_of(robot, path)
+    if plan is not None:
+        from testbed.defaults.setup import saved_setup
+
+        saved_setup(robot, plan, duration=duration)
+    elif duration != DEFAULT_DURATION:  # a travel time shorter than the plan's is known only from the plan
+        from testbed.defaults import setup
+
+        duration_of(duration, DEFAULT_VARIANT, DEFAULT_LAM, path, robot)
+        setup(model, path=path, duration=duration)
+    return {"path": path, "plan": plan, "duration": duration}
 
 
 def planning(sp: argparse.ArgumentParser) -> None:

@@ -25,6 +25,7 @@ from testbed.cli.common import (
     refuse_planning_with_plan,
     refuse_unused,
     seed,
+    study_fields,
     time_budget,
 )
 
@@ -95,25 +96,25 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
                           "their campaign's finished runs in --out")
     if args.rrd == "":
         raise ConfigError("--rrd: empty path")
-    from testbed.defaults import DEFAULT_DURATION
 
-    if (args.seeds is not None or args.ensemble is not None) and args.duration != DEFAULT_DURATION:
-        raise ConfigError("--duration sets the single-plant comparison's plan; campaigns run the default study")
     if args.ensemble is not None:
         from testbed import campaign
         from testbed.studies import ensemble
 
-        if (args.seeds is not None or args.seed is not None or args.rrd is not None or args.spawn or args.path_file
-                or args.plan_file):
-            raise ConfigError("--ensemble runs a campaign over drawn plants: drop --seeds, --seed, --rrd, --spawn, "
-                              "--path and --plan")
+        if args.seeds is not None or args.seed is not None or args.rrd is not None or args.spawn:
+            raise ConfigError("--ensemble runs a campaign over drawn plants: drop --seeds, --seed, --rrd and --spawn")
         if fields:
             raise ConfigError("--ensemble draws the plants itself: drop --plant")
+        if args.plan_file is not None:
+            raise ConfigError("--ensemble plans each drawn robot itself, on its own inertias, and a saved plan is one "
+                              "robot's (its torques would break the members' limits): drop --plan; --path and "
+                              "--duration are taken")
+        study = study_fields(args, model_of(args))
         out = args.out or str(user_cache_dir() / "compare-ensemble")
         campaign.check_out(Path(out))
         data, human = ensemble.ensemble(model_of(args), args.ensemble, args.controllers, out, args.backend, args.jobs,
                                         args.address, options, args.reference, args.time_budget,
-                                        args.allow_failures)
+                                        args.allow_failures, study=study)
         emit(args, data, human)
         return
     if args.seeds is not None:
@@ -121,13 +122,12 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
 
         if args.seed is not None or args.rrd is not None or args.spawn:
             raise ConfigError("--seeds runs a campaign without a recording; drop --seed, --rrd and --spawn")
-        if args.path_file or args.plan_file:
-            raise ConfigError("--seeds runs on the default path and plan; drop --path and --plan")
+        study = study_fields(args, model_of(args))
         seeds = campaign.parse_seeds(args.seeds)
         out = args.out or str(user_cache_dir() / "compare-seeds")
         campaign.check_out(Path(out))
         data, human = compare.robustness(model_of(args), seeds, args.jobs, args.controllers, out, args.backend,
-                                         args.address, options, args.reference, fields, args.time_budget)
+                                         args.address, options, args.reference, fields, args.time_budget, study)
     else:
         refuse_unused(args, parser, "without --seeds or --ensemble", ("backend", "address", "out", "time_budget",
                                                                         "allow_failures"))

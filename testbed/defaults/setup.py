@@ -20,9 +20,8 @@ from testbed.model.plant import Plant, PlantConfig
 from testbed.model.robot import Robot
 from testbed.path import JointPath, thesis_path
 from testbed.reference import FLEX_MARGIN, TS_DEFAULT, Plan, Reference
-from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED, DEFAULT_VARIANT
+from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED, DEFAULT_VARIANT, REFERENCES
 
-REFERENCES = ("rigid", "flexible")
 REFERENCE_ROWS = 4  # float64 arrays per joint and tick of a 1 kHz reference (q_d, dq_d, ddq_d, tau_d)
 SAVED_PLAN_TOL = 1e-6  # of the largest torque limit: a saved plan's torques against the robot's inverse dynamics
 # The default study runs its plan as planned: on the M-16iB's path (its folder's shape, fitted to the thesis's

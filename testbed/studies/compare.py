@@ -391,15 +391,17 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
 def robustness(model: str | None, seeds: list[int], jobs: int, names: list[str], out: str = "out/compare-seeds",
                backend: str = "local", address: str | None = None,
                options: dict[str, dict[str, Any]] | None = None, reference: str = "rigid",
-               plant: dict[str, Any] | None = None, time_budget: float | None = None) -> tuple[dict, str]:
+               plant: dict[str, Any] | None = None, time_budget: float | None = None,
+               study: dict[str, Any] | None = None) -> tuple[dict, str]:
     """The comparison over the plants of ``seeds`` (model error and stiffness drawn per seed): a campaign into
-    ``out``, refused before any run when its estimate is over ``time_budget`` s."""
+    ``out``, refused before any run when its estimate is over ``time_budget`` s. ``study``: the path, plan file
+    and travel time of every run (:data:`testbed.campaign.STUDY_FIELDS`; default: the single-plant study's)."""
     from testbed import campaign
 
     campaign.check_budget(len(seeds) * len(names), jobs, "the robustness study", time_budget)
     log(f"robustness study: {len(seeds)} perturbed plants x {len(names)} controllers ({backend}, {jobs} jobs)")
     grid = {k: [v] for k, v in (plant or {}).items()}
-    specs = campaign.expand(seeds, names, grid, options=options, reference=reference, model=model)
+    specs = campaign.expand(seeds, names, grid, options=options, reference=reference, model=model, study=study)
     res = campaign.run_campaign(specs, out, backend=backend, jobs=jobs, address=address)
     summ = campaign.summarize(res.rows)
     stats: dict[str, dict] = {}

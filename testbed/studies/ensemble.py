@@ -162,15 +162,22 @@ def held(ratios: np.ndarray, th: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
 def ensemble(model: str | None, n: int, names: list[str], out: str, backend: str = "local", jobs: int = 2,
              address: str | None = None, options: dict[str, dict[str, Any]] | None = None,
              reference: str = "rigid", time_budget: float | None = None,
-             allow_failures: bool = False, plant: dict[str, Any] | None = None) -> tuple[dict[str, Any], str]:
+             allow_failures: bool = False, plant: dict[str, Any] | None = None,
+             study: dict[str, Any] | None = None) -> tuple[dict[str, Any], str]:
     """Run the ensemble (see the module doc); JSON ``{"ensemble": {...}}`` and the table. Refused before any
     run when its estimated time is over ``time_budget`` s (:func:`testbed.campaign.check_budget`). ``plant``:
     PlantConfig fields every member's plant takes (for example ``{"friction_rel": 0.0}``: no friction error; an
-    explicit factor is its own interval, so no member draws it)."""
+    explicit factor is its own interval, so no member draws it). ``study``: the path and travel time every
+    member's plan takes (:data:`testbed.campaign.STUDY_FIELDS`; each member plans it on its own robot, so a saved
+    plan, one robot's, is refused)."""
     from testbed import campaign
 
     if "pid" not in names:
         raise ConfigError("the ensemble gives ratios to PID: --controllers must include pid")
+    if (study or {}).get("plan") is not None:
+        raise ConfigError("--ensemble plans each drawn robot itself, on its own inertias, and a saved plan is one "
+                          "robot's (its torques would break the members' limits): drop --plan; --path and "
+                          "--duration are taken")
     campaign.check_budget(n * len(names), jobs, "the ensemble", time_budget)
     log(f"ensemble: drawing {n} robots from the identified uncertainty ...")
     comparison = robot_of(model).defaults.comparison
@@ -182,7 +189,8 @@ def ensemble(model: str | None, n: int, names: list[str], out: str, backend: str
     for f in fields:
         own = {k: v for k, v in f.items() if k not in ("seed", "model")} | dict(plant or {})
         grid = {k: [v] for k, v in own.items()}
-        specs += campaign.expand([f["seed"]], names, grid, options=options, reference=reference, model=f["model"])
+        specs += campaign.expand([f["seed"]], names, grid, options=options, reference=reference, model=f["model"],
+                                 study=study)
     # one batch per member (its controllers in a row): the member's plan and reference are then made once, in
     # the worker that runs all of its controllers (a batch across two members plans one of them twice)
     res = campaign.run_campaign(specs, out, backend=backend, jobs=jobs, address=address, batch=len(names))

@@ -125,7 +125,7 @@ CONSTANTS: dict[str, tuple[str, str] | None] = {
     "80": ("testbed/studies/ensemble.py", "HELD = 0.8"),
     "95": ("testbed/studies/ensemble.py", "np.percentile(R, 95"),
     "93": ("tests/test_testbed/test_robots.py", '("2dof", 93'),
-    "375": ("tests/test_testbed/test_bad_input.py", ">= 375"),
+    "380": ("tests/test_testbed/test_bad_input.py", ">= 380"),
     "3600": ("testbed/time_budget.py", "TIME_BUDGET_S = 3600.0"),
     # names, not quantities: FANUC M-16iB/20, the PUMA 560, the sources' years, Ray's port, a screenshot's size
     **dict.fromkeys(("16", "20", "560", "1986", "1994", "2013", "6379", "1600"), None),

@@ -389,7 +389,15 @@ USER_CASES += [
     (["simulate", "--duration", "1.0"], "shorter than the plan's travel time"),
     (["simulate", "--duration", "-3"], "duration (a travel time in s) must be a finite positive number, got -3.0"),
     (["simulate", "--duration", "soon"], "duration must be"),
-    (["compare", "--seeds", "1-2", "--duration", "5"], "--duration sets the single-plant"),
+    (["compare", "--seeds", "1-2", "--duration", "1.0", "--out", "{tmp}/s"], "shorter than the plan's travel time"),
+    (["compare", "--ensemble", "2", "--plan", "{plan:good}", "--out", "{tmp}/e"], "a saved plan is one robot's"),
+    (["campaign", "--controllers", "pid", "--seeds", "1", "--path", "/nonexistent.csv", "--out", "{tmp}/c"],
+     "path file not found"),
+    (["campaign", "--controllers", "pid", "--seeds", "1", "--plan", "{plan:halft}", "--out", "{tmp}/c"],
+     "field 't' is not the time law"),
+    (["campaign", "--controllers", "pid", "--seeds", "1", "--plan", "{plan:good}", "--path", "{path:one}", "--out",
+      "{tmp}/c"], "--path is not used with --plan"),
+    (["compare", "--seeds", "1", "--path", "{path:five}", "--out", "{tmp}/s"], "5 joint values, the robot has 6"),
     (["compare", "--time-budget", "10"], "--time-budget"),
     (["compare", "--seeds", "0-100000", "--out", "{tmp}/s"], "time budget"),
     (["compare", "--ensemble", "5000", "--out", "{tmp}/e"], "time budget"),
@@ -573,8 +581,8 @@ def _listing(d: Path) -> list[tuple[str, int]]:
 
 
 def test_catalogue_has_at_least_300_cases():
-    # issue 55: 352 before this round's cases (the catalogue of issue 41), 375 with them
-    assert len(CLI_CASES) + len(USER_CASES) + len(API_CASES) >= 375, len(CLI_CASES) + len(USER_CASES) + len(API_CASES)
+    # issue 55: 352 before this round's cases (the catalogue of issue 41), 375 with them; 380 with issue 53's
+    assert len(CLI_CASES) + len(USER_CASES) + len(API_CASES) >= 380, len(CLI_CASES) + len(USER_CASES) + len(API_CASES)
 
 
 @pytest.mark.parametrize("args, needle", USER_CASES, ids=[" ".join(a) for a, _ in USER_CASES])

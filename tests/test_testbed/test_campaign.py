@@ -276,3 +276,101 @@ def test_two_campaigns_into_one_folder_keep_every_row(tmp_path):
     assert seeds == list(range(30, 39)), seeds  # 9 runs: 30-38, none lost, none twice
     assert len({r["key"] for r in rows}) == len(rows)
     assert not [r for r in rows if r["error"]]
+
+
+def _own_path(folder: Path) -> Path:
+    """A researcher's joint path (a CSV of 12 waypoints through the default path, shifted on joint 1)."""
+    from testbed.defaults import setup
+
+    q = setup().path.h(np.linspace(0, 1, 12))
+    q[:, 0] += 0.05
+    f = folder / "mine.csv"
+    f.write_text("q1,q2,q3,q4,q5,q6\n" + "\n".join(",".join(f"{v:.12g}" for v in row) for row in q) + "\n")
+    return f
+
+
+def _direct(seed: int, **study) -> np.ndarray:
+    """PID's RMS (theta, xyz) on the study's set-up and the plant of ``seed``, run here (no campaign)."""
+    import controllers
+    from testbed import metrics, sim
+    from testbed.defaults import default_plant, setup
+
+    st = setup(**study)
+    run = sim.run(default_plant(st.robot, seed), controllers.make("pid", st.robot, st.reference), st.reference)
+    r = metrics.rms(run)
+    return np.r_[r["rms_theta"], r["rms_xyz"]]
+
+
+def test_the_seeds_study_runs_a_users_path_and_a_saved_plan(tmp_path):
+    """Issue 53: `compare --seeds` over the user's own path (and over a saved plan): each row is the direct run
+    of that path's set-up on the seed's plant, to the bit; the path's file and its hash are in the row, so
+    the default path's rows in the same folder are other runs."""
+    f = _own_path(tmp_path)
+    out = tmp_path / "c"
+    r = cli("compare", "--seeds", "1-2", "--controllers", "pid", "--path", str(f), "--out", str(out), "--json")
+    assert r.returncode == 0, r.stderr[-800:]
+    rows = {row["seed"]: row for row in C.read_rows(out)}
+    axes = C.axes(6)
+    for seed in (1, 2):
+        assert np.array_equal([rows[seed][a] for a in axes], _direct(seed, path=str(f)))
+        study = json.loads(rows[seed]["study"])
+        assert study["path"] == str(f.resolve()) and len(study["path_sha256"]) == 64
+    r = cli("compare", "--seeds", "1", "--controllers", "pid", "--out", str(out), "--json")  # the default path
+    assert r.returncode == 0 and json.loads(r.stdout)["computed"] == 1, r.stderr[-800:]
+    plan = tmp_path / "p.npz"
+    assert cli("plan", "--path", str(f), "--out", str(plan)).returncode == 0
+    r = cli("compare", "--seeds", "3", "--controllers", "pid", "--plan", str(plan), "--duration", "6",
+            "--out", str(tmp_path / "p"), "--json")
+    assert r.returncode == 0, r.stderr[-800:]
+    row = C.read_rows(tmp_path / "p")[0]
+    assert np.array_equal([row[a] for a in axes], _direct(3, plan_file=str(plan), duration=6.0))
+
+
+def test_a_campaign_study_field_is_checked_and_keyed():
+    """check_study: an unknown field is refused naming it; defaults leave the key as it was (old folders' rows
+    are reused); a path file edited under the same name is another run."""
+    import tempfile
+
+    with pytest.raises(ConfigError, match="unknown study field.*'gamma'"):
+        C.check_study({"gamma": 0.1})
+    assert C.check_study({"path": None, "duration": "planned"}) == ()
+    plain = C.RunSpec(1, "pid")
+    assert "study" not in json.loads(plain.key("h", "v"))
+    with tempfile.TemporaryDirectory() as d:
+        f = Path(d) / "p.csv"
+        f.write_text("0,0,0,0,0,0\n")
+        a = C.RunSpec(1, "pid", study=C.check_study({"path": str(f)}))
+        k1 = a.key("h", "v")
+        f.write_text("0,0,0,0,0,1\n")
+        assert a.key("h", "v") != k1
+
+
+def test_the_ensemble_runs_on_a_users_path(tmp_path):
+    """Issue 53: `compare --ensemble 2 --path FILE`: both members plan the user's path on their own robots;
+    member 0's PID row is the direct run of that path on the default plant."""
+    f = _own_path(tmp_path)
+    r = cli("compare", "--ensemble", "2", "--controllers", "pid,atv", "--path", str(f), "--out",
+            str(tmp_path / "e"), "--json")
+    assert r.returncode == 0, r.stderr[-800:]
+    rows = [row for row in C.read_rows(tmp_path / "e") if row["seed"] == 0 and row["controller"] == "pid"]
+    assert len(rows) == 1 and np.array_equal([rows[0][a] for a in C.axes(6)], _direct(0, path=str(f)))
+    assert json.loads(r.stdout)["ensemble"]["members"] == 2
+
+
+def test_a_campaign_grid_over_a_planner_option(tmp_path):
+    """Issue 53: `campaign --grid lam=0.02,0.1`: each lambda's rows are the direct runs of that lambda's plan
+    (to the bit), the summary keeps the two settings apart, and a bad value is refused before any run."""
+    r = cli("campaign", "--controllers", "pid", "--seeds", "1", "--grid", "lam=0.02,0.1", "--out",
+            str(tmp_path / "c"), "--json")
+    assert r.returncode == 0, r.stderr[-800:]
+    d = json.loads(r.stdout)
+    assert set(d["summary"]["stats"]) == {"pid [lam=default]", "pid [lam=0.1]"}, list(d["summary"]["stats"])
+    rows = {json.loads(row["study"]).get("lam", 0.02): row for row in C.read_rows(tmp_path / "c")}
+    for lam in (0.02, 0.1):
+        assert np.array_equal([rows[lam][a] for a in C.axes(6)], _direct(1, lam=lam))
+    with pytest.raises(ConfigError, match="lam must be"):
+        C.parse_grid(["lam=-1"])
+    with pytest.raises(ConfigError, match="--grid N"):
+        C.parse_grid(["N=12.5"])
+    plant, study = C.parse_grid(["payload_rel=0.01", "N=600,1200", "duration=planned,6"])
+    assert plant == {"payload_rel": [0.01]} and study == {"N": [600, 1200], "duration": ["planned", 6.0]}

@@ -260,6 +260,8 @@ def test_another_blas_thread_count_is_warned_before_the_work(tmp_path, monkeypat
     assert identify.rounding_warning({}) is None
     msg = identify.rounding_warning({**BLAS_THREADS, "OPENBLAS_NUM_THREADS": "4"})
     assert msg is not None and "OPENBLAS_NUM_THREADS=4" in msg and "OMP_NUM_THREADS" not in msg
+    for k, v in BLAS_THREADS.items():  # the suite's own setting whatever the caller's (a run at two threads)
+        monkeypatch.setenv(k, v)
     monkeypatch.setenv("OPENBLAS_NUM_THREADS", "4")
     bad = tmp_path / "prior.json"
     bad.write_text("{")
