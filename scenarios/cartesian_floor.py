@@ -22,10 +22,10 @@ from typing import Any
 
 import numpy as np
 
-import controllers
 from scenarios._common import emit, out_dir, parser
-from testbed import metrics, sim
+from testbed import metrics
 from testbed.defaults import default_plant, setup
+from testbed.experiment import simulate_on, synthesize_on
 from testbed.identify import load_prior
 from testbed.metrics.plots import pyplot, save_png
 from testbed.model.published import comparison_of
@@ -62,12 +62,12 @@ def study(seed: int = 0) -> dict[str, Any]:
     out: dict[str, Any] = {"cases": {}, "thesis_xyz_mm": (1e3 * T[-3:]).tolist()}
     for name, K in cases.items():
         kw = {} if K is None else {"joint_stiffness": tuple(K), "joint_damping": tuple(D0 * np.sqrt(K / K0))}
-        run = sim.run(default_plant(robot, seed, **kw), controllers.make("pid", robot, ref), ref)
+        run = simulate_on(default_plant(robot, seed, **kw), synthesize_on("pid", robot, ref), ref)
         r = metrics.rms(run)
         e = np.concatenate([r["rms_theta"], r["rms_xyz"]])
         parts = split(robot, run)
         case = {"ratio": (e / T).tolist(), "split_mm": {k: (1e3 * v).tolist() for k, v in parts.items()},
-                "saturated_ticks": int(np.any(run.sat[: run.H], axis=1).sum())}
+                "saturated_any_ticks": int(np.any(run.sat[: run.H], axis=1).sum())}
         if K is None:
             tcp_speed = np.linalg.norm(np.diff(run.tcp_ref[: run.H], axis=0), axis=1) / ref.Ts
             out["tcp_speed_rms"] = float(np.sqrt(np.mean(tcp_speed**2)))
@@ -105,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(f"{nm:38s} ratio joints " + " ".join(f"{v:5.2f}" for v in c["ratio"][:-3])
                      + " | x y z " + " ".join(f"{v:5.3f}" for v in c["ratio"][-3:])
                      + f" | TCP mm: motors {np.linalg.norm(sp['motor']):.3f}, "
-                     f"springs {np.linalg.norm(sp['spring']):.3f}, saturated ticks {c['saturated_ticks']}")
+                     f"springs {np.linalg.norm(sp['spring']):.3f}, saturated ticks {c['saturated_any_ticks']}")
     lines.append(f"wrote {png}")
     res["png"] = str(png)
     emit(res, "\n".join(lines), args.json)

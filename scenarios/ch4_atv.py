@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-import controllers
 from scenarios._common import emit, out_dir, parser
-from testbed import metrics, sim
+from testbed import metrics
 from testbed.defaults import default_plant, setup
+from testbed.experiment import simulate_on, synthesize_on
 from testbed.metrics import record
 from testbed.metrics.plots import pyplot, save_png
 
@@ -21,10 +21,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser("ATV vs PID on the jerk plan (thesis Ch. 4)").parse_args(argv)
     out = out_dir(args.out)
     st = setup()
-    atv5 = controllers.make("atv", st.robot, st.reference, eta=5.0)
-    atv25 = controllers.make("atv", st.robot, st.reference, eta=25.0)
-    pid = controllers.make("pid", st.robot, st.reference)
-    runs = [sim.run(default_plant(st.robot, args.seed), c, st.reference, progress=True) for c in (pid, atv5)]
+    atv5 = synthesize_on("atv", st.robot, st.reference, eta=5.0)
+    atv25 = synthesize_on("atv", st.robot, st.reference, eta=25.0)
+    pid = synthesize_on("pid", st.robot, st.reference)
+    runs = [simulate_on(default_plant(st.robot, args.seed), c, st.reference, progress=True) for c in (pid, atv5)]
     rrd = record.record(runs, st.robot.mj_model, out / "ch4_atv.rrd", labels=["pid", "atv"])
 
     plt = pyplot()

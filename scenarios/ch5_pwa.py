@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-import controllers
 from scenarios._common import emit, out_dir, parser
-from testbed import metrics, sim
+from testbed import metrics
 from testbed.defaults import default_plant, setup
+from testbed.experiment import simulate_on, synthesize_on
 from testbed.metrics import record
 from testbed.metrics.plots import pyplot, save_png
 
@@ -22,8 +22,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser("PWA on the jerk plan (thesis Ch. 5)").parse_args(argv)
     out = out_dir(args.out)
     st = setup()
-    ctls = {n: controllers.make(n, st.robot, st.reference) for n in ("pid", "atv", "pwa")}
-    runs = {n: sim.run(default_plant(st.robot, args.seed), c, st.reference, progress=True) for n, c in ctls.items()}
+    ctls = {n: synthesize_on(n, st.robot, st.reference) for n in ("pid", "atv", "pwa")}
+    runs = {n: simulate_on(default_plant(st.robot, args.seed), c, st.reference, progress=True) for n, c in ctls.items()}
     rrd = record.record(list(runs.values()), st.robot.mj_model, out / "ch5_pwa.rrd", labels=list(runs))
     pwa, run = ctls["pwa"], runs["pwa"]
     ref, H = st.reference, st.reference.H

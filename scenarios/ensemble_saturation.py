@@ -71,7 +71,7 @@ def study(n: int = 32, out: str | None = None) -> dict[str, Any]:
             peak = np.array([[r[f"u_peak_ratio_{i}"] for i in range(1, campaign.joints_of([r]) + 1)] for r in rows])
             worst = np.max(peak, axis=1)
             res["cases"][case] = {"seeds": [int(r["seed"]) for r in rows], "peak": worst.tolist(),
-                                  "saturated_ticks": [int(r["saturated_ticks"]) for r in rows],
+                                  "saturated_any_ticks": [int(r["saturated_any_ticks"]) for r in rows],
                                   "joint": (np.argmax(peak, axis=1) + 1).tolist(),
                                   "saturated": [int(r["seed"]) for r, w in zip(rows, worst) if w > LIMIT],
                                   "errors": [r["error"] for r in rows if r["error"]]}

@@ -20,12 +20,12 @@ from typing import Any
 
 import numpy as np
 
-import controllers
 from scenarios._common import emit, parser
 from scenarios.cartesian_floor import split
 from scenarios.table_units import predicted_tcp, tcp_jacobians
-from testbed import metrics, sim
+from testbed import metrics
 from testbed.defaults import default_plant, setup
+from testbed.experiment import simulate_on, synthesize_on
 
 SPLIT_HZ = 5.0  # the trajectory band's edge: the plan's torques change on 0.2-1 s scales
 STRIDE = 5  # ticks between the Jacobian samples (every 5 ms)
@@ -50,7 +50,7 @@ def study(seed: int = 0) -> dict[str, Any]:
     J = tcp_jacobians(robot, ref.q_d[:H:STRIDE])
     out: dict[str, Any] = {"split_hz": SPLIT_HZ, "t_f": float(ref.t[H - 1]), "controllers": {}}
     for name in NAMES:
-        run = sim.run(default_plant(robot, seed), controllers.make(name, robot, ref), ref)
+        run = simulate_on(default_plant(robot, seed), synthesize_on(name, robot, ref), ref)
         e = ref.q_d[:H] - run.theta[:H] / robot.G
         rms_joint = np.sqrt(np.mean(e**2, axis=0))
         low = band_share(e, Ts)

@@ -13,10 +13,10 @@ from typing import Any
 
 import numpy as np
 
-import controllers
 from scenarios._common import emit, out_dir, parser
-from testbed import metrics, sim
+from testbed import metrics
 from testbed.defaults import setup
+from testbed.experiment import simulate_on, synthesize_on
 from testbed.metrics.plots import pyplot, save_png
 from testbed.model.plant import Plant, PlantConfig
 from testbed.reference.flexible import deflection
@@ -37,7 +37,7 @@ def study(seed: int = 0) -> dict[str, Any]:
             out["t_f_rigid"] = st.plan.t_f
         for plant in ("no model error", "default"):
             cfg = PlantConfig(perturb=False) if plant == "no model error" else PlantConfig(seed=seed)
-            run = sim.run(Plant(st.robot, cfg), controllers.make("pid", st.robot, st.reference), st.reference)
+            run = simulate_on(Plant(st.robot, cfg), synthesize_on("pid", st.robot, st.reference), st.reference)
             r = metrics.rms(run)
             key = f"{kind}, {plant}"
             out["runs"][key] = run
@@ -45,7 +45,7 @@ def study(seed: int = 0) -> dict[str, Any]:
             out["rms_theta"][key] = r["rms_theta"].tolist()
         # the MIMO trackers take the flexible reference unchanged (they linearize the rigid model)
         for name in MIMO:
-            run = sim.run(Plant(st.robot, PlantConfig(perturb=False)), controllers.make(name, st.robot, st.reference),
+            run = simulate_on(Plant(st.robot, PlantConfig(perturb=False)), synthesize_on(name, st.robot, st.reference),
                           st.reference)
             out["mimo_tcp_mm"][f"{name}, {kind}"] = 1e3 * float(np.linalg.norm(metrics.rms(run)["rms_xyz"]))
         if kind == "flexible":  # how far the flexible torque is from the rigid model's along the same motion

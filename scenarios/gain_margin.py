@@ -13,11 +13,10 @@ from typing import Any
 
 import numpy as np
 
-import controllers
 from scenarios._common import emit, parser
-from testbed import sim
 from testbed.defaults import default_plant, setup
 from testbed.errors import SimulationDiverged
+from testbed.experiment import simulate_on, synthesize_on
 
 SAT_SHARE = 0.05  # of the trajectory ticks
 RMS_FACTOR = 10.0  # times the nominal run's RMS on the joint
@@ -29,9 +28,9 @@ def _stable(st: Any, gain: str, j: int, factor: float, nominal: np.ndarray) -> b
     d = st.robot.defaults
     K = {"K_P": d.K_P.copy(), "K_V": d.K_V.copy()}
     K[gain][j] *= factor
-    ctl = controllers.make("pid", st.robot, st.reference, K_P=tuple(K["K_P"]), K_V=tuple(K["K_V"]))
+    ctl = synthesize_on("pid", st.robot, st.reference, K_P=tuple(K["K_P"]), K_V=tuple(K["K_V"]))
     try:
-        run = sim.run(default_plant(st.robot, 0), ctl, st.reference)
+        run = simulate_on(default_plant(st.robot, 0), ctl, st.reference)
     except SimulationDiverged:
         return False
     H = run.H
@@ -53,8 +52,8 @@ def margin(st: Any, gain: str, j: int, nominal: np.ndarray) -> float:
 def main() -> None:
     args = parser(__doc__).parse_args()
     st = setup(None)
-    ctl = controllers.make("pid", st.robot, st.reference)
-    run = sim.run(default_plant(st.robot, 0), ctl, st.reference)
+    ctl = synthesize_on("pid", st.robot, st.reference)
+    run = simulate_on(default_plant(st.robot, 0), ctl, st.reference)
     H = run.H
     nominal = np.sqrt(np.mean((st.reference.theta_d[:H] - run.theta[:H]) ** 2, axis=0))
     rows = {g: [margin(st, g, j, nominal) for j in range(st.robot.n)] for g in ("K_P", "K_V")}

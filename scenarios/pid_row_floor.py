@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from scenarios._common import emit, parser
+from testbed.experiment import simulate_on, synthesize_on
 
 STIFFER = np.array([1.0, 10.0, 10.0, 1.0, 1.0, 1.0])
 STIFF_STEP = 2.5e-4  # s: the physics step of the stiffer plant
@@ -39,8 +40,7 @@ JOINT_1_FRICTION = ("joint 1 friction error 0", "joint 1 friction error half")  
 
 
 def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, list[float], float]:
-    import controllers
-    from testbed import metrics, sim
+    from testbed import metrics
     from testbed.defaults import default_plant, setup
     from testbed.model.published import comparison_of
 
@@ -57,7 +57,7 @@ def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, l
     p = default_plant(robot, 0, **kw)
     if stiffer:  # 10x stiffer springs ring 3x faster: RK4 at the model's 1 ms diverges (the step rule's caveat)
         p.model.opt.timestep = STIFF_STEP
-    run = sim.run(p, controllers.make("pid", robot, ref, **options), ref)
+    run = simulate_on(p, synthesize_on("pid", robot, ref, **options), ref)
     r = metrics.rms(run)
     e = np.concatenate([r["rms_theta"], r["rms_xyz"]])
     row = comparison_of(robot).table.motor_side("pid", robot.G)

@@ -8,6 +8,7 @@ from scenarios._common import emit, out_dir, parser, run_figure
 from testbed import metrics
 from testbed.defaults import setup
 from testbed.errors import TestbedError
+from testbed.experiment import simulate_on, synthesize_on
 from testbed.metrics import record
 
 FIGURE = {"time-optimal": "Fig. 2.5", "accel": "Fig. 3.3", "jerk": "Fig. 3.6"}
@@ -18,13 +19,11 @@ def main(variant: str, argv: list[str] | None = None) -> int:
     args = parser(f"PID + feedforward on the {variant} plan ({FIGURE[variant]})").parse_args(argv)
     out = out_dir(args.out)
     try:
-        import controllers
-        from testbed import sim
         from testbed.defaults import default_plant
 
         st = setup(variant=variant)
-        ctl = controllers.make("pid", st.robot, st.reference)
-        run = sim.run(default_plant(st.robot, args.seed), ctl, st.reference, progress=True)
+        ctl = synthesize_on("pid", st.robot, st.reference)
+        run = simulate_on(default_plant(st.robot, args.seed), ctl, st.reference, progress=True)
     except TestbedError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -13,9 +13,8 @@ from typing import Any
 
 import numpy as np
 
-import controllers
 from scenarios._common import emit, out_dir, parser
-from testbed import sim
+from testbed.experiment import simulate_on, synthesize_on
 from testbed.metrics import record
 from testbed.metrics.plots import pyplot, save_png
 from testbed.model import robots
@@ -45,7 +44,7 @@ def toy_pwa(name: str, gamma: float = 8.0) -> tuple[Any, Any, Any]:
     ref = reference_from_trajectory(robot, primitive(toy["b"], toy["c"], toy["omega"]), T_END, hold=0.0)
     # Sec. 5.4.4: Q = 500 I, V = 1 (the robot folder's R_pwa); the PD fallback is never reached in the thesis
     # and is not given for the toys: the folder's K_P = 50, K_V = 5.
-    ctl = controllers.make("pwa", robot, ref, gamma=gamma, Q_pos=(500.0,), Q_vel=(500.0,), velocity="exact")
+    ctl = synthesize_on("pwa", robot, ref, gamma=gamma, Q_pos=(500.0,), Q_vel=(500.0,), velocity="exact")
     return robot, ref, ctl
 
 
@@ -53,7 +52,7 @@ def study(name: str, seed: int = 0, gamma: float = 8.0) -> dict[str, Any]:
     """Synthesize PWA for the toy ``name`` and simulate it under 5 % parameter uncertainty."""
     robot, ref, ctl = toy_pwa(name, gamma)
     plant = Plant(robot, plant_config(seed))
-    run = sim.run(plant, ctl, ref)
+    run = simulate_on(plant, ctl, ref)
     H = ref.H
     region = run.diagnostics["region"][:H]
     e = ref.theta_d[:H] - run.theta[:H]

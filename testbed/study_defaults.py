@@ -15,4 +15,9 @@ N_MAX = 8000
 RAMPS = ("cbrt", "linear")  # the acceleration ramps of the accel and jerk planners (planners.options.AccelConfig)
 DEFAULT_RAMP = RAMPS[0]  # a planner's, and a robot folder's without "ramp"
 REFERENCES = ("rigid", "flexible")  # the 1 kHz reference's kinds: theta = G q, or flexible-joint-aware
+# the travel time a study runs its plan at: as planned (testbed.defaults.duration_of; on the M-16iB's path fitted to
+# the thesis's travel times the jerk plan comes out at the thesis's without a time scaling, issue 38)
+DEFAULT_DURATION = "planned"
+# the main job's controllers: the thesis's three, ATV and PWA also as the thesis's literal variants
+DEFAULT_CONTROLLERS = ("pid", "atv", "pwa", "atv-thesis", "pwa-thesis")
 DEFAULT_SEED = 0  # plant seed: 0 is the identified model error, k >= 1 a draw from its intervals

@@ -11,12 +11,12 @@ from typing import Any
 from testbed import config
 from testbed.errors import ConfigError
 from testbed.model.plant import PlantConfig
-from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_VARIANT, REFERENCES
+from testbed.study_defaults import DEFAULT_DURATION, DEFAULT_LAM, DEFAULT_N, DEFAULT_VARIANT, REFERENCES
 
 GRID_FIELDS = tuple(f.name for f in fields(PlantConfig) if f.name != "seed")
 # the study fields a campaign run may set beside the plant and the controller, and their defaults (the
 # single-plant study's: the robot's default path, planned with the default planner, run as planned)
-STUDY_DEFAULTS: dict[str, Any] = {"path": None, "plan": None, "duration": "planned", "variant": DEFAULT_VARIANT,
+STUDY_DEFAULTS: dict[str, Any] = {"path": None, "plan": None, "duration": DEFAULT_DURATION, "variant": DEFAULT_VARIANT,
                                   "lam": DEFAULT_LAM, "N": DEFAULT_N}
 STUDY_FIELDS = tuple(STUDY_DEFAULTS)
 FILE_FIELDS = ("path", "plan")  # study fields that name a file: keyed by its content too
@@ -51,6 +51,16 @@ class RunSpec:
     reference: str = "rigid"
     model: str | None = None
     study: tuple[tuple[str, Any], ...] = ()
+
+    def experiment(self) -> Any:
+        """The run as an :class:`~testbed.experiment.Experiment` of one controller (its plant, seed, study)."""
+        from testbed.experiment import Experiment
+
+        study = self.study_of()
+        return Experiment.of(options={self.controller: dict(self.options)}, plant=dict(self.plant), robot=self.model,
+                             path=study["path"], plan=study["plan"], variant=study["variant"], lam=study["lam"],
+                             N=study["N"], reference=self.reference, duration=study["duration"], seed=self.seed,
+                             controllers=(self.controller,))
 
     def study_of(self) -> dict[str, Any]:
         """The run's study fields (:data:`STUDY_FIELDS`: a path file, a saved plan file, a travel time), with the

@@ -51,8 +51,8 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     from controllers.pwa import PWA
     from testbed import artifacts
     from testbed.cli.simulate_command import study_options
-    from testbed.defaults import setup
     from testbed.errors import ConfigError
+    from testbed.experiment import Experiment, pairs, realize, synthesize_on
 
     if args.out is not None:
         artifacts.check_writable(args.out, "--out", (".npz",))
@@ -63,10 +63,12 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         raise ConfigError(f"certify needs a PWA controller (controllers.pwa.PWA or a subclass); {args.controller!r} "
                           f"is {cls.__name__}")
     refuse_planning_with_plan(args, parser)
-    st = setup(model_of(args), args.variant, args.lam, args.N, reference=args.reference, path=args.path_file,
-               duration=args.duration, plan_file=args.plan_file, **planner_constraints(args))
+    st = realize(Experiment.of(options={args.controller: options.get(args.controller, {})}, robot=model_of(args),
+                               path=args.path_file, plan=args.plan_file, variant=args.variant, lam=args.lam, N=args.N,
+                               planner_options=pairs(planner_constraints(args)), reference=args.reference,
+                               duration=args.duration, controllers=(args.controller,)))
     log(f"synthesizing {args.controller} ...")
-    ctl = controllers.make(args.controller, st.robot, st.reference, **options.get(args.controller, {}))
+    ctl = synthesize_on(args.controller, st.robot, st.reference, **options.get(args.controller, {}))
     log(f"certifying {ctl.L} regions (LMIs, Clarabel) ...")
     K = np.concatenate([ctl.K_pos, ctl.K_vel], axis=2)
     A_cl = cert.closed_loop_maps(ctl.A, ctl.B, K, st.reference.Ts)

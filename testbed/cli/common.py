@@ -12,11 +12,10 @@ from typing import Any, NoReturn
 
 from testbed.artifacts import RUNS_FILE  # noqa: F401 - the subcommands' help texts name it
 from testbed.progress import log  # the subcommands' progress and messages (one shared line state)
-from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED, DEFAULT_VARIANT, N_MAX
+from testbed.study_defaults import DEFAULT_CONTROLLERS, DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED, DEFAULT_VARIANT, N_MAX  # noqa: F401
 
 DEFAULT_MODEL = "models/m16ib/m16ib.xml"
 # the main job: the thesis's three controllers, ATV and PWA also as the thesis's literal variants
-DEFAULT_COMPARE = ("pid", "atv", "pwa", "atv-thesis", "pwa-thesis")
 
 
 class Parser(argparse.ArgumentParser):

@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from testbed.experiment import Experiment
 
 from testbed.cli.common import (
     CACHE_DIR,
-    DEFAULT_COMPARE,
+    DEFAULT_CONTROLLERS,
     RUNS_FILE,
     backend,
     check_backend,
@@ -42,8 +46,8 @@ def add(sub: argparse._SubParsersAction) -> None:
     seed(sp, unset=True)
     sp.add_argument("--rrd", help="recording of the runs (default compare.rrd in the user cache folder, "
                     "$XDG_CACHE_HOME/testbed or ~/.cache/testbed; its cache beside it)")
-    sp.add_argument("--controllers", type=controllers_arg, default=list(DEFAULT_COMPARE),
-                    help=f"comma-separated names or module:Class (default {','.join(DEFAULT_COMPARE)})")
+    sp.add_argument("--controllers", type=controllers_arg, default=list(DEFAULT_CONTROLLERS),
+                    help=f"comma-separated names or module:Class (default {','.join(DEFAULT_CONTROLLERS)})")
     sp.add_argument("--seeds", help="robustness study over the plants of these seeds (model error and stiffness "
                     "drawn per seed): A-B (inclusive), A, or a comma list, as campaign --seeds; a campaign into --out "
                     "(default: none, one plant)")
@@ -73,7 +77,60 @@ def add(sub: argparse._SubParsersAction) -> None:
     plant(sp)
     path_file(sp)
     plan_file(sp)
+    sp.add_argument("--experiment", metavar="FILE",
+                    help="run the experiment of a JSON file (testbed.experiment.Experiment's fields: robot, path, "
+                    "plan, variant, lam, N, reference, duration, plant, seed, controllers, options; files relative "
+                    "to it) instead of these flags (default: the flags' experiment)")
     sp.set_defaults(func=run, parser=sp)
+
+
+# the flags an experiment file replaces (refused beside --experiment)
+EXPERIMENT_FLAGS = ("robot", "model", "seed", "controllers", "option", "plant_field", "path_file", "plan_file",
+                    "reference", "duration", "seeds", "ensemble", "out", "backend", "address", "time_budget",
+                    "allow_failures")
+
+
+def experiment_of(args: argparse.Namespace, options: dict, fields: dict) -> Experiment:
+    """The single-plant comparison's experiment of the command line (its robot, path or plan, reference, travel
+    time, plant fields and seed, controllers and their options)."""
+    from testbed.defaults import DEFAULT_SEED
+    from testbed.experiment import Experiment
+
+    return Experiment.of(options={c: options.get(c, {}) for c in args.controllers}, plant=fields,
+                         robot=model_of(args), path=args.path_file, plan=args.plan_file, reference=args.reference,
+                         duration=args.duration, seed=DEFAULT_SEED if args.seed is None else args.seed,
+                         controllers=tuple(args.controllers))
+
+
+def single_plant(args: argparse.Namespace) -> tuple[str]:
+    """The single-plant comparison's recording (``--rrd``, else compare.rrd in the user cache folder), checked."""
+    from testbed.cache import user_cache_dir
+    from testbed.metrics.record import check_spawn
+
+    if args.spawn:
+        check_spawn()
+    if args.rrd is None:
+        user_cache_dir().mkdir(parents=True, exist_ok=True)
+    return (args.rrd or str(user_cache_dir() / "compare.rrd"),)
+
+
+def cache_of(args: argparse.Namespace) -> str | None:
+    """The cache folder of the plans and syntheses (``--cache``, else beside the recording; ``--no-cache``:
+    none)."""
+    from pathlib import Path
+
+    from testbed.cache import user_cache_dir
+    from testbed.errors import ConfigError
+
+    if args.cache is not None and args.no_cache:
+        raise ConfigError("--cache DIR and --no-cache contradict each other: give one")
+    if args.cache is not None:
+        c = Path(args.cache)
+        if c.exists() and not c.is_dir():
+            raise ConfigError(f"--cache {c} exists and is not a directory")
+    if args.no_cache:
+        return None
+    return args.cache or str((Path(args.rrd).parent if args.rrd else user_cache_dir()) / CACHE_DIR)
 
 
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
@@ -81,11 +138,21 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
 
     from testbed.cache import user_cache_dir
     from testbed.cli.simulate_command import study_options
-    from testbed.defaults import DEFAULT_SEED
     from testbed.errors import ConfigError
     from testbed.studies import compare
 
     check_backend(args)
+    if args.experiment is not None:
+        from testbed.cli.common import checked
+        from testbed.experiment import Experiment
+
+        refuse_unused(args, parser, "with --experiment (the file holds the experiment)", EXPERIMENT_FLAGS)
+        exp = Experiment.load(args.experiment)
+        checked(exp.robot)  # its robot folder loads, before any work
+        exp.check()
+        data, human = compare.compare(exp, *single_plant(args), args.spawn, args.jobs, cache_of(args))
+        emit(args, data, human)
+        return
     options, fields = study_options(args, args.controllers)
     if args.cache is not None and args.no_cache:
         raise ConfigError("--cache DIR and --no-cache contradict each other: give one")
@@ -132,21 +199,6 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         refuse_unused(args, parser, "without --seeds or --ensemble", ("backend", "address", "out", "time_budget",
                                                                         "allow_failures"))
         refuse_planning_with_plan(args, parser)
-        if args.spawn:
-            from testbed.metrics.record import check_spawn
-
-            check_spawn()
-        if args.cache is not None:
-            c = Path(args.cache)
-            if c.exists() and not c.is_dir():
-                raise ConfigError(f"--cache {c} exists and is not a directory")
-        if args.rrd is None:
-            user_cache_dir().mkdir(parents=True, exist_ok=True)
-        rrd = args.rrd or str(user_cache_dir() / "compare.rrd")
-        cache = None if args.no_cache else args.cache or str(
-            (Path(rrd).parent if args.rrd else user_cache_dir()) / CACHE_DIR)
-        data, human = compare.compare(model_of(args), DEFAULT_SEED if args.seed is None else args.seed,
-                                      rrd, args.controllers, args.spawn, options,
-                                      args.reference, fields, args.path_file, args.jobs,
-                                      args.duration, args.plan_file, cache)
+        data, human = compare.compare(experiment_of(args, options, fields), *single_plant(args), args.spawn,
+                                      args.jobs, cache_of(args))
     emit(args, data, human)

@@ -71,10 +71,10 @@ def study_options(args: argparse.Namespace, names: list[str]) -> tuple[dict[str,
 
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     from testbed import metrics
-    from testbed.defaults import path_name, setup
+    from testbed.defaults import path_name
     from testbed.errors import ConfigError
+    from testbed.experiment import Experiment, pairs, realize, run_controller
     from testbed.metrics import record
-    from testbed.studies.compare import run_controller
 
     if args.spawn and not args.rrd:
         raise ConfigError("--spawn opens the viewer on the recording: it needs --rrd PATH")
@@ -84,10 +84,15 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         record.check_writable(args.rrd)
     options, fields = study_options(args, [args.controller])
     refuse_planning_with_plan(args, parser)
-    st = setup(model_of(args), args.variant, args.lam, args.N, reference=args.reference, path=args.path_file,
-               duration=args.duration, plan_file=args.plan_file, **planner_constraints(args))
+    exp = Experiment.of(options={args.controller: options.get(args.controller, {})}, plant=fields,
+                        robot=model_of(args), path=args.path_file, plan=args.plan_file, variant=args.variant,
+                        lam=args.lam, N=args.N, planner_options=pairs(planner_constraints(args)),
+                        reference=args.reference, duration=args.duration, seed=args.seed,
+                        controllers=(args.controller,))
+    st = realize(exp)
     log(f"synthesizing {args.controller} ...")
-    ctl, run_ = run_controller(st, args.controller, args.seed, options.get(args.controller, {}), fields, progress=True)
+    ctl, run_ = run_controller(st, args.controller, exp.seed, exp.options_of(args.controller), exp.plant_fields,
+                               progress=True)
     for w in metrics.run_warnings(run_):
         log(f"testbed: warning: {w}")
     data = {"controller": args.controller, "variant": st.plan.variant, "t_f": st.plan.t_f, "seed": args.seed,

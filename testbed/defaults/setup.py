@@ -20,14 +20,10 @@ from testbed.model.plant import Plant, PlantConfig
 from testbed.model.robot import Robot
 from testbed.path import JointPath, thesis_path
 from testbed.reference import FLEX_MARGIN, TS_DEFAULT, Plan, Reference
-from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED, DEFAULT_VARIANT, REFERENCES
+from testbed.study_defaults import DEFAULT_DURATION, DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED, DEFAULT_VARIANT, REFERENCES
 
 REFERENCE_ROWS = 4  # float64 arrays per joint and tick of a 1 kHz reference (q_d, dq_d, ddq_d, tau_d)
 SAVED_PLAN_TOL = 1e-6  # of the largest torque limit: a saved plan's torques against the robot's inverse dynamics
-# The default study runs its plan as planned: on the M-16iB's path (its folder's shape, fitted to the thesis's
-# travel times by scenarios.path_fit) the jerk plan at lambda 0.02 comes out at the thesis's travel time
-# without a time scaling (issue 38). "thesis" (duration_of) stays an option: it stretches a faster plan.
-DEFAULT_DURATION = "planned"
 
 
 @lru_cache(maxsize=4)

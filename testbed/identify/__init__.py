@@ -31,6 +31,7 @@ import numpy as np
 
 from testbed import BLAS_THREADS
 from testbed.errors import TestbedWarning
+from testbed.experiment import simulate_on, synthesize_on
 from testbed.identify.gains import gain_table
 from testbed.identify.home import FAMILY, TARGETS, Start, estimate_home, speed_profile, targets_of
 from testbed.identify.model_io import check_estimates, write_model_xml
@@ -91,14 +92,13 @@ def delta_numerics(s2: Stage2Result | None, n: int) -> dict[str, Any]:
 
 def rows_report(robot: Robot, names: tuple[str, ...] = ("pid", "atv", "pwa"), seed: int = 0) -> dict[str, Any]:
     """RMS rows of the controllers on the default plant of ``robot``, and their ratios to Table 5.1."""
-    import controllers
-    from testbed import metrics, sim
+    from testbed import metrics
     from testbed.defaults import default_plant
 
     ref = _plan(robot).sample(robot)
     out = {}
     for name in names:
-        run = sim.run(default_plant(robot, seed), controllers.make(name, robot, ref), ref)
+        run = simulate_on(default_plant(robot, seed), synthesize_on(name, robot, ref), ref)
         r = metrics.rms(run)
         e = np.concatenate([r["rms_theta"], r["rms_xyz"]])
         out[name] = {"rms": e, "ratio": e / comparison_of(robot).table.motor_side(name, robot.G)}

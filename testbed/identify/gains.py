@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-import controllers
+from testbed.experiment import synthesize_on
 from testbed.identify.home import ETAS, HORIZON, TARGETS, Start, Targets, rel_fro, start_motion
 from testbed.model.robot import Robot
 from testbed.reference import reference_from_trajectory
@@ -27,9 +27,9 @@ def real_gains(robot: Robot, plan: Any, start: Start) -> dict[str, np.ndarray]:
     ref = start_reference(robot, plan, start)
     out: dict[str, np.ndarray] = {}
     for eta in ETAS:
-        atv = controllers.make("atv-thesis", robot, ref, eta=eta)
+        atv = synthesize_on("atv-thesis", robot, ref, eta=eta)
         out[f"atv_k1_eta{eta:g}"], out[f"atv_k2_eta{eta:g}"] = atv.K_pos[0], atv.K_vel[0]
-    pwa = controllers.make("pwa-thesis", robot, ref)
+    pwa = synthesize_on("pwa-thesis", robot, ref)
     out["pwa_kpos_1"], out["pwa_kvel_1"] = pwa.K_pos[0], pwa.K_vel[0]
     return out
 

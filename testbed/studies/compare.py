@@ -13,83 +13,13 @@ from typing import Any
 import numpy as np
 
 import controllers
-from testbed import metrics, sim
-from testbed.cache import Cache, code_digest, controller_from, controller_state, digest, robot_digest
-from testbed.config import require_array
-from testbed.defaults import (
-    DEFAULT_DURATION,
-    DEFAULT_LAM,
-    DEFAULT_N,
-    DEFAULT_VARIANT,
-    Setup,
-    default_plant,
-    log,
-    path_name,
-    path_of,
-    robot_of,
-    setup,
-)
+from testbed import metrics
+from testbed.cache import Cache
+from testbed.defaults import log, path_name
+from testbed.experiment import Experiment, RunResult, check, realize, run_all
+from testbed.experiment.runner import gain_info  # noqa: F401 - the comparability table's numbers, re-exported
 from testbed.metrics import record
 from testbed.model.published import PublishedTable
-from testbed.model.robot import Robot
-from testbed.procs import pool
-
-
-def run_controller(st: Setup, name: str, seed: int, options: dict[str, Any] | None = None,
-                   plant: dict[str, Any] | None = None, progress: bool = False,
-                   cache: Cache | None = None) -> tuple[Any, sim.Run]:
-    """Synthesize controller ``name`` on ``st`` and run it on the default plant of ``seed`` (``plant``:
-    PlantConfig fields over the default). Returns the controller and its run. With ``cache`` (whose
-    ``setup_key`` names ``st``), a built-in controller's synthesis is taken from it when its inputs are the
-    same, and stored there otherwise; ``cache.said[name]`` records which."""
-    ctl = None
-    key = None
-    if cache is not None and name in controllers.BUILTIN and cache.setup_key is not None:
-        key = digest("synthesis", cache.setup_key, name, options or {})
-        state = cache.get("synthesis", key)
-        if state is not None:
-            ctl = controller_from(state, st.robot, st.reference)
-            cache.said[name] = "reused"
-            log(f"cache: {name}'s synthesis reused ({cache.folder})")
-    if ctl is None:
-        ctl = controllers.make(name, st.robot, st.reference, **(options or {}))
-        if key is not None:
-            cache.put("synthesis", key, controller_state(ctl))
-            cache.said[name] = "computed"
-        elif cache is not None:
-            cache.said[name] = "not cached (a user's controller: its code is not in the key)"
-    return ctl, sim.run(default_plant(st.robot, seed, **(plant or {})), ctl, st.reference, progress=progress)
-
-
-def cached_setup(cache: Cache | None, robot: Robot, reference: str, path: str | None,
-                 duration: float | str | None, plan_file: str | None) -> Setup:
-    """:func:`testbed.defaults.setup` of the comparison (the default plan), through ``cache``: the path, the
-    plan and its 1 kHz reference are reused when the robot, the path (or the saved plan's file), the reference kind,
-    the travel time and the code are the same. Sets ``cache.setup_key``."""
-    def made() -> Setup:
-        if plan_file is None:
-            log(f"planning the near time-optimal trajectory (jerk, lam = {DEFAULT_LAM}; {reference} reference) ...")
-        return setup(robot, reference=reference, path=path, duration=duration, plan_file=plan_file)
-
-    if cache is None or (plan_file is not None and not Path(plan_file).is_file()):
-        return made()  # (no plan file: refused there, in one line)
-    # the path by its source (the IK of the thesis's path is a good part of a second): the file's bytes, or the
-    # robot's default, which the robot's digest holds (its defaults) with the path file's bytes where it has one
-    default = robot.defaults.path
-    source: object = (Path(plan_file).read_bytes() if plan_file is not None else Path(path).read_bytes()
-                      if path is not None else default if default in (None, "thesis") else Path(default).read_bytes())
-    cache.setup_key = digest("setup", code_digest(), robot_digest(robot), source, plan_file is not None,
-                             path is not None, DEFAULT_VARIANT, DEFAULT_LAM, DEFAULT_N, reference, duration)
-    hit = cache.get("setup", cache.setup_key)
-    if hit is not None:
-        cache.said["setup"] = "reused"
-        log(f"cache: the path, the plan and its reference reused ({cache.folder})")
-        return Setup(robot, *hit)
-    st = made()
-    cache.put("setup", cache.setup_key, (st.path, st.plan, st.reference))
-    cache.said["setup"] = "computed"
-    return st
-
 
 NO_ERROR = 1e-12  # rad or m: an axis whose PID RMS is below this has no error to compare (no ratio)
 
@@ -175,47 +105,6 @@ def verdict_lines(v: dict[str, dict[str, Any]], where: str) -> list[str]:
     return lines
 
 
-def gain_info(ctl: Any) -> dict[str, Any]:
-    """Gain storage, sigma_max ranges and per-joint diagonal ratios to PID's K_P, K_V (eq. 5.27
-    comparability, and the diagonal comparison it hides), from the controller's ``gains()``; empty
-    for a controller that reports none."""
-    from testbed.errors import ConfigError, TestbedError, user_code_error
-
-    robot = getattr(ctl, "robot", None)
-    K_P, K_V = (robot.defaults.K_P, robot.defaults.K_V) if robot is not None else ((), ())
-    name = getattr(ctl, "name", type(ctl).__name__)
-    try:
-        pos, vel = ctl.gains()
-    except NotImplementedError:  # the base class's: a controller without gain matrices
-        return {}
-    except TestbedError:
-        raise
-    except Exception as exc:  # a user's gains() that raises: one line naming it, as its __call__'s
-        raise user_code_error(f"controller {name!r}", "gains()", exc) from exc
-    pos, vel = np.asarray(pos, dtype=float), np.asarray(vel, dtype=float)
-    n_j = len(K_P) if robot is None else robot.n
-    for what, g in (("position", pos), ("speed", vel)):
-        require_array(g, f"controller {name!r}: gains() returned {what} gains that", shape=(None, n_j, n_j))
-        if len(g) < 1:
-            raise ConfigError(f"controller {name!r}: gains() returned no {what} gains")
-    sp = np.linalg.svd(pos, compute_uv=False)[:, 0]
-    sv = np.linalg.svd(vel, compute_uv=False)[:, 0]
-    n = pos.shape[-1]
-    out: dict[str, Any] = {
-        "gain_matrices": 2 * len(pos),
-        "sigma_max_pos": [float(sp.min()), float(sp.max())], "sigma_max_vel": [float(sv.min()), float(sv.max())],
-    }
-    if n == len(K_P):
-        out["diag_ratio_pos"] = (np.median(np.diagonal(pos, axis1=1, axis2=2), axis=0) / np.array(K_P)).tolist()
-        out["diag_ratio_vel"] = (np.median(np.diagonal(vel, axis1=1, axis2=2), axis=0) / np.array(K_V)).tolist()
-    rep = getattr(ctl, "report", None)
-    if rep is not None and rep.regions is not None:
-        out["L"] = int(rep.regions)
-    if hasattr(ctl, "H"):
-        out["H"] = int(ctl.H)
-    return out
-
-
 def comparability_table(results: dict[str, dict]) -> str:
     """Per controller: median diagonal gains over PID's (position, speed) and the sigma_max ranges."""
     n = len(next(iter(results.values()))["rms_theta"]) if results else 0
@@ -232,9 +121,6 @@ def comparability_table(results: dict[str, dict]) -> str:
                      + " ".join(f"{v:5.2f}" for v in r["diag_ratio_vel"])
                      + f"   [{sp[0]:.3g}, {sp[1]:.3g}] / [{sv[0]:.3g}, {sv[1]:.3g}]")
     return "\n".join(lines)
-
-
-DEGRADED_SHARE = 0.05  # a scheduled controller on its PD fallback for more than this share of the ticks is not itself
 
 
 def table(results: dict[str, dict], title: str, published: PublishedTable | None = None,
@@ -267,103 +153,75 @@ def table(results: dict[str, dict], title: str, published: PublishedTable | None
     return "\n".join(lines)
 
 
-_JOB: dict[str, Any] = {}  # the set-up a forked worker inherits
-
-
-def _worker(name: str) -> tuple[dict[str, Any], sim.Run, str, list[tuple[str, str, bytes]]]:
-    st, seed, options, plant, cache = _JOB["setup"], _JOB["seed"], _JOB["options"], _JOB["plant"], _JOB["cache"]
-    kept = 0 if cache is None else len(cache.pending)  # the entries the parent kept before the fork are its own
-    ctl, run = run_controller(st, name, seed, options.get(name, {}), plant, cache=cache)
-    if cache is None:
-        return _result(st, ctl, run), run, "", []
-    new, cache.pending = cache.pending[kept:], cache.pending[:kept]
-    return _result(st, ctl, run), run, cache.said[name], new  # the parent writes the entries when the study is done
-
-
-def _result(st: Setup, ctl: Any, run: sim.Run) -> dict[str, Any]:
-    res = metrics.summary(st.robot, run)
-    res.update(gain_info(ctl))
-    if "fallback" in run.diagnostics:  # a scheduled controller: how the regions were used
-        H = run.H
-        res["fallback_fraction"] = float(run.diagnostics["fallback"][:H].mean())
-        res["degraded"] = bool(res["fallback_fraction"] > DEGRADED_SHARE)
-        region = run.diagnostics["region"][:H]
-        res["regions_visited"] = int(len(np.unique(region[region >= 0])))
-    return res
-
-
-def run_all(st: Setup, names: list[str], seed: int, options: dict[str, dict[str, Any]], plant: dict[str, Any],
-            jobs: int = 1, cache: Cache | None = None) -> tuple[dict[str, dict], list[sim.Run]]:
-    """Results and runs of every controller on the same set-up, in ``names``' order (``cache``: see
-    :func:`run_controller`)."""
-    import multiprocessing as mp
-
-    results: dict[str, dict] = {}
-    runs: list[sim.Run] = []
-    if jobs > 1 and len(names) > 1 and "fork" in mp.get_all_start_methods():
-        _JOB.update(setup=st, seed=seed, options=options, plant=plant, cache=cache)
-        log(f"synthesizing and running {', '.join(names)} on {min(jobs, len(names))} processes ...")
-        with pool(min(jobs, len(names)), mp_context=mp.get_context("fork")) as ex:
-            for name, (res, run, said, new) in zip(names, ex.map(_worker, names)):
-                if cache is not None:
-                    cache.said[name] = said
-                    cache.pending += new
-                results[name] = res
-                run.controller = name
-                runs.append(run)
-        _JOB.clear()
-        return results, runs
-    for name in names:
-        log(f"synthesizing {name} ...")
-        ctl, run = run_controller(st, name, seed, options.get(name, {}), plant, progress=True, cache=cache)
-        results[name] = _result(st, ctl, run)
-        runs.append(run)
-    return results, runs
-
-
-def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spawn: bool = False,
-            options: dict[str, dict[str, Any]] | None = None, reference: str = "rigid",
-            plant: dict[str, Any] | None = None, path: str | None = None, jobs: int = 1,
-            duration: float | str | None = DEFAULT_DURATION, plan_file: str | None = None,
+def compare(exp: Experiment, rrd: str | None, spawn: bool = False, jobs: int = 1,
             cache: str | Path | None = None) -> tuple[dict, str]:
-    """Plan (jerk, lam = 0.02) at ``duration`` (:func:`testbed.defaults.duration_of`), synthesize and run each
-    controller on the same plant.
+    """The experiment ``exp`` (:class:`testbed.experiment.Experiment`): its plan at its travel time, each of its
+    controllers synthesized and run on the same plant; the results as data (JSON) and the Table 5.1 layout.
 
-    ``options``: controller config fields per controller name (``-o CTL.FIELD=VALUE``); ``plant``:
-    PlantConfig fields over the default plant; ``path``: a waypoint file; ``jobs``: processes; ``cache``: a
-    folder of plans and syntheses (:mod:`testbed.cache`; None: none), reused where their inputs are the same.
+    ``rrd``: the recording of every run (None: none); ``jobs``: processes; ``cache``: a folder of plans and
+    syntheses (:mod:`testbed.cache`; None: none), reused where their inputs are the same.
     """
-    options = options or {}
-    plant = plant or {}
     if rrd:
         record.check_writable(rrd)
-    robot = robot_of(None if model is None else str(model))  # the robot, once: passed on from here
-    if plan_file is None and (path is not None or robot.defaults.path is None):
-        path_of(robot, None if path is None else str(path))  # a bad path file, or none: one line before any work
+    check(exp)  # a bad path file, or none: one line before any work
     store = None if cache is None else Cache(cache)
-    st = cached_setup(store, robot, reference, path, duration, plan_file)
-    results, runs = run_all(st, names, seed, options, plant, jobs, store)
+    st = realize(exp, store)
+    results: dict[str, RunResult] = run_all(st, exp, jobs, store)
+    runs = [r.run for r in results.values()]
     for run in runs:
         for w in metrics.run_warnings(run):
             log(f"testbed: warning: {w}")
-    lam = st.plan.config.lam if hasattr(st.plan.config, "lam") else None
-    data: dict[str, Any] = {"seed": seed, "t_f": st.plan.t_f, "variant": st.plan.variant, "lam": lam,
-                            "t_f_planned": st.plan.t_f / st.plan.time_scale, "reference": reference,
-                            "path": path_name(st.robot, path) if plan_file is None else f"saved plan {plan_file}",
-                            "plant": plant, "options": options, "H": st.reference.H,
-                            "controllers": results}
+    data = report(exp, st, {n: r.to_json() for n, r in results.items()})
     if store is not None:
         data["cache"] = {"folder": str(store.folder), **store.said}
-    run_at = (f"t_f = {st.plan.t_f:.3f} s" if st.plan.time_scale == 1.0 else
-              f"run at t_f = {st.plan.t_f:.3f} s, planned {st.plan.t_f / st.plan.time_scale:.3f} s")
+    human = render(data, st)
+    if rrd:
+        out = record.record(runs, st.robot.mj_model, rrd, labels=list(exp.controllers), spawn=spawn)
+        data["rrd"] = str(out)
+        shown = shown_path(out)
+        human = human.replace(RECORDING_MARK, f"recording: {shown}  (replay: rerun {shown})")
+    else:
+        human = human.replace(RECORDING_MARK + "\n", "")
+    if store is not None:
+        store.flush()  # the study has finished: its new plan and syntheses go to the cache
+    return data, human
+
+
+RECORDING_MARK = "<recording>"  # where the table says where its recording is, once it is written
+
+
+def report(exp: Experiment, st: Any, results: dict[str, dict]) -> dict[str, Any]:
+    """The comparison's results as data: the experiment's plan and plant, each controller's result
+    (:meth:`RunResult.to_json`), the ratios to PID and the verdict where PID ran."""
+    plan = st.plan
+    lam = plan.config.lam if hasattr(plan.config, "lam") else None
+    data: dict[str, Any] = {"seed": exp.seed, "t_f": plan.t_f, "variant": plan.variant, "lam": lam,
+                            "t_f_planned": plan.t_f / plan.time_scale, "reference": exp.reference,
+                            "path": path_name(st.robot, exp.path) if exp.plan is None else f"saved plan {exp.plan}",
+                            "plant": exp.plant_fields, "options": exp.options_dict, "H": st.reference.H,
+                            "controllers": results}
     comparison = st.robot.defaults.comparison
-    published = None if comparison is None else comparison.table
-    what = f"{st.plan.variant} plan" if plan_file is None else f"saved {st.plan.variant} plan {plan_file}"
-    lines = [table(results, f"RMS tracking errors, {what} ({run_at}), plant seed {seed}", published,
-                   None if published is None or published.joint_unit != "joint rad" else st.robot.G)]
-    ratios = ratios_to_pid(results, published)
+    ratios = ratios_to_pid(results, None if comparison is None else comparison.table)
     if ratios:
         data["ratios_to_pid"] = ratios
+        data["verdict"] = verdict(ratios)
+    return data
+
+
+def render(data: dict[str, Any], st: Any) -> str:
+    """The comparison's text (a view of :func:`report`'s data): the Table 5.1 layout with the published rows, the
+    ratios to PID, the comparability table, the peaks, the regions, the recording's line and the verdict."""
+    results, plan = data["controllers"], st.plan
+    run_at = (f"t_f = {plan.t_f:.3f} s" if plan.time_scale == 1.0 else
+              f"run at t_f = {plan.t_f:.3f} s, planned {plan.t_f / plan.time_scale:.3f} s")
+    comparison = st.robot.defaults.comparison
+    published = None if comparison is None else comparison.table
+    saved = data["path"].removeprefix("saved plan ") if data["path"].startswith("saved plan ") else None
+    what = f"{plan.variant} plan" if saved is None else f"saved {plan.variant} plan {saved}"
+    lines = [table(results, f"RMS tracking errors, {what} ({run_at}), plant seed {data['seed']}", published,
+                   None if published is None or published.joint_unit != "joint rad" else st.robot.G)]
+    ratios = data.get("ratios_to_pid")
+    if ratios:
         lines += ["", ratio_table(ratios)]
     lines += ["", comparability_table(results), ""]
     lines.append("             peak|u|/u_max (max joint)  acc overshoot m/s^2  gains stored")
@@ -374,18 +232,11 @@ def compare(model: str | None, seed: int, rrd: str | None, names: list[str], spa
         if "fallback_fraction" in r:
             lines.append(f"{name}: L = {r['L']} regions, fallback to PD on "
                          f"{100 * r['fallback_fraction']:.1f} % of the trajectory ticks")
-    if rrd:
-        out = record.record(runs, st.robot.mj_model, rrd, labels=names, spawn=spawn)
-        data["rrd"] = str(out)
-        shown = shown_path(out)
-        lines.append(f"recording: {shown}  (replay: rerun {shown})")
-    if store is not None:
-        store.flush()  # the study has finished: its new plan and syntheses go to the cache
+    lines.append(RECORDING_MARK)
     if ratios:
-        data["verdict"] = verdict(ratios)
-        lines += ["", *verdict_lines(data["verdict"], f"on this plant (seed {seed})"),
+        lines += ["", *verdict_lines(data["verdict"], f"on this plant (seed {data['seed']})"),
                   "(one plant: testbed compare --ensemble N says how sure this is)"]
-    return data, "\n".join(lines)
+    return "\n".join(lines)
 
 
 def robustness(model: str | None, seeds: list[int], jobs: int, names: list[str], out: str = "out/compare-seeds",

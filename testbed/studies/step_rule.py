@@ -24,9 +24,9 @@ INTEGRATORS = {"Euler": 0, "RK4": 1, "implicit": 2, "implicitfast": 3}
 def _rms(model: str | None, name: str, integrator: str | None, timestep: float | None, seed: int) -> np.ndarray:
     import mujoco
 
-    import controllers
-    from testbed import metrics, sim
+    from testbed import metrics
     from testbed.defaults import default_plant, setup
+    from testbed.experiment import simulate_on, synthesize_on
 
     st = setup(model)
     plant = default_plant(st.robot, seed)
@@ -34,9 +34,9 @@ def _rms(model: str | None, name: str, integrator: str | None, timestep: float |
         plant.model.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{integrator.upper()}")
     if timestep is not None:
         plant.model.opt.timestep = timestep
-    ctl = controllers.make(name, st.robot, st.reference)
+    ctl = synthesize_on(name, st.robot, st.reference)
     try:
-        run = sim.run(plant, ctl, st.reference)
+        run = simulate_on(plant, ctl, st.reference)
     except Exception:  # noqa: BLE001 - a step that diverges fails the rule
         return np.full(9, np.nan)
     r = metrics.rms(run)

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import THESIS, cli
+from testbed.experiment import Experiment
 from testbed.metrics import record
 from testbed.studies import compare
 
@@ -19,7 +20,7 @@ from testbed.studies import compare
 @pytest.fixture(scope="module")
 def result(tmp_path_factory):
     rrd = tmp_path_factory.mktemp("cmp") / "compare.rrd"
-    data, human = compare.compare(None, 0, str(rrd), ["pid", "atv", "pwa"])
+    data, human = compare.compare(Experiment(controllers=("pid", "atv", "pwa")), str(rrd))
     print(human)
     return data
 
@@ -89,10 +90,10 @@ def test_compare_cli_json_fresh_process(tmp_path):
     r = cli("compare", "--json", "--rrd", str(tmp_path / "c.rrd"))
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
-    from testbed.cli.common import DEFAULT_COMPARE
+    from testbed.cli.common import DEFAULT_CONTROLLERS
 
-    assert set(d["controllers"]) == set(DEFAULT_COMPARE)
-    assert set(d["ratios_to_pid"]) == set(DEFAULT_COMPARE) - {"pid"}
+    assert set(d["controllers"]) == set(DEFAULT_CONTROLLERS)
+    assert set(d["ratios_to_pid"]) == set(DEFAULT_CONTROLLERS) - {"pid"}
     assert (tmp_path / "c.rrd").stat().st_size > 0
 
 

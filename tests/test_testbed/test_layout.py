@@ -19,8 +19,8 @@ from testbed.cli import build_parser
 
 # layer of each package, in data-flow order: a module may import its own layer's and lower layers' modules
 LAYERS = {"testbed.model": 1, "testbed.path": 2, "testbed.reference": 3, "planners": 4, "controllers": 5,
-          "testbed.sim": 6, "testbed.metrics": 7, "testbed.defaults": 8, "testbed.campaign": 9, "testbed.identify": 10,
-          "testbed.studies": 11, "scenarios": 11, "testbed.cli": 12}
+          "testbed.sim": 6, "testbed.metrics": 7, "testbed.defaults": 8, "testbed.experiment": 9,
+          "testbed.campaign": 10, "testbed.identify": 11, "testbed.studies": 12, "scenarios": 12, "testbed.cli": 13}
 # modules every layer may use (they import no layer module, test below)
 SHARED = {"testbed", "testbed.errors", "testbed.util", "testbed.artifacts", "testbed.config", "testbed.plugins",
           "testbed.progress", "testbed.procs", "testbed.cache", "testbed.time_budget", "testbed.study_defaults"}
@@ -165,7 +165,7 @@ def test_help_defaults_are_the_study_defaults():
     from planners.convex import TimeOptimalConfig
 
     assert defaults.DEFAULT_N == TimeOptimalConfig.N
-    assert set(common.DEFAULT_COMPARE) <= set(controllers.BUILTIN)
+    assert set(common.DEFAULT_CONTROLLERS) <= set(controllers.BUILTIN)
     from testbed.campaign import RUNS_FILE
 
     assert common.RUNS_FILE == RUNS_FILE
@@ -384,3 +384,33 @@ def test_no_module_name_is_used_twice():
             name = p.parent.name if p.name == "__init__.py" else p.stem
             names.setdefault(name, []).append(str(p.relative_to(ROOT)))
     assert {k: v for k, v in names.items() if len(v) > 1} == {}
+
+
+RUNNER = "testbed/experiment/runner.py"  # the one place a controller is synthesized and a closed loop run
+
+
+def _calls(path: Path, module: str, attr: str) -> list[int]:
+    """Lines of ``path`` that call ``module.attr(...)`` (an attribute call on the imported module's name)."""
+    out = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == attr
+                and isinstance(node.func.value, ast.Name) and node.func.value.id == module):
+            out.append(node.lineno)
+    return out
+
+
+def test_only_the_runner_synthesizes_and_runs():
+    """Issue 53: in the product code, ``sim.run`` and ``controllers.make`` are called only by the experiment's
+    runner (testbed.experiment.runner.simulate_on / synthesize_on); every study, the campaign's workers and the
+    scenarios go through it. A planted call elsewhere is found."""
+    found = {f"{p.relative_to(ROOT)}:{ln}" for _, p in sources() for m, a in (("sim", "run"), ("controllers", "make"))
+             for ln in _calls(p, m, a)}
+    assert {f.rsplit(":", 1)[0] for f in found} == {RUNNER}, sorted(found)
+    planted = ROOT / "scenarios" / "toys.py"
+    tree = planted.read_text() + "\n\ndef _planted(p, c, r):\n    return sim.run(p, c, r)\n"
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        f = Path(d) / "toys.py"
+        f.write_text(tree)
+        assert _calls(f, "sim", "run")
