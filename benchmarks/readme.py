@@ -448,14 +448,22 @@ def suite_section() -> str:
             + machine_line(d["machine"]))
 
 
+def scenarios_section() -> str:
+    """The registered experiments (``testbed run --list``: ``scenarios.registry``, read from the sources)."""
+    from scenarios.registry import listing
+
+    return "```\n$ testbed run --list\n" + listing() + "\n```"
+
+
 CHEAP = {"info": info_section, "conclusion": conclusion_section, "planner": planner_section, "sim": sim_section,
          "identify": identify_section, "campaign": campaign_section, "table_units": table_units_section,
-         "rebaseline": rebaseline_section, "mutation": mutation_section, "suite": suite_section}
+         "rebaseline": rebaseline_section, "mutation": mutation_section, "suite": suite_section,
+         "scenarios": scenarios_section}
 FROM_TEXT = {"conclusion": "ensemble"}  # made from another block's committed text (the README's from the ensemble's)
 # Every block main() writes, and the file that holds it (the docs test checks that each is there, so a partial
 # write cannot drop one).
 DOCS: dict[str, str] = {
-    "compare": "README.md", "conclusion": "README.md", "suite": "README.md",
+    "compare": "README.md", "conclusion": "README.md", "suite": "README.md", "scenarios": "docs/scenarios.md",
     "table_units": "docs/study.md", "ensemble": "docs/study.md", "path_fit": "docs/study.md",
     "ensemble_saturation": "docs/study.md",
     "identify": "docs/identification.md", "error_mechanism": "docs/identification.md",

@@ -21,6 +21,7 @@ from testbed.cli import (
     identify_command,
     info_command,
     plan_command,
+    run_command,
     simulate_command,
     sweep_command,
 )
@@ -34,7 +35,7 @@ from testbed.progress import log
 os.environ.setdefault("MUJOCO_GL", "disable")
 
 SUBCOMMANDS = (info_command, plan_command, simulate_command, compare_command, budget_command, campaign_command,
-               sweep_command, identify_command, certify_command, export_urdf_command)
+               sweep_command, identify_command, certify_command, export_urdf_command, run_command)
 
 
 def build_parser() -> Parser:

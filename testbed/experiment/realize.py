@@ -38,14 +38,15 @@ def setup_key(exp: Experiment, robot: Robot) -> str:
                   *((exp.planner_options,) if exp.planner_options else ()))
 
 
-def realize(exp: Experiment, cache: Cache | None = None) -> Setup:
+def realize(exp: Experiment, cache: Cache | None = None, say: bool = False) -> Setup:
     """The experiment's set-up (:func:`testbed.defaults.setup`): plan ``exp.path`` (or run ``exp.plan``) at
     ``exp.duration`` and sample it at 1 kHz. With ``cache``, the path, the plan and its reference are reused
-    where :func:`setup_key` is the same (``cache.setup_key`` is set; ``cache.said["setup"]`` says which)."""
+    where :func:`setup_key` is the same (``cache.setup_key`` is set; ``cache.said["setup"]`` says which).
+    ``say``: a progress line on stderr before planning."""
     robot = robot_of_experiment(exp)
 
     def made() -> Setup:
-        if exp.plan is None:
+        if exp.plan is None and say:
             what = f"{exp.variant}, lam = {exp.lam}" if exp.variant == "jerk" else exp.variant
             log(f"planning the near time-optimal trajectory ({what}; {exp.reference} reference) ...")
         return setup(robot, exp.variant, exp.lam, exp.N, reference=exp.reference, path=exp.path,

@@ -12,6 +12,7 @@ from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
+from testbed.config import COUNT, require
 from testbed.errors import ConfigError
 from testbed.study_defaults import (
     DEFAULT_CONTROLLERS,
@@ -94,8 +95,9 @@ class Experiment:
             v = getattr(self, name)
             if v is not None and (not isinstance(v, str) or not v):
                 raise ConfigError(f"experiment field {name!r} must name a file, got {v!r}")
-        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool):
             raise ConfigError(f"experiment field 'seed' must be a non-negative integer, got {self.seed!r}")
+        require(self.seed, "experiment field 'seed'", COUNT)
         if not self.controllers or len(set(self.controllers)) != len(self.controllers):
             raise ConfigError(f"experiment field 'controllers' must name each controller once, got "
                               f"{self.controllers!r}")

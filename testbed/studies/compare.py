@@ -17,7 +17,7 @@ from testbed import metrics
 from testbed.cache import Cache
 from testbed.defaults import log, path_name
 from testbed.experiment import Experiment, RunResult, check, realize, run_all
-from testbed.experiment.runner import gain_info  # noqa: F401 - the comparability table's numbers, re-exported
+from testbed.experiment.runner import DEGRADED_SHARE, gain_info  # noqa: F401 - the tables' numbers, re-exported
 from testbed.metrics import record
 from testbed.model.published import PublishedTable
 
@@ -165,7 +165,7 @@ def compare(exp: Experiment, rrd: str | None, spawn: bool = False, jobs: int = 1
         record.check_writable(rrd)
     check(exp)  # a bad path file, or none: one line before any work
     store = None if cache is None else Cache(cache)
-    st = realize(exp, store)
+    st = realize(exp, store, say=True)
     results: dict[str, RunResult] = run_all(st, exp, jobs, store)
     runs = [r.run for r in results.values()]
     for run in runs:

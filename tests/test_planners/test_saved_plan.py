@@ -53,7 +53,7 @@ def test_compare_and_certify_run_a_saved_plan(saved, tmp_path):
     (["simulate", "--variant", "accel"], "--variant is not used with --plan"),
     (["simulate", "--lam", "0.1"], "--lam is not used with --plan"),
     (["certify", "--grid-points", "600"], "--grid-points is not used with --plan"),
-    (["compare", "--seeds", "1-2"], "drop --path and --plan"),
+    (["compare", "--ensemble", "2"], "a saved plan is one robot's"),  # issue 53: --seeds runs a saved plan
     (["compare", "--ensemble", "2"], "--plan"),
 ])
 def test_a_saved_plan_refuses_what_would_replan(saved, args, needle):

@@ -88,3 +88,29 @@ def test_a_users_experiment_file_runs_through_testbed_compare(tmp_path):
     assert r.returncode == 2 and "unknown field(s) 'gamma'" in r.stderr and r.stderr.strip().count("\n") == 0
     left = sorted(p.name for p in Path(tmp_path).iterdir())
     assert left == [".testbed-cache", "a.rrd", "b.rrd", "bad.json", "mine.json"], left
+
+
+def test_testbed_run_lists_every_runnable_scenario_and_runs_one_as_python_m_does(tmp_path):
+    """`testbed run --list` names every scenario module with a __main__ block (read from the sources), and
+    `testbed run NAME -- ARGS` prints what `python -m scenarios.NAME ARGS` prints; an unknown name is one line."""
+    import subprocess
+    import sys
+
+    from conftest import ROOT, cli
+
+    runnable = sorted(p.stem for p in (ROOT / "scenarios").glob("*.py")
+                      if 'if __name__ == "__main__":' in p.read_text() and not p.stem.startswith("_"))
+    r = cli("run", "--list")
+    assert r.returncode == 0 and [ln.split()[0] for ln in r.stdout.strip().splitlines()] == runnable
+    r = cli("run", "table_units", "--", "--json")
+    direct = subprocess.run([sys.executable, "-m", "scenarios.table_units", "--json"], cwd=ROOT, capture_output=True,
+                            text=True, timeout=600)
+    assert r.returncode == 0 and direct.returncode == 0, r.stderr[-500:]
+    assert json.loads(r.stdout) == json.loads(direct.stdout)
+    r = cli("run", "no_such_study")
+    assert r.returncode == 2 and "unknown experiment 'no_such_study'" in r.stderr
+    assert r.stderr.strip().count("\n") == 0
+    e = tmp_path / "e.json"
+    e.write_text(json.dumps(Experiment(controllers=("pid",)).to_dict()))
+    r = cli("run", str(e), cwd=tmp_path)
+    assert r.returncode == 0 and "RMS tracking errors" in r.stdout, r.stderr[-500:]
