@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-import planners
-from testbed.defaults import log, path_of, robot_of
+from testbed.defaults import log, robot_of
 from testbed.defaults.setup import robot_plan_options
+from testbed.experiment import Experiment, realize
 from testbed.metrics.plots import pyplot, save_png
 
 LAMBDAS = (0.0, 0.004, 0.008, 0.01, 0.02, 0.06, 0.1, 0.4, 0.8, 1.0)  # the lambdas of thesis Table 3.1
@@ -22,12 +22,11 @@ def sweep_lambda(model: str | None, n: int, png: str | None,
 
         out = check_writable(png, "--png", (".png",))
     robot = robot_of(model)
-    path = path_of(robot)  # the robot itself, not its file looked up again
     published = robot.defaults.comparison  # the travel times of the robot's source, where it has them
     rows = []
-    options = robot_plan_options(robot, "jerk")
+    options = robot_plan_options(robot, "jerk")  # what realize's set-up plans with (reported beside the rows)
     for i, lam in enumerate(lambdas):
-        plan = planners.make("jerk", lam=lam, N=n, **options).plan(path, robot)
+        plan = realize(Experiment(robot=model, lam=lam, N=n)).plan
         log(f"  lambda = {lam:<6g} t_f = {plan.t_f:.3f} s ({i + 1}/{len(lambdas)})")
         rows.append({"lam": lam, "t_f": plan.t_f, "solve_s": plan.solve_s, "gap_c_sqrt_b": plan.gap_c_sqrt_b,
                      "thesis_t_f": None if published is None else published.travel_time("jerk", lam)})
