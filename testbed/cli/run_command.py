@@ -13,12 +13,33 @@ def add(sub: argparse._SubParsersAction) -> None:
                         description="Runs a registered experiment by its NAME (the scripts of the scenarios package, "
                         "as python -m scenarios.NAME runs them, with ARGS passed on: testbed run ch5_pwa -- --json), "
                         "or the experiment of a JSON FILE (.json: testbed.experiment.Experiment's fields) as testbed "
-                        "compare --experiment FILE runs it. --list prints the registered experiments, one line each.")
+                        "compare --experiment FILE runs it (it prints the comparison's table, or with --json its JSON, "
+                        "and writes its recording into the user cache folder). --list prints the registered "
+                        "experiments, one line each, and writes nothing; a named experiment prints and writes what "
+                        "its script does (its --help says).")
     sp.add_argument("name", nargs="?", metavar="NAME|FILE.json",
                     help="a registered experiment (testbed run --list) or an experiment file (default: --list)")
     sp.add_argument("args", nargs=argparse.REMAINDER, help="the experiment's own arguments (its --help says them)")
     sp.add_argument("--list", action="store_true", help="list the registered experiments and exit (default off)")
+    sp.add_argument("--json", action="store_true", help="an experiment file's result as one JSON object on stdout "
+                    "(default off: the table)")
     sp.set_defaults(func=run, parser=sp)
+
+
+def run_file(args: argparse.Namespace) -> None:
+    """The experiment file ``args.name``, as ``testbed compare --experiment FILE`` runs it (its defaults: the
+    recording and the cache in the user cache folder)."""
+    from testbed.cli.common import checked, emit
+    from testbed.cli.compare_command import cache_of, single_plant
+    from testbed.experiment import Experiment
+    from testbed.studies import compare
+
+    exp = Experiment.load(args.name)
+    checked(exp.robot)
+    exp.check()
+    defaults = argparse.Namespace(spawn=False, rrd=None, cache=None, no_cache=False)
+    data, human = compare.compare(exp, *single_plant(defaults), False, 2, cache_of(defaults))
+    emit(args, data, human)
 
 
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
@@ -31,11 +52,10 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         print(listing())
         return 0
     if args.name.endswith(".json"):
-        from testbed.cli import main
-
         if args.args:
             raise ConfigError(f"an experiment file runs as it is written; {' '.join(args.args)!r} is not used")
-        return main(["compare", "--experiment", args.name])
+        run_file(args)
+        return 0
     reg = registry()
     if args.name not in reg:
         raise ConfigError(f"unknown experiment {args.name!r}; the registered ones: {', '.join(reg)} (testbed run "
