@@ -19,7 +19,8 @@ def add(sub: argparse._SubParsersAction) -> None:
                         "its script does (its --help says).")
     sp.add_argument("name", nargs="?", metavar="NAME|FILE.json",
                     help="a registered experiment (testbed run --list) or an experiment file (default: --list)")
-    sp.add_argument("args", nargs=argparse.REMAINDER, help="the experiment's own arguments (its --help says them)")
+    sp.add_argument("args", nargs=argparse.REMAINDER, help="the experiment's own arguments, after -- (its --help says "
+                    "them; default: none)")
     sp.add_argument("--list", action="store_true", help="list the registered experiments and exit (default off)")
     sp.add_argument("--json", action="store_true", help="an experiment file's result as one JSON object on stdout "
                     "(default off: the table)")
