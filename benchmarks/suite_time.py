@@ -53,6 +53,9 @@ def main() -> None:
     last = r.stdout.strip().splitlines()[-1] if r.stdout.strip() else ""
     counts = {k: int(v) for v, k in re.findall(r"(\d+) (passed|failed|xfailed|skipped|errors?)", last)}
     print(last, f"({wall:.0f} s)", flush=True)
+    if not counts.get("passed"):  # the suite did not run (no environment, a collection error): nothing measured
+        print(f"the suite did not run (exit {r.returncode}): {r.stderr.strip()[-300:] or last}", file=sys.stderr)
+        raise SystemExit(1)
     print("wrote", save("suite", {"command": command, "wall_s": wall, "returncode": r.returncode, "counts": counts,
                                   "tmpdir_chars": TMPDIR_CHARS}))
 
