@@ -98,9 +98,9 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     check_backend(args)
     seeds = campaign.parse_seeds(args.seeds)
     grid, study_grid = campaign.parse_grid(args.grid or [])
-    from testbed.model.robot import Robot
+    from testbed.defaults import robot_of
 
-    robot = Robot.load(model_of(args))  # the model file's checks, before any run
+    robot = robot_of(model_of(args))  # the model file's checks, before any run (compiled once: cached)
     robot.require_arm()
     options = campaign.parse_options(args.option or [], args.controllers, robot.n)
     for name in args.controllers:  # a module:Class imports here, once, before the workers do

@@ -318,7 +318,7 @@ def planning(sp: argparse.ArgumentParser) -> None:
 
 
 def duration(sp: argparse.ArgumentParser) -> None:
-    from testbed.defaults import DEFAULT_DURATION
+    from testbed.study_defaults import DEFAULT_DURATION  # not testbed.defaults: --help loads no plant (issue 54)
 
     sp.add_argument("--duration", default=DEFAULT_DURATION, metavar="T",
                     help="travel time the plan is run at: 'planned' (as the planner solved it: on the M-16iB's path "

@@ -51,10 +51,10 @@ def study_options(args: argparse.Namespace, names: list[str]) -> tuple[dict[str,
     """The ``-o`` options per controller and the ``--plant`` fields, checked before any work."""
     import controllers
     from testbed.campaign import parse_options, parse_plant
+    from testbed.defaults import robot_of
     from testbed.errors import ConfigError
-    from testbed.model.robot import Robot
 
-    robot = Robot.load(model_of(args))  # the model file's checks, before any work
+    robot = robot_of(model_of(args))  # the model file's checks, before any work (compiled once: cached)
     robot.require_arm()
     options = parse_options(args.option or [], names, robot.n)
     for n in names:  # every controller resolves (a module:Class imports) before any work
