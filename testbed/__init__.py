@@ -3,8 +3,9 @@
 The packages follow the data flow, one layer each: ``model`` -> ``path`` -> ``reference`` (the
 Plan and Reference types) -> plan (the top-level ``planners``) -> control (the top-level
 ``controllers``) -> ``sim`` (the run) -> ``metrics`` (metrics and recordings) -> ``defaults`` (the
-default set-up) -> ``campaign`` -> ``identify`` -> ``studies`` -> ``cli``. ``errors``, ``config``,
-``util``, ``artifacts``, ``plugins`` and ``thesis`` serve every layer.
+default set-up) -> ``experiment`` (the experiment as one value, its set-up, the one runner) -> ``campaign`` ->
+``identify`` -> ``studies`` -> ``cli``. ``errors``, ``config``, ``util``, ``artifacts``, ``plugins``,
+``progress``, ``procs``, ``cache``, ``time_budget`` and ``study_defaults`` serve every layer.
 
 The names below load on first use, so that ``import testbed`` (and the command line's start) stays
 light.

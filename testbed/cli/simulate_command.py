@@ -32,7 +32,7 @@ def add(sub: argparse._SubParsersAction) -> None:
                         "payload accelerometer and the real-time factor. Writes a rerun recording only with --rrd.")
     common(sp)
     sp.add_argument("--controller", type=controller_arg, default="pid",
-                    help="controller: pid, atv, pwa, tvlqr, atv-thesis, pwa-thesis, a registered name or "
+                    help="controller: a built-in or registered name (an unknown one's error lists them) or "
                     "module:Class (default %(default)s)")
     planning(sp)
     plan_file(sp)

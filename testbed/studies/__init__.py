@@ -1,4 +1,5 @@
-"""Layer 8, studies: the default set-up (``study``), the controller comparison (``compare``), the
-error budget (``budget``), the lambda sweep (``sweep``), campaigns (``campaign``), the model
-identification (``identify``) and the thesis's published numbers (``thesis``). Thesis scenario
-scripts on top of these live in the top-level ``scenarios`` package; the CLI is ``testbed.cli``."""
+"""Layer 12, studies: the controller comparison (``compare``), its ensemble (``ensemble``), the error budget
+(``budget``), the lambda sweep (``sweep``) and the integrator step rule (``step_rule``), each an experiment of
+:mod:`testbed.experiment` run through its runner (or a campaign of them, :mod:`testbed.campaign`). The
+thesis's studies as scripts live in the top-level ``scenarios`` package (``testbed run NAME``); the CLI is
+``testbed.cli``."""

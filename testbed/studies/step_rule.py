@@ -13,11 +13,12 @@ from typing import Any
 
 import numpy as np
 
+import controllers
 from testbed.procs import pool
 
 RULE = 0.01  # the largest relative change of any RMS axis
 REFERENCE_STEP = 1e-4  # s, RK4
-BUILTIN = ("pid", "atv", "pwa", "atv-thesis", "pwa-thesis", "tvlqr")
+BUILTIN = tuple(controllers.BUILTIN)  # every built-in controller, the registry's (one list of them)
 INTEGRATORS = {"Euler": 0, "RK4": 1, "implicit": 2, "implicitfast": 3}
 
 
