@@ -478,7 +478,8 @@ DOCS: dict[str, str] = {
 SECTIONS = tuple(DOCS)
 # Blocks that hold example code the tests run as written (their text is the docs', not generated).
 EXAMPLES: dict[str, str] = {"example-controller": "docs/extending.md", "example-planner": "docs/extending.md",
-                            "example-constraint": "docs/extending.md", "example-robot": "docs/robots.md"}
+                            "example-constraint": "docs/extending.md", "example-robot": "docs/robots.md",
+                            "example-experiment": "docs/extending.md"}
 
 
 def block(text: str, name: str) -> str | None:

@@ -53,8 +53,10 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         print(listing())
         return 0
     if args.name.endswith(".json"):
-        if args.args:
-            raise ConfigError(f"an experiment file runs as it is written; {' '.join(args.args)!r} is not used")
+        args.json = args.json or "--json" in args.args  # after the file, argparse leaves it among ARGS
+        rest = [a for a in args.args if a != "--json"]
+        if rest:
+            raise ConfigError(f"an experiment file runs as it is written; {' '.join(rest)!r} is not used")
         run_file(args)
         return 0
     reg = registry()

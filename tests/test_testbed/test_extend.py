@@ -191,3 +191,25 @@ def test_controllers_and_planners_share_one_registry_class():
         planners.resolve("warp")
     with pytest.raises(ConfigError, match="without ':' or ','"):
         controllers.register("a,b", controllers.resolve("pid")[0])
+
+
+def test_the_docs_experiment_runs_as_written_through_compare_and_run(outside):
+    """docs/extending.md's experiment file (the user's own controller in it, beside it in the same folder), run by
+    `testbed compare --experiment` and `testbed run FILE.json`: the same numbers, and they are the flags' run of the
+    same experiment."""
+    text = (ROOT / "docs/extending.md").read_text()
+    m = re.search(r"<!-- BEGIN example-experiment -->\n```json\n(.*?)```\n<!-- END example-experiment -->", text, re.S)
+    assert m, "docs/extending.md has no example-experiment block"
+    (outside / "mine.json").write_text(m.group(1))
+    a = cli("compare", "--experiment", "mine.json", "--json", "--rrd", str(outside / "x.rrd"), cwd=outside)
+    assert a.returncode == 0, a.stderr[-1000:]
+    b = cli("run", "mine.json", "--json", cwd=outside)
+    assert b.returncode == 0, b.stderr[-1000:]
+    c = cli("compare", "--controllers", "pid,mypd:PD", "-o", "mypd:PD.kp_scale=1.5", "--plant", "payload_rel=0.05",
+            "--seed", "3", "--duration", "5", "--json", "--rrd", str(outside / "y.rrd"), cwd=outside)
+    assert c.returncode == 0, c.stderr[-1000:]
+    da, db, dc = (json.loads(r.stdout) for r in (a, b, c))
+    for name in ("pid", "mypd:PD"):
+        assert da["controllers"][name]["rms_theta"] == db["controllers"][name]["rms_theta"]
+        assert da["controllers"][name]["rms_theta"] == dc["controllers"][name]["rms_theta"]
+    assert da["t_f"] == 5.0
