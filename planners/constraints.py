@@ -53,12 +53,12 @@ ReachRows = list[tuple[str, tuple[np.ndarray, ...]]]
 # a servo-rate overrun: (kind, segment, joint, ratio), each (m,)
 Overrun = tuple[str, np.ndarray, np.ndarray, np.ndarray]
 SPEED_SAMPLES = 9  # samples per segment of the speed bounds' |h'| (and |J h'|)
-B_CAP = 1e12  # largest b a speed bound returns where the path stands still, (1/s)^2
-# a Cartesian limit's b above this cannot bind on a robot's plan: s_dot = 1000 /s runs the whole path within one
-# 1 kHz servo tick. Its rows are capped here, so that a limit that cannot bind gives the plain plan: uncapped,
-# --tcp-speed 1e5 m/s put b <= 1e9 rows into the SOCP, and Clarabel stopped at AlmostSolved after 6-12 s with a
-# travel time of 2.8e298 s (issue 55; 1e4 m/s, b <= 1e7, still solved, measured)
-B_INACTIVE = 1e6
+# the largest b a speed bound returns, (1/s)^2: above it a bound cannot bind on a robot's plan (s_dot = 1000 /s runs
+# the whole path within one 1 kHz servo tick), where the path stands still and where a limit is far above the plain
+# plan's speeds. It was 1e12: --tcp-speed 1e5 m/s put b <= 1e9 rows into the SOCP, and Clarabel stopped at
+# AlmostSolved after 6-12 s with a travel time of 2.8e298 s (issue 55; b <= 1e7 still solved, measured). The joint
+# speed bounds of the shipped robots' paths stay below 17 (1/s)^2 at every N: the cap moves none of them.
+B_CAP = 1e6
 
 
 class Constraint(ABC):
@@ -307,7 +307,7 @@ class TcpSpeedLimit(SpeedBound):
             raise ConfigError(f"the TCP limit {self.v_max:g} m/s makes the plan at least {length / self.v_max:.0f} s "
                               f"long (the {self.frame} moves {length:.3f} m along the path): over the travel-time "
                               f"budget of {MAX_TRAVEL_S:g} s (planners.options.MAX_TRAVEL_S); raise the limit")
-        return np.minimum(_speed_b_max(s, seg, np.array([float(self.v_max)])), B_INACTIVE)
+        return _speed_b_max(s, seg, np.array([float(self.v_max)]))
 
 
 def accel_profile(s: np.ndarray, cfg: Any) -> np.ndarray:

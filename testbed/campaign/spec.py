@@ -10,15 +10,15 @@ from typing import Any
 
 from testbed import config
 from testbed.errors import ConfigError
+from testbed.experiment import Experiment
 from testbed.model.plant import PlantConfig
-from testbed.study_defaults import DEFAULT_DURATION, DEFAULT_LAM, DEFAULT_N, DEFAULT_VARIANT, REFERENCES
+from testbed.study_defaults import DEFAULT_LAM, DEFAULT_VARIANT, REFERENCES
 
 GRID_FIELDS = tuple(f.name for f in fields(PlantConfig) if f.name != "seed")
-# the study fields a campaign run may set beside the plant and the controller, and their defaults (the
-# single-plant study's: the robot's default path, planned with the default planner, run as planned)
-STUDY_DEFAULTS: dict[str, Any] = {"path": None, "plan": None, "duration": DEFAULT_DURATION, "variant": DEFAULT_VARIANT,
-                                  "lam": DEFAULT_LAM, "N": DEFAULT_N}
-STUDY_FIELDS = tuple(STUDY_DEFAULTS)
+# the study fields a campaign run may set beside the plant and the controller: the experiment's, with its defaults
+# (the robot's default path, planned with the default planner, run as planned)
+STUDY_FIELDS = ("path", "plan", "duration", "variant", "lam", "N")
+STUDY_DEFAULTS: dict[str, Any] = {f.name: f.default for f in fields(Experiment) if f.name in STUDY_FIELDS}
 FILE_FIELDS = ("path", "plan")  # study fields that name a file: keyed by its content too
 
 
@@ -52,10 +52,8 @@ class RunSpec:
     model: str | None = None
     study: tuple[tuple[str, Any], ...] = ()
 
-    def experiment(self) -> Any:
+    def experiment(self) -> Experiment:
         """The run as an :class:`~testbed.experiment.Experiment` of one controller (its plant, seed, study)."""
-        from testbed.experiment import Experiment
-
         study = self.study_of()
         return Experiment.of(options={self.controller: dict(self.options)}, plant=dict(self.plant), robot=self.model,
                              path=study["path"], plan=study["plan"], variant=study["variant"], lam=study["lam"],
@@ -180,13 +178,14 @@ def parse_study_value(name: str, text: str, flag: str = "--grid") -> Any:
                               "give module:Class")
         return t
     if name == "duration":
+        from testbed.defaults import duration_of
+
         if t in ("planned", "thesis"):
             return t
         try:
-            v = float(t)
-        except ValueError:
-            raise ConfigError(f"{flag} duration must be 'planned', 'thesis' or a travel time in s, got {t!r}") from None
-        return config.require(v, f"{flag} duration (a travel time in s)", config.POSITIVE)
+            return duration_of(t, DEFAULT_VARIANT, DEFAULT_LAM, None)  # the set-up's own reading and range
+        except ConfigError as exc:
+            raise ConfigError(f"{flag} {exc}") from None
     return t  # path, plan: a file, checked with the set-up
 
 

@@ -79,7 +79,8 @@ def glued(argv: list[str]) -> list[str]:
 
 # the options that name a file or folder: an empty value is refused by name before any work (``--out ''`` wrote
 # nothing without a word, ``--model ''`` said "model file not found: .")
-PATH_OPTIONS = ("out", "png", "rrd", "cache", "prior", "plan_file", "path_file", "model", "robot", "summarize")
+PATH_OPTIONS = ("out", "png", "rrd", "cache", "prior", "plan_file", "path_file", "model", "robot", "summarize",
+                "experiment")
 
 
 def refuse_empty_paths(args: object, parser: Parser) -> None:

@@ -68,14 +68,12 @@ def add(sub: argparse._SubParsersAction) -> None:
 
 def check_study_grid(study_grid: dict[str, list], model: str | None) -> None:
     """Each path and plan file of a ``--grid`` over them loads on the robot, before any run."""
-    from testbed.defaults import path_of, robot_of
-    from testbed.defaults.setup import saved_setup
+    from testbed.experiment import Experiment, check, realize
 
-    robot = robot_of(model)
     for f in study_grid.get("path", []):
-        path_of(robot, f)
+        check(Experiment(robot=model, path=f))
     for f in study_grid.get("plan", []):
-        saved_setup(robot, f)
+        realize(Experiment(robot=model, plan=f))
 
 
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

@@ -15,7 +15,6 @@ from testbed.progress import log  # the subcommands' progress and messages (one 
 from testbed.study_defaults import DEFAULT_CONTROLLERS, DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED, DEFAULT_VARIANT, N_MAX  # noqa: F401
 
 DEFAULT_MODEL = "models/m16ib/m16ib.xml"
-# the main job: the thesis's three controllers, ATV and PWA also as the thesis's literal variants
 
 
 class Parser(argparse.ArgumentParser):
@@ -281,24 +280,17 @@ def study_fields(args: argparse.Namespace, model: str | None) -> dict[str, Any]:
     """The study fields of a campaign (``--path``, ``--plan``, ``--duration``: :data:`testbed.campaign.STUDY_FIELDS`),
     each checked before any run: the path file loads on the robot, the plan file is one of this robot, the
     travel time is one; ``--path`` with ``--plan`` is refused (the saved plan has its path)."""
-    from testbed.defaults import DEFAULT_DURATION, duration_of, path_of, robot_of
     from testbed.errors import ConfigError
+    from testbed.experiment import Experiment, check, realize
+    from testbed.study_defaults import DEFAULT_DURATION
 
     path, plan, duration = getattr(args, "path_file", None), getattr(args, "plan_file", None), args.duration
     if path is not None and plan is not None:
         raise ConfigError("--path is not used with --plan (the saved plan is run on its own path); drop it")
-    robot = robot_of(model)
-    if path is not None or (plan is None and robot.defaults.path is None):
-        path_of(robot, path)
-    if plan is not None:
-        from testbed.defaults.setup import saved_setup
-
-        saved_setup(robot, plan, duration=duration)
-    elif duration != DEFAULT_DURATION:  # a travel time shorter than the plan's is known only from the plan
-        from testbed.defaults import setup
-
-        duration_of(duration, DEFAULT_VARIANT, DEFAULT_LAM, path, robot)
-        setup(model, path=path, duration=duration)
+    exp = Experiment(robot=model, path=path, plan=plan, duration=duration)
+    check(exp)  # the path file loads on the robot
+    if plan is not None or duration != DEFAULT_DURATION:  # a plan of this robot; a time no shorter than the plan's
+        realize(exp)
     return {"path": path, "plan": plan, "duration": duration}
 
 

@@ -133,6 +133,21 @@ def cache_of(args: argparse.Namespace) -> str | None:
     return args.cache or str((Path(args.rrd).parent if args.rrd else user_cache_dir()) / CACHE_DIR)
 
 
+def run_experiment_file(args: argparse.Namespace, file: str) -> None:
+    """The comparison of the experiment file ``file`` (:meth:`testbed.experiment.Experiment.load`), its robot
+    folder checked before any work; the recording and the cache as ``args`` say (``--rrd``, ``--cache``,
+    ``--no-cache``, ``--spawn``, ``--jobs``; ``testbed run FILE.json`` passes none: the user cache folder, 2
+    processes)."""
+    from testbed.cli.common import checked, emit
+    from testbed.experiment import Experiment
+    from testbed.studies import compare
+
+    exp = Experiment.load(file)
+    checked(exp.robot)
+    data, human = compare.compare(exp, *single_plant(args), args.spawn, args.jobs, cache_of(args))
+    emit(args, data, human)
+
+
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     from pathlib import Path
 
@@ -143,26 +158,14 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
 
     check_backend(args)
     if args.experiment is not None:
-        from testbed.cli.common import checked
-        from testbed.experiment import Experiment
-
         refuse_unused(args, parser, "with --experiment (the file holds the experiment)", EXPERIMENT_FLAGS)
-        exp = Experiment.load(args.experiment)
-        checked(exp.robot)  # its robot folder loads, before any work
-        exp.check()
-        data, human = compare.compare(exp, *single_plant(args), args.spawn, args.jobs, cache_of(args))
-        emit(args, data, human)
+        run_experiment_file(args, args.experiment)
         return
     options, fields = study_options(args, args.controllers)
-    if args.cache is not None and args.no_cache:
-        raise ConfigError("--cache DIR and --no-cache contradict each other: give one")
-    if args.cache == "":
-        raise ConfigError("--cache: empty path")
     if (args.seeds is not None or args.ensemble is not None) and (args.cache is not None or args.no_cache):
         raise ConfigError("--cache / --no-cache belong to the single-plant comparison: --seeds and --ensemble reuse "
                           "their campaign's finished runs in --out")
-    if args.rrd == "":
-        raise ConfigError("--rrd: empty path")
+    cache = None if args.seeds is not None or args.ensemble is not None else cache_of(args)  # checked before work
 
     if args.ensemble is not None:
         from testbed import campaign
@@ -200,5 +203,5 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
                                                                         "allow_failures"))
         refuse_planning_with_plan(args, parser)
         data, human = compare.compare(experiment_of(args, options, fields), *single_plant(args), args.spawn,
-                                      args.jobs, cache_of(args))
+                                      args.jobs, cache)
     emit(args, data, human)

@@ -27,22 +27,6 @@ def add(sub: argparse._SubParsersAction) -> None:
     sp.set_defaults(func=run, parser=sp)
 
 
-def run_file(args: argparse.Namespace) -> None:
-    """The experiment file ``args.name``, as ``testbed compare --experiment FILE`` runs it (its defaults: the
-    recording and the cache in the user cache folder)."""
-    from testbed.cli.common import checked, emit
-    from testbed.cli.compare_command import cache_of, single_plant
-    from testbed.experiment import Experiment
-    from testbed.studies import compare
-
-    exp = Experiment.load(args.name)
-    checked(exp.robot)
-    exp.check()
-    defaults = argparse.Namespace(spawn=False, rrd=None, cache=None, no_cache=False)
-    data, human = compare.compare(exp, *single_plant(defaults), False, 2, cache_of(defaults))
-    emit(args, data, human)
-
-
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     from scenarios.registry import listing, registry
     from testbed.errors import ConfigError
@@ -57,7 +41,10 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         rest = [a for a in args.args if a != "--json"]
         if rest:
             raise ConfigError(f"an experiment file runs as it is written; {' '.join(rest)!r} is not used")
-        run_file(args)
+        from testbed.cli.compare_command import run_experiment_file
+
+        defaults = argparse.Namespace(rrd=None, cache=None, no_cache=False, spawn=False, jobs=2, json=args.json)
+        run_experiment_file(defaults, args.name)
         return 0
     reg = registry()
     if args.name not in reg:

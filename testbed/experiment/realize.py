@@ -17,8 +17,9 @@ def robot_of_experiment(exp: Experiment) -> Robot:
 
 
 def check(exp: Experiment) -> Robot:
-    """Refuse, before any work, an experiment whose path file is bad or whose robot has no default path; returns
-    its robot."""
+    """Refuse, before any work, an experiment whose controllers or plant fields are not (:meth:`Experiment.check`),
+    whose path file is bad or whose robot has no default path; returns its robot."""
+    exp.check()
     robot = robot_of_experiment(exp)
     if exp.plan is None and (exp.path is not None or robot.defaults.path is None):
         path_of(robot, exp.path)  # a bad path file, or none: one line before any work

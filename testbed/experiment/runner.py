@@ -19,6 +19,7 @@ from testbed import metrics, sim
 from testbed.cache import Cache, controller_from, controller_state, digest
 from testbed.config import require_array
 from testbed.defaults import Setup, default_plant, log
+from testbed.errors import TestbedError
 from testbed.experiment.value import Experiment
 from testbed.procs import pool
 
@@ -145,7 +146,6 @@ class RunResult:
     controller: str
     summary: dict[str, Any]
     run: sim.Run | None = field(default=None, repr=False)
-    row_outputs: dict[str, float] | None = None
 
     @classmethod
     def of(cls, st: Setup, ctl: Any, run: sim.Run, name: str) -> RunResult:
@@ -158,16 +158,18 @@ class RunResult:
             res["degraded"] = bool(res["fallback_fraction"] > DEGRADED_SHARE)
             region = run.diagnostics["region"][:H]
             res["regions_visited"] = int(len(np.unique(region[region >= 0])))
-        return cls(name, res, run, row_of(st.robot, run))
+        return cls(name, res, run)
 
     def to_json(self) -> dict[str, Any]:
         """The per-controller object of ``testbed compare --json``."""
         return self.summary
 
-    def row(self) -> dict[str, float]:
-        """The campaign row's outputs of this run (:func:`row_of`)."""
-        assert self.row_outputs is not None
-        return dict(self.row_outputs)
+    def row(self, robot: Any) -> dict[str, float]:
+        """The campaign row's outputs of this run on ``robot`` (:func:`row_of`; computed when asked: a comparison
+        reports :attr:`summary` alone)."""
+        if self.run is None:
+            raise TestbedError(f"{self.controller}: the run stayed in its worker; no row can be made of the summary")
+        return row_of(robot, self.run)
 
 
 _JOB: dict[str, Any] = {}  # the set-up a forked worker inherits (set by run_all, read by _worker)

@@ -86,11 +86,11 @@ def default_cartesian_path(robot: Robot, shape: PathShape | None = None) -> Cart
 
 
 class Unreachable(PathError):
-    """A pose of an IK sequence the IK cannot reach; ``k`` is its index in the sequence."""
+    """A pose of an IK sequence the IK cannot reach; ``k`` is its index in the sequence, ``why`` the IK's reason."""
 
-    def __init__(self, message: str, k: int) -> None:
-        super().__init__(message)
-        self.k = k
+    def __init__(self, message: str, k: int, why: str) -> None:
+        super().__init__(f"{message}: {why}")
+        self.k, self.why = k, why
 
 
 def solve_ik(
@@ -146,14 +146,14 @@ def solve_ik(
         where = f"s = {s[k]:.4f}, " if s is not None else ""
         if not ok:
             raise Unreachable(
-                f"unreachable Cartesian point at {where}TCP ({p[k][0]:.3f}, {p[k][1]:.3f}, "
-                f"{p[k][2]:.3f}) m: IK did not converge", k
+                f"unreachable Cartesian point at {where}TCP ({p[k][0]:.3f}, {p[k][1]:.3f}, {p[k][2]:.3f}) m", k,
+                "IK did not converge"
             )
         if np.any(q < lo) or np.any(q > hi):
             j = int(np.argmax((q < lo) | (q > hi)))
             raise Unreachable(
-                f"unreachable Cartesian point at {where}TCP ({p[k][0]:.3f}, {p[k][1]:.3f}, "
-                f"{p[k][2]:.3f}) m: joint {j + 1} = {q[j]:.3f} rad outside [{lo[j]:.3f}, {hi[j]:.3f}]", k
+                f"unreachable Cartesian point at {where}TCP ({p[k][0]:.3f}, {p[k][1]:.3f}, {p[k][2]:.3f}) m", k,
+                f"joint {j + 1} = {q[j]:.3f} rad outside [{lo[j]:.3f}, {hi[j]:.3f}]"
             )
         out[k] = q
     return out

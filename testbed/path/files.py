@@ -247,16 +247,15 @@ def load_tcp(file: str | Path, robot: Robot, pos: np.ndarray, euler: np.ndarray 
 def unreached(robot: Robot, cart: CartesianPath, s_ik: np.ndarray, exc: Unreachable) -> str:
     """What the IK could not reach, in the user's terms: the first waypoint the IK cannot reach on its own
     (from home), else the waypoints between which the path leaves the reach (the sample's ``s`` named too)."""
-    from testbed.path.cartesian import solve_ik
+    from testbed.path.cartesian import Unreachable, solve_ik
 
     pos, rot = cart.pose(cart.s_ctrl)
     for k in range(len(cart.s_ctrl)):
         try:
             solve_ik(robot, pos[k : k + 1], rot[k : k + 1], robot.home_q)
-        except PathError as own:
-            why = str(own).split(": ", 1)[-1]
+        except Unreachable as own:
             return (f"waypoint {k + 1} at TCP ({pos[k][0]:.3f}, {pos[k][1]:.3f}, {pos[k][2]:.3f}) m cannot be "
-                    f"reached: {why}")
+                    f"reached: {own.why}")
     s = float(s_ik[exc.k])
     j = int(np.clip(np.searchsorted(cart.s_ctrl, s, side="right"), 1, len(cart.s_ctrl) - 1))
     return f"between waypoints {j} and {j + 1}, the spline through them leaves the reach: {exc}"

@@ -174,20 +174,11 @@ def compare(exp: Experiment, rrd: str | None, spawn: bool = False, jobs: int = 1
     data = report(exp, st, {n: r.to_json() for n, r in results.items()})
     if store is not None:
         data["cache"] = {"folder": str(store.folder), **store.said}
-    human = render(data, st)
     if rrd:
-        out = record.record(runs, st.robot.mj_model, rrd, labels=list(exp.controllers), spawn=spawn)
-        data["rrd"] = str(out)
-        shown = shown_path(out)
-        human = human.replace(RECORDING_MARK, f"recording: {shown}  (replay: rerun {shown})")
-    else:
-        human = human.replace(RECORDING_MARK + "\n", "")
+        data["rrd"] = str(record.record(runs, st.robot.mj_model, rrd, labels=list(exp.controllers), spawn=spawn))
     if store is not None:
         store.flush()  # the study has finished: its new plan and syntheses go to the cache
-    return data, human
-
-
-RECORDING_MARK = "<recording>"  # where the table says where its recording is, once it is written
+    return data, render(data, st, exp)
 
 
 def report(exp: Experiment, st: Any, results: dict[str, dict]) -> dict[str, Any]:
@@ -208,16 +199,16 @@ def report(exp: Experiment, st: Any, results: dict[str, dict]) -> dict[str, Any]
     return data
 
 
-def render(data: dict[str, Any], st: Any) -> str:
-    """The comparison's text (a view of :func:`report`'s data): the Table 5.1 layout with the published rows, the
-    ratios to PID, the comparability table, the peaks, the regions, the recording's line and the verdict."""
+def render(data: dict[str, Any], st: Any, exp: Experiment) -> str:
+    """The comparison's text (a view of :func:`report`'s data, and the recording's file where ``data`` has one):
+    the Table 5.1 layout with the published rows, the ratios to PID, the comparability table, the peaks, the
+    regions, the recording's line and the verdict."""
     results, plan = data["controllers"], st.plan
     run_at = (f"t_f = {plan.t_f:.3f} s" if plan.time_scale == 1.0 else
               f"run at t_f = {plan.t_f:.3f} s, planned {plan.t_f / plan.time_scale:.3f} s")
     comparison = st.robot.defaults.comparison
     published = None if comparison is None else comparison.table
-    saved = data["path"].removeprefix("saved plan ") if data["path"].startswith("saved plan ") else None
-    what = f"{plan.variant} plan" if saved is None else f"saved {plan.variant} plan {saved}"
+    what = f"{plan.variant} plan" if exp.plan is None else f"saved {plan.variant} plan {exp.plan}"
     lines = [table(results, f"RMS tracking errors, {what} ({run_at}), plant seed {data['seed']}", published,
                    None if published is None or published.joint_unit != "joint rad" else st.robot.G)]
     ratios = data.get("ratios_to_pid")
@@ -232,7 +223,9 @@ def render(data: dict[str, Any], st: Any) -> str:
         if "fallback_fraction" in r:
             lines.append(f"{name}: L = {r['L']} regions, fallback to PD on "
                          f"{100 * r['fallback_fraction']:.1f} % of the trajectory ticks")
-    lines.append(RECORDING_MARK)
+    if "rrd" in data:
+        shown = shown_path(data["rrd"])
+        lines.append(f"recording: {shown}  (replay: rerun {shown})")
     if ratios:
         lines += ["", *verdict_lines(data["verdict"], f"on this plant (seed {data['seed']})"),
                   "(one plant: testbed compare --ensemble N says how sure this is)"]

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from testbed.defaults import log, robot_of
+import planners
+from testbed.defaults import log, path_of, robot_of
 from testbed.defaults.setup import robot_plan_options
-from testbed.experiment import Experiment, realize
 from testbed.metrics.plots import pyplot, save_png
 
 LAMBDAS = (0.0, 0.004, 0.008, 0.01, 0.02, 0.06, 0.1, 0.4, 0.8, 1.0)  # the lambdas of thesis Table 3.1
@@ -24,9 +24,10 @@ def sweep_lambda(model: str | None, n: int, png: str | None,
     robot = robot_of(model)
     published = robot.defaults.comparison  # the travel times of the robot's source, where it has them
     rows = []
-    options = robot_plan_options(robot, "jerk")  # what realize's set-up plans with (reported beside the rows)
-    for i, lam in enumerate(lambdas):
-        plan = realize(Experiment(robot=model, lam=lam, N=n)).plan
+    path = path_of(robot)
+    options = robot_plan_options(robot, "jerk")  # the study's own (testbed.defaults.setup plans with them)
+    for i, lam in enumerate(lambdas):  # plans only: a sweep samples no reference and runs no controller
+        plan = planners.make("jerk", lam=lam, N=n, **options).plan(path, robot)
         log(f"  lambda = {lam:<6g} t_f = {plan.t_f:.3f} s ({i + 1}/{len(lambdas)})")
         rows.append({"lam": lam, "t_f": plan.t_f, "solve_s": plan.solve_s, "gap_c_sqrt_b": plan.gap_c_sqrt_b,
                      "thesis_t_f": None if published is None else published.travel_time("jerk", lam)})

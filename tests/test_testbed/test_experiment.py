@@ -64,7 +64,8 @@ def test_realize_is_the_default_setup_and_the_runner_is_the_campaign_s_row():
     res = run_all(st, exp)["pid"]
     assert isinstance(res, RunResult)
     row = campaign.run_one(campaign.RunSpec(2, "pid"))
-    assert all(res.row()[k] == row[k] for k in campaign.outputs(6) if k != "wall_s"), (res.row(), row)
+    mine = res.row(st.robot)
+    assert all(mine[k] == row[k] for k in campaign.outputs(6) if k != "wall_s"), (mine, row)
     assert res.to_json()["rms_theta"] == metrics.summary(st.robot, res.run)["rms_theta"]
 
 
