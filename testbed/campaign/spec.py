@@ -248,6 +248,10 @@ def check_study(study: dict[str, Any] | None) -> tuple[tuple[str, Any], ...]:
         if v == STUDY_DEFAULTS[k]:
             continue
         out[k] = str(Path(v).resolve()) if k in FILE_FIELDS else v
+    replan = sorted(k for k in ("path", "variant", "lam", "N") if k in out)
+    if "plan" in out and replan:  # a saved plan runs as saved: these would label runs that are all the same
+        raise ConfigError(f"study field(s) {', '.join(replan)} would plan anew, but a saved plan (plan "
+                          f"{study['plan']}) runs as saved: give one or the other")
     return tuple(sorted(out.items()))
 
 

@@ -398,6 +398,9 @@ USER_CASES += [
     (["campaign", "--controllers", "pid", "--seeds", "1", "--plan", "{plan:good}", "--path", "{path:one}", "--out",
       "{tmp}/c"], "--path is not used with --plan"),
     (["compare", "--seeds", "1", "--path", "{path:five}", "--out", "{tmp}/s"], "5 joint values, the robot has 6"),
+    # review: a saved plan runs as saved, so a grid over the planner beside it would label identical runs
+    (["campaign", "--controllers", "pid", "--seeds", "1", "--plan", "{plan:good}", "--grid", "lam=0.01,0.1", "--out",
+      "{tmp}/c"], "study field(s) lam would plan anew, but a saved plan"),
     (["compare", "--time-budget", "10"], "--time-budget"),
     (["compare", "--seeds", "0-100000", "--out", "{tmp}/s"], "time budget"),
     (["compare", "--ensemble", "5000", "--out", "{tmp}/e"], "time budget"),
