@@ -354,12 +354,17 @@ def hinf_section() -> str:
              "Over the same 32 ensemble plants (`testbed compare --ensemble 32 --controllers pid,pwa`, with and "
              "without `-o pwa.synthesis=hinf`), RMS per axis (theta rad, x y z mm), mean and worst case:", "",
              "| PWA synthesis | | " + " | ".join(AXES9) + " |", "|---|---" + "|---" * 9 + "|"]
-    ratios = []
+    ratios, failed = [], []
     for label, extra in (("LQR", []), ("H-infinity", ["-o", "pwa.synthesis=hinf"])):
-        with tempfile.TemporaryDirectory() as d:
+        with tempfile.TemporaryDirectory() as d:  # a member whose synthesis fails is counted, not a block's end
             res = json.loads(_cli(["compare", "--ensemble", "32", "--controllers", "pid,pwa", *extra, "--out", d,
-                                   "--json"]))
-            rows = [r for r in campaign.read_rows(Path(d)) if r["controller"] == "pwa" and not r["error"]]
+                                   "--json", "--allow-failures"]))
+            every = [r for r in campaign.read_rows(Path(d)) if r["controller"] == "pwa"]
+            rows = [r for r in every if not r["error"]]
+            bad = [r for r in every if r["error"]]
+            if bad:
+                failed.append(f"{label}: {len(bad)} of {len(every)} members' PWA syntheses failed, left out "
+                              f"(first: seed {bad[0]['seed']}, {bad[0]['error'].splitlines()[0]})")
         E = np.array([[r[a] for a in campaign.axes_of(rows)] for r in rows])
         E[:, 6:] *= 1e3
         lines.append(f"| {label} | mean | " + " | ".join(f"{v:.4g}" for v in E.mean(0)) + " |")
@@ -367,7 +372,7 @@ def hinf_section() -> str:
         r = res["ensemble"]["ratio_to_pid"]["pwa"]
         ratios.append(f"{label} PWA / PID, median [5 %, 95 %]: " + ", ".join(
             f"{a} {m:.2f} [{lo:.2f}, {hi:.2f}]" for a, m, lo, hi in zip(AXES9, r["median"], r["lo"], r["hi"])))
-    return "\n".join(lines + [""] + [x + "  " for x in ratios])
+    return "\n".join(lines + [""] + [x + "  " for x in ratios + failed])
 
 
 def campaign_section() -> str:

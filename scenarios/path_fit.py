@@ -1,20 +1,26 @@
-"""The thesis's path, reconstructed from its planner numbers: the shape of the Sec. 2.5 family its travel times need.
+"""The thesis's path, reconstructed from its planner numbers under the physics: the shape of the Sec. 2.5 family its
+travel times need, with the plans the robot ran inside its rated joint speeds (issues 38, 51).
 
 The thesis prints no control points, but it prints what its planner made of the path on its robot: the pure
 time-optimal plan's travel time (3.447 s, Sec. 2.5.1), the acceleration-limited plan's (3.987 s, Sec. 3.1.2) and
-the jerk plan's at ten values of lambda (Table 3.1). This fits the five numbers of the path family
-(:mod:`testbed.path.shape`: swing, reach, lift, turn, ends) to those twelve times, each plan as the thesis made
-it: its constraint set (torque limits, viscous and Coulomb friction; the acceleration limits and the jerk term
-where the plan has them; no rated speeds), its problem (the SOCP (2.23), (3.5), (3.13): the accel plan too), its
-grid (N = 1200, the grid alone) and the ramps of Fig. 3.1 as drawn (linear: their travel time is the grid's, so
-the fit plans on the thesis's grid; the robot folder's ``ramp``). In log of the times, by bounded least squares
-from several starts. The link inertias are stage 1's (the shipped model): the path is fitted on them, not jointly
-(the printed gains pin the home inertia; a joint fit is left open, see the README).
+the jerk plan's at ten values of lambda (Table 3.1). This fits the eight numbers of the path family
+(:mod:`testbed.path.shape`: five scales, swing, reach, lift, turn, ends, and three offsets in metres, out, height,
+wiggle) to those twelve times, each plan as the thesis made it: its constraint set (torque limits, viscous and
+Coulomb friction; the acceleration limits and the jerk term where the plan has them; no rated speeds), its problem
+(the SOCPs (2.23), (3.5), (3.13)), its grid (N = 1200, the grid alone) and the ramps of Fig. 3.1 as drawn (linear:
+their travel time is the grid's, so the fit plans on the thesis's grid; the robot folder's ``ramp``). In log of the
+times, by bounded least squares from several starts, side by side.
 
-Validation, never fitted: lambda = 0.2 (6.863 s, Sec. 3.3.1); in the time-optimal plan, the share of samples with
-joint 1 or joint 2 within 2 % of its torque limit (the thesis: all of them, taking turns); which joints' accelerations
-saturate in the accel plan (the thesis: joint 4 only, Sec. 3.1.2); whether tau_1 saturates in the jerk plan at
-lambda = 0.02 (the thesis: at some instants, Sec. 3.2); and whether the fitted plans pass the rated joint speeds.
+A hard constraint (issue 51): the plans the thesis ran on the robot, the jerk plans at lambda = 0.02 and 0.2
+(Fig. 3.7, 3.9), keep every joint at or below its rated speed. They are planned with the torque limits alone and
+their speeds checked afterwards (their 1 kHz samples), a wall of residuals ``SPEED_WEIGHT log(ratio)`` above the
+rated speed; the answer is checked against it. The link inertias are stage 1's (the shipped model): the path is
+fitted on them, not jointly.
+
+Validation, never fitted: lambda = 0.2's t_f (6.863 s, Sec. 3.3.1); per plan (time-optimal, accel, jerk at 0.02
+and 0.2), the share of samples per joint within 2 % of its torque limit, joint 1 or 2's, and the peak joint speeds,
+each beside what the thesis says of it; which joints' accelerations saturate in the accel plan (the thesis: joint
+4 only, Sec. 3.1.2).
 
 Run: python -m scenarios.path_fit [--fit [--ramp cbrt]] [--json] [--shape FILE]
 (without --fit: the committed fit, ``models/m16ib/path.json``, and its validation)
@@ -34,10 +40,11 @@ import numpy as np
 import planners
 from scenarios._common import emit, parser
 from testbed.errors import ConfigError, PathError, PlanningError, TestbedWarning
+from testbed.experiment.realize import SPEED_SLACK
 from testbed.model.published import comparison_of
 from testbed.model.robot import Robot
 from testbed.path import thesis_path
-from testbed.path.shape import NAMES, PathShape, bounds_of, load_shape, shape_json
+from testbed.path.shape import NAMES, OFFSETS, PathShape, bounds_of, load_shape, shape_json
 from testbed.study_defaults import DEFAULT_N, RAMPS
 
 SHAPE_FILE = Path(__file__).resolve().parent.parent / "models" / "m16ib" / "path.json"  # DESIGN: the folder's path.json
@@ -45,9 +52,15 @@ SHAPE_FILE = Path(__file__).resolve().parent.parent / "models" / "m16ib" / "path
 CUBE_ROOT_FILE = Path(__file__).resolve().parent.parent / "benchmarks" / "results" / "path_fit_cbrt.json"
 FIT_N = DEFAULT_N  # the thesis's grid (Sec. 2.5): with the linear ramps t_f depends on it
 CHECK_N = DEFAULT_N  # the default study's grid
-STARTS = ((1.0, 1.7, 1.0, 1.6, 0.15), (1.0, 1.5, 1.0, 1.5, 0.3), (1.1, 1.6, 1.2, 1.5, 0.1))
+# (swing, reach, lift, turn, ends, out, height, wiggle): the four answers of a first fit from round 6's shape and
+# three shapes with the loop out and joint 1 turning back (each stopped at its step budget or at xtol)
+STARTS = ((0.5795, 0.8823, 1.0976, 1.0696, 0.2468, 0.3383, -0.089, 0.3308),
+          (0.6259, 1.0136, 1.0978, 1.0236, 0.1629, 0.3836, -0.117, 0.3003),
+          (0.6632, 0.9146, 1.288, 0.9661, 0.2067, 0.3517, -0.0497, 0.2904),
+          (0.6683, 0.9113, 1.275, 1.002, 0.1638, 0.338, -0.0353, 0.2793))
 SAT = 0.98  # within 2 % of a limit counts as saturated
-MAX_NFEV = 50  # evaluations per start (each plans the twelve targets: about 6 s)
+MAX_NFEV = 30  # steps per start (each plans the twelve targets and the two executed plans, about 4 s, and its
+# finite-difference Jacobian eight times more: up to 18 minutes a start)
 PENALTY = 3.0  # log-residual of every target where the path cannot be planned (out of reach)
 
 
@@ -87,76 +100,137 @@ def plan_of(robot: Robot, path: Any, variant: str, lam: float | None, n: int, sp
 
 def travel_times(robot: Robot, shape: PathShape, n: int = FIT_N, ramp: str | None = None) -> np.ndarray | None:
     """The twelve targets' t_f (s) on the path of ``shape``, or None where it cannot be planned."""
+    got = _times_and_speeds(robot, shape, n, ramp, speeds=False)
+    return None if got is None else got[0]
+
+
+def _times_and_speeds(robot: Robot, shape: PathShape, n: int = FIT_N, ramp: str | None = None,
+                      speeds: bool = True) -> tuple[np.ndarray, np.ndarray] | None:
+    """The twelve targets' t_f (s) and, with ``speeds``, the executed plans' peak joint speed over the rated
+    (:data:`EXECUTED`, each planned with the thesis's constraint set, torque limits alone: shape (2, n)); None
+    where the path cannot be planned."""
+    from planners.measures import speed_ratio
+
     try:
         path = thesis_path(robot, shape=shape)
-        return np.array([plan_of(robot, path, v, lam, n, ramp=ramp).t_f for v, lam, _ in targets(robot)])
+        plans = {(v, lam): plan_of(robot, path, v, lam, n, ramp=ramp) for v, lam, _ in targets(robot)}
+        t = np.array([plans[(v, lam)].t_f for v, lam, _ in targets(robot)])
+        if not speeds:
+            return t, np.zeros((0, robot.n))
+        ex = [plans.get(("jerk", lam)) or plan_of(robot, path, "jerk", lam, n, ramp=ramp) for lam in EXECUTED]
+        return t, np.array([speed_ratio(p, robot) for p in ex])
     except (PathError, PlanningError):
         return None
 
 
-def residual(robot: Robot, x: np.ndarray, log: list[dict[str, Any]], ramp: str | None = None) -> np.ndarray:
-    """Log ratio of the model's twelve travel times to the thesis's at the log-scales ``x`` (5,)."""
-    shape = PathShape(*np.exp(x))
-    t = travel_times(robot, shape, ramp=ramp)
+EXECUTED = (0.02, 0.2)  # lambda of the jerk plans the thesis ran on the robot (Fig. 3.7, 3.9): rated speeds bind them
+SPEED_WEIGHT = 10.0  # a residual per executed plan and joint, SPEED_WEIGHT log(ratio) above the rated speed: 1 %
+# over it costs as much as a travel time 10 % off (a hard constraint held by a steep wall, checked at the answer)
+OFFSET_STEP = 0.02  # m: an offset's step where a scale takes a relative step
+
+
+def coord(x: PathShape) -> np.ndarray:
+    """The fit's coordinates of a shape: log of each scale, each offset in metres."""
+    return np.array([v if k in OFFSETS else np.log(v) for k, v in zip(NAMES, x.as_tuple(), strict=True)])
+
+
+def shape_of(c: np.ndarray) -> PathShape:
+    """The shape at the fit's coordinates ``c`` (:func:`coord`'s inverse)."""
+    return PathShape(*(float(v if k in OFFSETS else np.exp(v)) for k, v in zip(NAMES, c, strict=True)))
+
+
+def _box() -> tuple[np.ndarray, np.ndarray]:
+    """The fields' ranges in the fit's coordinates."""
+    lo, hi = np.array([bounds_of(k) for k in NAMES], float).T
+    scale = np.array([k not in OFFSETS for k in NAMES])
+    log_lo, log_hi = np.log(np.where(scale, lo, 1.0)), np.log(np.where(scale, hi, 1.0))
+    return np.where(scale, log_lo, lo), np.where(scale, log_hi, hi)
+
+
+def residual(robot: Robot, c: np.ndarray, log: list[dict[str, Any]], ramp: str | None = None) -> np.ndarray:
+    """Log ratio of the model's twelve travel times to the thesis's at the coordinates ``c``, then the speed wall
+    (:data:`SPEED_WEIGHT`) of each executed plan's joints."""
+    shape = shape_of(c)
+    got = _times_and_speeds(robot, shape, ramp=ramp)
     goal = np.array([tt for _, _, tt in targets(robot)])
-    r = np.full(len(goal), PENALTY) if t is None else np.log(t / goal)
+    n_wall = len(EXECUTED) * robot.n
+    if got is None:
+        r = np.full(len(goal) + n_wall, PENALTY)
+    else:
+        t, rho = got
+        r = np.concatenate([np.log(t / goal), SPEED_WEIGHT * np.maximum(np.log(rho.ravel()), 0.0)])
     log.append({"shape": shape.as_tuple(), "cost": float(0.5 * r @ r)})
     return r
 
 
-def fit(robot: Robot, progress: bool = True, ramp: str | None = None) -> dict[str, Any]:
-    """Bounded least squares in the log-scales from :data:`STARTS` (scipy's TRF, finite differences); ``ramp``:
-    another ramp than the robot folder's (:func:`plan_of`)."""
+def _one_start(args: tuple[int, tuple[float, ...], str | None]) -> dict[str, Any]:
+    """One start of :func:`fit` (its own process: the starts run side by side)."""
     from scipy.optimize import least_squares
 
-    lo, hi = np.log(np.array([bounds_of(k) for k in NAMES])).T
-    starts = []
+    i, x0, ramp = args
+    robot = Robot.load()
+    lo, hi = _box()
+    log: list[dict[str, Any]] = []
     t0 = time.perf_counter()
-    for i, x0 in enumerate(STARTS):
-        log: list[dict[str, Any]] = []
-        res = least_squares(lambda x, log=log: residual(robot, x, log, ramp), np.log(x0), bounds=(lo, hi),
-                            diff_step=0.02, xtol=1e-4, ftol=1e-6, max_nfev=MAX_NFEV)
-        shape = np.exp(res.x)
-        starts.append({"start": list(x0), "shape": shape.tolist(), "cost": float(res.cost), "status": int(res.status),
-                       "message": res.message, "nfev": int(res.nfev), "success": bool(res.success),
-                       "at_bound": [NAMES[k] for k in range(len(shape)) if np.isclose(res.x[k], lo[k], atol=1e-3)
-                                    or np.isclose(res.x[k], hi[k], atol=1e-3)],
-                       "jacobian": res.jac.tolist()})
-        if progress:
-            print(f"start {i + 1}/{len(STARTS)}: shape {np.round(shape, 4).tolist()}, cost {res.cost:.3g}, "
-                  f"{res.nfev} evaluations, {res.message} ({time.perf_counter() - t0:.0f} s)", file=sys.stderr,
-                  flush=True)
+    res = least_squares(lambda c: residual(robot, c, log, ramp), coord(PathShape(*x0)), bounds=(lo, hi),
+                        diff_step=0.02, xtol=1e-4, ftol=1e-6, max_nfev=MAX_NFEV)
+    shape = shape_of(res.x)
+    got = _times_and_speeds(robot, shape, ramp=ramp)
+    width = hi - lo
+    out = {"start": list(x0), "shape": list(shape.as_tuple()), "cost": float(res.cost), "status": int(res.status),
+           "message": res.message, "nfev": int(res.nfev), "success": bool(res.success),
+           "at_bound": [NAMES[k] for k in range(len(NAMES)) if min(res.x[k] - lo[k], hi[k] - res.x[k])
+                        <= 1e-3 * width[k]],
+           "peak_speed_ratio": None if got is None else got[1].tolist(), "seconds": time.perf_counter() - t0}
+    print(f"start {i + 1}: shape {np.round(shape.as_tuple(), 4).tolist()}, cost {res.cost:.3g}, {res.nfev} "
+          f"evaluations, {res.message} ({out['seconds']:.0f} s)", file=sys.stderr, flush=True)
+    return out
+
+
+def fit(robot: Robot, progress: bool = True, ramp: str | None = None, jobs: int = 2) -> dict[str, Any]:
+    """Bounded least squares in the fit's coordinates (:func:`coord`) from :data:`STARTS` (scipy's TRF, finite
+    differences), ``jobs`` starts side by side; ``ramp``: another ramp than the robot folder's
+    (:func:`plan_of`)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        starts = list(pool.map(_one_start, [(i, x0, ramp) for i, x0 in enumerate(STARTS)]))
     best = min(starts, key=lambda s: s["cost"])
-    edge = _edges(robot, np.array(best["shape"]), ramp)
-    J = _jacobian(robot, np.array(best["shape"]), ramp)
+    shape = PathShape(*best["shape"])
+    edge = _edges(robot, shape, ramp)
+    J = _jacobian(robot, shape, ramp)
     U, sv, Vt = np.linalg.svd(J, full_matrices=False)
     good = [s for s in starts if s["cost"] <= 2 * best["cost"] + 1e-6]
-    spread = np.ptp(np.array([s["shape"] for s in good]), axis=0) if len(good) > 1 else np.zeros(len(NAMES))
-    return {"shape": dict(zip(NAMES, best["shape"], strict=True)), "starts": starts, "seconds":
-            time.perf_counter() - t0, "singular_values": sv.tolist(), "directions": Vt.tolist(),
+    spread = np.ptp(np.array([coord(PathShape(*s["shape"])) for s in good]), axis=0) if len(good) > 1 else \
+        np.zeros(len(NAMES))
+    return {"shape": shape_json(shape), "starts": starts, "seconds": time.perf_counter() - t0,
+            "singular_values": sv.tolist(), "directions": Vt.tolist(),
             "converged_starts": sum(s["success"] for s in starts), "near_best_starts": len(good),
             "spread": dict(zip(NAMES, spread.tolist(), strict=True)), "fit_n": FIT_N, "edges": edge,
-            "jacobian": J.tolist(),
+            "jacobian": J.tolist(), "coordinates": {k: "m" if k in OFFSETS else "log" for k in NAMES},
+            "speed_weight": SPEED_WEIGHT, "executed": list(EXECUTED),
             "ramp": ramp or robot.defaults.ramp}
 
 
-JAC_STEP = 0.01  # step in log of each number for the identifiability Jacobian
+JAC_STEP = 0.01  # step of each coordinate (log of a scale, m of an offset) for the identifiability Jacobian
 
 
-def _jacobian(robot: Robot, shape: np.ndarray, ramp: str | None = None) -> np.ndarray:
-    """d log t_f / d log(number) at ``shape`` (12, 5): central differences of :data:`JAC_STEP`, one-sided where
-    one side leaves the reachable family (the optimizer's last Jacobian is not used: a step out of reach there
-    reads as the fit's penalty, not as the times' slope)."""
-    base = travel_times(robot, PathShape(*shape), ramp=ramp)
+def _jacobian(robot: Robot, shape: PathShape, ramp: str | None = None) -> np.ndarray:
+    """d log t_f / d coordinate at ``shape`` (12, fields): central differences of :data:`JAC_STEP`, one-sided
+    where one side leaves the reachable family (the optimizer's last Jacobian is not used: a step out of reach
+    there reads as the fit's penalty, not as the times' slope)."""
+    base = travel_times(robot, shape, ramp=ramp)
     assert base is not None  # the answer plans
+    c0 = coord(shape)
+    lo, hi = _box()
     cols = []
-    for k in range(len(shape)):
+    for k in range(len(c0)):
         side = {}
         for sign in (1.0, -1.0):
-            x = shape.copy()
-            x[k] *= np.exp(sign * JAC_STEP)
-            lo, hi = bounds_of(NAMES[k])
-            t = travel_times(robot, PathShape(*x), ramp=ramp) if lo <= x[k] <= hi else None
+            c = c0.copy()
+            c[k] += sign * JAC_STEP
+            t = travel_times(robot, shape_of(c), ramp=ramp) if lo[k] <= c[k] <= hi[k] else None
             if t is not None:
                 side[sign] = np.log(t)
         if 1.0 in side and -1.0 in side:
@@ -169,41 +243,57 @@ def _jacobian(robot: Robot, shape: np.ndarray, ramp: str | None = None) -> np.nd
     return np.column_stack(cols)
 
 
-def _clipped(x: np.ndarray) -> PathShape:
-    """The shape of the numbers ``x`` (5,), each clipped into its field's range."""
-    return PathShape(*(float(np.clip(v, *bounds_of(k))) for v, k in zip(x, NAMES, strict=True)))
+def _clipped(c: np.ndarray) -> PathShape:
+    """The shape at the coordinates ``c``, each clipped into its field's range."""
+    lo, hi = _box()
+    return shape_of(np.clip(c, lo, hi))
 
 
-EDGE_STEP = 0.02  # relative step that tests whether a scale sits at the edge of the reachable family
-PROFILE = (0.90, 0.94, 0.97, 1.0)  # the profile of a scale at an edge: these fractions of its fitted value
+EDGE_STEP = 0.02  # step of a coordinate (log or m) that tests whether a field sits at the edge of the reachable family
+PROFILE = (0.10, 0.06, 0.03, 0.0)  # the profile of a field at an edge: these steps back from its fitted coordinate
 
 
-def _edges(robot: Robot, shape: np.ndarray, ramp: str | None = None) -> dict[str, Any]:
-    """The scales of ``shape`` whose step of ``EDGE_STEP`` up or down leaves the reachable family (a bound that
+def _edges(robot: Robot, shape: PathShape, ramp: str | None = None) -> dict[str, Any]:
+    """The fields of ``shape`` whose step of ``EDGE_STEP`` up or down leaves the reachable family (a bound that
     the box does not state: the workspace, the joint ranges, the singularity margin), each with its profile: the
-    fit's cost at ``PROFILE`` fractions of it, the others held."""
+    fit's cost at ``PROFILE`` steps back from it, the others held."""
     goal = np.log(np.array([tt for _, _, tt in targets(robot)]))
+    c0 = coord(shape)
     out: dict[str, Any] = {}
     for k, name in enumerate(NAMES):
         for sign in (1.0, -1.0):
-            x = shape.copy()
-            x[k] *= 1.0 + sign * EDGE_STEP
+            c = c0.copy()
+            c[k] += sign * EDGE_STEP
             try:
-                thesis_path(robot, shape=_clipped(x))
+                thesis_path(robot, shape=_clipped(c))
             except PathError as exc:
                 prof = []
                 for f in PROFILE:
-                    y = shape.copy()
-                    y[k] = shape[k] * (f if sign > 0 else 2.0 - f)
+                    y = c0.copy()
+                    y[k] -= sign * f
                     t = travel_times(robot, _clipped(y), ramp=ramp)
-                    prof.append([float(y[k]), None if t is None else float(0.5 * np.sum((np.log(t) - goal) ** 2))])
+                    v = _clipped(y).as_tuple()[k]
+                    prof.append([float(v), None if t is None else float(0.5 * np.sum((np.log(t) - goal) ** 2))])
                 out[name] = {"side": "up" if sign > 0 else "down", "why": str(exc), "profile": prof}
                 break
     return out
 
 
+PLANS = (("time-optimal", None), ("accel", None), ("jerk", 0.02), ("jerk", 0.2))  # the validation's plans
+THESIS_SAYS = {  # what the thesis says of each plan's torques (the validation's comparison, never fitted)
+    "time-optimal": "there is always one actuator that saturates ... either u1* or u2* (Sec. 2.5.1)",
+    "accel": "u1* saturates most of the time, and when it does not, u2* does (Sec. 3.1.2)",
+    "jerk 0.02": "tau1* is still required to saturate at some instants (Sec. 3.2); run on the robot (Fig. 3.7)",
+    "jerk 0.2": "run on the robot (Fig. 3.9): the motors followed it",
+}
+
+
 def validate(robot: Robot, shape: PathShape) -> dict[str, Any]:
-    """The fitted path at N = 1200: every target's t_f against the thesis's, and the validation (module doc)."""
+    """The fitted path at N = 1200: every target's t_f against the thesis's, and the validation (module doc):
+    per plan of :data:`PLANS`, the share of samples per joint within 2 % of its torque limit, joint 1 or 2's,
+    the share with no torque there, the peak torque and the peak joint speed over the rated."""
+    from planners.measures import speed_ratio
+
     path = thesis_path(robot, shape=shape)
     rows = []
     for v, lam, goal in [*targets(robot), validation(robot)]:
@@ -214,23 +304,30 @@ def validate(robot: Robot, shape: PathShape) -> dict[str, Any]:
                      "role": "validation" if (v, lam, goal) == validation(robot) else "fit",
                      "t_f_cube_root_ramp": cube.t_f,
                      "t_f_rated_speeds": fast.t_f, "rated_speeds_bind": bool(fast.t_f > p.t_f * (1 + 1e-3))})
-    topt = plan_of(robot, path, "time-optimal", None, CHECK_N)
-    tor = _saturation(robot, topt) | {"joint1_inertial": _joint1_inertial(robot, topt)}
-    acc_plan = plan_of(robot, path, "accel", None, CHECK_N)
-    jerk = _saturation(robot, plan_of(robot, path, "jerk", 0.02, CHECK_N))
-    return {"rows": rows, "ramp": robot.defaults.ramp, "time_optimal": tor,
-            "accel_saturated_joints": _accel_saturated(acc_plan),
-            "jerk_002": jerk, "q5_min": float(np.min(np.abs(path.h(np.linspace(0, 1, 2400))[:, 4])))}
+    plans = {}
+    for v, lam in PLANS:
+        p = plan_of(robot, path, v, lam, CHECK_N)
+        name = v if lam is None else f"{v} {lam:g}"
+        plans[name] = _saturation(robot, p) | {"t_f": p.t_f, "status": p.status,
+                                               "peak_speed_ratio": speed_ratio(p, robot).tolist()}
+    plans["time-optimal"]["joint1_inertial"] = _joint1_inertial(robot, plan_of(robot, path, "time-optimal", None,
+                                                                               CHECK_N))
+    executed = {f"jerk {lam:g}": bool(max(plans[f"jerk {lam:g}"]["peak_speed_ratio"]) <= 1.0 + SPEED_SLACK)
+                for lam in EXECUTED}
+    return {"rows": rows, "ramp": robot.defaults.ramp, "plans": plans, "executed_within_rated": executed,
+            "accel_saturated_joints": _accel_saturated(plan_of(robot, path, "accel", None, CHECK_N)),
+            "q5_min": float(np.min(np.abs(path.h(np.linspace(0, 1, 2400))[:, 4])))}
 
 
 def _saturation(robot: Robot, plan: Any) -> dict[str, Any]:
-    """Per joint, the share of the grid points with ``|tau| >= SAT tau_max``; and joint 1 or 2's share."""
+    """Per joint, the share of the inner grid points with ``|tau| >= SAT tau_max``; joint 1 or 2's share; the
+    share with no joint there; the peak ``|tau| / tau_max`` per joint."""
     r = np.abs(plan.tau) / robot.tau_max
     sat = r >= SAT
     inner = slice(1, len(r) - 1)
     return {"share_per_joint": sat[inner].mean(axis=0).tolist(), "share_j1_or_j2": float((sat[inner, 0] |
                                                                                          sat[inner, 1]).mean()),
-            "peak_ratio": r.max(axis=0).tolist()}
+            "share_none": float((~sat[inner].any(axis=1)).mean()), "peak_ratio": r.max(axis=0).tolist()}
 
 
 def _joint1_inertial(robot: Robot, plan: Any) -> dict[str, float]:
@@ -259,30 +356,38 @@ def _accel_saturated(plan: Any) -> list[int]:
     return [j + 1 for j in range(qdd.shape[1]) if ratio[:, j].max() >= SAT]
 
 
+def _pct(xs: list[float]) -> str:
+    return " ".join(f"{100 * x:.0f}%" for x in xs)
+
+
 def report(d: dict[str, Any]) -> str:
     """The human summary of a fit's validation (and the fit's status where present)."""
     sh = d["shape"]
-    lines = ["Path family of Sec. 2.5 (testbed.path.shape), fitted to the thesis's travel times; plans with the "
-             "thesis's constraint set, grid only, N = 1200:",
+    lines = ["Path family of Sec. 2.5 (testbed.path.shape), fitted to the thesis's travel times under the rated "
+             "speeds of its executed plans; plans with the thesis's constraint set (torque limits alone), grid "
+             "only, N = 1200:",
              "shape: " + ", ".join(f"{k} {v:.4f}" for k, v in sh.items())]
     f = d.get("fit")
     if f:
         lines.append(f"fit: {len(f['starts'])} starts, {f['converged_starts']} converged, {f['near_best_starts']} "
-                     f"within 2x of the best cost; spread over those: "
+                     f"within 2x of the best cost; spread over those (fit coordinates): "
                      + ", ".join(f"{k} {v:.3g}" for k, v in f["spread"].items())
                      + f"; singular values of the log-time Jacobian {np.round(f['singular_values'], 4).tolist()} "
-                     "(d log t_f / d log number, central differences at the answer)")
-        best = min(f["starts"], key=lambda s: s["cost"])
-        lines.append(f"best start {best['start']}: cost {best['cost']:.3g}, {best['message']}; at a box bound: "
-                     f"{', '.join(best['at_bound']) or 'none'}")
+                     "(d log t_f / d coordinate: log of a scale, m of an offset; central differences at the answer)")
+        for st in sorted(f["starts"], key=lambda s: s["cost"]):
+            rho = st.get("peak_speed_ratio")
+            top = "" if rho is None else "; executed plans' peak speed / rated " + " | ".join(
+                " ".join(f"{x:.2f}" for x in row) for row in rho)
+            lines.append(f"start {np.round(st['start'], 3).tolist()}: cost {st['cost']:.3g}, {st['nfev']} steps, "
+                         f"{st['message']}; at a box bound: {', '.join(st['at_bound']) or 'none'}{top}")
         for name, e in f.get("edges", {}).items():
             prof = ", ".join(f"{x:.3f}: {c:.3g}" if c is not None else f"{x:.3f}: -" for x, c in e["profile"])
-            lines.append(f"at the edge of the reachable family: {name} ({EDGE_STEP:.0%} {e['side']} leaves it: "
+            lines.append(f"at the edge of the reachable family: {name} ({EDGE_STEP:g} {e['side']} leaves it: "
                          f"{e['why']}); the cost's profile along it: {prof}")
         for sv, v in zip(f["singular_values"], f["directions"], strict=True):
             v = np.array(v) * np.sign(v[int(np.argmax(np.abs(v)))])
-            lines.append(f"combination fixed to {sv:.3g} (log scales): "
-                         + " ".join(f"{c:+.2f} {k}" for c, k in zip(v, NAMES, strict=True)))
+            lines.append(f"combination fixed to {sv:.3g}: "
+                         + " ".join(f"{c:+.2f} {k}" for c, k in zip(v, list(f["spread"]), strict=True)))
     lines.append("| plan | lambda | ours t_f | thesis | ratio | role | with rated speeds | cube-root ramp, ratio |")
     for r in d["validation"]["rows"]:
         lam = "" if r["lam"] is None else f"{r['lam']:g}"
@@ -293,33 +398,57 @@ def report(d: dict[str, Any]) -> str:
     worst = max(fit_rows, key=lambda r: abs(r["ratio"] - 1))
     lines.append(f"worst fit target: {_target(worst)} at {100 * (worst['ratio'] - 1):+.1f} %; ramps "
                  f"{d['validation'].get('ramp', '?')}")
+    lines.append(_finding(d["validation"]))
     if CUBE_ROOT_FILE.is_file() and d.get("fit") and d["fit"].get("ramp") != "cbrt":
         e = json.loads(CUBE_ROOT_FILE.read_text())
         rows = [r for r in e["validation"]["rows"] if r["role"] == "fit"]
         ratios = {_target(r): r["t_f_cube_root_ramp"] / r["thesis"] for r in rows}
         far = max(ratios, key=lambda k: abs(ratios[k] - 1))
-        lines.append(f"the same fit with the cube-root ramps ({CUBE_ROOT_FILE.name}: shape "
+        lines.append(f"the same fit with the cube-root ramps ({CUBE_ROOT_FILE.name}, round 6's five scales: shape "
                      + ", ".join(f"{k} {v:.3f}" for k, v in e["shape"].items())
-                     + f"; cost {min(s['cost'] for s in e['fit']['starts']):.3g} against "
-                     f"{min(s['cost'] for s in d['fit']['starts']):.3g}): worst target {far} at "
+                     + f"; cost {min(s['cost'] for s in e['fit']['starts']):.3g}): worst target {far} at "
                      f"{100 * (ratios[far] - 1):+.1f} %, "
                      f"{sum(abs(v - 1) >= 0.02 for v in ratios.values())} of {len(ratios)} beyond 2 %")
     v = d["validation"]
-    tor = v["time_optimal"]
-    lines.append(f"time-optimal: joint 1 or 2 within 2 % of its limit on {100 * tor['share_j1_or_j2']:.0f} % of the "
-                 f"grid (the thesis: all); per joint "
-                 + " ".join(f"{100 * x:.0f}%" for x in tor["share_per_joint"]))
-    if "joint1_inertial" in tor:
-        j1 = tor["joint1_inertial"]
-        lines.append(f"time-optimal, joint 1: its inertia's torque |M11 qdd1| peaks at {j1['peak_share']:.3f} of "
-                     f"tau_max_1 (peak |qdd1| {j1['peak_qdd1']:.2f} rad/s^2; the limit alone at home needs "
-                     f"{j1['qdd1_at_limit_home']:.1f} rad/s^2)")
+    lines.append("validation (never fitted), per plan: share of samples within 2 % of the torque limit, joints 1-6; "
+                 "joint 1 or 2; none; peak joint speed / rated, joints 1-6 -- beside the thesis")
+    for name, pl in v["plans"].items():
+        lines.append(f"{name} ({pl['t_f']:.3f} s): {_pct(pl['share_per_joint'])}; 1 or 2 "
+                     f"{100 * pl['share_j1_or_j2']:.0f}%; none {100 * pl['share_none']:.0f}%; speed "
+                     + " ".join(f"{x:.2f}" for x in pl["peak_speed_ratio"]) + f" -- the thesis: {THESIS_SAYS[name]}")
+    j1 = v["plans"]["time-optimal"]["joint1_inertial"]
+    lines.append(f"time-optimal, joint 1: its inertia's torque |M11 qdd1| peaks at {j1['peak_share']:.3f} of "
+                 f"tau_max_1 (peak |qdd1| {j1['peak_qdd1']:.2f} rad/s^2; the limit alone at home needs "
+                 f"{j1['qdd1_at_limit_home']:.1f} rad/s^2)")
     lines.append(f"accel: accelerations within 2 % of their bound on joints {v['accel_saturated_joints']} (the "
                  f"thesis: joint 4 only)")
-    jk = v["jerk_002"]
-    lines.append(f"jerk, lambda = 0.02: peak |tau_1| / tau_max = {jk['peak_ratio'][0]:.3f} (the thesis: tau_1 "
-                 f"saturates at some instants); least |q5| on the path {v['q5_min']:.3f} rad")
+    ex = ", ".join(f"{k} {'within' if ok else 'over'}" for k, ok in v["executed_within_rated"].items())
+    lines.append(f"executed plans against the rated speeds (the fit's constraint): {ex}; jerk, lambda = 0.02: peak "
+                 f"|tau_1| / tau_max = {v['plans']['jerk 0.02']['peak_ratio'][0]:.3f}; least |q5| on the path "
+                 f"{v['q5_min']:.3f} rad")
     return "\n".join(lines)
+
+
+JERK_DOMINATED = 0.06  # lambda from which the jerk term, not the torque limits, sets a plan's travel time
+
+
+def _finding(v: dict[str, Any]) -> str:
+    """The fit's finding in one line: how many targets lie within 2 %, the torque-limited and the jerk-dominated
+    plans' errors, the held-out time's, and whether the executed plans keep the rated speeds."""
+    fit_rows = [r for r in v["rows"] if r["role"] == "fit"]
+    near = sum(abs(r["ratio"] - 1) < 0.02 for r in fit_rows)
+
+    def span(rows: list[dict[str, Any]]) -> str:
+        e = sorted(100 * (r["ratio"] - 1) for r in rows)
+        return f"{e[0]:+.1f} to {e[-1]:+.1f} %"
+
+    fast = [r for r in fit_rows if r["lam"] is None or r["lam"] < JERK_DOMINATED]
+    slow = [r for r in fit_rows if r["lam"] is not None and r["lam"] >= JERK_DOMINATED]
+    held = [r for r in v["rows"] if r["role"] == "validation"]
+    ok = all(v["executed_within_rated"].values())
+    return (f"finding: {near} of {len(fit_rows)} targets within 2 %; the torque-limited plans (time-optimal, accel, "
+            f"lambda < {JERK_DOMINATED:g}) {span(fast)}, the jerk-dominated ones {span(slow)}; held out: "
+            f"{span(held)}; the executed plans {'within' if ok else 'over'} the rated speeds")
 
 
 def _target(row: dict[str, Any]) -> str:

@@ -15,8 +15,8 @@ This experiment isolates why, one change at a time on the default plant (seed 0)
 5. joint 1's friction factor at zero and at half its identified value (the identified one is at the fit's upper
    bound, and joint 1 is the entry the fit misses): joint 1's entry against the factor, and the factor a line
    through the three would need for the entry to reach the fit's tolerance (1 / 1.5 of the row);
-6. the path family's ``swing`` (joint 1's swing about the base, :mod:`testbed.path.shape`) at 1 and at 1.2
-   (beyond about 1.2 the loop leaves the workspace), the study's plan re-planned on each: whether a family member
+6. the path family's ``swing`` (joint 1's swing about the base, :mod:`testbed.path.shape`) at 1 and 1.2 times the
+   fitted one (a member out of reach is reported so), the study's plan re-planned on each: whether a family member
    that moves joint 1 more raises its entry.
 
 Run: python -m scenarios.pid_row_floor [--json]
@@ -35,19 +35,24 @@ from testbed.experiment import simulate_on, synthesize_on
 STIFFER = np.array([1.0, 10.0, 10.0, 1.0, 1.0, 1.0])
 STIFF_STEP = 2.5e-4  # s: the physics step of the stiffer plant
 TOLERANCE = 1.5  # the fit's tolerance on each entry of the row (issue 39)
-SWINGS = (1.0, 1.2)  # item 6: the family's swing, about the fitted one (the robot folder's path.json)
+SWINGS = (1.0, 1.2)  # item 6: the family's swing, these times the fitted one (the robot folder's path.json)
 JOINT_1_FRICTION = ("joint 1 friction error 0", "joint 1 friction error half")  # item 5's cases, factor x0 and x0.5
 
 
-def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, list[float], float]:
+def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, list[float] | str, float]:
+    """One case: its name, PID / thesis per axis (or why its path is out of reach), and the peak |u| / u_max."""
     from testbed import metrics
     from testbed.defaults import default_plant, setup
+    from testbed.errors import PathError
     from testbed.model.published import comparison_of
 
     name, plant, options, reference = case
     kw = dict(plant)
     swing = kw.pop("swing", None)
-    st = setup(reference=reference) if swing is None else _swung(swing)
+    try:
+        st = setup(reference=reference) if swing is None else _swung(swing)
+    except PathError as exc:
+        return name, f"out of reach: {exc}", float("nan")
     robot, ref = st.robot, st.reference
     stiffer = kw.pop("stiffer", False)
     if stiffer:
@@ -75,7 +80,8 @@ def _swung(swing: float) -> Any:
     from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_VARIANT
 
     robot = robot_of(None)
-    path = thesis_path(robot, shape=dataclasses.replace(load_shape(robot.defaults.path_shape), swing=swing))
+    shape = load_shape(robot.defaults.path_shape)
+    path = thesis_path(robot, shape=dataclasses.replace(shape, swing=swing * shape.swing))
     plan = planners.make(DEFAULT_VARIANT, N=DEFAULT_N, lam=DEFAULT_LAM,
                          **robot_plan_options(robot, DEFAULT_VARIANT)).plan(path, robot)
     return Setup(robot, path, plan, plan.sample(robot, robot.defaults.servo_period))
@@ -96,7 +102,7 @@ def cases() -> list[tuple[str, dict[str, Any], dict[str, Any], str]]:
             ("payload error 0.1 %", {"payload_rel": 0.001}, {}, "rigid"),
             (JOINT_1_FRICTION[0], {"friction_rel": tuple(np.r_[0.0, fr[1:]])}, {}, "rigid"),
             (JOINT_1_FRICTION[1], {"friction_rel": tuple(np.r_[0.5 * fr[0], fr[1:]])}, {}, "rigid"),
-            *((f"path swing {w:g}", {"swing": w}, {}, "rigid") for w in SWINGS)]
+            *((f"path swing x{w:g}", {"swing": w}, {}, "rigid") for w in SWINGS)]
 
 
 def joint_1_line(res: dict[str, Any], f1: float) -> dict[str, float]:
@@ -128,6 +134,9 @@ def main(argv: list[str] | None = None) -> int:
     res = study()
     lines = ["PID RMS / thesis Table 5.1 per axis (th1..th6, x, y, z), default plant, one change at a time:"]
     for name, c in res["cases"].items():
+        if isinstance(c["ratio"], str):
+            lines.append(f"  {name:28s} {c['ratio']}")
+            continue
         lines.append(f"  {name:28s} " + " ".join(f"{v:5.2f}" for v in c["ratio"][:-3]) + " | "
                      + " ".join(f"{v:5.3f}" for v in c["ratio"][-3:]) + f" | peak |u|/u_max {c['u_peak']:.3f}")
     j1 = res["joint_1"]

@@ -120,15 +120,18 @@ def duration_of(duration: float | str | None, variant: str, lam: float, path: st
 
 def robot_plan_options(robot: Robot, variant: str) -> dict[str, Any]:
     """The planner options a built-in ``variant`` takes from the robot's folder (``robot.json``): its
-    ``speed_limits``, and for the accel and jerk variants its ``ramp``. With the linear ramp the accel plan is
-    the SOCP (``method="socp"``): that ramp's travel time is its grid's, and the thesis's grid is problem
-    (3.5)'s (the trapezoid ``b_{j+1} - b_j = ds (a_j + a_{j+1})``), which the reachability passes do not share."""
+    ``speed_limits``, and for the accel and jerk variants its ``ramp``. With the linear ramp (the thesis's grid)
+    the time-optimal and accel plans are the SOCPs (``method="socp"``): the thesis's problems (2.23) and (3.5)
+    on its grid (the trapezoid ``b_{j+1} - b_j = ds (a_j + a_{j+1})``, torque rows at the points), which the
+    reachability passes do not share (their rows hold ``a`` constant per segment and bind at both of its ends:
+    0.3-1.3 % slower, ``tests/test_planners/test_time_optimal_property.py``), and that ramp's travel time is
+    its grid's."""
     d = robot.defaults
     kw: dict[str, Any] = {"speed_limits": d.speed_limits}
     if variant in ("accel", "jerk"):
         kw["ramp"] = d.ramp
-        if variant == "accel" and d.ramp == "linear":
-            kw["method"] = "socp"
+    if variant in ("time-optimal", "accel") and d.ramp == "linear":
+        kw["method"] = "socp"
     return kw
 
 

@@ -54,14 +54,38 @@ def realize(exp: Experiment, cache: Cache | None = None, say: bool = False) -> S
                      duration=exp.duration, plan_file=exp.plan, **dict(exp.planner_options))
 
     if cache is None or (exp.plan is not None and not Path(exp.plan).is_file()):
-        return made()  # (no plan file: refused there, in one line)
+        return warn_speeds(made())  # (no plan file: refused there, in one line)
     cache.setup_key = setup_key(exp, robot)
     hit = cache.get("setup", cache.setup_key)
     if hit is not None:
         cache.said["setup"] = "reused"
         log(f"cache: the path, the plan and its reference reused ({cache.folder})")
-        return Setup(robot, *hit)
+        return warn_speeds(Setup(robot, *hit))
     st = made()
     cache.put("setup", cache.setup_key, (st.path, st.plan, st.reference))
     cache.said["setup"] = "computed"
+    return warn_speeds(st)
+
+
+def warn_speeds(st: Setup) -> Setup:
+    """``st``, after a :class:`~testbed.errors.TestbedWarning` where its plan, planned without the rated speeds
+    (the robot folder's ``speed_limits`` false: the thesis's constraint set), runs a joint faster than its rated
+    speed as executed (issue 51: a path the real robot could not follow), naming each such joint and its ratio.
+    Not refused: the thesis plans with the torque limits alone."""
+    import warnings
+
+    from planners.measures import speed_ratio
+    from testbed.errors import TestbedWarning
+
+    if getattr(st.plan.config, "speed_limits", True):
+        return st
+    rho = speed_ratio(st.plan, st.robot)
+    over = [f"joint {j + 1} at {r:.2f}x" for j, r in enumerate(rho) if r > 1.0 + SPEED_SLACK]
+    if over:
+        warnings.warn(f"the plan, executed in {st.plan.t_f:.3f} s and planned without the rated speeds, runs "
+                      f"{', '.join(over)} its rated speed: the robot's motors could not follow it", TestbedWarning,
+                      stacklevel=2)
     return st
+
+
+SPEED_SLACK = 1e-3  # a peak within 0.1 % of the rated speed is at it (the 1 kHz samples' rounding)

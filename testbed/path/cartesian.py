@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 from testbed.config import require_array
 from testbed.errors import PathError
 from testbed.path.joint import MIN_SAMPLES, JointPath, check_s
-from testbed.path.shape import FAMILY_EULER, FAMILY_POSITION, parameter_of
+from testbed.path.shape import FAMILY_EULER, FAMILY_POSITION, WIGGLE_TERM, parameter_of
 
 if TYPE_CHECKING:
     from testbed.model.robot import Robot
@@ -73,15 +73,20 @@ def default_cartesian_path(robot: Robot, shape: PathShape | None = None) -> Cart
     """The study's Cartesian path (thesis Sec. 2.5), :data:`N_CONTROL` control points starting and ending at
     home; the family's base terms (:data:`testbed.path.shape.FAMILY_POSITION`, ``FAMILY_EULER``), each group of
     terms scaled by ``shape`` (:class:`testbed.path.shape.PathShape`; None: all ones, the base as typed)."""
-    k = (1.0, 1.0, 1.0, 1.0, 1.0) if shape is None else shape.as_tuple()  # swing, reach, lift, turn, ends
-    scale_p = (k[1], k[0], k[2])  # x: reach, y: swing, z: lift
+    from testbed.path.shape import PathShape
+
+    sh = PathShape() if shape is None else shape
+    scale_p = (sh.reach, sh.swing, sh.lift)  # x, y, z
     u = np.linspace(0.0, 1.0, N_CONTROL)
-    s = parameter_of(u, k[4])  # the terms' parameter; the controls stay at u
+    s = parameter_of(u, sh.ends)  # the terms' parameter; the controls stay at u
     p0, R0 = robot.rigid.frame_pose(robot.home_q, "tcp")
     env = np.sin(np.pi * s) ** 2  # zero with zero slope at both ends
     dp = np.stack([_wave(s, env, f * a, f * b, w, win) for f, (a, b, w, win) in zip(scale_p, FAMILY_POSITION,
                                                                                     strict=True)], axis=1)
-    euler = np.stack([_wave(s, env, k[3] * a, k[3] * b, w, win) for a, b, w, win in FAMILY_EULER], axis=1)
+    if sh.out or sh.height or sh.wiggle:  # the offsets (testbed.path.shape): zero leaves the earlier family's path
+        a, b, w, win = WIGGLE_TERM
+        dp = dp + np.stack([sh.out * env, _wave(s, env, a, sh.wiggle * b, w, win), sh.height * env], axis=1)
+    euler = np.stack([_wave(s, env, sh.turn * a, sh.turn * b, w, win) for a, b, w, win in FAMILY_EULER], axis=1)
     return CartesianPath(u, p0 + dp, euler, R0)
 
 
@@ -90,7 +95,11 @@ class Unreachable(PathError):
 
     def __init__(self, message: str, k: int, why: str) -> None:
         super().__init__(f"{message}: {why}")
-        self.k, self.why = k, why
+        self.message, self.k, self.why = message, k, why
+
+    def __reduce__(self) -> tuple[type, tuple[str, int, str]]:
+        """Pickled with its three fields (a worker process raises it to the parent)."""
+        return type(self), (self.message, self.k, self.why)
 
 
 def solve_ik(

@@ -15,8 +15,21 @@ inside the joint ranges. The family keeps all of it: the base terms :data:`FAMIL
   planners through the acceleration ramps of Fig. 3.1, which are laid over the path parameter (``s_lo = 0.02``):
   the slower the joints move per unit of it at home, the less the ramps cost.
 
-All ones is the default path of earlier rounds, bit for bit. A shape file is JSON with these five fields
-(``scenarios.path_fit`` writes the fitted one beside the robot's model).
+Issue 51 widens the family so that joint 1's load can lead: three offsets in metres, each zero on the path
+above (its terms under the envelope ``env = sin(pi s)^2``, zero with zero slope at home):
+
+- ``out``: the loop's centre moved out along the home TCP's x (away from the base: a longer lever for joint 1,
+  more of the payload's weight on joints 2 and 3), ``out env(s)``;
+- ``height``: the loop's centre moved up (down where negative), ``height env(s)``;
+- ``wiggle``: a second swing term in y, ``wiggle sin(10 pi s) sin(pi s)``: joint 1 turns back ten more times.
+  More reversals at the same travel time are lower joint speeds: a bang-bang leg of length ``d`` takes
+  ``2 sqrt(d / qdd)`` at a peak speed ``sqrt(d qdd)``, so ``n`` legs in a time ``T`` peak at ``T qdd / (2 n)``;
+  and the jerk plans' times grow with the path's acceleration changes, which grow with ``n`` faster than its
+  speeds do.
+
+All ones and zero offsets is the default path of earlier rounds, bit for bit. A shape file is JSON with these
+fields (``scenarios.path_fit`` writes the fitted one beside the robot's model); a file of the five scales alone
+(earlier rounds') reads the offsets as zero.
 """
 
 from __future__ import annotations
@@ -31,6 +44,12 @@ from testbed.config import Bound, require
 from testbed.errors import ConfigError
 
 SHAPE_BOUNDS = (0.3, 3.0)  # each scale's allowed range (beyond it the loop leaves the M-16iB's workspace)
+# each offset's allowed range, m: the M-16iB/20 reaches 1.885 m (FANUC's data sheet; the home TCP sits 1.10 m out
+# and 1.26 m up), so the loop's centre stays within about half a metre of home, the wiggle within the swing's
+OFFSET_BOUNDS = {"out": (-0.4, 0.6), "height": (-0.8, 0.4), "wiggle": (-0.6, 0.6)}
+# ``wiggle``'s term in y, (a, b, k, windowed) as in FAMILY_POSITION: five periods, six or seven of the 33 control
+# points each (a slower wiggle, three periods, left the fit's travel times 22-30 % short at the rated speeds)
+WIGGLE_TERM = (0.0, 1.0, 10, True)
 ENDS_BOUNDS = (0.02, 1.5)  # ``ends``: above 0 (the parameter must leave home), below 2 (s(u) monotone), with margin
 Q5_MARGIN = 0.15  # rad: least |q5| along a path (the wrist singularity of the M-16iB is q5 = 0)
 # The family's base terms about the home pose: per axis of the TCP's position (x, y, z, m) and of its ZYX Euler
@@ -52,22 +71,29 @@ class PathShape:
     lift: float = 1.0
     turn: float = 1.0
     ends: float = 1.0
+    out: float = 0.0
+    height: float = 0.0
+    wiggle: float = 0.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
             require(getattr(self, f.name), f"path shape field {f.name!r}", Bound(*bounds_of(f.name)))
 
     def as_tuple(self) -> tuple[float, ...]:
-        """``(swing, reach, lift, turn, ends)``."""
+        """``(swing, reach, lift, turn, ends, out, height, wiggle)``."""
         return tuple(getattr(self, f.name) for f in fields(self))
 
 
 NAMES = tuple(f.name for f in fields(PathShape))
+OFFSETS = tuple(OFFSET_BOUNDS)  # the fields in metres (zero: the earlier family); the rest are scales
+LEGACY = tuple(k for k in NAMES if k not in OFFSETS)  # an earlier round's file holds these alone
 
 
 def bounds_of(name: str) -> tuple[float, float]:
-    """The allowed range of the shape field ``name``: :data:`ENDS_BOUNDS` for ``ends``, else
-    :data:`SHAPE_BOUNDS`."""
+    """The allowed range of the shape field ``name``: :data:`ENDS_BOUNDS` for ``ends``, an offset's
+    :data:`OFFSET_BOUNDS`, else :data:`SHAPE_BOUNDS`."""
+    if name in OFFSET_BOUNDS:
+        return OFFSET_BOUNDS[name]
     return ENDS_BOUNDS if name == "ends" else SHAPE_BOUNDS
 
 
@@ -77,7 +103,8 @@ def parameter_of(u: np.ndarray, ends: float) -> np.ndarray:
 
 
 def load_shape(path: str | Path) -> PathShape:
-    """A :class:`PathShape` from a JSON file with its five fields (a ``"shape"`` object, or the fields at the top).
+    """A :class:`PathShape` from a JSON file with its fields (a ``"shape"`` object, or the fields at the top; the
+    offsets may be left out: zero).
 
     Raises
     ------
@@ -93,18 +120,18 @@ def load_shape(path: str | Path) -> PathShape:
     data = data.get("shape", data) if isinstance(data, dict) else data
     if not isinstance(data, dict):
         raise ConfigError(f"path shape file {p}: expected an object with fields {', '.join(NAMES)}")
-    missing = [k for k in NAMES if k not in data]
+    missing = [k for k in LEGACY if k not in data]
     if missing:
         raise ConfigError(f"path shape file {p}: field {missing[0]!r} is missing (fields: {', '.join(NAMES)})")
     unknown = [k for k in data if k not in NAMES]
     if unknown:
         raise ConfigError(f"path shape file {p}: unknown field {unknown[0]!r} (fields: {', '.join(NAMES)})")
     try:
-        return PathShape(**{k: data[k] for k in NAMES})
+        return PathShape(**{k: data[k] for k in NAMES if k in data})
     except ConfigError as exc:
         raise ConfigError(f"path shape file {p}: {exc}") from None
 
 
 def shape_json(shape: PathShape) -> dict[str, float]:
-    """The five fields of ``shape``, for a shape file."""
+    """The fields of ``shape``, for a shape file."""
     return asdict(shape)

@@ -25,6 +25,7 @@ from scipy.optimize import linprog
 from planners import reach
 from planners import reach_kernels as rk
 from planners.convex import ConvexTopp, make_config
+from planners.reach_kernels import FEAS_TOL
 from testbed.model.robot import Robot
 from testbed.path.random import random_path
 
@@ -352,8 +353,8 @@ def test_the_sets_are_maximal_where_the_closed_form_step_missed_its_vertex(robot
     flipped, and took a lower bound than the rows allow: on this path (``benchmarks/rebaseline.py``'s
     ``random11-waypoints``, N = 300, rated speeds, no servo check) the sets of segments 139-156 came out up to
     4e-6 below the largest controllable ``b_j``. Now each of them is maximal to 1e-7: a step from ``V_j`` is
-    feasible, and none from ``V_j (1 + 1e-7)`` (a bounded scalar search over the pseudo-acceleration, the rows
-    evaluated directly: tests/test_planners/test_reach.py)."""
+    feasible (to the passes' slack ``FEAS_TOL``), and none from ``V_j (1 + 1e-7)`` (a bounded scalar search over
+    the pseudo-acceleration, the rows evaluated directly: tests/test_planners/test_reach.py)."""
     from test_reach import _step_violation
 
     from testbed.path.random import STYLES
@@ -363,6 +364,6 @@ def test_the_sets_are_maximal_where_the_closed_form_step_missed_its_vertex(robot
     g = ct._grid(random_path(robot, 11, style=STYLES[11 % len(STYLES)]), robot, 300)
     r = ct._reach_rows(g, ct._scales(g))
     V = np.asarray(reach.Solver(r).V)
-    for j in range(139, 157):
-        assert _step_violation(r, j, V[j], V[j + 1]) <= 1e-12, j
+    for j in range(139, 157):  # feasible to the passes' own slack (FEAS_TOL; the scalar search's rounding: 1e-11)
+        assert _step_violation(r, j, V[j], V[j + 1]) <= FEAS_TOL, j
         assert _step_violation(r, j, V[j] * (1 + 1e-7), V[j + 1]) > 0, j

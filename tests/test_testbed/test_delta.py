@@ -155,10 +155,10 @@ def test_default_plants_pid_row_is_within_the_fit_tolerance(robot, default_pid):
     assert np.all((ratio >= 1 / 1.5) & (ratio <= 1.5)), ratio
 
 
-@pytest.mark.xfail(strict=True, reason="measured on the identified plant: th1 0.38 of Table 5.1's PID row, with "
-                   "joint 1's friction factor at the fit's bound (+140 %) and K_I's scale free; the plans load joint 1 "
-                   "to 0.68 of its limit where the thesis's saturate it; the entry grows in a line with the factor and "
-                   "would need about +290 % (scenarios.pid_row_floor; docs/identification.md, docs/study.md)")
+@pytest.mark.xfail(strict=True, reason="measured on the plant identified on issue 51's rated-speed path: th1 0.44 "
+                   "of Table 5.1's PID row, with joint 1's friction factor at the fit's bound (+140 %) and K_I's scale "
+                   "free; the jerk plan now brings tau_1 to its limit at some instants, yet the entry grows in a line "
+                   "with the factor and would need about +620 % (scenarios.pid_row_floor; docs/identification.md)")
 def test_joint_1_of_the_pid_row_is_within_the_fit_tolerance(robot, default_pid):
     ratio = _pid_ratio(robot, default_pid)[MISSED]
     assert np.all((ratio >= 1 / 1.5) & (ratio <= 1.5)), ratio
@@ -351,15 +351,14 @@ def test_the_joint_1_friction_line_of_the_pid_row_experiment():
 
 
 def test_the_pid_row_experiment_s_swung_path_at_the_robot_s_own_swing_is_the_default_study():
-    """``scenarios.pid_row_floor``'s swing cases re-plan the study on a path of another ``swing``; at the robot
-    folder's own swing the set-up is the default study's (the same plan, bit for bit, and reference), so the cases
-    differ from the default plant by the path alone."""
+    """``scenarios.pid_row_floor``'s swing cases re-plan the study on a path of another ``swing`` (a factor of the
+    folder's); at the robot folder's own swing (factor 1) the set-up is the default study's (the same plan, bit for
+    bit, and reference), so the cases differ from the default plant by the path alone."""
     from scenarios.pid_row_floor import _swung
     from testbed.defaults import setup
-    from testbed.path.shape import load_shape
 
     st = setup()
-    own = _swung(load_shape(st.robot.defaults.path_shape).swing)
+    own = _swung(1.0)
     assert own.plan.t_f == st.plan.t_f
     np.testing.assert_array_equal(own.plan.b, st.plan.b)
     np.testing.assert_array_equal(own.reference.theta_d, st.reference.theta_d)

@@ -123,7 +123,8 @@ def test_outside_planner_plans_like_the_builtin_it_wraps(outside):
 
     st = setup(duration="planned")  # the planner's own travel time (plan never rescales)
     direct = planners.make("jerk", lam=0.02, tau_max=tuple(0.9 * st.robot.tau_max)).plan(st.path, st.robot)
-    assert t_f == direct.t_f and t_f > st.plan.t_f  # less torque: slower, to the last digit the same plan
+    full = planners.make("jerk", lam=0.02).plan(st.path, st.robot)  # the same options at the full torque
+    assert t_f == direct.t_f and t_f > full.t_f  # less torque: slower, to the last digit the same plan
     assert json.loads(r.stdout)["planner"] == "margin:Margin"
     r = cli("plan", "--variant", "margin:Margin", cwd=outside)  # issue 55: it printed "variant jerk (lam = 0.02)"
     line = next(ln for ln in r.stdout.splitlines() if ln.startswith("variant "))

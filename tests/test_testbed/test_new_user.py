@@ -44,9 +44,10 @@ def test_the_sweep_plans_as_testbed_plan_does(robot_name):
     own = planners.make("jerk", lam=0.02, N=300, **options).plan(path_of(robot), robot)
     assert data["rows"][0]["t_f"] == own.t_f
     assert data["planner_options"] == options
-    if robot_name is None:  # the case that was wrong: the folder's ramp changes the travel time
+    if robot_name is None:  # the case that was wrong: the folder's ramp changes the travel time (1.3 % on the
+        # rated-speed path, 8 % on the earlier one), a thousand times the solver's accuracy and more
         bare = planners.make("jerk", lam=0.02, N=300).plan(path_of(robot), robot)
-        assert abs(bare.t_f - own.t_f) > 0.05 * own.t_f, (bare.t_f, own.t_f)
+        assert abs(bare.t_f - own.t_f) > 1e-3 * own.t_f, (bare.t_f, own.t_f)
 
 
 def test_a_cache_folder_that_is_a_file_is_refused_in_one_line(tmp_path, monkeypatch, capsys):

@@ -31,6 +31,35 @@ def test_a_scale_scales_its_terms_of_the_cartesian_path(robot):
     np.testing.assert_array_equal(big.euler_ctrl, base.euler_ctrl)
 
 
+def test_the_offsets_move_the_loop_and_add_the_wiggle_and_zero_is_the_earlier_family(robot):
+    """Issue 51's offsets: ``out`` and ``height`` move every x and z control point by the offset times
+    ``sin(pi s)^2`` (zero at home), ``wiggle`` adds ``wiggle sin(10 pi s) sin(pi s)`` to y, each leaving the other
+    axes and the Euler angles as they were; all zero is the earlier family's path (the shipped one, bit for bit)."""
+    from testbed.path import default_cartesian_path
+    from testbed.path.shape import parameter_of
+
+    k = dict(swing=0.9, reach=1.2, lift=1.1, turn=0.8, ends=0.3)
+    base = default_cartesian_path(robot, PathShape(**k))
+    moved = default_cartesian_path(robot, PathShape(**k, out=0.2, height=-0.1, wiggle=0.15))
+    s = parameter_of(np.linspace(0.0, 1.0, len(base.s_ctrl)), k["ends"])
+    env = np.sin(np.pi * s) ** 2
+    np.testing.assert_allclose(moved.p_ctrl[:, 0] - base.p_ctrl[:, 0], 0.2 * env, atol=1e-15)
+    np.testing.assert_allclose(moved.p_ctrl[:, 2] - base.p_ctrl[:, 2], -0.1 * env, atol=1e-15)
+    np.testing.assert_allclose(moved.p_ctrl[:, 1] - base.p_ctrl[:, 1],
+                               0.15 * np.sin(10 * np.pi * s) * np.sin(np.pi * s), atol=1e-15)
+    np.testing.assert_array_equal(moved.euler_ctrl, base.euler_ctrl)
+    np.testing.assert_allclose(moved.p_ctrl[[0, -1]], base.p_ctrl[[0, -1]], atol=1e-15)  # home at both ends
+    zero = default_cartesian_path(robot, PathShape(**k, out=0.0, height=0.0, wiggle=0.0))
+    np.testing.assert_array_equal(zero.p_ctrl, base.p_ctrl)
+
+
+def test_an_earlier_round_s_shape_file_reads_the_offsets_as_zero(tmp_path):
+    f = tmp_path / "old.json"
+    f.write_text(json.dumps({"shape": {"swing": 1.1, "reach": 1.5, "lift": 1.3, "turn": 1.4, "ends": 0.1}}))
+    sh = load_shape(f)
+    assert (sh.out, sh.height, sh.wiggle) == (0.0, 0.0, 0.0) and sh.reach == 1.5
+
+
 def test_the_ends_parameter_is_monotone_with_its_slope_at_home():
     """s(u) = u - (1 - e) sin(2 pi u) / (2 pi): s(0) = 0, s(1) = 1, ds/du = e at both ends (against a central
     difference), strictly increasing on the allowed range."""
@@ -63,6 +92,9 @@ def test_ends_below_one_slows_the_joints_at_home_in_proportion(robot):
     ({"swing": 1.0, "reach": "far", "lift": 1.0, "turn": 1.0, "ends": 1.0}, "reach"),
     ({"swing": 1.0, "reach": 1.0, "lift": -2.0, "turn": 1.0, "ends": 1.0}, "lift"),
     ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": 1.0, "ends": 1.0, "twist": 1.0}, "twist"),
+    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": 1.0, "ends": 1.0, "out": 0.7}, "out"),
+    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": 1.0, "ends": 1.0, "height": float("inf")}, "height"),
+    ({"swing": 1.0, "reach": 1.0, "lift": 1.0, "turn": 1.0, "ends": 1.0, "wiggle": None}, "wiggle"),
 ])
 def test_a_bad_shape_file_names_the_file_and_the_field(tmp_path, body, field):
     f = tmp_path / "shape.json"

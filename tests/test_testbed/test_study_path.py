@@ -39,6 +39,13 @@ def test_the_default_path_is_the_folder_s_fitted_shape(robot):
     assert np.max(np.abs(fitted.h(s) - thesis_path(robot).h(s))) > 0.1  # rad: a different path
 
 
+# Issue 51's finding: with its executed plans held at the rated speeds, no member of the path family meets every
+# travel time (docs/study.md, the path_fit block): the fast plans come out short, this one 2.7 % (strict: a path
+# that meets them turns these into failures, to be made plain tests again)
+TIMES_AT_RATED_SPEEDS = "issue 51: at the rated speeds the path family plans the fast variants 2.7-7.0 % short"
+
+
+@pytest.mark.xfail(strict=True, reason=TIMES_AT_RATED_SPEEDS)
 def test_the_default_study_plans_the_thesis_s_travel_time_without_scaling(study):
     """Table 3.1 / Sec. 3.2: the jerk plan at lambda 0.02 takes 4.238 s; ours within 2 %, run as planned."""
     goal = THESIS.travel_time("jerk", 0.02)
@@ -131,6 +138,37 @@ def travel_times():
     return _travel_times()
 
 
+def test_the_default_study_s_executed_plans_keep_every_joint_at_or_below_its_rated_speed():
+    """Issue 51: the jerk plans the thesis ran on the robot (lambda = 0.02 and 0.2, Fig. 3.7 and 3.9), planned as
+    the default study plans them (the thesis's constraint set, torque limits alone), peak at or below every
+    joint's rated speed in their 1 kHz samples (the rounding of a peak on a sample: 0.1 %)."""
+    from planners.measures import speed_ratio
+    from scenarios.path_fit import CHECK_N, EXECUTED, SPEED_SLACK, plan_of
+    from testbed.defaults import robot_of
+
+    robot = robot_of(None)
+    path = default_path(robot)
+    for lam in EXECUTED:
+        rho = speed_ratio(plan_of(robot, path, "jerk", lam, CHECK_N), robot)
+        print(lam, np.round(rho, 4))
+        assert np.all(rho <= 1.0 + SPEED_SLACK), (lam, rho)
+
+
+TIME_BAND = 0.08  # relative: the finding's band (measured: -7.0 % to +4.3 %; docs/study.md's path_fit block)
+
+
+def test_the_fitted_path_s_travel_times_lie_in_the_finding_s_band_short_where_fast_and_long_where_slow(travel_times):
+    """Issue 51's finding, held: every plan within 8 % of the thesis's t_f, the time-optimal and accel plans short
+    (the torque-limited ones), the jerk plans from lambda = 0.06 on long (the jerk-dominated ones)."""
+    for v, lam, goal, t_f in travel_times:
+        assert abs(t_f / goal - 1) < TIME_BAND, (v, lam, t_f, goal)
+        if lam is None:
+            assert t_f < goal, (v, t_f, goal)
+        elif lam >= 0.06:
+            assert t_f > goal, (v, lam, t_f, goal)
+
+
+@pytest.mark.xfail(strict=True, reason=TIMES_AT_RATED_SPEEDS)
 def test_the_fitted_path_s_plans_take_the_thesis_s_travel_times(travel_times):
     """Issue 38's fit target on the default path and model (the thesis's constraint set, problem, grid and
     ramps, N = 1200): the time-optimal, accel and every Table 3.1 plan within 2 % of the thesis's t_f."""
@@ -138,3 +176,41 @@ def test_the_fitted_path_s_plans_take_the_thesis_s_travel_times(travel_times):
     for v, lam, goal, t_f in travel_times:
         print(v, lam, round(t_f, 4), goal, round(t_f / goal, 4))
         assert abs(t_f / goal - 1) < 0.02, (v, lam, t_f, goal)
+
+
+# round 6's fitted shape: its executed jerk plan at lambda = 0.02 runs joint 1 at 1.34x its rated speed (issue 51)
+FAST_SHAPE = {"swing": 1.0994, "reach": 1.5899, "lift": 1.3372, "turn": 1.4327, "ends": 0.0876}
+
+
+def test_a_shape_whose_executed_plan_breaks_the_rated_speeds_is_run_with_a_warning_naming_joint_and_ratio(tmp_path):
+    """Issue 51's bad input: a robot folder planning without the rated speeds (as the thesis does) is not refused,
+    but a path whose executed plan turns a joint faster than its rated speed gets one warning naming each such joint
+    and its ratio, against the peak of the plan's own 1 kHz samples; run slow enough, none."""
+    import shutil
+    import warnings
+
+    from planners.measures import speed_ratio
+    from testbed.errors import TestbedWarning
+    from testbed.experiment import Experiment
+    from testbed.experiment.realize import realize
+
+    for f in ("m16ib.xml", "m16ib.identified.json", "prior.json", "robot.json", "m16ib.posterior.json",
+              "comparison.json", "printed_gains.json"):
+        shutil.copy(DEFAULT_MODEL.parent / f, tmp_path / f)
+    (tmp_path / "path.json").write_text(json.dumps({"shape": FAST_SHAPE}))
+    model = str(tmp_path / "m16ib.xml")
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        st = realize(Experiment(robot=model, duration="planned"))
+    rho = speed_ratio(st.plan, st.robot)
+    over = [j for j in range(6) if rho[j] > 1.001]
+    assert over and rho[0] > 1.3  # the case is the one it says
+    msgs = [str(w.message) for w in said if issubclass(w.category, TestbedWarning)]
+    assert len(msgs) == 1, msgs
+    for j in over:
+        assert f"joint {j + 1} at {rho[j]:.2f}x" in msgs[0]
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        slow = realize(Experiment(robot=model, duration=2.0 * st.plan.t_f * float(rho.max())))
+    assert max(speed_ratio(slow.plan, slow.robot)) < 1.0
+    assert not [w for w in said if issubclass(w.category, TestbedWarning)]
