@@ -453,6 +453,21 @@ def suite_section() -> str:
             + machine_line(d["machine"]))
 
 
+def phases_section() -> str:
+    """``python -m benchmarks.compare_phases``: where ``testbed compare --json`` spends its time, cached and
+    uncached (medians; the workers' phases summed over the controllers)."""
+    d = json.loads((RESULTS / "compare_phases.json").read_text())
+    modes = d["modes"]
+    names = list(dict.fromkeys(k for m in modes.values() for k in m["median_s"] if k != "wall"))
+    lines = [f"| phase (median of {d['repeats']} runs, s) | " + " | ".join(modes) + " |",
+             "|---|" + "---|" * len(modes)]
+    for k in names:
+        lines.append(f"| {k.strip()} | " + " | ".join(f"{m['median_s'].get(k, 0.0):.3f}" for m in modes.values())
+                     + " |")
+    lines.append("| **wall time** | " + " | ".join(f"**{m['median_s']['wall']:.2f}**" for m in modes.values()) + " |")
+    return "\n".join(lines) + "\n\n" + machine_line(d["machine"])
+
+
 def scenarios_section() -> str:
     """The registered experiments (``testbed run --list``: ``scenarios.registry``, read from the sources)."""
     from scenarios.registry import listing
@@ -463,7 +478,7 @@ def scenarios_section() -> str:
 CHEAP = {"info": info_section, "conclusion": conclusion_section, "planner": planner_section, "sim": sim_section,
          "identify": identify_section, "campaign": campaign_section, "table_units": table_units_section,
          "rebaseline": rebaseline_section, "mutation": mutation_section, "suite": suite_section,
-         "scenarios": scenarios_section}
+         "scenarios": scenarios_section, "phases": phases_section}
 FROM_TEXT = {"conclusion": "ensemble"}  # made from another block's committed text (the README's from the ensemble's)
 # Every block main() writes, and the file that holds it (the docs test checks that each is there, so a partial
 # write cannot drop one).
@@ -478,7 +493,8 @@ DOCS: dict[str, str] = {
     "info": "docs/plant.md", "certify": "docs/certificates.md", "hinf": "docs/certificates.md",
     "budget": "docs/budget.md", "ablation": "docs/budget.md", "flexible": "docs/budget.md",
     "puma": "docs/robots.md", "campaign": "docs/campaigns.md", "planner": "docs/benchmarks.md",
-    "sim": "docs/benchmarks.md", "rebaseline": "docs/planner.md", "mutation": "docs/planner.md",
+    "sim": "docs/benchmarks.md", "phases": "docs/benchmarks.md", "rebaseline": "docs/planner.md",
+    "mutation": "docs/planner.md",
 }
 SECTIONS = tuple(DOCS)
 # Blocks that hold example code the tests run as written (their text is the docs', not generated).
@@ -535,7 +551,8 @@ def main(argv: list[str] | None = None) -> None:
     unknown = [n for n in names if n not in SECTIONS]
     if unknown:
         raise SystemExit(f"unknown block(s) {unknown}; the blocks: {', '.join(SECTIONS)}")
-    optional = {"campaign": "campaign.json", "identify": "identify.json", "mutation": "mutation.json"}
+    optional = {"campaign": "campaign.json", "identify": "identify.json", "mutation": "mutation.json",
+                "phases": "compare_phases.json"}
     for name in names:
         if name in optional and not (RESULTS / optional[name]).exists():
             continue

@@ -6,7 +6,12 @@ open progress line, so that the two never run together (stdout stays machine-rea
 
 from __future__ import annotations
 
+import contextlib
+import json
+import os
 import sys
+import time
+from collections.abc import Iterator
 
 _open = False  # a progress line is drawn and not ended
 
@@ -32,3 +37,23 @@ def log(msg: str) -> None:
     """A message on its own line of stderr."""
     end_line()
     print(msg, file=sys.stderr, flush=True)
+
+
+PHASES_ENV = "TESTBED_PHASES"  # a file: each phase() appends its wall time there (benchmarks.compare_phases)
+
+
+@contextlib.contextmanager
+def phase(name: str) -> Iterator[None]:
+    """Time the block as phase ``name`` where ``$TESTBED_PHASES`` names a file: one JSON line appended per phase
+    (``phase``, ``s``, ``pid``; workers append their own). Otherwise nothing: a phase costs one lookup."""
+    path = os.environ.get(PHASES_ENV)
+    if not path:
+        yield
+        return
+    t0 = time.perf_counter()
+    try:
+        yield
+    finally:
+        line = json.dumps({"phase": name, "s": time.perf_counter() - t0, "pid": os.getpid()})
+        with open(path, "a") as f:  # one short line, appended whole: the processes' lines do not interleave
+            f.write(line + "\n")

@@ -161,7 +161,10 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         refuse_unused(args, parser, "with --experiment (the file holds the experiment)", EXPERIMENT_FLAGS)
         run_experiment_file(args, args.experiment)
         return
-    options, fields = study_options(args, args.controllers)
+    from testbed.progress import phase
+
+    with phase("robot: load and compile, the options' checks"):
+        options, fields = study_options(args, args.controllers)
     if (args.seeds is not None or args.ensemble is not None) and (args.cache is not None or args.no_cache):
         raise ConfigError("--cache / --no-cache belong to the single-plant comparison: --seeds and --ensemble reuse "
                           "their campaign's finished runs in --out")

@@ -63,8 +63,12 @@ def run_controller(st: Setup, name: str, seed: int, options: dict[str, Any] | No
                    cache: Cache | None = None) -> tuple[Any, sim.Run]:
     """Synthesize controller ``name`` on ``st`` (:func:`synthesize`) and run it on the default plant of ``seed``
     (``plant``: PlantConfig fields over the default). Returns the controller and its run."""
-    ctl = synthesize(st, name, options, cache)
-    return ctl, simulate_on(default_plant(st.robot, seed, **(plant or {})), ctl, st.reference, progress)
+    from testbed.progress import phase
+
+    with phase(f"synthesis or its cache read: {name}"):
+        ctl = synthesize(st, name, options, cache)
+    with phase(f"run: {name}"):
+        return ctl, simulate_on(default_plant(st.robot, seed, **(plant or {})), ctl, st.reference, progress)
 
 
 def gain_info(ctl: Any) -> dict[str, Any]:

@@ -161,24 +161,34 @@ def compare(exp: Experiment, rrd: str | None, spawn: bool = False, jobs: int = 1
     ``rrd``: the recording of every run (None: none); ``jobs``: processes; ``cache``: a folder of plans and
     syntheses (:mod:`testbed.cache`; None: none), reused where their inputs are the same.
     """
+    from testbed.progress import phase
+
     if rrd:
         record.check_writable(rrd)
-    check(exp)  # a bad path file, or none: one line before any work
+    with phase("the experiment's checks"):
+        check(exp)  # a bad path file, or none: one line before any work
     store = None if cache is None else Cache(cache)
-    st = realize(exp, store, say=True)
-    results: dict[str, RunResult] = run_all(st, exp, jobs, store)
+    with phase("plan and reference, or their cache read"):
+        st = realize(exp, store, say=True)
+    with phase(f"syntheses and runs, {jobs} process(es)"):
+        results: dict[str, RunResult] = run_all(st, exp, jobs, store)
     runs = [r.run for r in results.values()]
-    for run in runs:
-        for w in metrics.run_warnings(run):
-            log(f"testbed: warning: {w}")
-    data = report(exp, st, {n: r.to_json() for n, r in results.items()})
+    with phase("metrics and report"):
+        for run in runs:
+            for w in metrics.run_warnings(run):
+                log(f"testbed: warning: {w}")
+        data = report(exp, st, {n: r.to_json() for n, r in results.items()})
     if store is not None:
         data["cache"] = {"folder": str(store.folder), **store.said}
     if rrd:
-        data["rrd"] = str(record.record(runs, st.robot.mj_model, rrd, labels=list(exp.controllers), spawn=spawn))
+        with phase("recording"):
+            data["rrd"] = str(record.record(runs, st.robot.mj_model, rrd, labels=list(exp.controllers),
+                                            spawn=spawn))
     if store is not None:
-        store.flush()  # the study has finished: its new plan and syntheses go to the cache
-    return data, render(data, st, exp)
+        with phase("cache write"):
+            store.flush()  # the study has finished: its new plan and syntheses go to the cache
+    with phase("render"):
+        return data, render(data, st, exp)
 
 
 def report(exp: Experiment, st: Any, results: dict[str, dict]) -> dict[str, Any]:
