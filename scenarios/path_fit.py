@@ -404,9 +404,10 @@ def report(d: dict[str, Any]) -> str:
         rows = [r for r in e["validation"]["rows"] if r["role"] == "fit"]
         ratios = {_target(r): r["t_f_cube_root_ramp"] / r["thesis"] for r in rows}
         far = max(ratios, key=lambda k: abs(ratios[k] - 1))
-        lines.append(f"the same fit with the cube-root ramps ({CUBE_ROOT_FILE.name}, round 6's five scales: shape "
+        lines.append(f"the same fit with the cube-root ramps ({CUBE_ROOT_FILE.name}: shape "
                      + ", ".join(f"{k} {v:.3f}" for k, v in e["shape"].items())
-                     + f"; cost {min(s['cost'] for s in e['fit']['starts']):.3g}): worst target {far} at "
+                     + f"; cost {min(s['cost'] for s in e['fit']['starts']):.3g} against "
+                     f"{min(s['cost'] for s in d['fit']['starts']):.3g}): worst target {far} at "
                      f"{100 * (ratios[far] - 1):+.1f} %, "
                      f"{sum(abs(v - 1) >= 0.02 for v in ratios.values())} of {len(ratios)} beyond 2 %")
     v = d["validation"]
