@@ -16,8 +16,26 @@ RAMPS = ("cbrt", "linear")  # the acceleration ramps of the accel and jerk plann
 DEFAULT_RAMP = RAMPS[0]  # a planner's, and a robot folder's without "ramp"
 REFERENCES = ("rigid", "flexible")  # the 1 kHz reference's kinds: theta = G q, or flexible-joint-aware
 # the travel time a study runs its plan at: as planned (testbed.defaults.duration_of; on the M-16iB's path fitted to
-# the thesis's travel times the jerk plan comes out at the thesis's without a time scaling, issue 38)
+# the thesis's travel times under the rated speeds the jerk plan comes out a few percent faster than the thesis's,
+# issue 51: docs/study.md)
 DEFAULT_DURATION = "planned"
+DURATION_WORDS = ("planned", "thesis")  # a duration in words: as planned, or the thesis's travel time
+
+
+def parse_duration(duration: float | str | None) -> float | str | None:
+    """A study's travel time as given: None or one of :data:`DURATION_WORDS` as it is, else a finite positive
+    number of seconds. Raises :class:`testbed.errors.ConfigError` naming the value (the command line reads
+    ``--duration`` with it, before any work)."""
+    from testbed.config import POSITIVE, require
+    from testbed.errors import ConfigError
+
+    if duration is None or duration in DURATION_WORDS:
+        return duration
+    try:
+        t = float(duration)
+    except (TypeError, ValueError):
+        raise ConfigError(f"duration must be 'thesis', 'planned' or a travel time in s, got {duration!r}") from None
+    return require(t, "duration (a travel time in s)", POSITIVE)
 # the main job's controllers: the thesis's three, ATV and PWA also as the thesis's literal variants
 DEFAULT_CONTROLLERS = ("pid", "atv", "pwa", "atv-thesis", "pwa-thesis")
 DEFAULT_SEED = 0  # plant seed: 0 is the identified model error, k >= 1 a draw from its intervals

@@ -309,12 +309,24 @@ def planning(sp: argparse.ArgumentParser) -> None:
     path_file(sp)
 
 
+def duration_arg(value: str) -> float | str:
+    """``--duration``'s type: :func:`testbed.study_defaults.parse_duration`, refused by argparse before any work."""
+    from testbed.errors import ConfigError
+    from testbed.study_defaults import parse_duration
+
+    try:
+        return parse_duration(value)
+    except ConfigError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def duration(sp: argparse.ArgumentParser) -> None:
     from testbed.study_defaults import DEFAULT_DURATION  # not testbed.defaults: --help loads no plant (issue 54)
 
-    sp.add_argument("--duration", default=DEFAULT_DURATION, metavar="T",
+    sp.add_argument("--duration", type=duration_arg, default=DEFAULT_DURATION, metavar="T",
                     help="travel time the plan is run at: 'planned' (as the planner solved it: on the M-16iB's path "
-                    "fitted to the thesis's travel times, within 2 %% of the thesis's), 'thesis' (for the jerk variant "
+                    "fitted to the thesis's travel times under the rated speeds, a few percent off them, "
+                    "docs/study.md), 'thesis' (for the jerk variant "
                     "on the thesis's path, the thesis's own at that lambda, Table 3.1, by a uniform time scaling where "
                     "that is slower than the plan; the other variants as planned) or a time in s no shorter than the "
                     "plan's (default %(default)s)")

@@ -14,13 +14,20 @@ from typing import Any
 import numpy as np
 
 import planners
-from testbed.config import POSITIVE, require
 from testbed.errors import ConfigError
 from testbed.model.plant import Plant, PlantConfig
 from testbed.model.robot import Robot
 from testbed.path import JointPath, thesis_path
 from testbed.reference import FLEX_MARGIN, TS_DEFAULT, Plan, Reference
-from testbed.study_defaults import DEFAULT_DURATION, DEFAULT_LAM, DEFAULT_N, DEFAULT_SEED, DEFAULT_VARIANT, REFERENCES
+from testbed.study_defaults import (
+    DEFAULT_DURATION,
+    DEFAULT_LAM,
+    DEFAULT_N,
+    DEFAULT_SEED,
+    DEFAULT_VARIANT,
+    REFERENCES,
+    parse_duration,
+)
 
 REFERENCE_ROWS = 4  # float64 arrays per joint and tick of a 1 kHz reference (q_d, dq_d, ddq_d, tau_d)
 SAVED_PLAN_TOL = 1e-6  # of the largest torque limit: a saved plan's torques against the robot's inverse dynamics
@@ -103,11 +110,7 @@ def duration_of(duration: float | str | None, variant: str, lam: float, path: st
         published = None if robot is None else robot.defaults.comparison
         own = published is not None and robot.defaults.path == "thesis"
         return None if path is not None or variant != "jerk" or not own else published.travel_time(variant, lam)
-    try:
-        t = float(duration)
-    except (TypeError, ValueError):
-        raise ConfigError(f"duration must be 'thesis', 'planned' or a travel time in s, got {duration!r}") from None
-    t = require(t, "duration (a travel time in s)", POSITIVE)
+    t = float(parse_duration(duration))
     from planners.options import MAX_TRAVEL_S
 
     if t > MAX_TRAVEL_S:  # an answer before the work: the 1 kHz reference alone would need this much memory

@@ -5,13 +5,15 @@ from __future__ import annotations
 
 import json
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import planners
-from conftest import ROOT
+from conftest import HANG_GUARD_S, ROOT
 from testbed.defaults import path_of, robot_of
 from testbed.defaults.setup import robot_plan_options
 
@@ -211,3 +213,17 @@ def test_the_readme_s_time_claim_is_a_measurement_with_its_machine():
     assert docs.block((ROOT / "README.md").read_text(), "suite").strip() == docs.suite_section().strip()
     assert "13 min" not in (ROOT / "pyproject.toml").read_text()
     assert "ten minutes" not in (ROOT / "README.md").read_text()
+
+
+@pytest.mark.parametrize("value", ["-1", "nan", "soon", "0"])
+def test_a_bad_duration_is_refused_before_the_heavy_imports(value):
+    """Issue 54's startup item: `testbed compare --duration -1` planned first (its line said so) and took 1.6 s;
+    now argparse refuses it in one line, exit 2, before mujoco, pinocchio or the planners are imported (read from
+    the interpreter's own import log, not from a clock)."""
+    r = subprocess.run([sys.executable, "-X", "importtime", "-m", "testbed.cli", "compare", "--duration", value],
+                       capture_output=True, text=True, cwd=ROOT, timeout=HANG_GUARD_S)
+    assert r.returncode == 2
+    said = [ln for ln in r.stderr.splitlines() if not ln.startswith("import time:")]
+    assert len(said) == 1 and "argument --duration: duration" in said[0], said
+    imported = {ln.split("|")[-1].strip() for ln in r.stderr.splitlines() if ln.startswith("import time:")}
+    assert not imported & {"mujoco", "pinocchio", "planners", "scipy", "cvxpy"}, sorted(imported & {"mujoco"})
