@@ -110,10 +110,6 @@ class Activity:
             best = max(best, run)
         return best
 
-    def share_per_joint(self) -> np.ndarray:
-        """(n,): per joint, the share of the inner intervals with its torque at its limit."""
-        return self.torque[1:-1].mean(axis=0)
-
 
 def activity(plan: Plan, robot: Robot, tol: float, reading: str = "points") -> Activity:
     """The active limits of ``plan`` per interval, read as ``reading`` (module doc); the plan's own friction

@@ -187,7 +187,7 @@ def _one_start(args: tuple[int, tuple[float, ...], str | None]) -> dict[str, Any
     return out
 
 
-def fit(robot: Robot, progress: bool = True, ramp: str | None = None, jobs: int = 2) -> dict[str, Any]:
+def fit(robot: Robot, ramp: str | None = None, jobs: int = 2) -> dict[str, Any]:
     """Bounded least squares in the fit's coordinates (:func:`coord`) from :data:`STARTS` (scipy's TRF, finite
     differences), ``jobs`` starts side by side; ``ramp``: another ramp than the robot folder's
     (:func:`plan_of`)."""
@@ -295,9 +295,9 @@ def validate(robot: Robot, shape: PathShape) -> dict[str, Any]:
     from planners.measures import speed_ratio
 
     path = thesis_path(robot, shape=shape)
-    rows = []
+    rows, made = [], {}  # made: each (variant, lambda)'s plan, planned once for the rows and the validation
     for v, lam, goal in [*targets(robot), validation(robot)]:
-        p = plan_of(robot, path, v, lam, CHECK_N)
+        p = made[(v, lam)] = plan_of(robot, path, v, lam, CHECK_N)
         fast = plan_of(robot, path, v, lam, CHECK_N, speed_limits=True)
         cube = plan_of(robot, path, v, lam, CHECK_N, ramp="cbrt")
         rows.append({"variant": v, "lam": lam, "t_f": p.t_f, "thesis": goal, "ratio": p.t_f / goal,
@@ -306,16 +306,15 @@ def validate(robot: Robot, shape: PathShape) -> dict[str, Any]:
                      "t_f_rated_speeds": fast.t_f, "rated_speeds_bind": bool(fast.t_f > p.t_f * (1 + 1e-3))})
     plans = {}
     for v, lam in PLANS:
-        p = plan_of(robot, path, v, lam, CHECK_N)
+        p = made[(v, lam)]
         name = v if lam is None else f"{v} {lam:g}"
         plans[name] = _saturation(robot, p) | {"t_f": p.t_f, "status": p.status,
                                                "peak_speed_ratio": speed_ratio(p, robot).tolist()}
-    plans["time-optimal"]["joint1_inertial"] = _joint1_inertial(robot, plan_of(robot, path, "time-optimal", None,
-                                                                               CHECK_N))
+    plans["time-optimal"]["joint1_inertial"] = _joint1_inertial(robot, made[("time-optimal", None)])
     executed = {f"jerk {lam:g}": bool(max(plans[f"jerk {lam:g}"]["peak_speed_ratio"]) <= 1.0 + SPEED_SLACK)
                 for lam in EXECUTED}
     return {"rows": rows, "ramp": robot.defaults.ramp, "plans": plans, "executed_within_rated": executed,
-            "accel_saturated_joints": _accel_saturated(plan_of(robot, path, "accel", None, CHECK_N)),
+            "accel_saturated_joints": _accel_saturated(made[("accel", None)]),
             "q5_min": float(np.min(np.abs(path.h(np.linspace(0, 1, 2400))[:, 4])))}
 
 

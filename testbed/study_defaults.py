@@ -21,6 +21,10 @@ REFERENCES = ("rigid", "flexible")  # the 1 kHz reference's kinds: theta = G q, 
 DEFAULT_DURATION = "planned"
 DURATION_WORDS = ("planned", "thesis")  # a duration in words: as planned, or the thesis's travel time
 
+# the main job's controllers: the thesis's three, ATV and PWA also as the thesis's literal variants
+DEFAULT_CONTROLLERS = ("pid", "atv", "pwa", "atv-thesis", "pwa-thesis")
+DEFAULT_SEED = 0  # plant seed: 0 is the identified model error, k >= 1 a draw from its intervals
+
 
 def parse_duration(duration: float | str | None) -> float | str | None:
     """A study's travel time as given: None or one of :data:`DURATION_WORDS` as it is, else a finite positive
@@ -36,6 +40,3 @@ def parse_duration(duration: float | str | None) -> float | str | None:
     except (TypeError, ValueError):
         raise ConfigError(f"duration must be 'thesis', 'planned' or a travel time in s, got {duration!r}") from None
     return require(t, "duration (a travel time in s)", POSITIVE)
-# the main job's controllers: the thesis's three, ATV and PWA also as the thesis's literal variants
-DEFAULT_CONTROLLERS = ("pid", "atv", "pwa", "atv-thesis", "pwa-thesis")
-DEFAULT_SEED = 0  # plant seed: 0 is the identified model error, k >= 1 a draw from its intervals
