@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import json
-import os
-import platform
 import statistics
 import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+from testbed.docs.result_files import machine, machine_line  # noqa: F401 - one machine record for every result
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -22,37 +22,6 @@ def median_time(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
         out = fn()
         times.append(time.perf_counter() - t0)
     return statistics.median(times), out
-
-
-def cpu_model() -> str:
-    """The CPU's model name (``/proc/cpuinfo`` on Linux; the platform's processor string elsewhere)."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
-def machine() -> dict[str, Any]:
-    """What ran the benchmark: CPU model and count, OS, Python, the BLAS thread setting, and when."""
-    return {"cpu_count": os.cpu_count(), "processor": platform.processor() or platform.machine(),
-            "cpu": cpu_model(), "system": f"{platform.system()} {platform.release()}",
-            "python": platform.python_version(), "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS", "unset"),
-            "date": time.strftime("%Y-%m-%d", time.gmtime())}
-
-
-def machine_line(m: dict[str, Any]) -> str:
-    """The machine a result came from, in words (older results name fewer facts)."""
-    what = m.get("cpu") or m.get("processor", "unknown CPU")
-    parts = [f"{what}, {m.get('cpu_count', '?')} cores"]
-    if "system" in m:
-        parts.append(m["system"])
-    parts.append(f"Python {m.get('python', '?')}")
-    if "date" in m:
-        parts.append(m["date"])
-    return "Measured on " + "; ".join(parts) + " (shared and noisy: compare ratios within one table)."
 
 
 def save(name: str, data: dict) -> Path:

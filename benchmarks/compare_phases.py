@@ -10,7 +10,7 @@ each; the workers' phases are summed per run over the controllers (they run side
 main process's "syntheses and runs" span is less than their sum).
 
 Run: python -m benchmarks.compare_phases   (results: benchmarks/results/compare_phases.json; the docs block
-``phases`` in docs/benchmarks.md is rendered from it by ``python -m benchmarks.readme phases``)
+``phases`` in docs/benchmarks.md is rendered from it by ``python -m testbed.docs phases``)
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ Run: python -m benchmarks.identify_run [--write]
 With ``--write`` the identified values go beside ``models/m16ib/m16ib.xml`` (its overlay), with its posterior file
 and the folder README's table, by the writer ``testbed identify --write`` uses
 (:func:`testbed.identify.write_identified`). Results: ``benchmarks/results/identify.json``; the README section
-``identify`` is generated from it by ``python -m benchmarks.readme``.
+``identify`` is rendered from it by ``python -m testbed.docs identify``.
 """
 
 from __future__ import annotations

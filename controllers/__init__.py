@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from controllers.presets import PRESETS, THESIS_ROW
+from controllers.presets import ENTRIES
 from testbed import config as config_fields
 from testbed.errors import ConfigError
 from testbed.plugins import Registry
@@ -29,14 +29,8 @@ if TYPE_CHECKING:
     from testbed.model.robot import Robot
     from testbed.reference import Reference
 
-BUILTIN: dict[str, str] = {
-    "pid": "controllers.pid:PID",
-    "atv": "controllers.atv:ATV",
-    "atv-thesis": "controllers.atv:ATV",
-    "pwa": "controllers.pwa:PWA",
-    "pwa-thesis": "controllers.pwa:PWA",
-    "tvlqr": "controllers.tvlqr:TVLQR",
-}
+BUILTIN: dict[str, str] = {name: e.target for name, e in ENTRIES.items()}  # the registry's built-in names
+PRESETS: dict[str, dict[str, Any]] = {name: dict(e.presets) for name, e in ENTRIES.items() if e.presets}
 ENTRY_POINT_GROUP = "testbed.controllers"
 
 
@@ -134,10 +128,11 @@ def make(name: str, robot: Robot, reference: Reference, **options: Any) -> Contr
 
 def thesis_row(name: str) -> str | None:
     """The thesis table row controller ``name`` is compared with (None for a user's controller)."""
-    return THESIS_ROW.get(name)
+    e = ENTRIES.get(name)
+    return None if e is None else e.row
 
 
-__all__ = ["BUILTIN", "ENTRY_POINT_GROUP", "PRESETS", "REGISTRY", "THESIS_ROW", "Controller", "LinearFeedback",
+__all__ = ["BUILTIN", "ENTRY_POINT_GROUP", "PRESETS", "REGISTRY", "Controller", "LinearFeedback",
            "SynthesisReport",
            "check_class", "check_options", "config_class", "make", "names", "register", "resolve", "thesis_row"]
 

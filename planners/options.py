@@ -12,14 +12,13 @@ import numpy as np
 from testbed.config import FRACTION, NON_NEGATIVE, POSITIVE, check_fields
 from testbed.errors import ConfigError
 from testbed.reference import TS_DEFAULT
-from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_RAMP, N_MAX, RAMPS
+from testbed.study_defaults import DEFAULT_LAM, DEFAULT_N, DEFAULT_RAMP, MIN_N, RAMPS, check_grid_points
 
 # acceptance of a plan (planners.convex) and of its samples at the servo rate (planners.servo)
 GAP_TOL = 1e-6  # max sqrt(b) - c: restores a point, and accepts a plan (one criterion); and the cone's c^2 - b
 EQ_TOL = 1e-8  # max residual of eq. (2.21), relative to max(1, max b)
 TORQUE_TOL = 1e-6  # relative torque overrun accepted (solver feasibility tolerance)
 SERVO_TOL = 5e-7  # overrun that triggers a repair: a margin under the guaranteed 1 + TORQUE_TOL
-MIN_N = 50  # coarsest grid accepted: t_f is 24-28 % off N = 4800 at N = 40 on the default path (README)
 # planning time per grid point at N = 1200, s, measured on 2 cores (benchmarks.planner; the slowest method
 # of a variant), and the growth exponent of the time per point beyond that
 SECONDS_PER_POINT = {"reach": 2.0e-4, "socp": 5.0e-4}
@@ -157,17 +156,11 @@ def _per_joint(name: str, v: tuple[float, ...], n_joints: int | None) -> None:
 
 def validate_config(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None:
     """Check a planner config; ``n_joints`` also checks the per-joint lengths (at plan time)."""
-    if not isinstance(cfg.N, (int, np.integer)) or isinstance(cfg.N, bool) or cfg.N < MIN_N:
-        raise ConfigError(f"grid points N must be an integer >= {MIN_N} (coarser grids give travel times tens of "
-                          f"percent off), got {cfg.N!r}")
+    check_grid_points(int(cfg.N) if isinstance(cfg.N, np.integer) else cfg.N)
     need, have = memory_estimate(cfg.N), _available_memory()
     if need > 0.5 * have:
         raise ConfigError(f"grid points N = {cfg.N} would need about {need / 2**30:.1f} GiB, more than half of the "
                           f"machine's {have / 2**30:.1f} GiB; use N <= {int(0.5 * have / BYTES_PER_POINT)}")
-    if cfg.N > N_MAX:
-        raise ConfigError(f"grid points N = {cfg.N} is above N_MAX = {N_MAX}, the finest grid the planner is "
-                          "measured to solve exactly (finer grids end at the solver's accuracy, not a plan; "
-                          "testbed.study_defaults.N_MAX); the thesis's grid is 1200")
     b = cfg.time_budget
     est = time_estimate(cfg)
     if est > b:

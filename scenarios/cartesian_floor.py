@@ -24,29 +24,17 @@ import numpy as np
 
 from scenarios._common import emit, out_dir, parser
 from testbed import metrics
-from testbed.defaults import default_plant, setup
-from testbed.experiment import simulate_on, synthesize_on
+from testbed.defaults import default_plant
+from testbed.experiment import Experiment, realize, simulate_on, synthesize_on
 from testbed.identify import load_prior
 from testbed.metrics.plots import pyplot, save_png
+from testbed.metrics.tcp_error import split
 from testbed.model.published import comparison_of
-
-STRIDE = 5  # ticks between the forward-kinematics samples of the split (every 5 ms)
-
-
-def split(robot: Any, run: Any, stride: int = STRIDE) -> dict[str, np.ndarray]:
-    """RMS per axis (3,) m of the TCP error and of its motor and spring parts (see the module doc)."""
-    H = run.H
-    ks = np.arange(0, H, stride)
-    rm = robot.rigid
-    motor = np.array([rm.tcp(run.theta[k] / robot.G) for k in ks])
-    rms = lambda e: np.sqrt(np.mean(e**2, axis=0))  # noqa: E731
-    return {"total": rms(run.tcp[ks] - run.tcp_ref[ks]), "motor": rms(motor - run.tcp_ref[ks]),
-            "spring": rms(run.tcp[ks] - motor)}
 
 
 def study(seed: int = 0) -> dict[str, Any]:
     """PID on the default plant and on softer springs (see the module doc)."""
-    st = setup()
+    st = realize(Experiment())
     robot, ref = st.robot, st.reference
     prior = load_prior()
     K_lo = np.array([prior[f"spring{i + 1}.K"].lo for i in range(robot.n)])
@@ -98,6 +86,13 @@ def main(argv: list[str] | None = None) -> int:
     fig.tight_layout()
     png = save_png(fig, out / "cartesian_floor.png")
     del run
+    res["png"] = str(png)
+    emit(res, report(res), args.json)
+    return 0
+
+
+def report(res: dict[str, Any]) -> str:
+    """The study's text, a view of its data alone (``--json``'s object renders the same text)."""
     lines = [f"PID on the default plant; thesis TCP row (mm): {' '.join(f'{v:.1f}' for v in res['thesis_xyz_mm'])}; "
              f"TCP speed RMS {res['tcp_speed_rms']:.2f} m/s, peak {res['tcp_speed_max']:.2f} m/s"]
     for nm, c in res["cases"].items():
@@ -106,10 +101,8 @@ def main(argv: list[str] | None = None) -> int:
                      + " | x y z " + " ".join(f"{v:5.3f}" for v in c["ratio"][-3:])
                      + f" | TCP mm: motors {np.linalg.norm(sp['motor']):.3f}, "
                      f"springs {np.linalg.norm(sp['spring']):.3f}, saturated ticks {c['saturated_any_ticks']}")
-    lines.append(f"wrote {png}")
-    res["png"] = str(png)
-    emit(res, "\n".join(lines), args.json)
-    return 0
+    lines.append(f"wrote {res['png']}")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

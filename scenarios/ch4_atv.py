@@ -11,8 +11,8 @@ import numpy as np
 
 from scenarios._common import emit, out_dir, parser
 from testbed import metrics
-from testbed.defaults import default_plant, setup
-from testbed.experiment import simulate_on, synthesize_on
+from testbed.defaults import default_plant
+from testbed.experiment import Experiment, realize, simulate_on, synthesize_on
 from testbed.metrics import record
 from testbed.metrics.plots import pyplot, save_png
 
@@ -20,7 +20,7 @@ from testbed.metrics.plots import pyplot, save_png
 def main(argv: list[str] | None = None) -> int:
     args = parser("ATV vs PID on the jerk plan (thesis Ch. 4)").parse_args(argv)
     out = out_dir(args.out)
-    st = setup()
+    st = realize(Experiment())
     atv5 = synthesize_on("atv", st.robot, st.reference, eta=5.0)
     atv25 = synthesize_on("atv", st.robot, st.reference, eta=25.0)
     pid = synthesize_on("pid", st.robot, st.reference)

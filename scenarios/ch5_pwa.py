@@ -12,8 +12,8 @@ import numpy as np
 
 from scenarios._common import emit, out_dir, parser
 from testbed import metrics
-from testbed.defaults import default_plant, setup
-from testbed.experiment import simulate_on, synthesize_on
+from testbed.defaults import default_plant
+from testbed.experiment import Experiment, realize, simulate_on, synthesize_on
 from testbed.metrics import record
 from testbed.metrics.plots import pyplot, save_png
 
@@ -21,7 +21,7 @@ from testbed.metrics.plots import pyplot, save_png
 def main(argv: list[str] | None = None) -> int:
     args = parser("PWA on the jerk plan (thesis Ch. 5)").parse_args(argv)
     out = out_dir(args.out)
-    st = setup()
+    st = realize(Experiment())
     ctls = {n: synthesize_on(n, st.robot, st.reference) for n in ("pid", "atv", "pwa")}
     runs = {n: simulate_on(default_plant(st.robot, args.seed), c, st.reference, progress=True) for n, c in ctls.items()}
     rrd = record.record(list(runs.values()), st.robot.mj_model, out / "ch5_pwa.rrd", labels=list(runs))

@@ -60,7 +60,19 @@ def main(argv: list[str] | None = None) -> int:
         p.error(str(exc))
     out = out_dir(args.out)
     data = ablation(seeds, str(out / "coupling_ablation"))
-    lines = [f"mean RMS over seeds {args.seeds} (theta rad, x y z mm)"]
+    emit(data, report(data), args.json)
+    return 0
+
+
+def seeds_text(seeds: list[int]) -> str:
+    """Seeds as ``--seeds`` takes them: ``A-B`` for a run of consecutive seeds, else comma separated."""
+    run = seeds == list(range(seeds[0], seeds[0] + len(seeds)))
+    return f"{seeds[0]}-{seeds[-1]}" if run and len(seeds) > 1 else ",".join(map(str, seeds))
+
+
+def report(data: dict[str, Any]) -> str:
+    """The ablation's text, a view of :func:`ablation`'s data alone (its JSON renders the same text)."""
+    lines = [f"mean RMS over seeds {seeds_text(data['seeds'])} (theta rad, x y z mm)"]
     for k, v in data["mean"].items():
         lines.append(f"{k:15s} " + " ".join(f"{x:.4f}" for x in v[:-3]) + "   "
                      + " ".join(f"{1e3 * x:.3f}" for x in v[-3:]))
@@ -69,8 +81,7 @@ def main(argv: list[str] | None = None) -> int:
                      f"coupling, {np.round(f['arm_blocks_over_pid'], 2).tolist()} with blocks "
                      f"({100 * f['arm_error_removed_by_blocks']:.0f} % of the arm error removed); wrist / PID "
                      f"{np.round(f['wrist_blocks_over_pid'], 2).tolist()}")
-    emit(data, "\n".join(lines), args.json)
-    return 0
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ as their cause (Sec. 3.3.1). For PID, ATV and PWA on the default plant this prin
 - the TCP RMS per axis that ``J(q_d)`` times the joint errors predicts, the joints taken as uncorrelated (as the
   Table 5.1 check takes them), against the simulated TCP RMS;
 - the springs' share of the simulated TCP error's mean square (``tcp - FK(theta / G)`` against ``tcp -
-  tcp_d``, :func:`scenarios.cartesian_floor.split`).
+  tcp_d``, :func:`testbed.metrics.tcp_error.split`).
 
 Run: python -m scenarios.error_mechanism [--json]
 """
@@ -21,11 +21,10 @@ from typing import Any
 import numpy as np
 
 from scenarios._common import emit, parser
-from scenarios.cartesian_floor import split
-from scenarios.table_units import predicted_tcp, tcp_jacobians
 from testbed import metrics
-from testbed.defaults import default_plant, setup
-from testbed.experiment import simulate_on, synthesize_on
+from testbed.defaults import default_plant
+from testbed.experiment import Experiment, realize, simulate_on, synthesize_on
+from testbed.metrics.tcp_error import predicted_tcp, split, tcp_jacobians
 
 SPLIT_HZ = 5.0  # the trajectory band's edge: the plan's torques change on 0.2-1 s scales
 STRIDE = 5  # ticks between the Jacobian samples (every 5 ms)
@@ -44,7 +43,7 @@ def band_share(e: np.ndarray, Ts: float, f_split: float = SPLIT_HZ) -> np.ndarra
 
 def study(seed: int = 0) -> dict[str, Any]:
     """The three measures for each controller of :data:`NAMES` (module doc)."""
-    st = setup()
+    st = realize(Experiment())
     robot, ref = st.robot, st.reference
     H, Ts = ref.H, float(ref.t[1] - ref.t[0])
     J = tcp_jacobians(robot, ref.q_d[:H:STRIDE])

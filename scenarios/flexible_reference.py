@@ -15,8 +15,7 @@ import numpy as np
 
 from scenarios._common import emit, out_dir, parser
 from testbed import metrics
-from testbed.defaults import setup
-from testbed.experiment import simulate_on, synthesize_on
+from testbed.experiment import Experiment, realize, simulate_on, synthesize_on
 from testbed.metrics.plots import pyplot, save_png
 from testbed.model.plant import Plant, PlantConfig
 from testbed.reference.flexible import deflection
@@ -28,7 +27,7 @@ def study(seed: int = 0) -> dict[str, Any]:
     """TCP RMS (m) and runs of PID per reference kind and plant (no model error / default)."""
     out: dict[str, Any] = {"runs": {}, "rms_xyz": {}, "rms_theta": {}, "deflection_max": None, "mimo_tcp_mm": {}}
     for kind in ("rigid", "flexible"):
-        st = setup(reference=kind)
+        st = realize(Experiment(reference=kind))
         if kind == "flexible":
             out["deflection_max"] = np.abs(deflection(st.robot, st.reference)).max(0).tolist()
             out["u_peak_ff"] = (np.abs(st.reference.u_d).max(0) / st.robot.u_max).tolist()
@@ -88,6 +87,13 @@ def main(argv: list[str] | None = None) -> int:
     data = {k: res[k] for k in ("rms_xyz", "rms_theta", "deflection_max", "u_peak_ff", "t_f_rigid", "t_f_flexible",
                                 "mimo_tcp_mm", "rigid_model_accel_residual", "rigid_model_accel_scale")}
     data.update(tcp_rms_norm_mm=norms, png=str(png))
+    emit(data, report(data), args.json)
+    return 0
+
+
+def report(res: dict[str, Any]) -> str:
+    """The study's text, a view of its data alone (``--json``'s object renders the same text)."""
+    norms = res["tcp_rms_norm_mm"]
     lines = ["PID TCP RMS norm (mm): " + ", ".join(f"{k} {v:.3f}" for k, v in norms.items()),
              "ratio flexible / rigid: no model error "
              f"{norms['flexible, no model error'] / norms['rigid, no model error']:.3f}, "
@@ -100,9 +106,8 @@ def main(argv: list[str] | None = None) -> int:
              f"inconsistency the MIMO trackers see: the rigid model driven by the flexible torque accelerates "
              f"the rotors by up to {res['rigid_model_accel_residual']:.3g} rad/s^2 off the reference's "
              f"(reference peak {res['rigid_model_accel_scale']:.3g} rad/s^2)",
-             f"wrote {png}"]
-    emit(data, "\n".join(lines), args.json)
-    return 0
+             f"wrote {res['png']}"]
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

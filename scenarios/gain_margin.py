@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 
 from scenarios._common import emit, parser
-from testbed.defaults import default_plant, setup
+from testbed.defaults import default_plant
 from testbed.errors import SimulationDiverged
-from testbed.experiment import simulate_on, synthesize_on
+from testbed.experiment import Experiment, realize, simulate_on, synthesize_on
 
 SAT_SHARE = 0.05  # of the trajectory ticks
 RMS_FACTOR = 10.0  # times the nominal run's RMS on the joint
@@ -51,7 +51,7 @@ def margin(st: Any, gain: str, j: int, nominal: np.ndarray) -> float:
 
 def main() -> None:
     args = parser(__doc__).parse_args()
-    st = setup(None)
+    st = realize(Experiment())
     ctl = synthesize_on("pid", st.robot, st.reference)
     run = simulate_on(default_plant(st.robot, 0), ctl, st.reference)
     H = run.H

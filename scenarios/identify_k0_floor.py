@@ -141,6 +141,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--no-relax", action="store_true", help="skip part 2, the relaxed physical fits")
     args = p.parse_args(argv)
     res = study(relax=not args.no_relax)
+    emit(res, report(res), args.json)
+    return 0
+
+
+def report(res: dict[str, Any]) -> str:
+    """The study's text, a view of :func:`study`'s data alone (its JSON renders the same text)."""
     lines = ["effective home model alone: relative Frobenius error per printed matrix at each weighting and start; "
              "link-side friction against its cited bound"]
     for wname, rows in res["weightings"].items():
@@ -160,8 +166,7 @@ def main(argv: list[str] | None = None) -> int:
             lines.append(f"  {name:26s} status {r['status']}, "
                          + " ".join(f"{t} {e:.3f}" for t, e in r["errors"].items()) + f", {r['at_bound']} at a bound")
     lines.append("conclusion: " + res["conclusion"])
-    emit(res, "\n".join(lines), args.json)
-    return 0
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from scenarios._common import emit, parser
-from testbed.experiment import simulate_on, synthesize_on
+from testbed.experiment import Experiment, realize, simulate_on, synthesize_on
 
 STIFFER = np.array([1.0, 10.0, 10.0, 1.0, 1.0, 1.0])
 STIFF_STEP = 2.5e-4  # s: the physics step of the stiffer plant
@@ -42,7 +42,7 @@ JOINT_1_FRICTION = ("joint 1 friction error 0", "joint 1 friction error half")  
 def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, list[float] | str, float]:
     """One case: its name, PID / thesis per axis (or why its path is out of reach), and the peak |u| / u_max."""
     from testbed import metrics
-    from testbed.defaults import default_plant, setup
+    from testbed.defaults import default_plant
     from testbed.errors import PathError
     from testbed.model.published import comparison_of
 
@@ -50,7 +50,7 @@ def _case(case: tuple[str, dict[str, Any], dict[str, Any], str]) -> tuple[str, l
     kw = dict(plant)
     swing = kw.pop("swing", None)
     try:
-        st = setup(reference=reference) if swing is None else _swung(swing)
+        st = realize(Experiment(reference=reference)) if swing is None else _swung(swing)
     except PathError as exc:
         return name, f"out of reach: {exc}", float("nan")
     robot, ref = st.robot, st.reference
@@ -89,9 +89,9 @@ def _swung(swing: float) -> Any:
 
 def cases() -> list[tuple[str, dict[str, Any], dict[str, Any], str]]:
     """The module doc's cases: (name, plant fields, PID options, reference)."""
-    from testbed.defaults import default_plant, setup
+    from testbed.defaults import default_plant, robot_of
 
-    robot = setup().robot
+    robot = robot_of(None)
     KI = np.asarray(robot.defaults.K_I, float)  # the study's K_I (robot.json: the rule at stage 2's scale)
     fr = np.asarray(default_plant(robot, 0).delta.friction, float)  # seed 0: the identified factors
     return [("default plant", {}, {}, "rigid"),
@@ -123,15 +123,21 @@ def study(jobs: int = 2) -> dict[str, Any]:
     with ProcessPoolExecutor(max_workers=jobs) as ex:
         res = list(ex.map(_case, cases()))
     out: dict[str, Any] = {"cases": {n: {"ratio": r, "u_peak": u} for n, r, u in res}}
-    from testbed.defaults import default_plant, setup
+    from testbed.defaults import default_plant, robot_of
 
-    out["joint_1"] = joint_1_line(out, float(default_plant(setup().robot, 0).delta.friction[0]))
+    out["joint_1"] = joint_1_line(out, float(default_plant(robot_of(None), 0).delta.friction[0]))
     return out
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parser("what holds PID's joint errors on the identified plant").parse_args(argv)
     res = study()
+    emit(res, report(res), args.json)
+    return 0
+
+
+def report(res: dict[str, Any]) -> str:
+    """The study's text, a view of :func:`study`'s data alone (its JSON renders the same text)."""
     lines = ["PID RMS / thesis Table 5.1 per axis (th1..th6, x, y, z), default plant, one change at a time:"]
     for name, c in res["cases"].items():
         if isinstance(c["ratio"], str):
@@ -144,8 +150,7 @@ def main(argv: list[str] | None = None) -> int:
                  f"{j1['intercept']:.3f} {j1['slope']:+.3f} x factor (largest residual {j1['residual']:.3f}); it "
                  f"reaches 1/{TOLERANCE:g} of the row at a factor of {j1['needed']:+.0%} (the joint's friction x "
                  f"{1 + j1['needed']:.2f}); the TCP's y entry moves by {j1['y_slope']:+.3f} x factor")
-    emit(res, "\n".join(lines), args.json)
-    return 0
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

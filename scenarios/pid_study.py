@@ -6,9 +6,8 @@ import sys
 
 from scenarios._common import emit, out_dir, parser, run_figure
 from testbed import metrics
-from testbed.defaults import setup
 from testbed.errors import TestbedError
-from testbed.experiment import simulate_on, synthesize_on
+from testbed.experiment import Experiment, realize, simulate_on, synthesize_on
 from testbed.metrics import record
 
 FIGURE = {"time-optimal": "Fig. 2.5", "accel": "Fig. 3.3", "jerk": "Fig. 3.6"}
@@ -21,7 +20,7 @@ def main(variant: str, argv: list[str] | None = None) -> int:
     try:
         from testbed.defaults import default_plant
 
-        st = setup(variant=variant)
+        st = realize(Experiment(variant=variant))
         ctl = synthesize_on("pid", st.robot, st.reference)
         run = simulate_on(default_plant(st.robot, args.seed), ctl, st.reference, progress=True)
     except TestbedError as exc:

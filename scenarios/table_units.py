@@ -27,31 +27,15 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from scenarios._common import emit, parser
-from testbed.defaults import setup
+from testbed.experiment import Experiment, realize
+from testbed.metrics.tcp_error import predicted_tcp, tcp_jacobians
 from testbed.model.published import comparison_of
 
 READINGS = ("motor rad", "joint rad")  # the two readings of the joint entries
 STRIDE = 10  # ticks between the Jacobian's samples along the reference (every 10 ms)
 AGREE = 2.0  # a reading agrees with a row when its predicted TCP error is within this factor on every axis
-
-
-def tcp_jacobians(robot: Any, q_d: np.ndarray) -> np.ndarray:
-    """Translational TCP Jacobians ``J(q)`` at the joint angles ``q_d`` (n_ticks, n): (n_ticks, 3, n), m/rad."""
-    rm = robot.rigid
-    data = rm.new_data()
-    out = np.empty((len(q_d), 3, rm.n))
-    for k, q in enumerate(q_d):
-        out[k] = pin.computeFrameJacobian(rm.model, data, q, rm.tcp_frame, pin.LOCAL_WORLD_ALIGNED)[:3]
-    return out
-
-
-def predicted_tcp(J: np.ndarray, e_joint: np.ndarray) -> np.ndarray:
-    """TCP RMS per axis (3,) m of uncorrelated joint errors of RMS ``e_joint`` (n,) rad through ``J`` (m, 3, n),
-    m samples along the path."""
-    return np.sqrt(np.mean(np.sum(J**2 * (e_joint**2)[None, None, :], axis=2), axis=0))
 
 
 def joint_errors(row: np.ndarray, reading: str, G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -65,7 +49,7 @@ def joint_errors(row: np.ndarray, reading: str, G: np.ndarray) -> tuple[np.ndarr
 
 def study() -> dict[str, Any]:
     """Both readings of every row of Tables 4.1 and 5.1 (module doc)."""
-    st = setup()
+    st = realize(Experiment())
     robot, ref = st.robot, st.reference
     G = robot.G
     H = ref.H

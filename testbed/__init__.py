@@ -4,7 +4,8 @@ The packages follow the data flow, one layer each: ``model`` -> ``path`` -> ``re
 Plan and Reference types) -> plan (the top-level ``planners``) -> control (the top-level
 ``controllers``) -> ``sim`` (the run) -> ``metrics`` (metrics and recordings) -> ``defaults`` (the
 default set-up) -> ``experiment`` (the experiment as one value, its set-up, the one runner) -> ``campaign`` ->
-``identify`` -> ``studies`` -> ``cli``. ``errors``, ``config``, ``util``, ``artifacts``, ``plugins``,
+``identify`` -> ``studies`` -> ``cli`` -> ``docs`` (the docs build, rendering committed results).
+``errors``, ``config``, ``util``, ``artifacts``, ``plugins``,
 ``progress``, ``procs``, ``cache``, ``time_budget`` and ``study_defaults`` serve every layer.
 
 The names below load on first use, so that ``import testbed`` (and the command line's start) stays

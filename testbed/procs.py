@@ -49,10 +49,18 @@ def die_with_parent(parent: int | None = None) -> None:
     threading.Thread(target=watch, daemon=True).start()
 
 
-def pool(max_workers: int, **kwargs: Any) -> ProcessPoolExecutor:
-    """A process pool whose workers die with this process (:func:`die_with_parent`)."""
-    return ProcessPoolExecutor(max_workers=max_workers, initializer=die_with_parent, initargs=(os.getpid(),),
-                               **kwargs)
+def _start(parent: int, initializer: Any, initargs: tuple) -> None:
+    """A pool worker's start: bound to ``parent``'s life, then the pool's own ``initializer(*initargs)``."""
+    die_with_parent(parent)
+    if initializer is not None:
+        initializer(*initargs)
+
+
+def pool(max_workers: int, initializer: Any = None, initargs: tuple = (), **kwargs: Any) -> ProcessPoolExecutor:
+    """A process pool whose workers die with this process (:func:`die_with_parent`), each started by
+    ``initializer(*initargs)`` where one is given."""
+    return ProcessPoolExecutor(max_workers=max_workers, initializer=_start,
+                               initargs=(os.getpid(), initializer, initargs), **kwargs)
 
 
 def _import(name: str) -> None:

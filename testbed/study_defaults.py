@@ -12,6 +12,7 @@ DEFAULT_N = 1200  # planner grid points N on s in [0, 1]
 # path: eq. (2.21) residual 4e-12, 16 s); at N = 10000 Clarabel stops at AlmostSolved with a residual of 2.0e-8, over
 # the planner's 1e-8, after 38 s (measured 2026-12-24), so a finer grid would be refused after the work (issue 55)
 N_MAX = 8000
+MIN_N = 50  # coarsest grid accepted: t_f is 24-28 % off N = 4800 at N = 40 on the default path (README)
 RAMPS = ("cbrt", "linear")  # the acceleration ramps of the accel and jerk planners (planners.options.AccelConfig)
 DEFAULT_RAMP = RAMPS[0]  # a planner's, and a robot folder's without "ramp"
 REFERENCES = ("rigid", "flexible")  # the 1 kHz reference's kinds: theta = G q, or flexible-joint-aware
@@ -40,3 +41,19 @@ def parse_duration(duration: float | str | None) -> float | str | None:
     except (TypeError, ValueError):
         raise ConfigError(f"duration must be 'thesis', 'planned' or a travel time in s, got {duration!r}") from None
     return require(t, "duration (a travel time in s)", POSITIVE)
+
+
+def check_grid_points(N: object) -> int:
+    """A planner grid size N as given: an integer in [:data:`MIN_N`, :data:`N_MAX`]. Raises
+    :class:`testbed.errors.ConfigError` naming the value (the command line reads ``--grid-points`` with it, before
+    any work; the planners' configs check it again with the machine's memory and time)."""
+    from testbed.errors import ConfigError
+
+    if not isinstance(N, int) or isinstance(N, bool) or N < MIN_N:
+        raise ConfigError(f"grid points N must be an integer >= {MIN_N} (coarser grids give travel times tens of "
+                          f"percent off), got {N!r}")
+    if N > N_MAX:
+        raise ConfigError(f"grid points N = {N} is above N_MAX = {N_MAX}, the finest grid the planner is "
+                          "measured to solve exactly (finer grids end at the solver's accuracy, not a plan; "
+                          "testbed.study_defaults.N_MAX); the thesis's grid is 1200")
+    return N

@@ -43,8 +43,6 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         artifacts.check_writable(args.png, "--png", (".png",))
     campaign.check_out(Path(args.out))
     data = budget.budget(args.controllers, args.out, args.seed, options, args.reference, model_of(args), args.jobs)
-    human = budget.table(data)
     if args.png:
         data["png"] = str(budget.plot(data, args.png))
-        human += f"\nplot: {data['png']}"
-    emit(args, data, human)
+    emit(args, data, budget.render(data))

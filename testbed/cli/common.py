@@ -242,12 +242,13 @@ class DeprecatedAlias(argparse.Action):
 
 
 def grid(sp: argparse.ArgumentParser) -> None:
-    sp.add_argument("--grid-points", "--N", dest="N", type=int, default=DEFAULT_N, metavar="N",
+    sp.add_argument("--grid-points", "--N", dest="N", type=grid_points_arg, default=DEFAULT_N, metavar="N",
                     help=f"planner grid points N (default {DEFAULT_N}): the points on s in [0, 1] where "
                     "the dynamics are enforced; at least 50, coarser than 1200 the plan also reports its grid "
                     f"error; at most {N_MAX}, the finest grid measured to solve exactly. Time and memory grow about "
                     "linearly to N = 1200 and faster above (docs/benchmarks.md)")
-    sp.add_argument("--n", dest="N", type=int, action=DeprecatedAlias, new="--grid-points", help=argparse.SUPPRESS)
+    sp.add_argument("--n", dest="N", type=grid_points_arg, action=DeprecatedAlias, new="--grid-points",
+                    help=argparse.SUPPRESS)
 
 
 def path_file(sp: argparse.ArgumentParser) -> None:
@@ -314,6 +315,22 @@ def planning(sp: argparse.ArgumentParser) -> None:
                     "variants only; default: no Cartesian limit, the rated joint speeds only)")
     grid(sp)
     path_file(sp)
+
+
+def grid_points_arg(value: str) -> int:
+    """``--grid-points``'s type: :func:`testbed.study_defaults.check_grid_points`, refused by argparse before any
+    work."""
+    from testbed.errors import ConfigError
+    from testbed.study_defaults import check_grid_points
+
+    try:
+        N = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"grid points N must be an integer, got {value!r}") from None
+    try:
+        return check_grid_points(N)
+    except ConfigError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def duration_arg(value: str) -> float | str:

@@ -178,10 +178,6 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
             raise ConfigError("--ensemble runs a campaign over drawn plants: drop --seeds, --seed, --rrd and --spawn")
         if fields:
             raise ConfigError("--ensemble draws the plants itself: drop --plant")
-        if args.plan_file is not None:
-            raise ConfigError("--ensemble plans each drawn robot itself, on its own inertias, and a saved plan is one "
-                              "robot's (its torques would break the members' limits): drop --plan; --path and "
-                              "--duration are taken")
         study = study_fields(args, model_of(args))
         out = args.out or str(user_cache_dir() / "compare-ensemble")
         campaign.check_out(Path(out))

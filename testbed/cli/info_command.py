@@ -37,7 +37,6 @@ def _src(source: str) -> str:
 
 
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
-    import numpy as np
 
     from testbed.model.robot import Robot
 
@@ -69,47 +68,60 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
                         "R_pwa": d.R_pwa, "qdd_max": d.qdd_max, "path": d.path,
                         "comparison": None if d.comparison is None else d.comparison.file,
                         "printed_gains": d.printed_gains, "arm_joints": d.arm_joints, "plant": d.plant,
-                        "source": d.source}
-    human = "\n".join([
-        f"model            {r.path}",
-        f"DOF              {len(r.G)} (plus {len(r.G)} rotors in the plant)",
-        f"gear ratios G    {fmt(r.G, 5)}",
-        f"u_max (Nm)       {fmt(r.u_max)}",
-        f"tau_max (Nm)     {fmt(r.tau_max, 5)}",
-        f"max speed (rad/s) {fmt(r.drive.max_speed)}",
-        f"joint range (rad) {' '.join(f'[{a:.4g}, {b:.4g}]' for a, b in r.q_range)}",
-        f"arm / payload    {r.arm_mass:.2f} kg / {r.payload_mass:.2f} kg",
-        f"home q (rad)     {fmt(r.home_q)}",
-        f"flange at home   {fmt(flange)} m",
-        f"TCP at home      {fmt(tcp)} m",
-        f"gravity at home  {fmt(gravity)} Nm",
-        f"stiffness K      {fmt(r.drive.K)} Nm/rad",
-        f"damping ratio    {fmt(zeta, 3)} (D_k / (2 sqrt(K I_link)))",
-        f"modes (Hz)       {fmt(modes)}  (rotors locked)",
-        "model error      " + "; ".join(f"{k} {fmt(_clean(np.atleast_1d(v)), 3)}" for k, v in r.plant_defaults.items())
-        + " (signed factors; intervals in testbed identify --json)",
-        f"loop delay       {d.plant.get('delay', 0)} tick(s) (robot.json plant)",
-        f"physics step     {r.mj_model.opt.timestep:g} s, integrator {data['integrator']}",
-        f"defaults         servo {d.servo_period * 1e3:g} ms; path {d.path or 'none (give --path)'}"
-        + (f" (shape {Path(d.path_shape).name})" if d.path_shape else "")
-        + ("" if d.speed_limits else ", planned without the rated speeds")
-        + (f", {d.ramp} acceleration ramps" if d.ramp != DEFAULT_RAMP else "") + "; comparison "
-        f"rows {'none' if d.comparison is None else Path(d.comparison.file).name}; arm joints {d.arm_joints}"
-        + (f"; plant {d.plant}" if d.plant else ""),
-        f"  K_P (Nm/rad)   {fmt(d.K_P)}  ({_src(d.source['K_P'])})",
-        f"  K_V (Nm s/rad) {fmt(d.K_V)}  ({_src(d.source['K_V'])})",
-        f"  K_I (Nm/rad/s) {fmt(d.K_I)}  ({_src(d.source['K_I'])})",
-        f"  R ATV / PWA    {fmt(d.R_atv)} / {fmt(d.R_pwa)} 1/Nm^2  ({_src(d.source['R_atv'])} / "
-        f"{_src(d.source['R_pwa'])})",
-        f"  qdd_max        {fmt(d.qdd_max)} rad/s^2  ({_src(d.source['qdd_max'])})",
-    ])
+                        "source": d.source, "path_shape": d.path_shape, "speed_limits": d.speed_limits,
+                        "ramp": d.ramp}
     if args.check_step:
         from testbed.studies.step_rule import check_step
 
         res = check_step(model_of(args))
         data["check_step"] = res
-        human += ("\naccuracy rule    largest RMS change " + f"{res['largest']:.2e} against RK4 at "
-                  f"{res['reference']['timestep']:g} s (rule {res['rule']:g}): "
-                  + ("passes" if res["passes"] else "FAILS (the model still loads: it is your plant)")
-                  + "; " + ", ".join(f"{k} {v:.2e}" for k, v in res["change"].items()))
-    emit(args, data, human)
+    emit(args, data, render(data))
+
+
+def render(data: dict[str, Any]) -> str:
+    """``testbed info``'s text, a view of its data alone (as ``--json`` wrote it: a committed result renders the
+    same text)."""
+    import numpy as np
+
+    d = data["defaults"]
+    n = data["dof"]
+    lines = [
+        f"model            {data['model']}",
+        f"DOF              {n} (plus {n} rotors in the plant)",
+        f"gear ratios G    {fmt(data['G'], 5)}",
+        f"u_max (Nm)       {fmt(data['u_max'])}",
+        f"tau_max (Nm)     {fmt(data['tau_max'], 5)}",
+        f"max speed (rad/s) {fmt(data['max_speed'])}",
+        f"joint range (rad) {' '.join(f'[{a:.4g}, {b:.4g}]' for a, b in data['q_range'])}",
+        f"arm / payload    {data['arm_mass']:.2f} kg / {data['payload_mass']:.2f} kg",
+        f"home q (rad)     {fmt(data['home_q'])}",
+        f"flange at home   {fmt(data['flange_home'])} m",
+        f"TCP at home      {fmt(data['tcp_home'])} m",
+        f"gravity at home  {fmt(data['gravity_home'])} Nm",
+        f"stiffness K      {fmt(data['K'])} Nm/rad",
+        f"damping ratio    {fmt(data['damping_ratio'], 3)} (D_k / (2 sqrt(K I_link)))",
+        f"modes (Hz)       {fmt(data['modes_hz'])}  (rotors locked)",
+        "model error      " + "; ".join(f"{k} {fmt(_clean(np.atleast_1d(v)), 3)}" for k, v in data["delta"].items())
+        + " (signed factors; intervals in testbed identify --json)",
+        f"loop delay       {d['plant'].get('delay', 0)} tick(s) (robot.json plant)",
+        f"physics step     {data['timestep']:g} s, integrator {data['integrator']}",
+        f"defaults         servo {d['servo_period'] * 1e3:g} ms; path {d['path'] or 'none (give --path)'}"
+        + (f" (shape {Path(d['path_shape']).name})" if d["path_shape"] else "")
+        + ("" if d["speed_limits"] else ", planned without the rated speeds")
+        + (f", {d['ramp']} acceleration ramps" if d["ramp"] != DEFAULT_RAMP else "") + "; comparison "
+        f"rows {'none' if d['comparison'] is None else Path(d['comparison']).name}; arm joints {d['arm_joints']}"
+        + (f"; plant {d['plant']}" if d["plant"] else ""),
+        f"  K_P (Nm/rad)   {fmt(d['K_P'])}  ({_src(d['source']['K_P'])})",
+        f"  K_V (Nm s/rad) {fmt(d['K_V'])}  ({_src(d['source']['K_V'])})",
+        f"  K_I (Nm/rad/s) {fmt(d['K_I'])}  ({_src(d['source']['K_I'])})",
+        f"  R ATV / PWA    {fmt(d['R_atv'])} / {fmt(d['R_pwa'])} 1/Nm^2  ({_src(d['source']['R_atv'])} / "
+        f"{_src(d['source']['R_pwa'])})",
+        f"  qdd_max        {fmt(d['qdd_max'])} rad/s^2  ({_src(d['source']['qdd_max'])})",
+    ]
+    res = data.get("check_step")
+    if res:
+        lines.append("accuracy rule    largest RMS change " + f"{res['largest']:.2e} against RK4 at "
+                     f"{res['reference']['timestep']:g} s (rule {res['rule']:g}): "
+                     + ("passes" if res["passes"] else "FAILS (the model still loads: it is your plant)")
+                     + "; " + ", ".join(f"{k} {v:.2e}" for k, v in res["change"].items()))
+    return "\n".join(lines)

@@ -176,11 +176,17 @@ class RunResult:
         return row_of(robot, self.run)
 
 
-_JOB: dict[str, Any] = {}  # the set-up a forked worker inherits (set by run_all, read by _worker)
+_ADOPTED: list[tuple[Setup, Experiment, Cache | None]] = []  # a worker process's job; the parent never sets it
+
+
+def _adopt(job: tuple[Setup, Experiment, Cache | None]) -> None:
+    """A forked worker's initializer: the job it serves, inherited through the fork (a fork context pickles no
+    initializer argument), kept in the worker's own memory."""
+    _ADOPTED[:] = [job]
 
 
 def _worker(name: str) -> tuple[RunResult, str, list[tuple[str, str, bytes]]]:
-    st, exp, cache = _JOB["setup"], _JOB["experiment"], _JOB["cache"]
+    st, exp, cache = _ADOPTED[0]
     kept = 0 if cache is None else len(cache.pending)  # the entries the parent kept before the fork are its own
     ctl, run = run_controller(st, name, exp.seed, exp.options_of(name), exp.plant_fields, cache=cache)
     res = RunResult.of(st, ctl, run, name)
@@ -197,18 +203,15 @@ def run_all(st: Setup, exp: Experiment, jobs: int = 1, cache: Cache | None = Non
     names = list(exp.controllers)
     results: dict[str, RunResult] = {}
     if jobs > 1 and len(names) > 1 and "fork" in mp.get_all_start_methods():
-        _JOB.update(setup=st, experiment=exp, cache=cache)
         log(f"synthesizing and running {', '.join(names)} on {min(jobs, len(names))} processes ...")
-        try:
-            with pool(min(jobs, len(names)), mp_context=mp.get_context("fork")) as ex:
-                for name, (res, said, new) in zip(names, ex.map(_worker, names)):
-                    if cache is not None:
-                        cache.said[name] = said
-                        cache.pending += new
-                    res.run.controller = name
-                    results[name] = res
-        finally:
-            _JOB.clear()
+        with pool(min(jobs, len(names)), mp_context=mp.get_context("fork"), initializer=_adopt,
+                  initargs=((st, exp, cache),)) as ex:
+            for name, (res, said, new) in zip(names, ex.map(_worker, names)):
+                if cache is not None:
+                    cache.said[name] = said
+                    cache.pending += new
+                res.run.controller = name
+                results[name] = res
         return results
     for name in names:
         log(f"synthesizing {name} ...")

@@ -162,24 +162,38 @@ class Plan:
         """
         from dataclasses import replace
 
-        from testbed.model.dynamics import inverse_dynamics
-
         t_f = require(t_f, "duration (s)", FINITE, error=TrajectoryError)
         if t_f < self.t_f * (1 - 1e-12):
             raise TrajectoryError(f"duration {t_f!r} s is shorter than the plan's travel time {self.t_f:.4f} s: "
                                   "a time scaling may only slow the motion down")
         alpha = t_f / self.t_f
         a, b = self.a / alpha**2, self.b / alpha**2
+        tau = self._torques(robot, a, b)
+        return replace(self, a=a, b=b, c=self.c / alpha, d=self.d * alpha, tau=tau, t=self.t * alpha, t_f=t_f,
+                       time_scale=self.time_scale * alpha,
+                       status=f"{self.status}; time-scaled x{alpha:.6g} to t_f = {t_f:g} s",
+                       torque_ratio=float(np.max(np.abs(tau) / robot.tau_max)))
+
+    def on_robot(self, robot: Robot) -> Plan:
+        """The same motion (path and time law) with ``robot``'s torques: its rigid model's inverse dynamics along
+        the plan's grid. For a robot whose inertias differ from the plan's (an ensemble member running a saved
+        plan): the motion is kept, so ``torque_ratio`` may pass 1 where that robot is heavier."""
+        from dataclasses import replace
+
+        tau = self._torques(robot, self.a, self.b)
+        return replace(self, tau=tau, status=f"{self.status}; torques of {robot.path.name}",
+                       torque_ratio=float(np.max(np.abs(tau) / robot.tau_max)))
+
+    def _torques(self, robot: Robot, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The rigid model's inverse dynamics (N, n) Nm along the grid for the time law ``a``, ``b``."""
+        from testbed.model.dynamics import inverse_dynamics
+
         dh = self.path.dh(self.s)
         q = self.path.h(self.s)
         dq = dh * np.sqrt(b)[:, None]
         ddq = self.path.ddh(self.s) * b[:, None] + dh * a[:, None]
         viscous = bool(getattr(self.config, "viscous", True))
-        tau = inverse_dynamics(robot, q, dq, ddq, np.sign(dh), viscous=viscous)
-        return replace(self, a=a, b=b, c=self.c / alpha, d=self.d * alpha, tau=tau, t=self.t * alpha, t_f=t_f,
-                       time_scale=self.time_scale * alpha,
-                       status=f"{self.status}; time-scaled x{alpha:.6g} to t_f = {t_f:g} s",
-                       torque_ratio=float(np.max(np.abs(tau) / robot.tau_max)))
+        return inverse_dynamics(robot, q, dq, ddq, np.sign(dh), viscous=viscous)
 
     def motion(self, t: np.ndarray) -> tuple[np.ndarray, ...]:
         """``q, dq, ddq`` (rad, rad/s, rad/s^2) at times ``t`` and the Coulomb sign ``sign(h'(s))``."""

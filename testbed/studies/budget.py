@@ -88,6 +88,12 @@ def table(data: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def render(data: dict[str, Any]) -> str:
+    """``testbed budget``'s text, a view of its data alone (as ``--json`` wrote it): the ladder's
+    :func:`table` and, where the study drew one, the plot's file."""
+    return table(data) + (f"\nplot: {data['png']}" if data.get("png") else "")
+
+
 def plot(data: dict[str, Any], path: str | Path) -> Path:
     """Stacked bars: per controller and joint, the error of ``exact`` and what each step adds."""
     from testbed.metrics.plots import pyplot, save_png

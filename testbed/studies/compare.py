@@ -188,7 +188,7 @@ def compare(exp: Experiment, rrd: str | None, spawn: bool = False, jobs: int = 1
         with phase("cache write"):
             store.flush()  # the study has finished: its new plan and syntheses go to the cache
     with phase("render"):
-        return data, render(data, st, exp)
+        return data, render(data, st.robot)
 
 
 def report(exp: Experiment, st: Any, results: dict[str, dict]) -> dict[str, Any]:
@@ -196,7 +196,7 @@ def report(exp: Experiment, st: Any, results: dict[str, dict]) -> dict[str, Any]
     (:meth:`RunResult.to_json`), the ratios to PID and the verdict where PID ran."""
     plan = st.plan
     lam = plan.config.lam if hasattr(plan.config, "lam") else None
-    data: dict[str, Any] = {"seed": exp.seed, "t_f": plan.t_f, "variant": plan.variant, "lam": lam,
+    data: dict[str, Any] = {"robot": exp.robot, "seed": exp.seed, "t_f": plan.t_f, "variant": plan.variant, "lam": lam,
                             "t_f_planned": plan.t_f / plan.time_scale, "reference": exp.reference,
                             "path": path_name(st.robot, exp.path) if exp.plan is None else f"saved plan {exp.plan}",
                             "plant": exp.plant_fields, "options": exp.options_dict, "H": st.reference.H,
@@ -209,18 +209,20 @@ def report(exp: Experiment, st: Any, results: dict[str, dict]) -> dict[str, Any]
     return data
 
 
-def render(data: dict[str, Any], st: Any, exp: Experiment) -> str:
-    """The comparison's text (a view of :func:`report`'s data, and the recording's file where ``data`` has one):
-    the Table 5.1 layout with the published rows, the ratios to PID, the comparability table, the peaks, the
-    regions, the recording's line and the verdict."""
-    results, plan = data["controllers"], st.plan
-    run_at = (f"t_f = {plan.t_f:.3f} s" if plan.time_scale == 1.0 else
-              f"run at t_f = {plan.t_f:.3f} s, planned {plan.t_f / plan.time_scale:.3f} s")
-    comparison = st.robot.defaults.comparison
+def render(data: dict[str, Any], robot: Any) -> str:
+    """The comparison's text, a view of :func:`report`'s data alone (as ``testbed compare --json`` wrote it, so
+    a committed result renders the same text) and of ``robot`` (:class:`~testbed.model.robot.Robot`: its
+    published rows and gear ratios): the Table 5.1 layout with the published rows, the ratios to PID, the
+    comparability table, the peaks, the regions, the recording's line and the verdict."""
+    results, t_f, t_f_planned = data["controllers"], data["t_f"], data["t_f_planned"]
+    run_at = (f"t_f = {t_f:.3f} s" if t_f == t_f_planned else
+              f"run at t_f = {t_f:.3f} s, planned {t_f_planned:.3f} s")
+    comparison = robot.defaults.comparison
     published = None if comparison is None else comparison.table
-    what = f"{plan.variant} plan" if exp.plan is None else f"saved {plan.variant} plan {exp.plan}"
+    saved = data["path"].startswith("saved plan ")
+    what = f"{data['variant']} plan" if not saved else f"saved {data['variant']} plan {data['path'][11:]}"
     lines = [table(results, f"RMS tracking errors, {what} ({run_at}), plant seed {data['seed']}", published,
-                   None if published is None or published.joint_unit != "joint rad" else st.robot.G)]
+                   None if published is None or published.joint_unit != "joint rad" else robot.G)]
     ratios = data.get("ratios_to_pid")
     if ratios:
         lines += ["", ratio_table(ratios)]

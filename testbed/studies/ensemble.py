@@ -75,6 +75,29 @@ def members(model: str | None, n: int, out: str | Path) -> list[dict[str, Any]]:
     return out_
 
 
+def member_plans(model: str | None, fields: list[dict[str, Any]], plan_file: str | Path,
+                 out: str | Path) -> dict[int, tuple[str, float]]:
+    """Per member seed: the saved plan it runs and that plan's largest ``|tau| / tau_max``. The plan must be the
+    nominal robot's (:func:`testbed.defaults.setup.saved_setup` refuses another's, naming it); member 0 runs the
+    file itself, every other member the same motion with its own torques (:meth:`Plan.on_robot`: a drawn robot's
+    inverse dynamics differ from the nominal's), written beside its model in ``out/members/``."""
+    from testbed.defaults.setup import saved_setup
+    from testbed.model.robot import Robot
+    from testbed.reference import Plan
+
+    nominal = saved_setup(robot_of(model), plan_file, duration="planned").plan  # checked: the nominal robot's
+    plans: dict[int, tuple[str, float]] = {}
+    for f in fields:
+        if f["model"] == model:
+            plans[f["seed"]] = (str(plan_file), float(nominal.torque_ratio))
+            continue
+        p = Plan.load(plan_file).on_robot(Robot.load(f["model"]))
+        target = Path(out) / "members" / f"plan{f['seed']:04d}.npz"
+        p.save(target)
+        plans[f["seed"]] = (str(target), float(p.torque_ratio))
+    return plans
+
+
 def thesis_ratio(name: str, published: PublishedTable | None) -> np.ndarray | None:
     """The published table's ratio to PID per axis (n + 3,) for controller ``name`` (None: the robot has no
     published rows, or the table no such row)."""
@@ -174,23 +197,21 @@ def ensemble(model: str | None, n: int, names: list[str], out: str, backend: str
 
     if "pid" not in names:
         raise ConfigError("the ensemble gives ratios to PID: --controllers must include pid")
-    if (study or {}).get("plan") is not None:
-        raise ConfigError("--ensemble plans each drawn robot itself, on its own inertias, and a saved plan is one "
-                          "robot's (its torques would break the members' limits): drop --plan; --path and "
-                          "--duration are taken")
     campaign.check_budget(n * len(names), jobs, "the ensemble", time_budget)
     log(f"ensemble: drawing {n} robots from the identified uncertainty ...")
     comparison = robot_of(model).defaults.comparison
     published = None if comparison is None else comparison.table
     fields = members(model, n, out)
+    plans = member_plans(model, fields, study["plan"], out) if (study or {}).get("plan") is not None else None
     log(f"ensemble: {n} robots x {len(names)} controllers, each synthesized on its member's model ({backend}, "
         f"{jobs} jobs)")
     specs = []
     for f in fields:
         own = {k: v for k, v in f.items() if k not in ("seed", "model")} | dict(plant or {})
         grid = {k: [v] for k, v in own.items()}
+        own_study = study if plans is None else {**study, "plan": plans[f["seed"]][0]}
         specs += campaign.expand([f["seed"]], names, grid, options=options, reference=reference, model=f["model"],
-                                 study=study)
+                                 study=own_study)
     # one batch per member (its controllers in a row): the member's plan and reference are then made once, in
     # the worker that runs all of its controllers (a batch across two members plans one of them twice)
     res = campaign.run_campaign(specs, out, backend=backend, jobs=jobs, address=address, batch=len(names))
@@ -210,17 +231,12 @@ def ensemble(model: str | None, n: int, names: list[str], out: str, backend: str
     data: dict[str, Any] = {"n": n, "members": len(seeds), "failed": res.failed, "ratio_to_pid": {},
                             "thesis_direction_held": {}, "thesis_direction_fraction": {}, "thesis_side_share": {},
                             "thesis_side_share_ci95": {}, "thesis_ratio": {}, "verdict": {}}
-    lines = [f"Ensemble: {len(seeds)} of {n} members: robots drawn from stage 1's fit, each with its own plan and "
-             "syntheses, on plants with the model error, stiffness and damping ratio drawn from stage 2's "
-             "intervals; ratio to PID per axis, median [5 %, 95 %]:",
-             "            " + " ".join(f"{a:>19s}" for a in ("th1", "th2", "th3", "th4", "th5", "th6", "x", "y", "z"))]
     for nm in names:
         if nm == "pid":
             continue
         R = np.array([rms[nm][s] / rms["pid"][s] for s in seeds])
         med, lo, hi = np.median(R, 0), np.percentile(R, 5, axis=0), np.percentile(R, 95, axis=0)
         data["ratio_to_pid"][nm] = {"median": med, "lo": lo, "hi": hi}
-        lines.append(f"{nm:11s} " + " ".join(f"{m:5.2f} [{a:4.2f}, {b:4.2f}]" for m, a, b in zip(med, lo, hi)))
         data["verdict"][nm] = verdict(R, th := thesis_ratio(nm, published))
         if th is not None:
             frac, ok, ci = held(R, th)
@@ -229,10 +245,37 @@ def ensemble(model: str | None, n: int, names: list[str], out: str, backend: str
             data["thesis_side_share"][nm] = frac
             data["thesis_side_share_ci95"][nm] = ci
             data["thesis_ratio"][nm] = th
+    if plans is not None:
+        data["saved_plan"] = {"file": str(study["plan"]), "torque_ratio_max": max(r for _, r in plans.values())}
+    out = {"ensemble": data, **{k: v for k, v in res.json().items() if k != "rows"}}
+    return out, render(out)
+
+
+def render(result: dict[str, Any]) -> str:
+    """The ensemble's table and verdict, a view of :func:`ensemble`'s data alone (as ``testbed compare
+    --ensemble N --json`` wrote it: a committed result renders the same text)."""
+    data = result["ensemble"]
+    lines = [f"Ensemble: {data['members']} of {data['n']} members: robots drawn from stage 1's fit, each with its "
+             "own plan and syntheses, on plants with the model error, stiffness and damping ratio drawn from stage "
+             "2's intervals; ratio to PID per axis, median [5 %, 95 %]:",
+             "            " + " ".join(f"{a:>19s}" for a in ("th1", "th2", "th3", "th4", "th5", "th6", "x", "y", "z"))]
+    for nm, r in data["ratio_to_pid"].items():
+        lines.append(f"{nm:11s} " + " ".join(f"{m:5.2f} [{a:4.2f}, {b:4.2f}]"
+                                             for m, a, b in zip(r["median"], r["lo"], r["hi"])))
+        if nm in data["thesis_ratio"]:
+            th, ok, frac = (data[k][nm] for k in ("thesis_ratio", "thesis_direction_held",
+                                                  "thesis_direction_fraction"))
             lines.append(f"{'  thesis':11s} " + " ".join(f"{t:5.2f} {'held' if o else 'not ':>4s} {f:4.0%}    "
                                                            for t, o, f in zip(th, ok, frac)))
-            lines.append(f"{'  95 % CI':11s} " + " ".join(f"{'':7s}[{a:3.0%}, {b:3.0%}]" for a, b in ci))
+            lines.append(f"{'  95 % CI':11s} " + " ".join(f"{'':7s}[{a:3.0%}, {b:3.0%}]"
+                                                          for a, b in data["thesis_side_share_ci95"][nm]))
     lines.append(f"(held: the 95 % Wilson interval of the members' share on the thesis's side of 1 clears {HELD:.0%}; "
-                 f"campaign table {res.table})")
-    lines += ["", *verdict_lines(data["verdict"], len(seeds))]
-    return {"ensemble": data, **{k: v for k, v in res.json().items() if k != "rows"}}, "\n".join(lines)
+                 f"campaign table {result['table']})")
+    if "saved_plan" in data:
+        sp = data["saved_plan"]
+        lines.append(f"(saved plan {sp['file']}: every member runs its motion with its own feedforward, the rigid "
+                     f"inverse dynamics of its drawn inertias; largest |tau|/tau_max over the members "
+                     f"{sp['torque_ratio_max']:.3f})")
+    lines += ["", *verdict_lines(data["verdict"], data["members"])]
+    return "\n".join(lines)
+

@@ -26,10 +26,10 @@ def _rms(model: str | None, name: str, integrator: str | None, timestep: float |
     import mujoco
 
     from testbed import metrics
-    from testbed.defaults import default_plant, setup
-    from testbed.experiment import simulate_on, synthesize_on
+    from testbed.defaults import default_plant
+    from testbed.experiment import Experiment, realize, simulate_on, synthesize_on
 
-    st = setup(model)
+    st = realize(Experiment(robot=model))
     plant = default_plant(st.robot, seed)
     if integrator is not None:
         plant.model.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{integrator.upper()}")

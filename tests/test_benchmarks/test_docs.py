@@ -1,8 +1,12 @@
-"""Docs that cannot drift: the generated blocks of README.md and docs/*.md exist, the cheap ones equal what the
-code prints now (a planted stale number is caught), the README stays a guide, and no help text quotes a timing."""
+"""Docs that cannot drift: every generated block of README.md and docs/*.md equals its committed result rendered
+now (a block edited by hand, or a result file changed without its block, is caught), the README stays a guide,
+and no help text quotes a timing."""
 
 from __future__ import annotations
 
+import copy
+import dataclasses
+import json
 import re
 import subprocess
 import sys
@@ -12,29 +16,44 @@ import pytest
 from conftest import ROOT, cli
 
 sys.path.insert(0, str(ROOT))
-from benchmarks import readme as docs  # noqa: E402
+from testbed.docs import build as docs  # noqa: E402
+from testbed.docs.blocks import BLOCKS, BY_NAME, EXAMPLES, conclusion  # noqa: E402
+from testbed.docs.result_files import load  # noqa: E402
 
 
 def test_every_generated_block_is_in_its_file():
     found = docs.texts()
-    missing = [f"{n} ({f})" for n, f in {**docs.DOCS, **docs.EXAMPLES}.items() if docs.block(found[f], n) is None]
+    missing = [f"{b.name} ({b.file})" for b in BLOCKS if docs.block(found[b.file], b.name) is None]
+    missing += [f"{n} ({f})" for n, f in EXAMPLES.items() if docs.block(found[f], n) is None]
     assert not missing, f"generated blocks lost: {missing}"
     strays = {f: n for f in sorted(found) for n in re.findall(r"<!-- BEGIN (\S+) -->", found[f])
-              if n not in docs.DOCS and n not in docs.EXAMPLES}
+              if n not in BY_NAME and n not in EXAMPLES}
     assert not strays, f"blocks that nothing writes or runs: {strays}"
 
 
-def test_the_cheap_blocks_equal_what_the_code_prints():
-    """The cheap blocks, regenerated and compared as text, exactly: all but two render committed result files
-    (benchmarks/results/*.json: no arithmetic that rounding moves); info and table_units compute from the model
-    and print 3-4 significant digits, measured the same under one and two OpenBLAS threads and its Haswell
-    kernels (issue 55). python -m benchmarks.readme writes them."""
+def test_every_block_but_the_registry_renders_a_committed_result_file():
+    """Every generated block renders a result file under version control (docs/results/ for the studies,
+    benchmarks/results/ for the timings and the identification), not text captured from a command; only the
+    experiments' list is made from the code (the registry's sources)."""
+    tracked = set(subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True).stdout.split())
+    for b in BLOCKS:
+        p = b.result_path()
+        if b.kind == "code":
+            assert b.name == "scenarios", b
+            continue
+        rel = str(p.relative_to(ROOT))
+        assert p.exists() and (rel in tracked or not tracked), f"{b.name}: {rel} is not a committed result"
+
+
+def test_every_block_equals_its_committed_result_rendered():
+    """Each block, rendered from its committed result, equals the committed text exactly (the render reads
+    files only: no arithmetic that rounding moves). python -m testbed.docs writes them."""
     assert docs.stale() == []
 
 
 def _planted(name: str, pattern: str, group: int, modulo: int) -> dict[str, str]:
     """The file holding block ``name`` with one digit of its first ``pattern`` match changed."""
-    f = docs.DOCS[name]
+    f = BY_NAME[name].file
     text = (ROOT / f).read_text()
     body = docs.block(text, name)
     m = re.search(pattern, body)
@@ -44,31 +63,76 @@ def _planted(name: str, pattern: str, group: int, modulo: int) -> dict[str, str]
     return {f: text.replace(body, planted)}
 
 
-def test_a_planted_stale_number_in_the_planner_table_is_caught():
-    """The planner table renders benchmarks/results/planner.json: one digit of a t_f changed in docs/ is found
-    (the table is regenerated from the committed results and compared)."""
+def test_a_block_edited_by_hand_is_caught():
+    """One digit of a t_f in the planner table, or of a mode in the info block, changed in the docs: found."""
     assert docs.stale(_planted("planner", r"\| (\d+)\.(\d{4}) \|", 2, 10000)) == ["planner"]
-
-
-def test_a_planted_stale_number_is_caught():
     assert docs.stale(_planted("info", r"modes \(Hz\)\s+(\d+)\.(\d)", 2, 10)) == ["info"]
 
 
+def test_a_result_file_changed_without_its_block_is_caught():
+    """A study's committed result with one number moved (PID's joint-1 RMS in the compare result) renders
+    another block than the committed one: the block is stale, the others are not."""
+    b = BY_NAME["compare"]
+    env = copy.deepcopy(load(b.result_path()))
+    env["data"]["controllers"]["pid"]["rms_theta"][0] *= 1.5
+    assert docs.stale(bodies={"compare": b.render(env)}) == ["compare"]
+
+
 def test_the_conclusion_follows_the_ensemble_s_verdict():
-    """The README's conclusion is the ensemble block's verdict in words (docs/study.md): a verdict changed there
-    (PWA's joint 2 planted as better) makes the committed conclusion stale, and the regenerated one says it."""
-    f = docs.DOCS["ensemble"]
-    text = (ROOT / f).read_text()
-    body = docs.block(text, "ensemble")
-    line = next(x for x in body.splitlines() if x.startswith("Verdict over") and ": pwa vs PID:" in x)
-    assert "better on th2" not in line, line
-    planted = re.sub(r": pwa vs PID: .*? \(thesis", ": pwa vs PID: better on th2, th3 (thesis", line)
-    assert planted != line
-    changed = text.replace(line, planted)
-    assert docs.stale({f: changed}) == ["conclusion"]
+    """The README's conclusion is the ensemble's verdict in words, from the ensemble's committed result (not
+    from its block's text): PWA's joint 2 planted as better there makes the committed conclusion stale, and the
+    rendered one says it."""
+    env = copy.deepcopy(load(BY_NAME["ensemble"].result_path()))
+    v = env["data"]["ensemble"]["verdict"]["pwa"]
+    assert v["axes"][1] != "better", v["axes"]
     said = lambda t: t.split("PWA is ")[1].split(" (")[0]  # noqa: E731
-    assert "better than PID on joint 2" not in said(docs.conclusion_section(text))
-    assert said(docs.conclusion_section(changed)) == "better than PID on joint 2, joint 3"
+    assert "better than PID on joint 2" not in said(conclusion(env))
+    v[v["axes"][1]] -= 1
+    v["axes"][1] = "better"
+    v["better"] += 1
+    planted = conclusion(env)
+    assert docs.stale(bodies={"conclusion": planted}) == ["conclusion"]
+    assert "joint 2" in said(planted).split("better than PID on ")[1].split(";")[0]
+
+
+def test_python_m_testbed_docs_check_says_the_docs_are_current_and_writes_nothing():
+    """The docs build as a user runs it, in a fresh process: --check renders every block and writes nothing."""
+    before = {f: (ROOT / f).read_text() for f in docs.texts()}
+    r = subprocess.run([sys.executable, "-m", "testbed.docs", "--check"], cwd=ROOT, capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert {f: (ROOT / f).read_text() for f in before} == before
+
+
+def test_each_study_result_is_its_command_s_json():
+    """A study block's result holds the command that made it and that command's JSON: its ``--json`` flag, run
+    from the repository; the info result is testbed info --json now (cheap), up to the paths made portable."""
+    from testbed.docs.result_files import portable
+
+    for b in BLOCKS:
+        if b.kind == "study" and b.command:
+            env = load(b.result_path())
+            assert env["command"] == list(b.command) and "--json" in b.command, b.name
+    r = cli("info", "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(portable(r.stdout)) == load(BY_NAME["info"].result_path())["data"]
+
+
+def test_rerunning_a_study_block_writes_the_committed_result_again(tmp_path, monkeypatch):
+    """``python -m testbed.docs --results info``'s step, into a temporary results folder: the info study rerun in
+    a fresh process gives the committed data (a deterministic study), in an envelope with its command, wall time
+    and machine; a failing command leaves no result file."""
+    from testbed.docs import build, result_files
+
+    monkeypatch.setattr(result_files, "FOLDER", tmp_path)
+    build.rerun(BY_NAME["info"])
+    env = json.loads((tmp_path / "info.json").read_text())
+    assert env["data"] == load(ROOT / "docs/results/info.json")["data"]
+    assert env["command"] == list(BY_NAME["info"].command) and env["wall_s"] > 0 and env["machine"]["cpu_count"]
+    bad = dataclasses.replace(BY_NAME["info"], name="bad", command=("-m", "testbed.cli", "info", "--robot", "nope"))
+    with pytest.raises(SystemExit, match="failed"):
+        build.rerun(bad)
+    assert not (tmp_path / "bad.json").exists()
 
 
 SUBCOMMANDS = ("plan", "simulate", "compare", "certify", "budget", "campaign", "identify", "info", "sweep",
@@ -91,17 +155,9 @@ def test_the_timing_pattern_sees_a_timing():
         "a servo period of 1 ms")
 
 
-def test_regenerating_the_cheap_blocks_is_what_the_readme_script_does(tmp_path):
-    """benchmarks.readme writes the info block from testbed info; run as a user would, in a fresh process."""
-    out = subprocess.run([sys.executable, "-c", "from benchmarks import readme; print(readme.info_section())"],
-                         cwd=ROOT, capture_output=True, text=True, timeout=300)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.rstrip() == docs.committed("info").rstrip()
-
-
 # Every number in the READMEs' prose (outside the generated blocks, code spans and fenced commands) is a constant
 # whose definition is named here and must still read so there, a name (a robot, a year, a port), or a small count.
-# A measured number belongs in a block that benchmarks.readme writes; one typed into the prose fails this test.
+# A measured number belongs in a block that python -m testbed.docs writes; one typed into the prose fails this test.
 CONSTANTS: dict[str, tuple[str, str] | None] = {
     "0.02": ("testbed/study_defaults.py", "DEFAULT_LAM = 0.02"),
     "4.238": ("models/m16ib/comparison.json", "[0.02, 4.238]"),
@@ -227,7 +283,9 @@ def test_the_certify_block_s_toy_rows_are_what_the_code_gives():
     header = _cells(next(ln for ln in block if ln.startswith("| controller ")))
     committed = [ln for ln in block if ln.startswith("| toy ")]
     assert len(committed) == 2, committed
-    now = [docs.certify_row(label, ctl) for label, ctl in docs.toy_certify_cases()]
+    from scenarios.certificates import row, row_text, toy_cases
+
+    now = [row_text(row(label, ctl)) for label, ctl in toy_cases()]
     for row_c, row_n in zip(committed, now):
         cells_c, cells_n = _cells(row_c)[:-1], _cells(row_n)[:-1]  # the last cell ends with the wall time
         assert len(cells_c) == len(cells_n) == len(header) - 1, (row_c, row_n)

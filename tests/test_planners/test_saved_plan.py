@@ -53,8 +53,6 @@ def test_compare_and_certify_run_a_saved_plan(saved, tmp_path):
     (["simulate", "--variant", "accel"], "--variant is not used with --plan"),
     (["simulate", "--lam", "0.1"], "--lam is not used with --plan"),
     (["certify", "--grid-points", "600"], "--grid-points is not used with --plan"),
-    (["compare", "--ensemble", "2"], "a saved plan is one robot's"),  # issue 53: --seeds runs a saved plan
-    (["compare", "--ensemble", "2"], "--plan"),
 ])
 def test_a_saved_plan_refuses_what_would_replan(saved, args, needle):
     r = cli(*args, "--plan", str(saved / "p.npz"))
@@ -139,3 +137,40 @@ def test_the_old_grid_flag_plans_the_same_and_names_the_new_one():
     said = [ln for ln in old.stderr.splitlines() if "deprecated" in ln]
     assert len(said) == 1 and "--n" in said[0] and "--grid-points" in said[0], old.stderr
     assert "deprecated" not in new.stderr
+
+
+def test_the_ensemble_runs_a_saved_plan_with_each_member_s_own_feedforward(saved, tmp_path):
+    """Issue 53: ``compare --ensemble N --plan FILE`` runs the saved motion on every member. Member 0 (the nominal
+    robot) runs the file itself: its rows equal ``compare --seeds 0 --plan FILE``'s. Member 1 runs the same motion
+    (the same grid and time law) with its own torques: its plan passes the saved-plan check on its own drawn robot
+    and is refused on the nominal one, whose inverse dynamics it is not (the check of another robot's plan)."""
+    import numpy as np
+
+    from testbed import campaign
+    from testbed.defaults.setup import saved_setup
+    from testbed.errors import ConfigError
+    from testbed.model.robot import Robot
+    from testbed.reference import Plan
+
+    plan = str(saved / "p.npz")
+    r = cli("compare", "--ensemble", "2", "--plan", plan, "--controllers", "pid,pwa", "--out", str(tmp_path / "e"),
+            "--json")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)["ensemble"]
+    assert d["members"] == 2 and d["saved_plan"]["file"] == plan and d["saved_plan"]["torque_ratio_max"] > 0
+    s = cli("compare", "--seeds", "0", "--plan", plan, "--controllers", "pid,pwa", "--out", str(tmp_path / "s"),
+            "--json")
+    assert s.returncode == 0, s.stderr
+    rows = {(x["seed"], x["controller"]): x for x in campaign.read_rows(tmp_path / "e")}
+    alone = {x["controller"]: x for x in campaign.read_rows(tmp_path / "s")}
+    axes = campaign.axes_of(list(alone.values()))
+    for name in ("pid", "pwa"):
+        assert [rows[(0, name)][a] for a in axes] == [alone[name][a] for a in axes], name
+    own, member = Plan.load(plan), Plan.load(tmp_path / "e" / "members" / "plan0001.npz")
+    for f in ("s", "a", "b", "t"):
+        assert np.array_equal(getattr(own, f), getattr(member, f)), f
+    assert not np.allclose(own.tau, member.tau, rtol=1e-6, atol=1e-6)
+    drawn = Robot.load(tmp_path / "e" / "members" / "member0001.xml")
+    saved_setup(drawn, tmp_path / "e" / "members" / "plan0001.npz")  # its own robot's torques: accepted
+    with pytest.raises(ConfigError, match="was not planned for the robot"):
+        saved_setup(Robot.load(), tmp_path / "e" / "members" / "plan0001.npz")

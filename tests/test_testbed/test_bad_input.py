@@ -390,7 +390,7 @@ USER_CASES += [
     (["simulate", "--duration", "-3"], "duration (a travel time in s) must be a finite positive number, got -3.0"),
     (["simulate", "--duration", "soon"], "duration must be"),
     (["compare", "--seeds", "1-2", "--duration", "1.0", "--out", "{tmp}/s"], "shorter than the plan's travel time"),
-    (["compare", "--ensemble", "2", "--plan", "{plan:good}", "--out", "{tmp}/e"], "a saved plan is one robot's"),
+    (["compare", "--ensemble", "2", "--plan", "{plan:halft}", "--out", "{tmp}/e"], "field 't' is not the time law"),
     (["campaign", "--controllers", "pid", "--seeds", "1", "--path", "/nonexistent.csv", "--out", "{tmp}/c"],
      "path file not found"),
     (["campaign", "--controllers", "pid", "--seeds", "1", "--plan", "{plan:halft}", "--out", "{tmp}/c"],

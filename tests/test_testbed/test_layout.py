@@ -20,7 +20,8 @@ from testbed.cli import build_parser
 # layer of each package, in data-flow order: a module may import its own layer's and lower layers' modules
 LAYERS = {"testbed.model": 1, "testbed.path": 2, "testbed.reference": 3, "planners": 4, "controllers": 5,
           "testbed.sim": 6, "testbed.metrics": 7, "testbed.defaults": 8, "testbed.experiment": 9,
-          "testbed.campaign": 10, "testbed.identify": 11, "testbed.studies": 12, "scenarios": 12, "testbed.cli": 13}
+          "testbed.campaign": 10, "testbed.identify": 11, "testbed.studies": 12, "scenarios": 12, "testbed.cli": 13,
+          "testbed.docs": 14}
 # modules every layer may use (they import no layer module, test below)
 SHARED = {"testbed", "testbed.errors", "testbed.util", "testbed.artifacts", "testbed.config", "testbed.plugins",
           "testbed.progress", "testbed.procs", "testbed.cache", "testbed.time_budget", "testbed.study_defaults"}

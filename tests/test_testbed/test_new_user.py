@@ -205,25 +205,30 @@ def test_the_readme_s_time_claim_is_a_measurement_with_its_machine():
     import sys
 
     sys.path.insert(0, str(ROOT))
-    from benchmarks import readme as docs
     from benchmarks.suite_time import readme_test_command
+    from testbed.docs.blocks import BY_NAME
+    from testbed.docs.build import block
 
     d = json.loads((ROOT / "benchmarks/results/suite.json").read_text())
     assert d["command"] == readme_test_command() and d["wall_s"] > 0 and d["counts"].get("passed", 0) > 900
-    assert docs.block((ROOT / "README.md").read_text(), "suite").strip() == docs.suite_section().strip()
+    assert block((ROOT / "README.md").read_text(), "suite").strip() == BY_NAME["suite"].body().strip()
     assert "13 min" not in (ROOT / "pyproject.toml").read_text()
     assert "ten minutes" not in (ROOT / "README.md").read_text()
 
 
-@pytest.mark.parametrize("value", ["-1", "nan", "soon", "0"])
-def test_a_bad_duration_is_refused_before_the_heavy_imports(value):
-    """Issue 54's startup item: `testbed compare --duration -1` planned first (its line said so) and took 1.6 s;
-    now argparse refuses it in one line, exit 2, before mujoco, pinocchio or the planners are imported (read from
-    the interpreter's own import log, not from a clock)."""
-    r = subprocess.run([sys.executable, "-X", "importtime", "-m", "testbed.cli", "compare", "--duration", value],
+@pytest.mark.parametrize("args, said_", [
+    *[(["compare", "--duration", v], "argument --duration: duration") for v in ("-1", "nan", "soon", "0")],
+    *[(["plan", "--grid-points", v], "argument --grid-points/--N: grid points N") for v in ("3", "9000", "abc")],
+])
+def test_a_bad_duration_or_grid_is_refused_before_the_heavy_imports(args, said_):
+    """Issue 54's startup item: `testbed compare --duration -1` planned first (its line said so) and took 1.6 s,
+    `testbed plan --grid-points 3` loaded the robot first (1.2 s); now argparse refuses each in one line, exit 2,
+    before mujoco, pinocchio or the planners are imported (read from the interpreter's own import log, not from a
+    clock)."""
+    r = subprocess.run([sys.executable, "-X", "importtime", "-m", "testbed.cli", *args],
                        capture_output=True, text=True, cwd=ROOT, timeout=HANG_GUARD_S)
     assert r.returncode == 2
     said = [ln for ln in r.stderr.splitlines() if not ln.startswith("import time:")]
-    assert len(said) == 1 and "argument --duration: duration" in said[0], said
+    assert len(said) == 1 and said_ in said[0], said
     imported = {ln.split("|")[-1].strip() for ln in r.stderr.splitlines() if ln.startswith("import time:")}
     assert not imported & {"mujoco", "pinocchio", "planners", "scipy", "cvxpy"}, sorted(imported & {"mujoco"})
