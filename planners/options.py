@@ -3,7 +3,6 @@ and the cost estimates that guard a request before any work (grid size, memory, 
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, replace
 from typing import Annotated
 
@@ -126,27 +125,11 @@ CONFIGS: dict[str, type[TimeOptimalConfig]] = {
     "jerk": JerkConfig,
 }
 
-BYTES_PER_POINT = 60_000  # peak memory per grid point of a jerk solve, bytes: 60 kB measured with cvxpy,
-# 41 kB with the native assembly at N = 4800; the larger figure is kept as the guard's bound
-
-
 def time_estimate(cfg: TimeOptimalConfig) -> float:
     """Rough planning time of ``cfg`` on this class of machine, s (:data:`SECONDS_PER_POINT`)."""
     N = float(cfg.N)
     per = SECONDS_PER_POINT.get(cfg.method, max(SECONDS_PER_POINT.values()))
     return per * N * max(1.0, N / 1200.0) ** TIME_GROWTH
-
-
-def memory_estimate(N: int) -> float:
-    """Rough peak memory of a solve on ``N`` grid points, bytes."""
-    return float(N) * BYTES_PER_POINT
-
-
-def _available_memory() -> float:
-    try:
-        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
-    except (ValueError, OSError, AttributeError):  # pragma: no cover - non-POSIX
-        return float("inf")
 
 
 def _per_joint(name: str, v: tuple[float, ...], n_joints: int | None) -> None:
@@ -157,10 +140,6 @@ def _per_joint(name: str, v: tuple[float, ...], n_joints: int | None) -> None:
 def validate_config(cfg: TimeOptimalConfig, n_joints: int | None = None) -> None:
     """Check a planner config; ``n_joints`` also checks the per-joint lengths (at plan time)."""
     check_grid_points(int(cfg.N) if isinstance(cfg.N, np.integer) else cfg.N)
-    need, have = memory_estimate(cfg.N), _available_memory()
-    if need > 0.5 * have:
-        raise ConfigError(f"grid points N = {cfg.N} would need about {need / 2**30:.1f} GiB, more than half of the "
-                          f"machine's {have / 2**30:.1f} GiB; use N <= {int(0.5 * have / BYTES_PER_POINT)}")
     b = cfg.time_budget
     est = time_estimate(cfg)
     if est > b:

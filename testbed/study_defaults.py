@@ -43,15 +43,39 @@ def parse_duration(duration: float | str | None) -> float | str | None:
     return require(t, "duration (a travel time in s)", POSITIVE)
 
 
+BYTES_PER_POINT = 60_000  # peak memory per grid point of a jerk solve, bytes: 60 kB measured with cvxpy,
+# 41 kB with the native assembly at N = 4800; the larger figure is kept as the guard's bound
+
+
+def memory_estimate(N: int) -> float:
+    """Rough peak memory of a solve on ``N`` grid points, bytes."""
+    return float(N) * BYTES_PER_POINT
+
+
+def available_memory() -> float:
+    """The machine's physical memory, bytes (inf where the platform does not say)."""
+    import os
+
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - non-POSIX
+        return float("inf")
+
+
 def check_grid_points(N: object) -> int:
-    """A planner grid size N as given: an integer in [:data:`MIN_N`, :data:`N_MAX`]. Raises
-    :class:`testbed.errors.ConfigError` naming the value (the command line reads ``--grid-points`` with it, before
-    any work; the planners' configs check it again with the machine's memory and time)."""
+    """A planner grid size N as given: an integer of at least :data:`MIN_N`, whose solve fits in half the
+    machine's memory, and at most :data:`N_MAX`. Raises :class:`testbed.errors.ConfigError` naming the value (the
+    command line reads ``--grid-points`` with it, before any work; the planners' configs check it with the same
+    rule, and the time budget after it)."""
     from testbed.errors import ConfigError
 
     if not isinstance(N, int) or isinstance(N, bool) or N < MIN_N:
         raise ConfigError(f"grid points N must be an integer >= {MIN_N} (coarser grids give travel times tens of "
                           f"percent off), got {N!r}")
+    need, have = memory_estimate(N), available_memory()
+    if need > 0.5 * have:
+        raise ConfigError(f"grid points N = {N} would need about {need / 2**30:.1f} GiB, more than half of the "
+                          f"machine's {have / 2**30:.1f} GiB; use N <= {int(0.5 * have / BYTES_PER_POINT)}")
     if N > N_MAX:
         raise ConfigError(f"grid points N = {N} is above N_MAX = {N_MAX}, the finest grid the planner is "
                           "measured to solve exactly (finer grids end at the solver's accuracy, not a plan; "

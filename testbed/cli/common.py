@@ -326,7 +326,7 @@ def grid_points_arg(value: str) -> int:
     try:
         N = int(value)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"grid points N must be an integer, got {value!r}") from None
+        raise argparse.ArgumentTypeError(f"invalid int value: {value!r} (grid points N must be an integer)") from None
     try:
         return check_grid_points(N)
     except ConfigError as exc:

@@ -218,7 +218,8 @@ def test_the_readme_s_time_claim_is_a_measurement_with_its_machine():
 
 @pytest.mark.parametrize("args, said_", [
     *[(["compare", "--duration", v], "argument --duration: duration") for v in ("-1", "nan", "soon", "0")],
-    *[(["plan", "--grid-points", v], "argument --grid-points/--N: grid points N") for v in ("3", "9000", "abc")],
+    *[(["plan", "--grid-points", v], "argument --grid-points/--N: grid points N") for v in ("3", "9000", "1000000000")],
+    (["plan", "--grid-points", "abc"], "argument --grid-points/--N: invalid int value: 'abc'"),
 ])
 def test_a_bad_duration_or_grid_is_refused_before_the_heavy_imports(args, said_):
     """Issue 54's startup item: `testbed compare --duration -1` planned first (its line said so) and took 1.6 s,
