@@ -321,12 +321,23 @@ def identify(d: dict) -> str:
 
 
 def campaign(d: dict) -> str:
-    """The campaign throughput line (``python -m benchmarks.campaign_throughput``)."""
-    return (f"Throughput ({d['machine']['cpu_count']} cores, `python -m benchmarks.campaign_throughput`): "
-            f"{d['runs']} PID runs in {d['campaign_s']:.1f} s on {d['jobs']} processes against "
-            f"{d['serial_s']:.1f} s for the serial loop in the same run ({d['speedup']:.2f}x); results identical: "
-            f"{d['identical_results']}. "
-            + machine_line(d["machine"]))
+    """The campaign throughput block (``python -m benchmarks.campaign_throughput``): the time per 1000 runs and
+    where it goes."""
+    if "per_1000_s" not in d:  # the older result: one campaign against the serial loop
+        return (f"Throughput ({d['machine']['cpu_count']} cores, `python -m benchmarks.campaign_throughput`): "
+                f"{d['runs']} PID runs in {d['campaign_s']:.1f} s on {d['jobs']} processes against "
+                f"{d['serial_s']:.1f} s for the serial loop in the same run ({d['speedup']:.2f}x); results "
+                f"identical: {d['identical_results']}. " + machine_line(d["machine"]))
+    each = ", ".join(f"{t:.1f}" for t in d["campaign_s"])
+    return (f"Throughput (`python -m benchmarks.campaign_throughput`): {d['runs']} PID runs of the default "
+            f"experiment with `--jobs {d['jobs']}` in {d['campaign_s_median']:.1f} s (median of {d['repeats']} fresh "
+            f"campaigns: {each} s), {d['per_1000_s']:.0f} s per 1000 runs. Where it goes (medians): the closed "
+            f"loops {d['loop_s_median']:.1f} s of the workers' time ({1e3 * d['loop_per_run_s']:.0f} ms per run); "
+            f"the parent's Parquet merges {d['merge_s_median']:.1f} s ({d['merges']} merges, one per batch); a "
+            f"fresh pool's start {d['worker_start_s']:.2f} s (its processes and their imports); each worker's plan, "
+            f"reference and synthesis before its first run {d['first_batch_extra_s']:.2f} s. The serial loop in "
+            f"the same process: {1e3 * d['serial_per_run_s']:.0f} ms per run ({d['serial_runs']} runs); rows "
+            f"identical: {d['identical_results']}. " + machine_line(d["machine"]))
 
 
 def rebaseline(d: dict) -> str:

@@ -84,16 +84,17 @@ def _log_run(rec: rr.RecordingStream, run: Run, mj_model: mujoco.MjModel, label:
     t, k = run.t, np.arange(n)
     base = f"runs/{label}"
     idx = [rr.TimeColumn("sim_time", duration=t), rr.TimeColumn("servo_tick", sequence=k)]
-    from testbed.model.plant import body_names
+    from testbed.model.plant import body_names, link_poses
 
     nj = run.theta.shape[1]
     joints = [f"j{i}" for i in range(1, nj + 1)]
     names = body_names(mj_model, nj)
     bodies = [mj_model.body(b).id for b in names]
+    body_pos, body_quat = link_poses(mj_model, run.q, names)  # from the run's link angles, here: runs record none
     for b, (bid, name) in enumerate(zip(bodies, names)):
         ent = f"{base}/world/{name}"
-        quat = run.body_quat[:, b][:, [1, 2, 3, 0]]
-        rec.send_columns(ent, indexes=idx, columns=rr.Transform3D.columns(translation=run.body_pos[:, b],
+        quat = body_quat[:, b][:, [1, 2, 3, 0]]
+        rec.send_columns(ent, indexes=idx, columns=rr.Transform3D.columns(translation=body_pos[:, b],
                                                                          quaternion=quat))
         _geometry(rec, ent, mj_model, bid)
     H = run.H

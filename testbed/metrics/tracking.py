@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import weakref
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -43,9 +44,28 @@ def u_peak_ratio(run: Run) -> np.ndarray:
 def reference_accelerometer(robot: Robot, run: Run) -> np.ndarray:
     """What the IMU would read on the reference motion (rigid model), (n_ticks, 3), m/s^2.
 
-    Zeros for a robot without an ``imu`` frame.
+    Zeros for a robot without an ``imu`` frame. A property of the reference and the robot, not of the run: the
+    last few are kept (read-only, by weak reference to both), so that a campaign's runs on one reference compute
+    it once.
     """
     ref = run.reference
+    key = (id(robot), id(ref))
+    hit = _IMU_READINGS.get(key)
+    if hit is not None and hit[0]() is robot and hit[1]() is ref:
+        return hit[2]
+    out = _imu_reading(robot, ref)
+    out.setflags(write=False)
+    while len(_IMU_READINGS) >= IMU_KEPT:
+        _IMU_READINGS.pop(next(iter(_IMU_READINGS)))
+    _IMU_READINGS[key] = (weakref.ref(robot), weakref.ref(ref), out)
+    return out
+
+
+IMU_KEPT = 4  # references whose IMU reading is kept (a worker serves one set-up at a time)
+_IMU_READINGS: dict[tuple[int, int], tuple[Any, Any, np.ndarray]] = {}
+
+
+def _imu_reading(robot: Robot, ref: Any) -> np.ndarray:
     rm = robot.rigid
     if rm.imu_frame is None:
         return np.zeros((len(ref), 3))

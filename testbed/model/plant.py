@@ -164,6 +164,23 @@ def body_names(m: mujoco.MjModel, n: int) -> list[str]:
     return [f"link{i}" for i in range(1, n + 1)] + (["payload"] if "payload" in names else [])
 
 
+def link_poses(m: mujoco.MjModel, q: np.ndarray, names: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """World positions (n_ticks, nb, 3) and quaternions (n_ticks, nb, 4) of the bodies ``names`` of model ``m``
+    at the link angles ``q`` (n_ticks, n) rad: the links' poses follow from their joints alone (the rotors carry
+    none of them), so any variant of the robot's model gives them, the rigid and the flexible alike."""
+    n = q.shape[1]
+    adr = m.jnt_qposadr[[m.joint(f"q{i}").id for i in range(1, n + 1)]]
+    bodies = [m.body(b).id for b in names]
+    d = mujoco.MjData(m)
+    pos = np.empty((len(q), len(bodies), 3))
+    quat = np.empty((len(q), len(bodies), 4))
+    for k in range(len(q)):
+        d.qpos[adr] = q[k]
+        mujoco.mj_kinematics(m, d)
+        pos[k], quat[k] = d.xpos[bodies], d.xquat[bodies]
+    return pos, quat
+
+
 EXACT = PlantConfig(rigid=True, perturb=False, encoder_bits=None, velocity="exact", coulomb="sign")
 
 
@@ -270,7 +287,6 @@ class Plant:
         self.acc_adr = int(m.sensor_adr[m.sensor("imu_acc").id]) if "imu_acc" in sensors else None
         self.tcp_adr = int(m.sensor_adr[m.sensor("tcp_pos").id])
         self.body_names = body_names(m, n)
-        self.bodies = np.array([m.body(b).id for b in self.body_names])
         self.G = robot.G
         self.quantum = None if cfg.encoder_bits is None else 2 * np.pi / 2 ** int(cfg.encoder_bits)
         self._quantum = 0.0 if self.quantum is None else float(self.quantum)  # the encoder kernel's: 0 is none
@@ -401,18 +417,6 @@ class Plant:
         if self.config.rigid:
             return self.G * qpos[:, self.q_adr], self.G * qvel[:, self.q_dof]
         return qpos[:, self.theta_adr].copy(), qvel[:, self.theta_dof].copy()
-
-    def body_poses(self, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """World positions (n_ticks, nb, 3) and quaternions (n_ticks, nb, 4) of the recorded bodies at recorded
-        positions."""
-        d = mujoco.MjData(self.model)
-        pos = np.empty((len(qpos), len(self.bodies), 3))
-        quat = np.empty((len(qpos), len(self.bodies), 4))
-        for k, q in enumerate(qpos):
-            d.qpos[:] = q
-            mujoco.mj_kinematics(self.model, d)
-            pos[k], quat[k] = d.xpos[self.bodies], d.xquat[self.bodies]
-        return pos, quat
 
     def accelerometer(self) -> np.ndarray:
         """Proper acceleration of the IMU site in its frame, m/s^2 (valid after ``mj_forward``).

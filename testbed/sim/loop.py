@@ -38,7 +38,6 @@ class Run:
     sat : (n_ticks, n) bool, torque saturated
     acc : (n_ticks, 3) accelerometer, m/s^2, sensor frame
     tcp, tcp_ref : (n_ticks, 3) TCP actual and reference, m
-    body_pos, body_quat : (n_ticks, nb, 3), (n_ticks, nb, 4) link and payload poses (world)
     controller_s : (n_ticks,) controller wall time per tick, s
     diagnostics : dict of per-tick arrays from the controller
     """
@@ -60,8 +59,6 @@ class Run:
     acc: np.ndarray
     tcp: np.ndarray
     tcp_ref: np.ndarray
-    body_pos: np.ndarray
-    body_quat: np.ndarray
     controller_s: np.ndarray
     u_max: np.ndarray
     wall_s: float = 0.0
@@ -197,7 +194,6 @@ def _record(plant: Plant, controller: Controller, reference: Reference, name: st
     """The :class:`Run` of the first ``n_ticks`` ticks from the loop's buffers (columns sliced in bulk)."""
     qpos, qvel, sens = qpos[:n_ticks], qvel[:n_ticks], sens[:n_ticks]
     theta, dtheta = plant.motor_state(qpos, qvel)
-    body_pos, body_quat = plant.body_poses(qpos)
     acc = sens[:, plant.acc_adr:plant.acc_adr + 3] if plant.acc_adr is not None else np.zeros((n_ticks, 3))
     ref_tcp = reference_tcp(plant, reference)[:n_ticks]
     rec = Run(controller=name, reference=reference, t=reference.t[:n_ticks].copy(), theta=theta, dtheta=dtheta,
@@ -206,7 +202,7 @@ def _record(plant: Plant, controller: Controller, reference: Reference, name: st
               dq=qvel[:, plant.q_dof].copy(), u=u[:n_ticks].copy(), u_cmd=u_cmd[:n_ticks].copy(), u_ff=u_ff,
               u_fb=u_cmd[:n_ticks] - u_ff[:n_ticks], sat=np.abs(u_cmd[:n_ticks]) > plant.robot.u_max,
               acc=acc.copy(), tcp=sens[:, plant.tcp_adr:plant.tcp_adr + 3].copy(), tcp_ref=ref_tcp,
-              body_pos=body_pos, body_quat=body_quat, controller_s=ctl_s[:n_ticks].copy(),
+              controller_s=ctl_s[:n_ticks].copy(),
               u_max=plant.robot.u_max.copy())
     rec.diagnostics = {k: np.asarray(v) for k, v in getattr(controller, "diagnostics", {}).items()}
     if n_ticks < len(reference):

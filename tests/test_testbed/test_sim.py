@@ -107,6 +107,39 @@ def test_recording_reads_back(run_of, robot, tmp_path):
     assert not list(tmp_path.glob("*.part"))
 
 
+def test_the_recorded_link_poses_are_the_links_frames_in_pinocchio(robot, run_of):
+    """The recording's link and payload poses come from the run's link angles (issue 54: runs no longer carry
+    them): MuJoCo's body positions at those angles, in the flexible model and in its rigid variant (the rotors
+    carry no link), equal pinocchio's frames of the same links (a second kinematics) at 1e-12 m."""
+    from testbed.model.plant import Plant, body_names, link_poses
+
+    run = run_of("jerk", "pid")
+    names = body_names(robot.mj_model, robot.n)
+    ks = np.arange(0, len(run.t), 97)
+    pos, quat = link_poses(robot.mj_model, run.q[ks], names)
+    rigid = Plant(robot, EXACT).model
+    pos_r, quat_r = link_poses(rigid, run.q[ks], names)
+    assert np.allclose(pos, pos_r, atol=1e-12) and np.allclose(quat, quat_r, atol=1e-12)
+    for j, name in enumerate(names):
+        ref = np.array([robot.rigid.frame_pose(q, name)[0] for q in run.q[ks]])
+        assert np.max(np.abs(pos[:, j] - ref)) < 1e-12, name
+    assert np.allclose(np.linalg.norm(quat, axis=2), 1.0)
+
+
+def test_the_reference_imu_reading_is_computed_once_per_reference_and_robot(robot, run_of):
+    """The reference's accelerometer reading is kept per (robot, reference) pair: two runs on one reference
+    share it (read-only), a new reference object gets its own, equal to the direct computation."""
+    from testbed.metrics.tracking import _imu_reading, reference_accelerometer
+
+    a = run_of("jerk", "pid")
+    b = replace(a, controller="another run on the same reference")
+    first = reference_accelerometer(robot, a)
+    assert reference_accelerometer(robot, b) is first and not first.flags.writeable
+    other = replace(a.reference, theta_d=a.reference.theta_d.copy())
+    fresh = reference_accelerometer(robot, replace(a, reference=other))
+    assert fresh is not first and np.array_equal(fresh, _imu_reading(robot, a.reference))
+
+
 def test_servo_period_must_be_multiple_of_physics_step(robot, plan_of):
     ref = plan_of("jerk").sample(robot, Ts=1.1e-3 + 1e-5)
     with pytest.raises(ConfigError, match="not an integer multiple"):
