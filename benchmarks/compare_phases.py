@@ -76,7 +76,20 @@ def measure() -> dict[str, Any]:
 
 
 def main() -> None:
-    print(save("compare_phases", measure()))
+    """Measure; ``--before LABEL`` keeps the committed result's modes beside the new ones, as the table's
+    "before" columns (LABEL: what they measured, a commit)."""
+    import argparse
+
+    from benchmarks._util import RESULTS
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--before", metavar="LABEL", help="keep the committed result as the 'before' columns")
+    args = ap.parse_args()
+    data = measure()
+    if args.before:
+        old = json.loads((RESULTS / "compare_phases.json").read_text())
+        data["before"] = {"label": args.before, "modes": old["modes"], "machine": old["machine"]}
+    print(save("compare_phases", data))
 
 
 if __name__ == "__main__":

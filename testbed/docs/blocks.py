@@ -366,16 +366,24 @@ def suite(d: dict) -> str:
 
 def phases(d: dict) -> str:
     """``python -m benchmarks.compare_phases``: where ``testbed compare --json`` spends its time, cached and
-    uncached (medians; the workers' phases summed over the controllers)."""
-    modes = d["modes"]
-    names = list(dict.fromkeys(k for m in modes.values() for k in m["median_s"] if k != "wall"))
-    lines = [f"| phase (median of {d['repeats']} runs, s) | " + " | ".join(modes) + " |",
-             "|---|" + "---|" * len(modes)]
+    uncached (medians; the workers' phases summed over the controllers), beside the result it was measured against
+    where one is kept (``--before LABEL``)."""
+    cols = dict(d["modes"])
+    before = d.get("before")
+    if before:
+        cols = {f"{m} ({before['label']})": v for m, v in before["modes"].items()} | {f"{m} (now)": v for m, v
+                                                                                       in cols.items()}
+    names = list(dict.fromkeys(k for m in cols.values() for k in m["median_s"] if k != "wall"))
+    lines = [f"| phase (median of {d['repeats']} runs, s) | " + " | ".join(cols) + " |",
+             "|---|" + "---|" * len(cols)]
     for k in names:
-        lines.append(f"| {k.strip()} | " + " | ".join(f"{m['median_s'].get(k, 0.0):.3f}" for m in modes.values())
+        lines.append(f"| {k.strip()} | " + " | ".join(f"{m['median_s'].get(k, 0.0):.3f}" for m in cols.values())
                      + " |")
-    lines.append("| **wall time** | " + " | ".join(f"**{m['median_s']['wall']:.2f}**" for m in modes.values()) + " |")
-    return "\n".join(lines) + "\n\n" + machine_line(d["machine"])
+    lines.append("| **wall time** | " + " | ".join(f"**{m['median_s']['wall']:.2f}**" for m in cols.values()) + " |")
+    out = "\n".join(lines) + "\n\n" + machine_line(d["machine"])
+    if before and before["machine"] != d["machine"]:
+        out += f"\n\nThe {before['label']} columns: " + machine_line(before["machine"])
+    return out
 
 
 def bound(d: dict) -> str:

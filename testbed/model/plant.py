@@ -170,15 +170,17 @@ def link_poses(m: mujoco.MjModel, q: np.ndarray, names: list[str]) -> tuple[np.n
     none of them), so any variant of the robot's model gives them, the rigid and the flexible alike."""
     n = q.shape[1]
     adr = m.jnt_qposadr[[m.joint(f"q{i}").id for i in range(1, n + 1)]]
-    bodies = [m.body(b).id for b in names]
+    bodies = np.array([m.body(b).id for b in names])
     d = mujoco.MjData(m)
-    pos = np.empty((len(q), len(bodies), 3))
-    quat = np.empty((len(q), len(bodies), 4))
-    for k in range(len(q)):
-        d.qpos[adr] = q[k]
-        mujoco.mj_kinematics(m, d)
-        pos[k], quat[k] = d.xpos[bodies], d.xquat[bodies]
-    return pos, quat
+    full = np.tile(d.qpos, (len(q), 1))  # the rotors at their reference positions: they move no link
+    full[:, adr] = q
+    pos, quat = np.empty((len(q), m.nbody, 3)), np.empty((len(q), m.nbody, 4))
+    qpos, xpos, xquat, kinematics = d.qpos, d.xpos, d.xquat, mujoco.mj_kinematics
+    for k in range(len(q)):  # whole-buffer copies per tick; the bodies are picked once, after the loop
+        qpos[:] = full[k]
+        kinematics(m, d)
+        pos[k], quat[k] = xpos, xquat
+    return pos[:, bodies], quat[:, bodies]
 
 
 EXACT = PlantConfig(rigid=True, perturb=False, encoder_bits=None, velocity="exact", coulomb="sign")
