@@ -38,9 +38,26 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="N up to 1200, fewer repeats")
     ap.add_argument("--held-out", action="store_true",
                     help="only the held-out paths against toppra (the committed rows of the other tables kept)")
+    ap.add_argument("--generators", action="store_true",
+                    help="only the held-out paths of every generator against toppra (issue 54; the committed rows "
+                    "of the other tables kept)")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
     robot = Robot.load()
+    if args.generators:
+        from testbed.path.random import STYLES
+
+        old = json.loads((RESULTS / "planner.json").read_text())
+        mk_warm = planners.make("time-optimal", N=1200, viscous=False, coulomb=False, speed_limits=False,
+                                servo_period=1e-3)
+        mk_warm.plan(thesis_path(robot), robot)  # this process's compilation and caches, outside every timing
+        toppra_time(thesis_path(robot), robot, 1200, speed_limits=False, coulomb=False)
+        from benchmarks._util import machine
+
+        old["generators"] = {style: held_out(robot, 5, style) for style in STYLES}
+        old["generators_machine"] = machine()
+        print("wrote", save("planner", old))
+        return
     if args.held_out:
         old = json.loads((RESULTS / "planner.json").read_text())
         old.update({f"held_out{suffix}": held_out(robot, 5, style) for style, suffix in HELD_OUT_STYLES.items()})
@@ -112,12 +129,18 @@ def held_out(robot, reps: int, style: str = "sines") -> dict:
         return planners.make("time-optimal", N=1200, viscous=False, coulomb=False, speed_limits=False,
                              servo_period=sp)
 
-    rows = []
+    rows: list[dict] = []
+    peer_failed: list[int] = []
     for seed in HELD_OUT_SEEDS:
         path = random_path(robot, seed, style=style)
         try:
             mk().plan(path, robot)
         except PathError:  # the draw leaves a joint range
+            continue
+        try:
+            toppra_time(path, robot, 1200, speed_limits=False, coulomb=False)
+        except RuntimeError:  # toppra finds no parameterization: no ratio to take (counted)
+            peer_failed.append(seed)
             continue
         ours, plan = median_time(lambda p=path: mk().plan(p, robot), reps)
         grid, _ = median_time(lambda p=path: mk(None).plan(p, robot), reps)
@@ -125,13 +148,16 @@ def held_out(robot, reps: int, style: str = "sines") -> dict:
         sc = plan.servo_check or {}
         rows.append({"seed": seed, "ours_s": ours, "ours_grid_s": grid, "toppra_s": peer, "ratio": ours / peer,
                      "ratio_grid": grid / peer, "t_f": plan.t_f, "toppra_t_f": float(t_f),
-                     "exact_fraction": sc.get("exact", 0) / max(sc.get("samples", 1), 1)})
+                     "exact_fraction": sc.get("exact", 0) / max(sc.get("samples", 1), 1),
+                     "solve_s": plan.solve_s, "repairs": plan.repairs, "servo_checks": sc.get("checks", 0),
+                     "fallbacks": sc.get("fallbacks", 0), "knots": len(path.spline.x)})
         print(f"held-out seed {seed}: ours {ours:.3f} s (grid only {grid:.3f} s), toppra {peer:.3f} s: "
               f"{ours / peer:.2f}x ({grid / peer:.2f}x); t_f {plan.t_f:.4f} / {float(t_f):.4f} s", flush=True)
         if len(rows) == HELD_OUT_PATHS:
             break
     ratios = [r["ratio"] for r in rows]
-    out = {"style": style, "paths": rows, "median_ratio": statistics.median(ratios), "max_ratio": max(ratios),
+    out = {"style": style, "paths": rows, "toppra_failed": peer_failed,
+           "median_ratio": statistics.median(ratios), "max_ratio": max(ratios),
            "median_ratio_grid": statistics.median(r["ratio_grid"] for r in rows)}
     print(f"held-out {style}: median {out['median_ratio']:.2f}x toppra (max {out['max_ratio']:.2f}x), grid only "
           f"{out['median_ratio_grid']:.2f}x, over {len(rows)} paths", flush=True)

@@ -196,10 +196,43 @@ def planner(d: dict) -> str:
                          f"{r[m + '_servo_wall_s']:.3f} s, {r['ratio_' + m + '_grid']:.1f}x / "
                          f"{r['ratio_' + m + '_servo']:.1f}x")
         lines.append(f"| {r['n']} | {r['toppra_t_f']:.4f} s, {r['toppra_wall_s']:.4f} s | {cells[0]} | {cells[1]} |")
+    gens = d.get("generators")
+    if gens:
+        import statistics
+
+        med = statistics.median
+        lines += ["", "Every generator of `testbed.path.random` (issue 54: `python -m benchmarks.planner "
+                  f"--generators`), held-out seeds no test draws, up to {max(len(g['paths']) for g in gens.values())} "
+                  "paths each: "
+                  "`time-optimal`, no friction, no rated speeds, N = 1200, plan() end to end against toppra's "
+                  "constant-acceleration parametrizer on the same physics, each path the median of 5, after a "
+                  "warm-up; the parts of our time: the reachability passes (`solve_s`), the 1 kHz torque checks and "
+                  "the repairs they ask for:", "",
+                  "| generator | paths (toppra failed) | knots | ratio median | worst | grid-only median | solve share "
+                  "| 1 kHz checks | repairs |", "|---|---|---|---|---|---|---|---|---|"]
+        for style, g in gens.items():
+            P = g["paths"]
+            lines.append(f"| `{style}` | {len(P)} ({len(g.get('toppra_failed', []))}) | "
+                         f"{min(r['knots'] for r in P)}-{max(r['knots'] for r in P)} | {g['median_ratio']:.2f}x | "
+                         f"{g['max_ratio']:.2f}x | {g['median_ratio_grid']:.2f}x | "
+                         f"{100 * med(r['solve_s'] / r['ours_s'] for r in P):.0f} % | "
+                         f"{med(r['servo_checks'] for r in P):g} | {med(r['repairs'] for r in P):g} |")
+        every = [r for g in gens.values() for r in g["paths"]]
+        rounds = sorted({r["servo_checks"] for r in every})
+        by = ", ".join(f"{k} rounds {med(r['ratio'] for r in every if r['servo_checks'] == k):.2f}x "
+                       f"({sum(r['servo_checks'] == k for r in every)} paths)" for k in rounds)
+        lines.append(f"\nWhat makes a path slow: the rounds of the 1 kHz torque check (each a check of the plan at the "
+                     f"servo rate and, where a sample is over its limit, a repair and a new solve). Over all "
+                     f"{len(every)} paths, the ratio by rounds: {by}; the grid-only solve takes a median of "
+                     f"{1e3 * med(r['ours_grid_s'] for r in every):.1f} ms, each check round a median of "
+                     f"{1e3 * med((r['ours_s'] - r['ours_grid_s']) / max(r['servo_checks'], 1) for r in every):.1f} "
+                     "ms. The generators differ in how many rounds their paths need, not in the solve.")
+        if "generators_machine" in d:
+            lines.append("\nThe generators' table: " + machine_line(d["generators_machine"]))
     for key, what in (("held_out", "random paths of the `sines` generator"),
                       ("held_out_wrist", "random paths of the `wrist` generator (another character: Gaussian "
                                          "bumps, light arm, wide wrist swings)")):
-        h = d.get(key)
+        h = None if gens else d.get(key)
         if not h:
             continue
         exact = max(r["exact_fraction"] for r in h["paths"])

@@ -357,11 +357,9 @@ def test_the_sets_are_maximal_where_the_closed_form_step_missed_its_vertex(robot
     the pseudo-acceleration, the rows evaluated directly: tests/test_planners/test_reach.py)."""
     from test_reach import _step_violation
 
-    from testbed.path.random import STYLES
-
     cfg = make_config("time-optimal", N=300, servo_period=None)
     ct = ConvexTopp("time-optimal", cfg).for_robot(robot)
-    g = ct._grid(random_path(robot, 11, style=STYLES[11 % len(STYLES)]), robot, 300)
+    g = ct._grid(random_path(robot, 11, style="waypoints"), robot, 300)  # the case found (seed 11, waypoints)
     r = ct._reach_rows(g, ct._scales(g))
     V = np.asarray(reach.Solver(r).V)
     for j in range(139, 157):  # feasible to the passes' own slack (FEAS_TOL; the scalar search's rounding: 1e-11)
