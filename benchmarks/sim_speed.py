@@ -18,8 +18,49 @@ from benchmarks._util import median_time, save
 from testbed import sim
 from testbed.defaults import default_plant, setup
 
+FIRST_RUN = """
+import json, sys, warnings
+warnings.simplefilter("ignore")
+from testbed.experiment import Experiment, realize, simulate_on, synthesize_on
+from testbed.defaults import default_plant
+st = realize(Experiment())
+ctl = synthesize_on("pid", st.robot, st.reference)
+walls = [simulate_on(default_plant(st.robot, 0), ctl, st.reference).wall_s for _ in range(2)]
+ref = st.reference
+print(json.dumps({"first_s": walls[0], "second_s": walls[1], "sim_time_s": float(ref.t[-1] + ref.Ts)}))
+"""
+
+
+def first_run(processes: int = 3) -> dict:
+    """PID's first and second run in each of ``processes`` fresh processes (the loop's own wall time): what a
+    user's ``testbed simulate`` pays on its one run, against a warm process."""
+    import json
+    import subprocess
+    import sys
+
+    runs = [json.loads(subprocess.run([sys.executable, "-c", FIRST_RUN], capture_output=True, text=True,
+                                      check=True).stdout) for _ in range(processes)]
+    sim_time = runs[0]["sim_time_s"]
+    first, second = statistics.median(r["first_s"] for r in runs), statistics.median(r["second_s"] for r in runs)
+    return {"processes": processes, "first_s": first, "second_s": second, "first_rtf": sim_time / first,
+            "second_rtf": sim_time / second, "runs": runs}
+
 
 def main() -> None:
+    import argparse
+    import json
+
+    from benchmarks._util import RESULTS, machine
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--first-run", action="store_true", help="only PID's first run in fresh processes (issue 54), "
+                    "the committed rest of sim.json kept")
+    args = ap.parse_args()
+    if args.first_run:
+        old = json.loads((RESULTS / "sim.json").read_text())
+        old["first_run"] = first_run() | {"machine": machine()}
+        print("wrote", save("sim", old))
+        return
     warnings.simplefilter("ignore")
     st = setup()
     ref, robot = st.reference, st.robot
@@ -68,6 +109,7 @@ def main() -> None:
     out["budget_3_controllers_s"] = statistics.median(walls)
     out["budget_runs"] = 3 * len(budget.STEPS)  # three controllers on every step of the ladder
     print(f"budget (pid, atv, pwa): {out['budget_3_controllers_s']:.1f} s (median of 3)", flush=True)
+    out["first_run"] = first_run()
     print("wrote", save("sim", out))
 
 

@@ -273,6 +273,13 @@ def sim(d: dict) -> str:
                      f"them, take ATV {two['threads_1']['atv']:.2f} s and PWA {two['threads_1']['pwa']:.2f} s with "
                      f"one thread against {two[own]['atv']:.2f} s and {two[own]['pwa']:.2f} s with OpenBLAS's "
                      f"{b['cores']}; alone, ATV {one['threads_1']['atv']:.2f} s against {one[own]['atv']:.2f} s.")
+    if "first_run" in d:
+        f = d["first_run"]
+        lines.append(f"\nThe first run in a fresh process (PID, the loop's own wall time, median of {f['processes']} "
+                     f"processes): {f['first_rtf']:.1f}x real time ({f['first_s']:.3f} s) against "
+                     f"{f['second_rtf']:.1f}x ({f['second_s']:.3f} s) for the second run in the same process: the "
+                     "first compiled call sets up numba's target context (its registries, imported once per "
+                     "process)." + (f" {machine_line(f['machine'])}" if "machine" in f else ""))
     if "budget_3_controllers_s" in d:
         lines.append(f"\n`testbed budget` (PID, ATV, PWA; {d['budget_runs']} runs, fresh folder): "
                      f"{d['budget_3_controllers_s']:.1f} s (median of 3).")
