@@ -77,15 +77,14 @@ def members(model: str | None, n: int, out: str | Path) -> list[dict[str, Any]]:
 
 def member_plans(model: str | None, fields: list[dict[str, Any]], plan_file: str | Path,
                  out: str | Path) -> dict[int, tuple[str, float]]:
-    """Per member seed: the saved plan it runs and that plan's largest ``|tau| / tau_max``. The plan must be the
-    nominal robot's (:func:`testbed.defaults.setup.saved_setup` refuses another's, naming it); member 0 runs the
-    file itself, every other member the same motion with its own torques (:meth:`Plan.on_robot`: a drawn robot's
-    inverse dynamics differ from the nominal's), written beside its model in ``out/members/``."""
-    from testbed.defaults.setup import saved_setup
+    """Per member seed: the saved plan it runs and that plan's largest ``|tau| / tau_max``. The plan is the
+    nominal robot's (:func:`ensemble` checks it first, by :func:`testbed.defaults.setup.saved_setup`); member 0
+    runs the file itself, every other member the same motion with its own torques (:meth:`Plan.on_robot`: a
+    drawn robot's inverse dynamics differ from the nominal's), written beside its model in ``out/members/``."""
     from testbed.model.robot import Robot
     from testbed.reference import Plan
 
-    nominal = saved_setup(robot_of(model), plan_file, duration="planned").plan  # checked: the nominal robot's
+    nominal = Plan.load(plan_file)
     plans: dict[int, tuple[str, float]] = {}
     for f in fields:
         if f["model"] == model:
@@ -201,8 +200,13 @@ def ensemble(model: str | None, n: int, names: list[str], out: str, backend: str
     log(f"ensemble: drawing {n} robots from the identified uncertainty ...")
     comparison = robot_of(model).defaults.comparison
     published = None if comparison is None else comparison.table
+    saved = (study or {}).get("plan")
+    if saved is not None:  # the nominal robot's plan, or one line before any member is drawn or written
+        from testbed.defaults.setup import saved_setup
+
+        saved_setup(robot_of(model), saved, duration="planned")
     fields = members(model, n, out)
-    plans = member_plans(model, fields, study["plan"], out) if (study or {}).get("plan") is not None else None
+    plans = None if saved is None else member_plans(model, fields, saved, out)
     log(f"ensemble: {n} robots x {len(names)} controllers, each synthesized on its member's model ({backend}, "
         f"{jobs} jobs)")
     specs = []

@@ -174,3 +174,13 @@ def test_the_ensemble_runs_a_saved_plan_with_each_member_s_own_feedforward(saved
     saved_setup(drawn, tmp_path / "e" / "members" / "plan0001.npz")  # its own robot's torques: accepted
     with pytest.raises(ConfigError, match="was not planned for the robot"):
         saved_setup(Robot.load(), tmp_path / "e" / "members" / "plan0001.npz")
+
+
+def test_the_ensemble_refuses_another_robot_s_plan_before_drawing_a_member(saved, tmp_path):
+    """A saved plan of another six-joint robot (the PUMA's) is refused in one line, exit 2, before any member
+    is drawn or written (the folder holds no member model)."""
+    out = tmp_path / "e"
+    r = cli("compare", "--ensemble", "2", "--plan", str(saved / "puma.npz"), "--controllers", "pid", "--out",
+            str(out))
+    assert r.returncode == 2 and "was not planned for the robot" in r.stderr and r.stderr.count("\n") == 1, r.stderr
+    assert not list(out.rglob("member*.xml"))
