@@ -124,7 +124,8 @@ def listing() -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """The command (module doc)."""
-    ap = argparse.ArgumentParser(prog="python -m testbed.docs", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m testbed.docs", description="Render every generated block of "
+                                 "README.md and docs/*.md from its committed result file, or check them.")
     ap.add_argument("names", nargs="*", help="blocks to render (default: every block)")
     ap.add_argument("--check", action="store_true", help="list the stale blocks, write nothing")
     ap.add_argument("--results", action="store_true", help="rerun the named blocks' studies first")
