@@ -288,7 +288,6 @@ class Plant:
         sensors = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SENSOR, i) for i in range(m.nsensor)}
         self.acc_adr = int(m.sensor_adr[m.sensor("imu_acc").id]) if "imu_acc" in sensors else None
         self.tcp_adr = int(m.sensor_adr[m.sensor("tcp_pos").id])
-        self.body_names = body_names(m, n)
         self.G = robot.G
         self.quantum = None if cfg.encoder_bits is None else 2 * np.pi / 2 ** int(cfg.encoder_bits)
         self._quantum = 0.0 if self.quantum is None else float(self.quantum)  # the encoder kernel's: 0 is none

@@ -90,7 +90,7 @@ def member_plans(model: str | None, fields: list[dict[str, Any]], plan_file: str
         if f["model"] == model:
             plans[f["seed"]] = (str(plan_file), float(nominal.torque_ratio))
             continue
-        p = Plan.load(plan_file).on_robot(Robot.load(f["model"]))
+        p = nominal.on_robot(Robot.load(f["model"]))
         target = Path(out) / "members" / f"plan{f['seed']:04d}.npz"
         p.save(target)
         plans[f["seed"]] = (str(target), float(p.torque_ratio))

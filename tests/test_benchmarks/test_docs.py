@@ -106,7 +106,9 @@ def test_python_m_testbed_docs_check_says_the_docs_are_current_and_writes_nothin
 
 def test_each_study_result_is_its_command_s_json():
     """A study block's result holds the command that made it and that command's JSON: its ``--json`` flag, run
-    from the repository; the info result is testbed info --json now (cheap), up to the paths made portable."""
+    from the repository; the info result is testbed info --json now (cheap), up to the paths made portable, as
+    the block prints it (3-5 significant digits: the full floats are the CPU's and BLAS's rounding, issue 55)."""
+    from testbed.cli.info_command import render
     from testbed.docs.result_files import portable
 
     for b in BLOCKS:
@@ -115,19 +117,21 @@ def test_each_study_result_is_its_command_s_json():
             assert env["command"] == list(b.command) and "--json" in b.command, b.name
     r = cli("info", "--json")
     assert r.returncode == 0, r.stderr
-    assert json.loads(portable(r.stdout)) == load(BY_NAME["info"].result_path())["data"]
+    assert render(json.loads(portable(r.stdout))) == render(load(BY_NAME["info"].result_path())["data"])
 
 
 def test_rerunning_a_study_block_writes_the_committed_result_again(tmp_path, monkeypatch):
     """``python -m testbed.docs --results info``'s step, into a temporary results folder: the info study rerun in
-    a fresh process gives the committed data (a deterministic study), in an envelope with its command, wall time
-    and machine; a failing command leaves no result file."""
+    a fresh process gives the committed data as its block prints it (its digits; the full floats are the CPU's
+    rounding), in an envelope with its command, wall time and machine; a failing command leaves no result file."""
+    from testbed.cli.info_command import render
     from testbed.docs import build, result_files
 
     monkeypatch.setattr(result_files, "FOLDER", tmp_path)
     build.rerun(BY_NAME["info"])
     env = json.loads((tmp_path / "info.json").read_text())
-    assert env["data"] == load(ROOT / "docs/results/info.json")["data"]
+    assert env["data"].keys() == load(ROOT / "docs/results/info.json")["data"].keys()
+    assert render(env["data"]) == render(load(ROOT / "docs/results/info.json")["data"])
     assert env["command"] == list(BY_NAME["info"].command) and env["wall_s"] > 0 and env["machine"]["cpu_count"]
     bad = dataclasses.replace(BY_NAME["info"], name="bad", command=("-m", "testbed.cli", "info", "--robot", "nope"))
     with pytest.raises(SystemExit, match="failed"):
