@@ -31,19 +31,24 @@ print(json.dumps({"first_s": walls[0], "second_s": walls[1], "sim_time_s": float
 """
 
 
-def first_run(processes: int = 3) -> dict:
+def first_run(processes: int = 3, kernels: str = "aot") -> dict:
     """PID's first and second run in each of ``processes`` fresh processes (the loop's own wall time): what a
-    user's ``testbed simulate`` pays on its one run, against a warm process."""
+    user's ``testbed simulate`` pays on its one run, against a warm process. ``kernels``: ``$TESTBED_KERNELS``
+    (``aot``: the extension module, ``jit``: numba's JIT kernels; :mod:`testbed.aot_kernels`)."""
     import json
+    import os
     import subprocess
     import sys
 
-    runs = [json.loads(subprocess.run([sys.executable, "-c", FIRST_RUN], capture_output=True, text=True,
+    from testbed.aot_kernels import ENV
+
+    env = dict(os.environ, **{ENV: kernels})
+    runs = [json.loads(subprocess.run([sys.executable, "-c", FIRST_RUN], capture_output=True, text=True, env=env,
                                       check=True).stdout) for _ in range(processes)]
     sim_time = runs[0]["sim_time_s"]
     first, second = statistics.median(r["first_s"] for r in runs), statistics.median(r["second_s"] for r in runs)
-    return {"processes": processes, "first_s": first, "second_s": second, "first_rtf": sim_time / first,
-            "second_rtf": sim_time / second, "runs": runs}
+    return {"processes": processes, "kernels": kernels, "first_s": first, "second_s": second,
+            "first_rtf": sim_time / first, "second_rtf": sim_time / second, "runs": runs}
 
 
 def main() -> None:
@@ -58,7 +63,7 @@ def main() -> None:
     args = ap.parse_args()
     if args.first_run:
         old = json.loads((RESULTS / "sim.json").read_text())
-        old["first_run"] = first_run() | {"machine": machine()}
+        old["first_run"] = first_run() | {"machine": machine(), "jit": first_run(kernels="jit")}
         print("wrote", save("sim", old))
         return
     warnings.simplefilter("ignore")

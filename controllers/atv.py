@@ -139,6 +139,7 @@ class ATV(Controller):
 
     Config = ATVConfig
     name = "atv"
+    tick_kernel = "scheduled"
 
     def __init__(self, robot: Robot, reference: Reference, config: ATVConfig | None = None) -> None:
         super().__init__(robot, reference, config)
@@ -213,11 +214,11 @@ class ATV(Controller):
     def reset(self) -> None:
         """ATV keeps no state between ticks; its diagnostics are the synthesis along the ticks."""
         self.diagnostics = dict(self._diag)
-        # the tick's kernel (numba: imported by the runs only) and its arguments, gathered once per run (sim.run
+        # the tick's kernel (compiled: loaded by the runs only) and its arguments, gathered once per run (sim.run
         # resets first): no attribute lookups per tick
-        from controllers import tick_kernels as kernels
+        from testbed.aot_kernels import kernel
 
-        self._kernel = kernels.scheduled
+        self._kernel = kernel(self.tick_kernel)
         self._tick = (self.ref.theta_d, self.dtheta_ref, self.u_ff, self.alpha_applied, self.K_pos, self.K_vel,
                       int(self.H), self.K_P, self.K_V)
 

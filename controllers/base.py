@@ -147,6 +147,22 @@ class Controller(ABC):
         self.robot, self.ref = robot, reference
         self.diagnostics: dict[str, np.ndarray] = {}
 
+    # the built-in controllers' compiled tick (a key of testbed.aot_kernels.KERNELS), held in ``_kernel`` by reset();
+    # an extension module's function does not pickle, so it is left out of a pickle and fetched again on load
+    tick_kernel: ClassVar[str | None] = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state.pop("_kernel", None)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        if self.tick_kernel is not None and "_tick" in state:
+            from testbed.aot_kernels import kernel
+
+            self._kernel = kernel(self.tick_kernel)
+
     @abstractmethod
     def reset(self) -> None:
         """Clear all state kept between ticks and the diagnostics (called before every run)."""

@@ -62,6 +62,7 @@ class PID(Controller):
 
     Config = PIDConfig
     name = "pid"
+    tick_kernel = "pid"
 
     def __init__(self, robot: Robot, reference: Reference, config: PIDConfig | None = None) -> None:
         super().__init__(robot, reference, config)
@@ -94,11 +95,11 @@ class PID(Controller):
         self.integral = np.zeros(n)
         self._integral_log = np.zeros((len(self.ref), n))
         self.diagnostics = {"integral": self._integral_log}
-        # the tick's kernel (numba: imported by the runs only) and its arguments, gathered once per run (sim.run
+        # the tick's kernel (compiled: loaded by the runs only) and its arguments, gathered once per run (sim.run
         # resets first): no attribute lookups per tick
-        from controllers import tick_kernels as kernels
+        from testbed.aot_kernels import kernel
 
-        self._kernel = kernels.pid
+        self._kernel = kernel(self.tick_kernel)
         self._tick = (self.ref.theta_d, self.dtheta_ref, self.u_ff, self.K_P, self.K_V, self.K_I, self.integral,
                       self._integral_log, self.u_max, float(self.Ts), bool(self.config.anti_windup))
 

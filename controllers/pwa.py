@@ -225,6 +225,7 @@ class PWA(Controller):
 
     Config = PWAConfig
     name = "pwa"
+    tick_kernel = "pwa"
 
     def __init__(self, robot: Robot, reference: Reference, config: PWAConfig | None = None) -> None:
         super().__init__(robot, reference, config)
@@ -285,19 +286,19 @@ class PWA(Controller):
         K = len(self.ref)
         self.region = 0
         d = self.diagnostics = {"region": np.full(K, -1, dtype=int), "fallback": np.zeros(K, dtype=bool)}
-        # the tick's kernel (numba: imported by the runs only) and its arguments, gathered once per run (sim.run
+        # the tick's kernel (compiled: loaded by the runs only) and its arguments, gathered once per run (sim.run
         # resets first): no attribute lookups per tick
-        from controllers import tick_kernels as kernels
+        from testbed.aot_kernels import kernel
 
-        self._kernel = kernels.pwa
+        self._kernel = kernel(self.tick_kernel)
         self._tick = (self.ref.theta_d, self.dtheta_ref, self.u_ff, self.S, self.s, self.K_pos, self.K_vel,
                       int(self.ref.H), self.K_P, self.K_V, int(self.config.window), d["region"], d["fallback"])
 
     def find_region(self, x: np.ndarray) -> int:
         """Highest region index within the search window containing ``x`` (2n,); -1 if none."""
-        from controllers import tick_kernels as kernels
+        from testbed.aot_kernels import kernel
 
-        return kernels.find_region(np.ascontiguousarray(x, dtype=float), self.S, self.s, self.region,
+        return kernel("find_region")(np.ascontiguousarray(x, dtype=float), self.S, self.s, self.region,
                                    int(self.config.window))
 
     def __call__(self, k: int, theta: np.ndarray, dtheta: np.ndarray) -> np.ndarray:

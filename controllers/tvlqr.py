@@ -94,6 +94,7 @@ class TVLQR(Controller):
 
     Config = TVLQRConfig
     name = "tvlqr"
+    tick_kernel = "scheduled"
 
     def __init__(self, robot: Robot, reference: Reference, config: TVLQRConfig | None = None) -> None:
         super().__init__(robot, reference, config)
@@ -133,11 +134,11 @@ class TVLQR(Controller):
     def reset(self) -> None:
         """TV-LQR keeps no state between ticks; fresh diagnostics."""
         self.diagnostics = {}
-        # the tick's kernel (numba: imported by the runs only) and its arguments, gathered once per run (sim.run
+        # the tick's kernel (compiled: loaded by the runs only) and its arguments, gathered once per run (sim.run
         # resets first): no attribute lookups per tick
-        from controllers import tick_kernels as kernels
+        from testbed.aot_kernels import kernel
 
-        self._kernel = kernels.scheduled
+        self._kernel = kernel(self.tick_kernel)
         self._tick = (self.ref.theta_d, self.dtheta_ref, self.u_ff, self._no_offset, self.K_pos, self.K_vel,
                       int(self.H), self.K_P, self.K_V)
 

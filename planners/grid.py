@@ -24,6 +24,14 @@ def path_coefficients(
     ``a1 = M h'``, ``a2 = M h'' + C(h, h') h'``, ``a3 = D_v h'``,
     ``a4 = F_C sign(h') + g`` (rotor inertia and friction reflected, see Robot).
     """
+    return coefficients_and_gravity(path, robot, s, viscous, coulomb)[0]
+
+
+def coefficients_and_gravity(
+    path: JointPath, robot: Robot, s: np.ndarray, viscous: bool = True, coulomb: bool = True
+) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+    """:func:`path_coefficients` and the gravity torques ``g(h(s))`` (N, n), Nm, they were made with (the grid
+    keeps them for the servo-rate check's path dynamics, :func:`planners.samples.path_dynamics`)."""
     rm = robot.rigid
     h, dh, ddh = path.h(s), path.dh(s), path.ddh(s)
     N, n = h.shape
@@ -34,7 +42,7 @@ def path_coefficients(
     A2 = rm.rnea_batch(h, dh, ddh) - g
     A3 = rm.D_v * dh if viscous else np.zeros_like(dh)
     A4 = g + (rm.F_C * np.sign(dh) if coulomb else 0.0)
-    return A1, A2, A3, A4
+    return (A1, A2, A3, A4), g
 
 
 @dataclass(frozen=True)
@@ -96,12 +104,14 @@ def make_grid(path: JointPath, robot: Robot, s: np.ndarray, constraints: tuple[A
     if len(torque) != 1:
         raise ConfigError(f"a plan's grid needs one torque limit among its constraints, got {len(torque)}")
     tau_max = np.asarray(torque[0].tau_max, float)
-    A = path_coefficients(path, robot, s, viscous, coulomb)
+    A, gravity = coefficients_and_gravity(path, robot, s, viscous, coulomb)
     frac = np.asarray(END_TAU)
     s_end = np.concatenate([s[0] + (s[1] - s[0]) * frac, s[-1] - (s[-1] - s[-2]) * frac])
     Ae = path_coefficients(path, robot, s_end, viscous, coulomb)
     end = tuple(v.reshape(2, len(frac), -1) for v in (*Ae, path.dh(s_end), path.ddh(s_end)))
     data = {id(c): c.on_grid(path, robot, s) for c in constraints}
+    if isinstance(tdata := data[id(torque[0])], dict):
+        tdata["gravity"] = gravity  # the servo-rate check's (planners.samples.torque_ratio)
     bounds = [data[id(c)] for c in constraints if c.bounds_b]
     b_max = None if not bounds else bounds[0] if len(bounds) == 1 else np.min(np.vstack(bounds), axis=0)
     prof = next((data[id(c)] for c in constraints if c.kind == "accel"), None)

@@ -78,20 +78,23 @@ def interpolation_bound(s: np.ndarray, f: np.ndarray) -> np.ndarray:
     return CHECK_SAFETY * (h**2 / 8.0)[:, None] * worst
 
 
-def path_dynamics(path: JointPath, robot: Robot, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def path_dynamics(path: JointPath, robot: Robot, s: np.ndarray,
+                  gravity: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``M(h(s))`` (N, n, n), kg m^2, ``c(s) = C(h, h') h'`` (N, n) and ``g(h(s))`` (N, n), Nm, on ``s`` (N,)
-    (rotor inertia reflected, no friction)."""
+    (rotor inertia reflected, no friction). ``gravity``: ``g(h(s))`` where the caller has it (the grid's, made
+    by the same call on the same points), else computed."""
     import pinocchio as pin
 
     rm = robot.rigid
     h, dh = path.h(s), path.dh(s)
     N, n = h.shape
-    M, c, g = np.empty((N, n, n)), np.empty((N, n)), np.empty((N, n))
-    zero = np.zeros(n)
+    g = rm.g_batch(h) if gravity is None or np.shape(gravity) != (N, n) else gravity
+    M, c = np.empty((N, n, n)), np.empty((N, n))
+    crba, nle, model, data = pin.crba, pin.nonLinearEffects, rm.model, rm.data
     for k in range(N):
-        M[k] = pin.crba(rm.model, rm.data, h[k])  # its upper triangle (the lower one is filled below)
-        g[k] = pin.computeGeneralizedGravity(rm.model, rm.data, h[k])
-        c[k] = pin.rnea(rm.model, rm.data, h[k], dh[k], zero) - g[k]
+        M[k] = crba(model, data, h[k])  # its upper triangle (the lower one is filled below)
+        c[k] = nle(model, data, h[k], dh[k])  # C(h, h') h' + g: RNEA at zero acceleration, half its cost
+    c -= g
     lo = np.tril_indices(n, -1)
     M[:, lo[0], lo[1]] = M[:, lo[1], lo[0]]
     return M, c, g
@@ -112,7 +115,7 @@ def torque_ratio(g: Grid, smp: ServoSamples, viscous: bool, coulomb: bool,
     if data is None or data.get("path") is None or smp.sd is None or len(g.s) < 4:
         return np.abs(exact(slice(None))) / g.tm, stats
     if "dynamics" not in data:
-        terms = path_dynamics(data["path"], smp.robot, g.s)
+        terms = path_dynamics(data["path"], smp.robot, g.s, data.get("gravity"))
         N, n = terms[2].shape
         bounds = tuple(interpolation_bound(g.s, f.reshape(N, -1)) for f in terms)
         data["dynamics"] = terms, (bounds[0].reshape(N - 1, n, n), bounds[1], bounds[2])

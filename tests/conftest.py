@@ -49,6 +49,15 @@ def m16ib_defaults(folder: Path) -> Path:
     return Path(folder)
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    """Build the loop's compiled kernels before any xdist worker starts (:mod:`testbed.aot_kernels`: 10-20 s the
+    first time on a machine and code version, a file lookup after), so that no test pays it inside its guard."""
+    if not hasattr(config, "workerinput"):
+        from testbed.aot_kernels import library
+
+        library()
+
+
 @pytest.fixture(scope="session", autouse=True)
 def temp_under_pytest(tmp_path_factory) -> Iterator[Path]:
     """Every temporary file of the run under pytest's own temp folder: the testbed's (tempfile), Ray's (it

@@ -105,7 +105,7 @@ def experiment_of(args: argparse.Namespace, options: dict, fields: dict) -> Expe
 def single_plant(args: argparse.Namespace) -> tuple[str]:
     """The single-plant comparison's recording (``--rrd``, else compare.rrd in the user cache folder), checked."""
     from testbed.cache import user_cache_dir
-    from testbed.metrics.record import check_spawn
+    from testbed.metrics.record_checks import check_spawn
 
     if args.spawn:
         check_spawn()

@@ -275,11 +275,17 @@ def sim(d: dict) -> str:
                      f"{b['cores']}; alone, ATV {one['threads_1']['atv']:.2f} s against {one[own]['atv']:.2f} s.")
     if "first_run" in d:
         f = d["first_run"]
+        jit = f.get("jit")
         lines.append(f"\nThe first run in a fresh process (PID, the loop's own wall time, median of {f['processes']} "
                      f"processes): {f['first_rtf']:.1f}x real time ({f['first_s']:.3f} s) against "
-                     f"{f['second_rtf']:.1f}x ({f['second_s']:.3f} s) for the second run in the same process: the "
-                     "first compiled call sets up numba's target context (its registries, imported once per "
-                     "process)." + (f" {machine_line(f['machine'])}" if "machine" in f else ""))
+                     f"{f['second_rtf']:.1f}x ({f['second_s']:.3f} s) for the second run in the same process"
+                     + (f", with the kernels built ahead of time (testbed/aot_kernels.py; numba never imported). "
+                        f"With numba's JIT kernels (`TESTBED_KERNELS=jit`) the first run is {jit['first_rtf']:.1f}x "
+                        f"({jit['first_s']:.3f} s) against {jit['second_rtf']:.1f}x ({jit['second_s']:.3f} s): its "
+                        "first compiled call sets up numba's target context (its registries, imported once per "
+                        "process)." if jit else ": the first compiled call sets up numba's target context (its "
+                        "registries, imported once per process).")
+                     + (f" {machine_line(f['machine'])}" if "machine" in f else ""))
     if "budget_3_controllers_s" in d:
         lines.append(f"\n`testbed budget` (PID, ATV, PWA; {d['budget_runs']} runs, fresh folder): "
                      f"{d['budget_3_controllers_s']:.1f} s (median of 3).")

@@ -9,6 +9,7 @@ holds it); :func:`run_controller` is both on a :class:`~testbed.defaults.Setup`,
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -196,8 +197,11 @@ def _worker(name: str) -> tuple[RunResult, str, list[tuple[str, str, bytes]]]:
     return res, cache.said[name], new  # the parent writes the entries when the study is done
 
 
-def run_all(st: Setup, exp: Experiment, jobs: int = 1, cache: Cache | None = None) -> dict[str, RunResult]:
-    """Every controller of ``exp`` on the same set-up ``st``, in its order (``cache``: see :func:`synthesize`)."""
+def run_all(st: Setup, exp: Experiment, jobs: int = 1, cache: Cache | None = None,
+            meanwhile: Callable[[], object] | None = None) -> dict[str, RunResult]:
+    """Every controller of ``exp`` on the same set-up ``st``, in its order (``cache``: see :func:`synthesize`).
+
+    ``meanwhile``: work for this process while the workers run (with ``jobs > 1``; after the runs otherwise)."""
     import multiprocessing as mp
 
     names = list(exp.controllers)
@@ -206,7 +210,10 @@ def run_all(st: Setup, exp: Experiment, jobs: int = 1, cache: Cache | None = Non
         log(f"synthesizing and running {', '.join(names)} on {min(jobs, len(names))} processes ...")
         with pool(min(jobs, len(names)), mp_context=mp.get_context("fork"), initializer=_adopt,
                   initargs=((st, exp, cache),)) as ex:
-            for name, (res, said, new) in zip(names, ex.map(_worker, names)):
+            done = ex.map(_worker, names)
+            if meanwhile is not None:
+                meanwhile()
+            for name, (res, said, new) in zip(names, done):
                 if cache is not None:
                     cache.said[name] = said
                     cache.pending += new
@@ -218,4 +225,6 @@ def run_all(st: Setup, exp: Experiment, jobs: int = 1, cache: Cache | None = Non
         ctl, run = run_controller(st, name, exp.seed, exp.options_of(name), exp.plant_fields, progress=True,
                                   cache=cache)
         results[name] = RunResult.of(st, ctl, run, name)
+    if meanwhile is not None:
+        meanwhile()
     return results

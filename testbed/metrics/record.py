@@ -16,36 +16,15 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+# the checks before the work live apart (no rerun import); named here too, where the scripts call them
+from testbed.metrics.record_checks import DISPLAY_VARIABLES, check_spawn, check_writable  # noqa: F401
+
 if TYPE_CHECKING:
     import mujoco
 
     from testbed.sim import Run
 
 APP_ID = "m16ib-testbed"
-
-
-def check_writable(path: str | Path) -> Path:
-    """Raise before the work unless the recording ``path`` can be written (:mod:`testbed.artifacts`)."""
-    from testbed.artifacts import check_writable as check
-
-    return check(path, "recording", (".rrd",))
-
-
-DISPLAY_VARIABLES = ("DISPLAY", "WAYLAND_DISPLAY")  # where a Linux viewer window can open
-
-
-def check_spawn() -> None:
-    """Raise before the work where ``--spawn`` cannot open the viewer: on Linux without a display (rerun's
-    window then fails with its own ``winit EventLoopError`` after the work, and the command still exited 0)."""
-    import os
-    import sys
-
-    from testbed.errors import ConfigError
-
-    if sys.platform.startswith("linux") and not any(os.environ.get(v) for v in DISPLAY_VARIABLES):
-        raise ConfigError("--spawn opens the rerun viewer, which needs a display, and neither DISPLAY nor "
-                          "WAYLAND_DISPLAY is set: drop --spawn and replay the recording where there is one "
-                          "(rerun FILE)")
 
 
 def _geometry(rec: rr.RecordingStream, base: str, m: mujoco.MjModel, body: int) -> None:

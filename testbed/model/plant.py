@@ -327,9 +327,10 @@ class Plant:
         self.Ts = float(Ts)
         self.substeps = int(round(substeps))
         self._exact_speed = self.config.velocity == "exact"
-        from testbed.model.encoder import encoder  # numba: imported by the runs only, not by every command
+        from testbed.aot_kernels import kernel  # compiled: loaded by the runs only, not by every command
 
-        self._encoder = encoder
+        self._encoder = kernel("encoder")
+        self._theta_adr_i4 = np.ascontiguousarray(self.theta_adr, dtype=np.int32) if not self.config.rigid else None
 
     def reset(self, theta0: np.ndarray) -> None:
         """Start at rest with rotors at ``theta0`` and links in static equilibrium.
@@ -372,7 +373,7 @@ class Plant:
         """Encoder angle and speed as the servo sees them (quantized, differenced)."""
         prev = self._theta_prev
         if prev is not None and not self._exact_speed and not self.config.rigid:  # every tick but the first
-            th, dth = self._encoder(self._qpos, self.theta_adr, self._quantum, prev, self.Ts)
+            th, dth = self._encoder(self._qpos, self._theta_adr_i4, self._quantum, prev, self.Ts)
             self._theta_prev = th
             return th, dth
         th = self.theta_true()

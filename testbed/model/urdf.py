@@ -16,7 +16,6 @@ from xml.sax.saxutils import quoteattr
 
 import mujoco
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 if TYPE_CHECKING:
     from testbed.model.drive import DriveData
@@ -25,6 +24,8 @@ UNLIMITED = 1e4  # rad: URDF range written for a joint without limits
 
 
 def _origin(pos: np.ndarray, quat_wxyz: np.ndarray) -> str:
+    from scipy.spatial.transform import Rotation  # 0.2 s of imports: only where a URDF is written
+
     rot = Rotation.from_quat([quat_wxyz[1], quat_wxyz[2], quat_wxyz[3], quat_wxyz[0]])
     with warnings.catch_warnings():  # gimbal lock still yields a valid rpy
         warnings.simplefilter("ignore", UserWarning)

@@ -133,13 +133,13 @@ def run(plant: Plant, controller: Controller, reference: Reference, progress: bo
     u_max = plant.robot.u_max
     u_prev = np.minimum(np.maximum(reference.u_d[0], -u_max), u_max)
     delay = bool(plant.config.delay)
-    from testbed.sim import loop_kernels as kernels  # numba: imported by the runs only, not by every command
+    from testbed.aot_kernels import kernel  # compiled: loaded by the runs only, not by every command
 
     w0 = warning_count(d)
     # per tick: views of MuJoCo's buffers fetched once, the bookkeeping in compiled calls (testbed.sim.loop_kernels)
     warn_number, qpos_now, qvel_now = d.warning.number, d.qpos, d.qvel
-    measure, advance, command, peak_speed = plant.measure, plant.advance, kernels.command, kernels.peak_speed
-    speed_dofs = np.ascontiguousarray(plant.speed_dofs)
+    measure, advance, command, peak_speed = plant.measure, plant.advance, kernel("command"), kernel("peak_speed")
+    speed_dofs = np.ascontiguousarray(plant.speed_dofs, dtype=np.int32)
     speed_scale = np.ascontiguousarray(plant.speed_scale, dtype=float)
     u_max_c = np.ascontiguousarray(u_max, dtype=float)
     shape = (n,)

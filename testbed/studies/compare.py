@@ -18,7 +18,7 @@ from testbed.cache import Cache
 from testbed.defaults import log, path_name
 from testbed.experiment import Experiment, RunResult, check, realize, run_all
 from testbed.experiment.runner import DEGRADED_SHARE, gain_info  # noqa: F401 - the tables' numbers, re-exported
-from testbed.metrics import record
+from testbed.metrics import record_checks
 from testbed.model.published import PublishedTable
 
 NO_ERROR = 1e-12  # rad or m: an axis whose PID RMS is below this has no error to compare (no ratio)
@@ -164,14 +164,15 @@ def compare(exp: Experiment, rrd: str | None, spawn: bool = False, jobs: int = 1
     from testbed.progress import phase
 
     if rrd:
-        record.check_writable(rrd)
+        record_checks.check_writable(rrd)
     with phase("the experiment's checks"):
         check(exp)  # a bad path file, or none: one line before any work
     store = None if cache is None else Cache(cache)
     with phase("plan and reference, or their cache read"):
         st = realize(exp, store, say=True)
     with phase(f"syntheses and runs, {jobs} process(es)"):
-        results: dict[str, RunResult] = run_all(st, exp, jobs, store)
+        # the recording's module (rerun: 0.3 s of imports) is imported while the workers run
+        results: dict[str, RunResult] = run_all(st, exp, jobs, store, meanwhile=_import_record if rrd else None)
     runs = [r.run for r in results.values()]
     with phase("metrics and report"):
         for run in runs:
@@ -182,6 +183,8 @@ def compare(exp: Experiment, rrd: str | None, spawn: bool = False, jobs: int = 1
         data["cache"] = {"folder": str(store.folder), **store.said}
     if rrd:
         with phase("recording"):
+            from testbed.metrics import record
+
             data["rrd"] = str(record.record(runs, st.robot.mj_model, rrd, labels=list(exp.controllers),
                                             spawn=spawn))
     if store is not None:
@@ -189,6 +192,11 @@ def compare(exp: Experiment, rrd: str | None, spawn: bool = False, jobs: int = 1
             store.flush()  # the study has finished: its new plan and syntheses go to the cache
     with phase("render"):
         return data, render(data, st.robot)
+
+
+def _import_record() -> None:
+    """Import the recording's module (and rerun), for :func:`run_all`'s parent while its workers run."""
+    from testbed.metrics import record  # noqa: F401
 
 
 def report(exp: Experiment, st: Any, results: dict[str, dict]) -> dict[str, Any]:

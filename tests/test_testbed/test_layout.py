@@ -24,7 +24,8 @@ LAYERS = {"testbed.model": 1, "testbed.path": 2, "testbed.reference": 3, "planne
           "testbed.docs": 14}
 # modules every layer may use (they import no layer module, test below)
 SHARED = {"testbed", "testbed.errors", "testbed.util", "testbed.artifacts", "testbed.config", "testbed.plugins",
-          "testbed.progress", "testbed.procs", "testbed.cache", "testbed.time_budget", "testbed.study_defaults"}
+          "testbed.progress", "testbed.procs", "testbed.cache", "testbed.time_budget", "testbed.study_defaults",
+          "testbed.aot_kernels"}
 
 
 def layer_of(module: str) -> int | None:
