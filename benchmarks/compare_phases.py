@@ -9,7 +9,11 @@ Uncached: ``--no-cache``; cached: a rerun on a cache the first run filled. Media
 each; the workers' phases are summed per run over the controllers (they run side by side on two processes, so the
 main process's "syntheses and runs" span is less than their sum).
 
-Run: python -m benchmarks.compare_phases   (results: benchmarks/results/compare_phases.json; the docs block
+``--before COMMIT`` measures that commit's tree in the same run, alternating with this one's, so that the
+"before" and "now" columns meet the same machine (a shared one's speed drifts by tens of percent in an hour).
+
+Run: python -m benchmarks.compare_phases [--before COMMIT]
+(results: benchmarks/results/compare_phases.json; the docs block
 ``phases`` in docs/benchmarks.md is rendered from it by ``python -m testbed.docs phases``)
 """
 
@@ -25,21 +29,23 @@ import time
 from pathlib import Path
 from typing import Any
 
-from benchmarks._util import save
+from benchmarks._util import machine, save
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
 
 REPEATS = 3
 MODES = {"uncached": ["--no-cache"], "cached": None}  # None: the run's own cache folder, filled by a first run
 STARTUP = "start-up and the rest (interpreter, imports, arguments: the wall time less the phases)"
 
 
-def one_run(extra: list[str], env: dict[str, str]) -> dict[str, float]:
-    """One ``testbed compare --json`` in a fresh process: its phases (main process by name, workers summed by
-    name), its wall time and the start-up left over, s."""
+def one_run(extra: list[str], env: dict[str, str], cwd: Path | None = None) -> dict[str, float]:
+    """One ``testbed compare --json`` in a fresh process (the code of the tree ``cwd``; None: this one): its phases
+    (main process by name, workers summed by name), its wall time and the start-up left over, s."""
     with tempfile.NamedTemporaryFile("w+", suffix=".jsonl", delete=False) as f:
         log = Path(f.name)
     try:
         t0 = time.perf_counter()
-        r = subprocess.run([sys.executable, "-m", "testbed.cli", "compare", "--json", *extra],
+        r = subprocess.run([sys.executable, "-m", "testbed.cli", "compare", "--json", *extra], cwd=cwd,
                            env=env | {"TESTBED_PHASES": str(log)}, capture_output=True, text=True, check=False)
         wall = time.perf_counter() - t0
         if r.returncode != 0:
@@ -57,38 +63,56 @@ def one_run(extra: list[str], env: dict[str, str]) -> dict[str, float]:
     return out
 
 
-def measure() -> dict[str, Any]:
-    """Every mode's runs and the median of each phase."""
+def measure(trees: dict[str, Path | None] | None = None) -> dict[str, dict[str, Any]]:
+    """Every mode's runs and the median of each phase, per tree (label: its folder, None for this one). The trees'
+    runs alternate, so that each repetition of every tree meets the same machine; each tree's first run (filling its
+    cache, compiling its JIT kernels) is left out."""
+    trees = trees or {"now": None}
     env = dict(os.environ)
-    modes: dict[str, Any] = {}
+    out: dict[str, dict[str, Any]] = {label: {} for label in trees}
     for mode, extra in MODES.items():
         with tempfile.TemporaryDirectory() as d:
-            args = extra if extra is not None else ["--cache", str(Path(d) / "cache")]
+            args = {label: extra if extra is not None else ["--cache", str(Path(d) / f"cache-{i}")]
+                    for i, label in enumerate(trees)}
             rec = ["--rrd", str(Path(d) / "c.rrd")]
-            if extra is None:
-                one_run(args + rec, env)  # fills the cache
-            runs = [one_run(args + rec, env) for _ in range(REPEATS)]
-        names = list(dict.fromkeys(k for r in runs for k in r))
-        modes[mode] = {"median_s": {k: statistics.median(r.get(k, 0.0) for r in runs) for k in names},
-                       "runs": runs, "args": args}
-        print(f"{mode}: wall {modes[mode]['median_s']['wall']:.2f} s (median of {REPEATS})", file=sys.stderr)
-    return {"repeats": REPEATS, "command": "testbed compare --json", "modes": modes}
+            for label, cwd in trees.items():
+                one_run(args[label] + rec, env, cwd)  # fills the cache (and any JIT cache of the tree)
+            runs: dict[str, list] = {label: [] for label in trees}
+            for _ in range(REPEATS):
+                for label, cwd in trees.items():
+                    runs[label].append(one_run(args[label] + rec, env, cwd))
+        for label in trees:
+            rs = runs[label]
+            names = list(dict.fromkeys(k for r in rs for k in r))
+            out[label][mode] = {"median_s": {k: statistics.median(r.get(k, 0.0) for r in rs) for k in names},
+                                "runs": rs, "args": args[label] if extra is not None else ["--cache", "DIR"]}
+            print(f"{label} {mode}: wall {out[label][mode]['median_s']['wall']:.2f} s (median of {REPEATS})",
+                  file=sys.stderr)
+    return out
 
 
 def main() -> None:
-    """Measure; ``--before LABEL`` keeps the committed result's modes beside the new ones, as the table's
-    "before" columns (LABEL: what they measured, a commit)."""
+    """Measure; ``--before COMMIT`` measures that commit's tree in the same run (a temporary git worktree), its
+    runs alternating with this tree's, as the table's "before" columns."""
     import argparse
 
-    from benchmarks._util import RESULTS
-
     ap = argparse.ArgumentParser()
-    ap.add_argument("--before", metavar="LABEL", help="keep the committed result as the 'before' columns")
+    ap.add_argument("--before", metavar="COMMIT", help="measure this commit beside the working tree, in the same run")
     args = ap.parse_args()
-    data = measure()
-    if args.before:
-        old = json.loads((RESULTS / "compare_phases.json").read_text())
-        data["before"] = {"label": args.before, "modes": old["modes"], "machine": old["machine"]}
+    if not args.before:
+        modes = measure()["now"]
+        print(save("compare_phases", {"repeats": REPEATS, "command": "testbed compare --json", "modes": modes}))
+        return
+    with tempfile.TemporaryDirectory() as d:
+        tree = Path(d) / "before"
+        subprocess.run(["git", "-C", str(REPO_ROOT), "worktree", "add", "--detach", "-q", str(tree), args.before],
+                       check=True)
+        try:
+            both = measure({args.before: tree, "now": None})
+        finally:
+            subprocess.run(["git", "-C", str(REPO_ROOT), "worktree", "remove", "--force", str(tree)], check=False)
+    data = {"repeats": REPEATS, "command": "testbed compare --json", "modes": both["now"],
+            "before": {"label": args.before, "modes": both[args.before], "machine": machine(), "same_run": True}}
     print(save("compare_phases", data))
 
 

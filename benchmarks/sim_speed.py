@@ -114,7 +114,7 @@ def main() -> None:
     out["budget_3_controllers_s"] = statistics.median(walls)
     out["budget_runs"] = 3 * len(budget.STEPS)  # three controllers on every step of the ladder
     print(f"budget (pid, atv, pwa): {out['budget_3_controllers_s']:.1f} s (median of 3)", flush=True)
-    out["first_run"] = first_run()
+    out["first_run"] = first_run() | {"jit": first_run(kernels="jit")}
     print("wrote", save("sim", out))
 
 

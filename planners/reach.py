@@ -39,7 +39,7 @@ from __future__ import annotations
 import contextlib
 import gc
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -195,14 +195,40 @@ def _bounds_end1(r: SegmentRows) -> Bounds:
 
 def caps(r: SegmentRows) -> np.ndarray:
     """Maximum velocity curve: the largest ``b_k`` each point's rows admit, shape (N,)."""
+    return _caps_of(r.bmax, *end_caps(r))
+
+
+def end_caps(r: SegmentRows, segs: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The largest ``sqrt(b)`` at each end of every segment (``segs``: of those segments only) that its own rows
+    admit: end 0 (point j) and end 1 (point j + 1), each shape (N-1,) (``(len(segs),)``). Element by element, so
+    a subset's values are the whole grid's, bit for bit."""
+    if segs is not None:
+        r = SegmentRows(*(getattr(r, f.name)[segs] for f in fields(SegmentRows) if f.name != "bmax"), bmax=r.bmax)
     l0, u0, pt0 = _bounds_end0(r)
     l1, u1, pt1 = _bounds_end1(r)
-    x0 = _pair_caps(l0, u0, pt0)  # end 0 of segment j: point j
-    y1 = _pair_caps(l1, u1, pt1)  # end 1 of segment j: point j + 1
-    cap = r.bmax.copy()
+    return _pair_caps(l0, u0, pt0), _pair_caps(l1, u1, pt1)
+
+
+def _caps_of(bmax: np.ndarray, x0: np.ndarray, y1: np.ndarray) -> np.ndarray:
+    """The cap per point (N,) of the speed caps ``bmax`` (N,) and the segment ends' ``x0``, ``y1`` (N-1,)."""
+    cap = bmax.copy()
     cap[:-1] = np.minimum(cap[:-1], x0**2)
     cap[1:] = np.minimum(cap[1:], y1**2)
     return cap
+
+
+def changed_segments(old: SegmentRows, new: SegmentRows) -> np.ndarray:
+    """Segments whose rows differ between ``old`` and ``new`` (indices, sorted): where a repair's tightened limits
+    reach (any constraint's rows, whatever points they read)."""
+    diff = np.zeros(len(new.h), bool)
+    for f in fields(SegmentRows):
+        if f.name == "bmax":
+            continue
+        a, b = getattr(old, f.name), getattr(new, f.name)
+        if a.shape != b.shape:
+            return np.arange(len(new.h))
+        diff |= (a != b).reshape(len(new.h), -1).any(axis=1) if a.ndim > 1 else a != b
+    return np.nonzero(diff)[0]
 
 
 class _Passes:
@@ -270,7 +296,8 @@ class Solver:
     def __init__(self, r: SegmentRows) -> None:
         self.r = r
         self.ps = _Passes(r)
-        self.cap = caps(r)
+        self.ends = end_caps(r)
+        self.cap = _caps_of(r.bmax, *self.ends)
         self.ccap = coupled_caps(self.ps, self.cap)
         self.V = _backward_from(self.ps, self.ccap, np.zeros(self.ps.N), self.ps.N - 2)
         self.b = forward(r, self.V, self.ps)
@@ -279,9 +306,15 @@ class Solver:
         """Re-plan after the rows of grid ``points`` changed; the new ``b``, shape (N,)."""
         N = self.ps.N
         segs = np.unique(np.clip(np.concatenate([points - 1, points]), 0, N - 2))
+        # the ends' caps redone only on the segments whose rows changed (the rest are the same numbers)
+        x0, y1 = (v.copy() for v in self.ends)
+        redo = changed_segments(self.r, r)
+        if redo.size:
+            x0[redo], y1[redo] = end_caps(r, redo)
+        self.ends = x0, y1
         self.r = r
         self.ps = _Passes(r)
-        cap = caps(r)
+        cap = _caps_of(r.bmax, x0, y1)
         moved = np.nonzero(cap != self.cap)[0]
         self.cap = cap
         segs = np.unique(np.concatenate([segs, np.clip(np.concatenate([moved - 1, moved]), 0, N - 2)]))

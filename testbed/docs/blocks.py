@@ -427,7 +427,10 @@ def phases(d: dict) -> str:
                      + " |")
     lines.append("| **wall time** | " + " | ".join(f"**{m['median_s']['wall']:.2f}**" for m in cols.values()) + " |")
     out = "\n".join(lines) + "\n\n" + machine_line(d["machine"])
-    if before and before["machine"] != d["machine"]:
+    if before and before.get("same_run"):
+        out += (f"\n\nThe {before['label']} columns: that commit's tree measured in the same run, its runs "
+                "alternating with the working tree's.")
+    elif before and before["machine"] != d["machine"]:
         out += f"\n\nThe {before['label']} columns: " + machine_line(before["machine"])
     return out
 

@@ -7,9 +7,17 @@ fraction of a segment is ``frac`` in ``[0, 1]``.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 NEWTON_STEPS = 6  # Newton steps of the in-segment time (each doubles the digits of the constant-acceleration guess)
+
+
+@lru_cache(maxsize=4)
+def _gauss(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on [-1, 1], (n,) each (an eigenvalue problem: made once per n)."""
+    return np.polynomial.legendre.leggauss(n)
 
 
 def _b_quad(s: np.ndarray, a: np.ndarray, b: np.ndarray, j: np.ndarray, frac: np.ndarray) -> np.ndarray:
@@ -46,8 +54,10 @@ def _t_within(s: np.ndarray, a: np.ndarray, b: np.ndarray, j: np.ndarray, frac: 
     b0, b1 = np.maximum(b[j], 0.0), np.maximum(b[j + 1], 0.0)
     bt = b0 + (b1 - b0) * frac
     t_lin = 2 * ds * frac / np.maximum(np.sqrt(b0) + np.sqrt(np.maximum(bt, 0.0)), 1e-300)
+    if np.all(lin):  # every segment linear (a reachability plan): no quadratic reading to integrate
+        return t_lin
     # quadratic b: 8-point Gauss-Legendre of 1/sqrt(b) on [0, frac]
-    xg, wg = np.polynomial.legendre.leggauss(8)
+    xg, wg = _gauss(8)
     x = 0.5 * frac[..., None] * (xg + 1.0)
     bq = np.maximum(_b_quad(s, a, b, j[..., None], x), 1e-300)
     t_q = ds * 0.5 * frac * np.sum(wg / np.sqrt(bq), axis=-1)
