@@ -19,7 +19,7 @@ import numpy as np
 
 from testbed.errors import ModelError
 from testbed.identify.prior import Prior
-from testbed.model.mjutil import full_inertia, names_of
+from testbed.model.mjutil import full_inertia, names_of, rotate_payload
 from testbed.model.robot import Robot
 
 YAW_NUMERIC = "payload_yaw"  # the payload's turn (rad) relative to the prior's orientation, in the model file
@@ -56,22 +56,6 @@ def link_box(m: mujoco.MjModel, body: int) -> tuple[np.ndarray, np.ndarray]:
 def principal_inertia(sigma: np.ndarray) -> np.ndarray:
     """Principal inertias ``(Sy+Sz, Sx+Sz, Sx+Sy)`` from second moments (3,), kg m^2."""
     return sigma.sum() - sigma
-
-
-def rotate_payload(m: mujoco.MjModel, body: int, yaw: float) -> None:
-    """Turn the payload's mass and geometry (not the TCP and IMU sites) by ``yaw`` about its z axis."""
-    qz = np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
-    R = np.zeros(9)
-    mujoco.mju_quat2Mat(R, qz)
-    R = R.reshape(3, 3)
-    out = np.zeros(4)
-    m.body_ipos[body] = R @ m.body_ipos[body]
-    mujoco.mju_mulQuat(out, qz, m.body_iquat[body])
-    m.body_iquat[body] = out
-    for g in np.flatnonzero(m.geom_bodyid == body):
-        m.geom_pos[g] = R @ m.geom_pos[g]
-        mujoco.mju_mulQuat(out, qz, m.geom_quat[g])
-        m.geom_quat[g] = out
 
 
 def payload_base(m: mujoco.MjModel, body: int) -> np.ndarray:

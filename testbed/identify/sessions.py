@@ -11,7 +11,14 @@ with stage 2's priors, and add a hypothesis's own:
   of another session than PID's is its own unknown, with Delta's friction prior (:data:`PRIOR_SCALE`), in place of
   the Chapter 4 session's (which the PID and ATV rows keep);
 - ``H2``: the Chapter 4 PID at an effective gain scale per joint group (:data:`GAIN_GROUPS`: arm, wrist), ``K_P``
-  and ``K_V`` together, in log with the prior :data:`GAIN_PRIOR`.
+  and ``K_V`` together, in log with the prior :data:`GAIN_PRIOR`;
+- ``H3``: one plant for every row with a cross-joint model error: its payload's mass turned about the flange axis
+  against the controllers' model (``PlantConfig.payload_turn``: the L's centre of mass, 56 mm off that axis by its
+  geometry, moves sideways and its products of inertia change, so a wrist joint's motion puts a torque on the
+  others that no controller's model has), with stage 1's own uncertainty of the payload's turn as the prior (the
+  posterior's standard deviation of ``payload.yaw``: how well the printed gains fix where the L points);
+- ``H4``: the PWA session's own payload mounting: the same turn, with the same prior, in the PWA row's runs alone
+  (the thesis never says the sessions share one mounting of the payload).
 
 The fit is Gauss-Newton on the log entries over :data:`SIGMA_ROW` and the prior rows, each step the bounded linear
 least squares of the runs' finite-difference Jacobian (stage 2's steps) inside a trust region, re-linearized
@@ -58,7 +65,12 @@ HYPOTHESES = {
     "H0": "one plant for every row",
     "H1": "the PWA session's own friction factor per joint (Delta's prior)",
     "H2": "the Chapter 4 PID at an effective gain scale per joint group (arm, wrist)",
+    "H3": "one plant with a cross-joint error: the payload's mass turned about the flange axis (stage 1's yaw prior)",
+    "H4": "the PWA session's own payload mounting: its payload turned about the flange axis (the same prior)",
 }
+TURN_RANGE = (-1.0, 1.0)  # rad: H3's payload turn, about 7 of the prior's standard deviations
+TURN_STEP = 0.02  # rad: H3's finite-difference step
+TURN_TRUST = 0.3  # rad: H3's largest change in a step
 CONTROLLERS = ("pid", "atv", "pwa")
 WITHIN = 1.5  # the issue's test of a hypothesis: all 27 entries within this factor of the thesis's
 
@@ -126,9 +138,34 @@ def space(robot: Any, hypothesis: str, prior: Any) -> Space:
         lo, hi = np.r_[lo, np.full(g, GAIN_RANGE[0])], np.r_[hi, np.full(g, GAIN_RANGE[1])]
         moves = moves + [{"pid"}] * g
         steps, trust = np.r_[steps, np.full(g, LOG_STEP)], np.r_[trust, np.full(g, TRUST[0])]
+    elif hypothesis in ("H3", "H4"):
+        names += ["plant.payload_turn" if hypothesis == "H3" else "session.payload_turn"]
+        mu, sigma = np.r_[mu, 0.0], np.r_[sigma, turn_prior(robot)]
+        lo, hi = np.r_[lo, TURN_RANGE[0]], np.r_[hi, TURN_RANGE[1]]
+        moves = moves + [set(CONTROLLERS) if hypothesis == "H3" else {"pwa"}]
+        steps, trust = np.r_[steps, TURN_STEP], np.r_[trust, TURN_TRUST]
     elif hypothesis != "H0":
         raise ValueError(f"unknown hypothesis {hypothesis!r}; the hypotheses: {', '.join(HYPOTHESES)}")
     return Space(names, mu, sigma, lo, hi, moves, steps, trust)
+
+
+def turn_prior(robot: Any) -> float:
+    """H3's prior scale, rad: stage 1's standard deviation of ``payload.yaw`` (the robot's posterior file).
+
+    Raises
+    ------
+    ModelError
+        The robot has no payload or no posterior with the payload's turn (H3 needs both)."""
+    from testbed.errors import ModelError
+    from testbed.identify.posterior import load, posterior_path
+
+    where = posterior_path(Path(robot.path))
+    try:
+        s1 = load(Path(robot.path))["stage1"]
+        i = s1["names"].index("payload.yaw")
+    except (OSError, KeyError, ValueError) as exc:
+        raise ModelError(f"{where}: H3 needs stage 1's uncertainty of payload.yaw ({exc})") from None
+    return float(np.sqrt(np.asarray(s1["cov"], float)[i, i]))
 
 
 def ki_scale(robot: Any) -> float:
@@ -194,10 +231,15 @@ class Runs:
         if controller == "pwa" and "session.friction1" in names:
             i = names.index("session.friction1")
             delta[n + 1:] = x[i:i + n]
+        turn: tuple[tuple[str, float], ...] = ()
+        if "plant.payload_turn" in names:
+            turn = (("payload_turn", r(x[names.index("plant.payload_turn")])),)
+        elif "session.payload_turn" in names and controller == "pwa":
+            turn = (("payload_turn", r(x[names.index("session.payload_turn")])),)
         plant = (("joint_stiffness", tuple(r(v) for v in K)),
                  ("joint_damping", tuple(r(v) for v in self.D0 * np.sqrt(K / self.K0))),
                  ("payload_rel", r(delta[0])), ("links_rel", tuple(r(v) for v in delta[1:n + 1])),
-                 ("friction_rel", tuple(r(v) for v in delta[n + 1:])), ("encoder_bits", None))
+                 ("friction_rel", tuple(r(v) for v in delta[n + 1:])), ("encoder_bits", None), *turn)
         d = self.robot.defaults
         options: tuple[tuple[str, Any], ...] = ()
         if controller == "pid":

@@ -47,3 +47,19 @@ def names_of(m: mujoco.MjModel, kind: str) -> set[str]:
     }[kind]
     obj = mujoco.mju_str2Type(kind)
     return {mujoco.mj_id2name(m, obj, i) for i in range(count)}
+
+
+def rotate_payload(m: mujoco.MjModel, body: int, yaw: float) -> None:
+    """Turn the payload's mass and geometry (not the TCP and IMU sites) by ``yaw`` about its z axis."""
+    qz = np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, qz)
+    R = R.reshape(3, 3)
+    out = np.zeros(4)
+    m.body_ipos[body] = R @ m.body_ipos[body]
+    mujoco.mju_mulQuat(out, qz, m.body_iquat[body])
+    m.body_iquat[body] = out
+    for g in np.flatnonzero(m.geom_bodyid == body):
+        m.geom_pos[g] = R @ m.geom_pos[g]
+        mujoco.mju_mulQuat(out, qz, m.geom_quat[g])
+        m.geom_quat[g] = out

@@ -32,6 +32,7 @@ import numpy as np
 
 from testbed.config import COUNT, NON_NEGATIVE, POSITIVE, Bound, check_fields, require
 from testbed.errors import ConfigError, ModelError, TestbedError
+from testbed.model.mjutil import names_of, rotate_payload
 from testbed.model.model_error import DELTA_FIELDS, FACTOR_RANGE, check_factor  # noqa: F401 (re-exported)
 from testbed.model.robot import Robot
 
@@ -78,6 +79,10 @@ class PlantConfig:
         Coulomb friction as MuJoCo's friction-loss constraint (stiction at rest, a soft
         transition through zero speed) or as the applied torque ``-F sign(speed)`` of
         the controllers' model, refreshed every physics step.
+    payload_turn : float
+        rad: the plant's payload mass turned about the flange axis against the model's (its geometry with it, the
+        TCP and IMU sites kept): a cross-joint model error, its products of inertia and centre of mass moved
+        (the sessions study's H3, :mod:`testbed.identify.sessions`); 0: none. Not drawn by a seed.
     """
 
     rigid: bool = False
@@ -93,6 +98,7 @@ class PlantConfig:
     coulomb: str = "frictionloss"
     joint_stiffness: Annotated[tuple[float, ...], NON_NEGATIVE] | None = None
     joint_damping: Annotated[tuple[float, ...], NON_NEGATIVE] | None = None
+    payload_turn: Annotated[float, Bound(-np.pi, np.pi)] = 0.0
 
     def __post_init__(self) -> None:
         check_fields(self)  # the types and declared bounds of every field (testbed.config)
@@ -278,6 +284,11 @@ class Plant:
                 getattr(m, attr)[:n] = v
         self.delta = Delta.draw(robot, cfg) if cfg.perturb else Delta()
         self._apply(self.delta)
+        if cfg.payload_turn:
+            if "payload" not in names_of(m, "body"):
+                raise ConfigError(f"payload_turn = {cfg.payload_turn!r} rad: the model {robot.path} has no body "
+                                  "named 'payload' to turn")
+            rotate_payload(m, m.body("payload").id, float(cfg.payload_turn))
         self._coulomb = None
         if cfg.coulomb == "sign":
             self._coulomb = m.dof_frictionloss.copy()

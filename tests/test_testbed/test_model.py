@@ -259,3 +259,46 @@ def test_export_urdf_cli(tmp_path, robot):
     assert np.allclose(data.oMf[model.getFrameId("tcp")].translation, robot.rigid.tcp(q), atol=1e-12)
     bad = cli("export-urdf", "--out", str(tmp_path / "no" / "m.urdf"))
     assert bad.returncode == 2 and "does not exist" in bad.stderr
+
+
+@pytest.mark.parametrize("turn", [0.3, -1.2, 3.0])
+def test_payload_turn_rotates_the_payload_mass_about_the_flange_axis(robot, turn):
+    """PlantConfig.payload_turn (the sessions study's cross-joint error): the payload's world inertia tensor and
+    centre of mass are those of the unturned plant rotated by ``turn`` about the flange axis through the payload
+    frame's origin; its mass, the TCP and the IMU site stay; zero turn leaves the model as it was, bit for bit."""
+    from testbed.model.plant import PlantConfig
+
+    def world(plant):
+        m, d = plant.model, plant.data
+        mujoco.mj_forward(m, d)
+        b = m.body("payload").id
+        R = d.xmat[b].reshape(3, 3)  # the body frame: its z is the flange axis
+        Ri = d.ximat[b].reshape(3, 3)  # the principal axes of the payload's inertia
+        return (d.xpos[b].copy(), R.copy(), d.xipos[b].copy(), Ri @ np.diag(m.body_inertia[b]) @ Ri.T,
+                float(m.body_mass[b]), d.site_xpos.copy())
+
+    base = Plant(robot, PlantConfig())
+    turned = Plant(robot, PlantConfig(payload_turn=turn))
+    for p in (base, turned):  # the same pose (not reset(): its sag under gravity depends on the payload)
+        p.data.qpos[:] = 0.3
+    o, R, c0, I0, m0, sites0 = world(base)
+    o1, R1, c1, I1, m1, sites1 = world(turned)
+    Rz = Rotation.from_rotvec([0.0, 0.0, turn]).as_matrix()
+    Q = R @ Rz @ R.T  # the turn in world coordinates
+    np.testing.assert_allclose(o1, o, atol=1e-12)
+    np.testing.assert_allclose(c1 - o, Q @ (c0 - o), atol=1e-12)
+    np.testing.assert_allclose(I1, Q @ I0 @ Q.T, atol=1e-12 * np.abs(I0).max())
+    assert m1 == m0 and np.allclose(sites1, sites0, atol=1e-12)
+    assert np.linalg.norm(c1 - c0) > 0.01 * abs(np.sin(turn / 2))  # the L's CoM sits 56 mm off the axis
+    same = Plant(robot, PlantConfig(payload_turn=0.0)).model
+    assert np.array_equal(same.body_ipos, base.model.body_ipos)
+    assert np.array_equal(same.body_iquat, base.model.body_iquat)
+
+
+@pytest.mark.parametrize("bad", [float("nan"), 4.0, -3.2])
+def test_a_payload_turn_out_of_range_is_refused(bad):
+    from testbed.errors import ConfigError
+    from testbed.model.plant import PlantConfig
+
+    with pytest.raises(ConfigError, match="payload_turn"):
+        PlantConfig(payload_turn=bad)

@@ -140,6 +140,14 @@ def test_the_docs_prose_follows_from_the_committed_sessions() -> None:
     x = dict(zip(h["H1"]["names"], h["H1"]["x"]))
     assert x["session.friction6"] < x["friction6"]
     assert x["session.friction3"] > x["friction3"] and x["session.friction4"] > x["friction4"]
+    # H3, one plant's cross-joint error: worth its one unknown, not within; it lowers both MIMO rows' wrist entries,
+    # ATV's below the thesis's; H4, the PWA session's own mounting: better than all but H1, not within
+    assert not h["H3"]["within"] and not h["H4"]["within"]
+    assert h["H3"]["added"] == h["H4"]["added"] == 1 and h["H3"]["bic"] < h["H0"]["bic"] and h["H3"]["p"] < 0.05
+    for c in ("pwa", "atv"):
+        assert all(a < b for a, b in zip(h["H3"]["entries"][c][3:6], h["H0"]["entries"][c][3:6]))
+    assert max(h["H3"]["entries"]["atv"][3:6]) < 1.0
+    assert sorted(h, key=lambda k: h[k]["bic"])[:2] == ["H1", "H4"]
 
 
 def test_the_docs_rounding_claim_follows_from_the_two_thread_run() -> None:
@@ -157,3 +165,38 @@ def test_the_docs_rounding_claim_follows_from_the_two_thread_run() -> None:
     d = np.abs(np.array(two["hypotheses"]["H1"]["x"]) - np.array(one["hypotheses"]["H1"]["x"]))
     wrist = [names.index(f"spring{i}.K") for i in (4, 5, 6)]
     assert d[wrist].max() > 0.5  # log K: a factor above 1.6
+    # H3's one unknown: a fifth of a radian with one thread, a few hundredths with two, its misfit then H0's
+    t1, t2 = (abs(r["hypotheses"]["H3"]["x"][-1]) for r in (one, two))
+    assert t1 > 0.15 and t2 < 0.1
+    assert two["hypotheses"]["H3"]["chi2"] > 0.95 * two["hypotheses"]["H0"]["chi2"] > one["hypotheses"]["H3"]["chi2"]
+
+
+def test_h3_adds_the_payload_turn_with_stage_1_s_uncertainty_as_its_prior(setting, tmp_path):
+    """H3's one unknown is the plant's payload turn (every controller's runs), H4's the PWA session's (its runs
+    alone), their prior scale the posterior's standard deviation of payload.yaw; the runs carry it to the plant;
+    a robot without the posterior is refused in one line naming the file."""
+    from testbed.identify.posterior import load
+    from testbed.model.robot import Robot
+
+    robot, prior, K0 = setting
+    sp0, sp3 = S.space(robot, "H0", prior), S.space(robot, "H3", prior)
+    assert sp3.names == sp0.names + ["plant.payload_turn"] and sp3.moves[-1] == set(S.CONTROLLERS)
+    s1 = load(robot.path)["stage1"]
+    i = s1["names"].index("payload.yaw")
+    assert sp3.sigma[-1] == pytest.approx(np.sqrt(s1["cov"][i][i]), rel=1e-12)
+    runs = S.Runs.__new__(S.Runs)  # spec() alone: no pool
+    runs.robot, runs.n, runs.model, runs.ki_scale = robot, robot.n, str(robot.path), S.ki_scale(robot)
+    runs.K0, runs.D0 = K0, robot.mj_model.tendon_damping[: robot.n].copy()
+    x = S.identified(robot, K0, sp3)
+    x[-1] = 0.25
+    for c in S.CONTROLLERS:
+        assert dict(runs.spec(x, sp3, c).plant)["payload_turn"] == 0.25
+    assert "payload_turn" not in dict(runs.spec(x[:-1], sp0, "pid").plant)
+    sp4 = S.space(robot, "H4", prior)  # the PWA session's own mounting: its runs alone
+    assert sp4.names[-1] == "session.payload_turn" and sp4.moves[-1] == {"pwa"}
+    assert [dict(runs.spec(x, sp4, c).plant).get("payload_turn") for c in S.CONTROLLERS] == [None, None, 0.25]
+    folder = tmp_path / "m16ib"
+    shutil.copytree(robot.path.parent, folder)
+    (folder / "m16ib.posterior.json").unlink()
+    with pytest.raises(ModelError, match="m16ib.posterior.json"):
+        S.space(Robot.load(folder / robot.path.name), "H3", prior)
