@@ -198,10 +198,11 @@ def _worker(name: str) -> tuple[RunResult, str, list[tuple[str, str, bytes]]]:
 
 
 def run_all(st: Setup, exp: Experiment, jobs: int = 1, cache: Cache | None = None,
-            meanwhile: Callable[[], object] | None = None) -> dict[str, RunResult]:
+            on_result: Callable[[str, RunResult], object] | None = None) -> dict[str, RunResult]:
     """Every controller of ``exp`` on the same set-up ``st``, in its order (``cache``: see :func:`synthesize`).
 
-    ``meanwhile``: work for this process while the workers run (with ``jobs > 1``; after the runs otherwise)."""
+    ``on_result(name, result)``: called with each result as it arrives, in that order (with ``jobs > 1`` while the
+    workers run the later ones: the parent's own work, a recording, overlaps theirs)."""
     import multiprocessing as mp
 
     names = list(exp.controllers)
@@ -210,21 +211,20 @@ def run_all(st: Setup, exp: Experiment, jobs: int = 1, cache: Cache | None = Non
         log(f"synthesizing and running {', '.join(names)} on {min(jobs, len(names))} processes ...")
         with pool(min(jobs, len(names)), mp_context=mp.get_context("fork"), initializer=_adopt,
                   initargs=((st, exp, cache),)) as ex:
-            done = ex.map(_worker, names)
-            if meanwhile is not None:
-                meanwhile()
-            for name, (res, said, new) in zip(names, done):
+            for name, (res, said, new) in zip(names, ex.map(_worker, names)):
                 if cache is not None:
                     cache.said[name] = said
                     cache.pending += new
                 res.run.controller = name
                 results[name] = res
+                if on_result is not None:
+                    on_result(name, res)
         return results
     for name in names:
         log(f"synthesizing {name} ...")
         ctl, run = run_controller(st, name, exp.seed, exp.options_of(name), exp.plant_fields, progress=True,
                                   cache=cache)
         results[name] = RunResult.of(st, ctl, run, name)
-    if meanwhile is not None:
-        meanwhile()
+        if on_result is not None:
+            on_result(name, results[name])
     return results

@@ -10,7 +10,7 @@ Files are written to a temporary name and moved into place when complete.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import rerun as rr
@@ -112,6 +112,53 @@ def blueprint(labels: list[str]) -> rrb.Blueprint:
                          collapse_panels=True)
 
 
+class Recording:
+    """One ``.rrd`` written run by run (as a study's workers return them), in place when the block ends without an
+    error (a failed study leaves no file, nor a partial one): ``with Recording(model, path, labels) as rec:
+    rec.add(run, label)``. :func:`record` writes a list of runs through it.
+
+    Parameters
+    ----------
+    mj_model : mujoco.MjModel
+        The plant model (link geometry).
+    path : str or Path
+        The recording (checked writable here).
+    labels : list of str
+        Every run's name, in the order they will be added (the viewer's layout is made from them first).
+    """
+
+    def __init__(self, mj_model: mujoco.MjModel, path: str | Path, labels: list[str]) -> None:
+        self.out = check_writable(path)
+        self.mj_model, self.labels = mj_model, labels
+
+    def __enter__(self) -> Recording:
+        from contextlib import ExitStack
+
+        from testbed.artifacts import atomic_path
+
+        self._stack = ExitStack()
+        tmp = self._stack.enter_context(atomic_path(self.out))
+        self.rec = rr.RecordingStream(APP_ID)
+        self.rec.save(str(tmp), default_blueprint=blueprint(self.labels))
+        self.rec.log("runs", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        return self
+
+    def add(self, run: Run, label: str) -> None:
+        """Log ``run`` under ``label`` (one of the labels given)."""
+        _log_run(self.rec, run, self.mj_model, label)
+
+    def __exit__(self, *exc: Any) -> None:
+        err = exc
+        try:
+            self.rec.flush()
+        except BaseException as e:  # a recording that did not flush is not put in place
+            err = (type(e), e, e.__traceback__)
+            raise
+        finally:
+            self.rec.disconnect()
+            self._stack.__exit__(*err)
+
+
 def record(runs: Run | list[Run], mj_model: mujoco.MjModel, path: str | Path,
            labels: list[str] | None = None, spawn: bool = False) -> Path:
     """Write one ``.rrd`` with ``runs`` side by side; returns the final path.
@@ -129,23 +176,20 @@ def record(runs: Run | list[Run], mj_model: mujoco.MjModel, path: str | Path,
     """
     runs = runs if isinstance(runs, list) else [runs]
     labels = labels or [r.controller for r in runs]
-    from testbed.artifacts import atomic_path
-
-    out = check_writable(path)
-    with atomic_path(out) as tmp:
-        rec = rr.RecordingStream(APP_ID)
-        rec.save(str(tmp), default_blueprint=blueprint(labels))
-        rec.log("runs", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    with Recording(mj_model, path, labels) as rec:
         for run, lb in zip(runs, labels):
-            _log_run(rec, run, mj_model, lb)
-        rec.flush()
-        rec.disconnect()
+            rec.add(run, lb)
     if spawn:
-        import subprocess
-        import sys
+        spawn_viewer(rec.out)
+    return rec.out
 
-        subprocess.Popen([sys.executable, "-m", "rerun", str(out)])
-    return out
+
+def spawn_viewer(path: str | Path) -> None:
+    """Open the rerun viewer on the recording ``path`` (its own process)."""
+    import subprocess
+    import sys
+
+    subprocess.Popen([sys.executable, "-m", "rerun", str(path)])
 
 
 def read_entities(path: str | Path) -> dict[str, int]:

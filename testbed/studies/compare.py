@@ -7,6 +7,7 @@ every step is deterministic), and the parent writes the one recording.
 
 from __future__ import annotations
 
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
@@ -170,9 +171,25 @@ def compare(exp: Experiment, rrd: str | None, spawn: bool = False, jobs: int = 1
     store = None if cache is None else Cache(cache)
     with phase("plan and reference, or their cache read"):
         st = realize(exp, store, say=True)
-    with phase(f"syntheses and runs, {jobs} process(es)"):
-        # the recording's module (rerun: 0.3 s of imports) is imported while the workers run
-        results: dict[str, RunResult] = run_all(st, exp, jobs, store, meanwhile=_import_record if rrd else None)
+    data_rrd = None
+    with ExitStack() as keep:
+        recording = None
+        if rrd:  # each run is recorded as it arrives, while the workers run the next (rerun imported then)
+
+            def on_result(name: str, res: RunResult) -> None:
+                nonlocal recording
+                if recording is None:
+                    from testbed.metrics.record import Recording
+
+                    recording = keep.enter_context(Recording(st.robot.mj_model, rrd, list(exp.controllers)))
+                recording.add(res.run, name)
+
+        with phase(f"syntheses and runs, {jobs} process(es)"):
+            results: dict[str, RunResult] = run_all(st, exp, jobs, store, on_result=on_result if rrd else None)
+        if recording is not None:
+            with phase("recording"):  # what is left of it: the file flushed and put in place
+                keep.close()
+            data_rrd = str(recording.out)
     runs = [r.run for r in results.values()]
     with phase("metrics and report"):
         for run in runs:
@@ -182,21 +199,16 @@ def compare(exp: Experiment, rrd: str | None, spawn: bool = False, jobs: int = 1
     if store is not None:
         data["cache"] = {"folder": str(store.folder), **store.said}
     if rrd:
-        with phase("recording"):
-            from testbed.metrics import record
+        data["rrd"] = data_rrd
+        if spawn:
+            from testbed.metrics.record import spawn_viewer
 
-            data["rrd"] = str(record.record(runs, st.robot.mj_model, rrd, labels=list(exp.controllers),
-                                            spawn=spawn))
+            spawn_viewer(data_rrd)
     if store is not None:
         with phase("cache write"):
             store.flush()  # the study has finished: its new plan and syntheses go to the cache
     with phase("render"):
         return data, render(data, st.robot)
-
-
-def _import_record() -> None:
-    """Import the recording's module (and rerun), for :func:`run_all`'s parent while its workers run."""
-    from testbed.metrics import record  # noqa: F401
 
 
 def report(exp: Experiment, st: Any, results: dict[str, dict]) -> dict[str, Any]:

@@ -107,6 +107,22 @@ def test_recording_reads_back(run_of, robot, tmp_path):
     assert not list(tmp_path.glob("*.part"))
 
 
+def test_a_recording_written_run_by_run_is_the_same_and_a_failed_one_leaves_nothing(run_of, robot, tmp_path):
+    """record.Recording (compare records each run as its worker returns it): the runs added one by one give the
+    entities and row counts of record(); an error inside the block leaves neither the file nor its temporary."""
+    runs = [run_of("jerk", "pid"), run_of("jerk", "pwa")]
+    whole = record.read_entities(record.record(runs, robot.mj_model, tmp_path / "whole.rrd"))
+    with record.Recording(robot.mj_model, tmp_path / "each.rrd", ["pid", "pwa"]) as rec:
+        for run in runs:
+            rec.add(run, run.controller)
+    assert record.read_entities(rec.out) == whole
+    with pytest.raises(RuntimeError, match="a worker failed"):
+        with record.Recording(robot.mj_model, tmp_path / "failed.rrd", ["pid", "pwa"]) as rec:
+            rec.add(runs[0], "pid")
+            raise RuntimeError("a worker failed")
+    assert not (tmp_path / "failed.rrd").exists() and not list(tmp_path.glob("*.part"))
+
+
 def test_the_recorded_link_poses_are_the_links_frames_in_pinocchio(robot, run_of):
     """The recording's link and payload poses come from the run's link angles (issue 54: runs no longer carry
     them): MuJoCo's body positions at those angles, in the flexible model and in its rigid variant (the rotors
