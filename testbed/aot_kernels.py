@@ -110,7 +110,9 @@ def build(folder: Path, name: str) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     target = folder / (name + _suffix())
     with tempfile.TemporaryDirectory(dir=folder, prefix=".build-") as tmp:
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
+        # TMPDIR: pycc's compiler probes leave their scratch files in the temporary folder; this one goes with them
+        env = dict(os.environ, TMPDIR=tmp,
+                   PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
         try:
             r = subprocess.run([sys.executable, "-m", "testbed.aot_kernels", tmp, name], env=env, cwd=tmp,
                                capture_output=True, text=True, timeout=BUILD_TIMEOUT_S, check=False)

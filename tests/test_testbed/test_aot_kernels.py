@@ -137,3 +137,32 @@ def test_a_reset_controller_pickles_and_runs_the_same(run_of, plan_of):
     a = sim.run(Plant(r, PlantConfig()), ctl, ref)
     b = sim.run(Plant(r, PlantConfig()), copy, ref)
     assert np.array_equal(a.u_cmd, b.u_cmd) and np.array_equal(a.theta, b.theta)
+
+
+def test_a_build_from_scratch_loads_and_leaves_no_scratch(tmp_path, monkeypatch):
+    """A real build into an empty folder (what a fresh machine does once): the module loads and its PID tick gives
+    the JIT tick's bits; nothing is left in the temporary folder (pycc's compiler probes write there) nor beside the
+    module."""
+    import importlib.util
+
+    from controllers import tick_kernels
+
+    _need_aot()
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setenv("TMPDIR", str(scratch))
+    path = aot_kernels.build(tmp_path / "lib", "testbed_kernels_scratch")
+    spec = importlib.util.spec_from_file_location("testbed_kernels_scratch", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    rng = np.random.default_rng(5)
+    n, K = 6, 8
+    args = [rng.normal(size=n), rng.normal(size=n), *(rng.normal(size=(K, n)) for _ in range(3)),
+            *(np.abs(rng.normal(size=n)) for _ in range(3))]
+    outs = []
+    for f in (mod.pid, tick_kernels.pid):
+        integral, log = np.zeros(n), np.zeros((K, n))
+        outs.append((f(3, *args, integral, log, np.full(n, 0.5), 1e-3, True), integral, log))
+    for a, b in zip(*outs):
+        assert np.array_equal(a, b)
+    assert list(scratch.iterdir()) == [] and [p.name for p in (tmp_path / "lib").iterdir()] == [path.name]
