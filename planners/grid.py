@@ -69,6 +69,8 @@ class Grid:
         Upper bound of ``b`` per point, the smallest of every speed bound's (``bounds_b``), (1/s)^2.
     prof : ndarray, shape (N,), or None
         Acceleration profile per point (Fig. 3.1), the data of the ``accel`` constraint.
+    gravity : ndarray, shape (N, n), or None
+        ``g(h(s))``, Nm, that ``A`` was made with (the servo-rate check's path dynamics reuse it).
     """
 
     s: np.ndarray
@@ -81,6 +83,7 @@ class Grid:
     data: dict[int, Any] | None = None
     b_max: np.ndarray | None = None
     prof: np.ndarray | None = None
+    gravity: np.ndarray | None = None
 
     def of(self, c: object) -> Any:
         """The data of constraint ``c`` on this grid (what its ``on_grid`` returned)."""
@@ -110,12 +113,10 @@ def make_grid(path: JointPath, robot: Robot, s: np.ndarray, constraints: tuple[A
     Ae = path_coefficients(path, robot, s_end, viscous, coulomb)
     end = tuple(v.reshape(2, len(frac), -1) for v in (*Ae, path.dh(s_end), path.ddh(s_end)))
     data = {id(c): c.on_grid(path, robot, s) for c in constraints}
-    if isinstance(tdata := data[id(torque[0])], dict):
-        tdata["gravity"] = gravity  # the servo-rate check's (planners.samples.torque_ratio)
     bounds = [data[id(c)] for c in constraints if c.bounds_b]
     b_max = None if not bounds else bounds[0] if len(bounds) == 1 else np.min(np.vstack(bounds), axis=0)
     prof = next((data[id(c)] for c in constraints if c.kind == "accel"), None)
-    return Grid(s, A, end, path.dh(s), path.ddh(s), tau_max, tuple(constraints), data, b_max, prof)
+    return Grid(s, A, end, path.dh(s), path.ddh(s), tau_max, tuple(constraints), data, b_max, prof, gravity)
 
 
 def window_of(s: np.ndarray, points: np.ndarray, half: float) -> np.ndarray:

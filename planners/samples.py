@@ -88,7 +88,7 @@ def path_dynamics(path: JointPath, robot: Robot, s: np.ndarray,
     rm = robot.rigid
     h, dh = path.h(s), path.dh(s)
     N, n = h.shape
-    g = rm.g_batch(h) if gravity is None or np.shape(gravity) != (N, n) else gravity
+    g = rm.g_batch(h) if gravity is None else gravity
     M, c = np.empty((N, n, n)), np.empty((N, n))
     crba, nle, model, data = pin.crba, pin.nonLinearEffects, rm.model, rm.data
     for k in range(N):
@@ -115,7 +115,7 @@ def torque_ratio(g: Grid, smp: ServoSamples, viscous: bool, coulomb: bool,
     if data is None or data.get("path") is None or smp.sd is None or len(g.s) < 4:
         return np.abs(exact(slice(None))) / g.tm, stats
     if "dynamics" not in data:
-        terms = path_dynamics(data["path"], smp.robot, g.s, data.get("gravity"))
+        terms = path_dynamics(data["path"], smp.robot, g.s, g.gravity)
         N, n = terms[2].shape
         bounds = tuple(interpolation_bound(g.s, f.reshape(N, -1)) for f in terms)
         data["dynamics"] = terms, (bounds[0].reshape(N - 1, n, n), bounds[1], bounds[2])

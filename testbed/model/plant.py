@@ -275,7 +275,9 @@ class Plant:
         self.q_adr, self.q_dof = m.jnt_qposadr[jq].copy(), m.jnt_dofadr[jq].copy()
         if not cfg.rigid:
             jt = [m.joint(f"theta{i}").id for i in range(1, n + 1)]
-            self.theta_adr, self.theta_dof = m.jnt_qposadr[jt].copy(), m.jnt_dofadr[jt].copy()
+            # int32 (MuJoCo's own address type): the compiled encoder's signature (testbed.aot_kernels)
+            self.theta_adr = m.jnt_qposadr[jt].astype(np.int32)
+            self.theta_dof = m.jnt_dofadr[jt].copy()
         for name, attr in (("joint_stiffness", "tendon_stiffness"), ("joint_damping", "tendon_damping")):
             v = getattr(cfg, name)
             if v is not None:
@@ -341,7 +343,6 @@ class Plant:
         from testbed.aot_kernels import kernel  # compiled: loaded by the runs only, not by every command
 
         self._encoder = kernel("encoder")
-        self._theta_adr_i4 = np.ascontiguousarray(self.theta_adr, dtype=np.int32) if not self.config.rigid else None
 
     def reset(self, theta0: np.ndarray) -> None:
         """Start at rest with rotors at ``theta0`` and links in static equilibrium.
@@ -384,7 +385,7 @@ class Plant:
         """Encoder angle and speed as the servo sees them (quantized, differenced)."""
         prev = self._theta_prev
         if prev is not None and not self._exact_speed and not self.config.rigid:  # every tick but the first
-            th, dth = self._encoder(self._qpos, self._theta_adr_i4, self._quantum, prev, self.Ts)
+            th, dth = self._encoder(self._qpos, self.theta_adr, self._quantum, prev, self.Ts)
             self._theta_prev = th
             return th, dth
         th = self.theta_true()
