@@ -10,7 +10,7 @@ whether the other setting's answer lies inside it, and for every fitted number (
 and how far the farthest end of each interval moved against the same half-width (the reproduction test's
 :mod:`testbed.identify.reproduce` holds both to a tenth).
 
-Run: python -m scenarios.identify_rounding [--json]   (two identifications: about 3 minutes on 2 cores)
+Run: python -m scenarios.identify_rounding [--json]   (two identifications: about 12 minutes on 2 cores)
 """
 
 from __future__ import annotations
@@ -46,7 +46,10 @@ def identify_with(threads: int) -> dict[str, Any]:
         raise SystemExit(f"identify with {threads} BLAS thread(s) failed: {r.stderr.strip().splitlines()[-1:]}")
     out = json.loads(r.stdout)
     s2 = out["stage2"]
-    return {"status": s2["status"], "K": s2["K"], "interval": s2["interval"], "delta": out["delta"]["value"],
+    values = {p["name"]: p["value"] for p in out["parameters"]}
+    c = out.get("stage1c") or {}
+    return {"stage1c_alpha": c.get("alpha"), "stage1c_nfev": c.get("nfev"), "stage1_values": values,
+            "status": s2["status"], "K": s2["K"], "interval": s2["interval"], "delta": out["delta"]["value"],
             "delta_interval": out["delta"]["interval"], "delta_names": out["delta"]["names"],
             "ki": out["K_I"]["scale"], "ki_interval": out["K_I"]["interval"],
             "converged": sum(bool(st["converged"]) for st in s2["starts"]), "starts": len(s2["starts"]),
@@ -80,6 +83,13 @@ def study() -> dict[str, Any]:
                   np.log(np.asarray(x["ki_interval"]))[:, None]] for x in (a, b)]
     end_moves = np.abs(ends[1] - ends[0]).max(axis=0) / np.maximum(half, 1e-300)
     res["largest_end_move"] = {"name": names[int(np.argmax(end_moves))], "over_half_width": float(end_moves.max())}
+    # where stage 2's inputs moved: stage 1c's answer and every stage-1 parameter (relative)
+    va, vb = a["stage1_values"], b["stage1_values"]
+    rel = {n: abs(vb[n] - va[n]) / max(abs(va[n]), 1e-300) for n in va if not n.startswith("spring")}
+    top = max(rel, key=rel.get)
+    res["stage1_largest_relative_move"] = {"name": top, "relative": rel[top]}
+    if a["stage1c_alpha"] is not None:
+        res["stage1c_alpha_move"] = float(np.max(np.abs(np.subtract(b["stage1c_alpha"], a["stage1c_alpha"]))))
     return res
 
 
@@ -102,6 +112,15 @@ def report(res: dict[str, Any]) -> str:
     end = res["largest_end_move"]
     lines.append(f"  every interval end's move / its 90 % half-width: largest {end['over_half_width']:.2g} "
                  f"({end['name']})")
+    s1 = res.get("stage1_largest_relative_move")
+    if s1 is not None:  # stage 2's inputs: stage 1's parameters, stage 1c's move along the travel times' directions
+        a, b = (res[f"blas_threads_{t}"] for t in SETTINGS)
+        alpha = "" if a.get("stage1c_alpha") is None else (
+            f"; stage 1c's alpha {', '.join(f'{v:.6f}' for v in a['stage1c_alpha'])} ({a['stage1c_nfev']} "
+            f"evaluations) against {', '.join(f'{v:.6f}' for v in b['stage1c_alpha'])} ({b['stage1c_nfev']}), "
+            f"largest move {res['stage1c_alpha_move']:.2g} standard deviations")
+        lines.append(f"  stage 2's inputs: the largest relative move of a stage-1 parameter {s1['relative']:.2g} "
+                     f"({s1['name']}){alpha}")
     return "\n".join(lines)
 
 

@@ -14,15 +14,20 @@ times, by bounded least squares from several starts, side by side.
 A hard constraint (issue 51): the plans the thesis ran on the robot, the jerk plans at lambda = 0.02 and 0.2
 (Fig. 3.7, 3.9), keep every joint at or below its rated speed. They are planned with the torque limits alone and
 their speeds checked afterwards (their 1 kHz samples), a wall of residuals ``SPEED_WEIGHT log(ratio)`` above the
-rated speed; the answer is checked against it. The link inertias are stage 1's (the shipped model): the path is
-fitted on them, not jointly.
+rated speed; the answer is checked against it.
+
+Jointly with the inertias (issue 51: the travel times trade the shape against them): stage 1b's posterior (the
+printed gains' fit, the posterior file's ``stage1_gains``) moved along the combinations of inertias and friction the
+times see, with its own Gaussian prior (:mod:`testbed.identify.travel`, stage 1c: identification moves them the same
+way on the fitted path). ``--shape-only`` holds them at stage 1b's answer (the fit before: it cannot reach the times
+with the executed plans inside the rated speeds).
 
 Validation, never fitted: lambda = 0.2's t_f (6.863 s, Sec. 3.3.1); per plan (time-optimal, accel, jerk at 0.02
 and 0.2), the share of samples per joint within 2 % of its torque limit, joint 1 or 2's, and the peak joint speeds,
 each beside what the thesis says of it; which joints' accelerations saturate in the accel plan (the thesis: joint
 4 only, Sec. 3.1.2).
 
-Run: python -m scenarios.path_fit [--fit [--ramp cbrt]] [--json] [--shape FILE]
+Run: python -m scenarios.path_fit [--fit [--shape-only] [--ramp cbrt]] [--json] [--shape FILE]
 (without --fit: the committed fit, ``models/m16ib/path.json``, and its validation)
 """
 
@@ -31,17 +36,16 @@ from __future__ import annotations
 import json
 import sys
 import time
-import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-import planners
 from scenarios._common import emit, parser
-from testbed.errors import ConfigError, PathError, PlanningError, TestbedWarning
+from testbed.errors import ConfigError, PathError, PlanningError
 from testbed.experiment.realize import SPEED_SLACK
-from testbed.model.published import comparison_of
+from testbed.identify import travel
+from testbed.identify.travel import EXECUTED, FIT_N, SPEED_WEIGHT, plan_of, targets, times_and_speeds, validation
 from testbed.model.robot import Robot
 from testbed.path import thesis_path
 from testbed.path.shape import NAMES, OFFSETS, PathShape, bounds_of, load_shape, shape_json
@@ -50,7 +54,6 @@ from testbed.study_defaults import DEFAULT_N, RAMPS
 SHAPE_FILE = Path(__file__).resolve().parent.parent / "models" / "m16ib" / "path.json"  # DESIGN: the folder's path.json
 # the experiment: the same fit with the cube-root ramps (``--fit --ramp cbrt`` writes it; the report quotes it)
 CUBE_ROOT_FILE = Path(__file__).resolve().parent.parent / "benchmarks" / "results" / "path_fit_cbrt.json"
-FIT_N = DEFAULT_N  # the thesis's grid (Sec. 2.5): with the linear ramps t_f depends on it
 CHECK_N = DEFAULT_N  # the default study's grid
 # (swing, reach, lift, turn, ends, out, height, wiggle): the four answers of a first fit from round 6's shape and
 # three shapes with the loop out and joint 1 turning back (each stopped at its step budget or at xtol)
@@ -59,73 +62,22 @@ STARTS = ((0.5795, 0.8823, 1.0976, 1.0696, 0.2468, 0.3383, -0.089, 0.3308),
           (0.6632, 0.9146, 1.288, 0.9661, 0.2067, 0.3517, -0.0497, 0.2904),
           (0.6683, 0.9113, 1.275, 1.002, 0.1638, 0.338, -0.0353, 0.2793))
 SAT = 0.98  # within 2 % of a limit counts as saturated
-MAX_NFEV = 30  # steps per start (each plans the twelve targets and the two executed plans, about 4 s, and its
-# finite-difference Jacobian eight times more: up to 18 minutes a start)
-PENALTY = 3.0  # log-residual of every target where the path cannot be planned (out of reach)
+MAX_NFEV = 12  # steps per start (each plans the twelve targets and the two executed plans, about 4 s, and its
+# finite-difference Jacobian ten times more: up to 9 minutes a start; the shape-only fit took 10 at most)
 
 
-def targets(robot: Robot) -> list[tuple[str, float | None, float]]:
-    """The fit's twelve targets: (variant, lambda, published t_f in s), from the robot folder's
-    ``comparison.json`` (its ``travel_times``)."""
-    tt = comparison_of(robot).travel_times
-    out: list[tuple[str, float | None, float]] = [("time-optimal", None, tt["time-optimal"][0.0]),
-                                                  ("accel", None, tt["accel"][0.0])]
-    out += [("jerk", lam, t) for lam, t in tt["jerk"].items()]
-    return out
-
-
-def validation(robot: Robot) -> tuple[str, float, float]:
-    """The held-out travel time (variant, lambda, t_f in s): the folder's ``validation_times``' jerk entry."""
-    (lam, t), = comparison_of(robot).validation_times["jerk"].items()
-    return "jerk", lam, t
-
-
-
-
-def plan_of(robot: Robot, path: Any, variant: str, lam: float | None, n: int, speed_limits: bool = False,
-            ramp: str | None = None) -> Any:
-    """One plan with the thesis's constraint set, problem and ramps (module doc), on the grid alone; ``ramp``:
-    another ramp than the robot folder's (``cbrt``: the experiment that shows what the linear one does)."""
-    from testbed.defaults.setup import robot_plan_options
-
-    kw = robot_plan_options(robot, variant) | {"speed_limits": speed_limits}
-    if ramp is not None and "ramp" in kw:
-        kw["ramp"] = ramp
-    if lam is not None:
-        kw["lam"] = lam
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", TestbedWarning)
-        return planners.make(variant, N=n, servo_period=None, **kw).plan(path, robot)
+def folder_shape(robot: Robot) -> PathShape:
+    """The robot folder's current path shape (``robot.json``'s ``path_shape``; the typed shape without one)."""
+    shape = robot.defaults.path_shape
+    return PathShape() if shape is None else load_shape(shape)
 
 
 def travel_times(robot: Robot, shape: PathShape, n: int = FIT_N, ramp: str | None = None) -> np.ndarray | None:
     """The twelve targets' t_f (s) on the path of ``shape``, or None where it cannot be planned."""
-    got = _times_and_speeds(robot, shape, n, ramp, speeds=False)
+    got = times_and_speeds(robot, shape, n, ramp, speeds=False)
     return None if got is None else got[0]
 
 
-def _times_and_speeds(robot: Robot, shape: PathShape, n: int = FIT_N, ramp: str | None = None,
-                      speeds: bool = True) -> tuple[np.ndarray, np.ndarray] | None:
-    """The twelve targets' t_f (s) and, with ``speeds``, the executed plans' peak joint speed over the rated
-    (:data:`EXECUTED`, each planned with the thesis's constraint set, torque limits alone: shape (2, n)); None
-    where the path cannot be planned."""
-    from planners.measures import speed_ratio
-
-    try:
-        path = thesis_path(robot, shape=shape)
-        plans = {(v, lam): plan_of(robot, path, v, lam, n, ramp=ramp) for v, lam, _ in targets(robot)}
-        t = np.array([plans[(v, lam)].t_f for v, lam, _ in targets(robot)])
-        if not speeds:
-            return t, np.zeros((0, robot.n))
-        ex = [plans.get(("jerk", lam)) or plan_of(robot, path, "jerk", lam, n, ramp=ramp) for lam in EXECUTED]
-        return t, np.array([speed_ratio(p, robot) for p in ex])
-    except (PathError, PlanningError):
-        return None
-
-
-EXECUTED = (0.02, 0.2)  # lambda of the jerk plans the thesis ran on the robot (Fig. 3.7, 3.9): rated speeds bind them
-SPEED_WEIGHT = 10.0  # a residual per executed plan and joint, SPEED_WEIGHT log(ratio) above the rated speed: 1 %
-# over it costs as much as a travel time 10 % off (a hard constraint held by a steep wall, checked at the answer)
 OFFSET_STEP = 0.02  # m: an offset's step where a scale takes a relative step
 
 
@@ -149,68 +101,115 @@ def _box() -> tuple[np.ndarray, np.ndarray]:
 
 def residual(robot: Robot, c: np.ndarray, log: list[dict[str, Any]], ramp: str | None = None) -> np.ndarray:
     """Log ratio of the model's twelve travel times to the thesis's at the coordinates ``c``, then the speed wall
-    (:data:`SPEED_WEIGHT`) of each executed plan's joints."""
-    shape = shape_of(c)
-    got = _times_and_speeds(robot, shape, ramp=ramp)
-    goal = np.array([tt for _, _, tt in targets(robot)])
-    n_wall = len(EXECUTED) * robot.n
-    if got is None:
-        r = np.full(len(goal) + n_wall, PENALTY)
-    else:
-        t, rho = got
-        r = np.concatenate([np.log(t / goal), SPEED_WEIGHT * np.maximum(np.log(rho.ravel()), 0.0)])
-    log.append({"shape": shape.as_tuple(), "cost": float(0.5 * r @ r)})
+    (:data:`SPEED_WEIGHT`) of each executed plan's joints (:func:`testbed.identify.travel.residuals`)."""
+    r = travel.residuals(robot, shape_of(c), ramp)
+    log.append({"shape": shape_of(c).as_tuple(), "cost": float(0.5 * r @ r)})
     return r
 
 
-def _one_start(args: tuple[int, tuple[float, ...], str | None]) -> dict[str, Any]:
-    """One start of :func:`fit` (its own process: the starts run side by side)."""
+def _one_start(args: tuple[int, tuple[float, ...], tuple[float, ...], str | None, travel.Model,
+                          travel.Directions | None]) -> dict[str, Any]:
+    """One start of :func:`fit` (its own process: the starts run side by side): the shape's coordinates and, with
+    ``dirs``, the inertias' ``alpha`` along them (stage 1c's objective, :func:`testbed.identify.travel.objective`)."""
     from scipy.optimize import least_squares
 
-    i, x0, ramp = args
-    robot = Robot.load()
+    i, x0, a0, ramp, model, dirs = args
     lo, hi = _box()
-    log: list[dict[str, Any]] = []
+    k = 0 if dirs is None else dirs.D.shape[1]
+    lo, hi = np.r_[lo, np.full(k, -travel.ALPHA_BOUND)], np.r_[hi, np.full(k, travel.ALPHA_BOUND)]
+    n = len(NAMES)
+    seen: dict[tuple[float, ...], np.ndarray] = {}
+
+    def robot_of(x: np.ndarray) -> Robot:
+        return model.params().robot if dirs is None else model.robot_at(model.post.z + dirs.D @ x[n:])
+
+    def fun(x: np.ndarray) -> np.ndarray:
+        key = tuple(np.asarray(x, float))
+        if key not in seen:
+            seen[key] = travel.objective(travel.residuals(robot_of(x), shape_of(x[:n]), ramp), x[n:])
+        return seen[key]
+
+    def jac(x: np.ndarray) -> np.ndarray:
+        # absolute steps: a relative step at alpha = 0 is nothing (the shape's: DIFF_STEP relative, as before)
+        h = np.r_[DIFF_STEP * np.maximum(1.0, np.abs(x[:n])), np.full(k, travel.ALPHA_STEP)]
+        h = np.where(x + h <= hi, h, -h)
+        r0 = fun(x)
+        return np.column_stack([(fun(x + h[j] * np.eye(len(x))[j]) - r0) / h[j] for j in range(len(x))])
+
     t0 = time.perf_counter()
-    res = least_squares(lambda c: residual(robot, c, log, ramp), coord(PathShape(*x0)), bounds=(lo, hi),
-                        diff_step=0.02, xtol=1e-4, ftol=1e-6, max_nfev=MAX_NFEV)
-    shape = shape_of(res.x)
-    got = _times_and_speeds(robot, shape, ramp=ramp)
+    res = least_squares(fun, np.r_[coord(PathShape(*x0)), np.asarray(a0, float)], jac=jac, bounds=(lo, hi), xtol=1e-4,
+                        ftol=1e-6, max_nfev=MAX_NFEV)
+    shape = shape_of(res.x[:n])
+    got = times_and_speeds(robot_of(res.x), shape, ramp=ramp)
     width = hi - lo
-    out = {"start": list(x0), "shape": list(shape.as_tuple()), "cost": float(res.cost), "status": int(res.status),
-           "message": res.message, "nfev": int(res.nfev), "success": bool(res.success),
-           "at_bound": [NAMES[k] for k in range(len(NAMES)) if min(res.x[k] - lo[k], hi[k] - res.x[k])
-                        <= 1e-3 * width[k]],
+    alpha = res.x[n:]
+    out = {"start": list(x0), "start_alpha": list(a0), "shape": list(shape.as_tuple()), "alpha": alpha.tolist(),
+           "cost": float(res.cost),
+           "status": int(res.status), "message": res.message, "nfev": int(res.nfev), "success": bool(res.success),
+           "at_bound": [([*NAMES, *(f"alpha{j + 1}" for j in range(k))])[j] for j in range(len(res.x))
+                        if min(res.x[j] - lo[j], hi[j] - res.x[j]) <= 1e-3 * width[j]],
            "peak_speed_ratio": None if got is None else got[1].tolist(), "seconds": time.perf_counter() - t0}
-    print(f"start {i + 1}: shape {np.round(shape.as_tuple(), 4).tolist()}, cost {res.cost:.3g}, {res.nfev} "
-          f"evaluations, {res.message} ({out['seconds']:.0f} s)", file=sys.stderr, flush=True)
+    print(f"start {i + 1}: shape {np.round(shape.as_tuple(), 4).tolist()}, alpha {np.round(alpha, 3).tolist()}, "
+          f"cost {res.cost:.3g}, {res.nfev} evaluations, {res.message} ({out['seconds']:.0f} s)", file=sys.stderr,
+          flush=True)
     return out
 
 
-def fit(robot: Robot, ramp: str | None = None, jobs: int = 2) -> dict[str, Any]:
+DIFF_STEP = 0.02  # the shape coordinates' finite-difference step, relative (scipy's ``diff_step``)
+# the joint fit's starts, (shape, alpha): the answers of a first joint fit from the shape-only fit's two basins
+# (:data:`STARTS`' first two with alpha 0, 12 steps each, both stopped at the step cap with costs 1.8e-4 and 1.9e-4)
+JOINT_STARTS = (((0.5684, 0.7793, 1.0829, 0.9413, 0.3215, 0.4717, -0.091, 0.3486), (0.726, 0.235)),
+                ((0.7187, 0.823, 1.0713, 0.9256, 0.2207, 0.4661, -0.1862, 0.3134), (0.876, 0.265)))
+
+
+def fit(robot: Robot, ramp: str | None = None, jobs: int = 2, joint: bool = True) -> dict[str, Any]:
     """Bounded least squares in the fit's coordinates (:func:`coord`) from :data:`STARTS` (scipy's TRF, finite
     differences), ``jobs`` starts side by side; ``ramp``: another ramp than the robot folder's
-    (:func:`plan_of`)."""
+    (:func:`plan_of`). ``joint``: with the inertias (module doc): stage 1b's posterior (the posterior file's
+    ``stage1_gains``) moved along the :data:`~testbed.identify.travel.DIRECTIONS` combinations the times see,
+    found first at the folder's current shape, from :data:`JOINT_STARTS`."""
     from concurrent.futures import ProcessPoolExecutor
 
+    from testbed.identify.posterior import load as load_posterior
+
     t0 = time.perf_counter()
+    model = travel.model_of(robot, load_posterior(Path(robot.path)))
+    starts_at = JOINT_STARTS if joint else tuple((x0, ()) for x0 in STARTS)
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        starts = list(pool.map(_one_start, [(i, x0, ramp) for i, x0 in enumerate(STARTS)]))
+        dirs = travel.directions(model, folder_shape(robot), executor=pool, ramp=ramp) if joint else None
+        starts = list(pool.map(_one_start, [(i, x0, a0, ramp, model, dirs) for i, (x0, a0) in enumerate(starts_at)]))
     best = min(starts, key=lambda s: s["cost"])
     shape = PathShape(*best["shape"])
-    edge = _edges(robot, shape, ramp)
-    J = _jacobian(robot, shape, ramp)
+    at = model.params().robot if dirs is None else model.robot_at(model.post.z + dirs.D @ np.array(best["alpha"]))
+    edge = _edges(at, shape, ramp)
+    J = _jacobian(at, shape, ramp)
     U, sv, Vt = np.linalg.svd(J, full_matrices=False)
     good = [s for s in starts if s["cost"] <= 2 * best["cost"] + 1e-6]
-    spread = np.ptp(np.array([coord(PathShape(*s["shape"])) for s in good]), axis=0) if len(good) > 1 else \
-        np.zeros(len(NAMES))
+    spread = np.ptp(np.array([np.r_[coord(PathShape(*s["shape"])), s["alpha"]] for s in good]), axis=0) \
+        if len(good) > 1 else np.zeros(len(NAMES) + len(best["alpha"]))
+    names = [*NAMES, *(f"alpha{j + 1}" for j in range(len(best["alpha"])))]
+    inertia = None if dirs is None else {
+        "posterior": "stage1_gains", "time_sigma": travel.TIME_SIGMA, "alpha": best["alpha"],
+        "whitened_singular_values": dirs.singular.tolist(), "directions": dirs.leading(model.post.names),
+        "moved": _moved(model, dirs, np.array(best["alpha"]))}
     return {"shape": shape_json(shape), "starts": starts, "seconds": time.perf_counter() - t0,
             "singular_values": sv.tolist(), "directions": Vt.tolist(),
             "converged_starts": sum(s["success"] for s in starts), "near_best_starts": len(good),
-            "spread": dict(zip(NAMES, spread.tolist(), strict=True)), "fit_n": FIT_N, "edges": edge,
+            "spread": dict(zip(names, spread.tolist(), strict=True)), "fit_n": FIT_N, "edges": edge,
             "jacobian": J.tolist(), "coordinates": {k: "m" if k in OFFSETS else "log" for k in NAMES},
-            "speed_weight": SPEED_WEIGHT, "executed": list(EXECUTED),
-            "ramp": ramp or robot.defaults.ramp}
+            "speed_weight": SPEED_WEIGHT, "executed": list(EXECUTED), "joint": joint, "inertia": inertia,
+            "ramp": ramp or robot.defaults.ramp}, at
+
+
+def _moved(model: travel.Model, dirs: travel.Directions, alpha: np.ndarray) -> dict[str, list[float]]:
+    """The stage-1 parameters the joint answer moves by more than a tenth of their posterior standard deviation:
+    name -> [stage 1b's value, the joint answer's, the move in standard deviations]."""
+    post = model.post
+    dz = dirs.D @ alpha
+    z = np.clip(post.z + dz, post.lo, post.hi)
+    v0, v1 = post.values(post.z), post.values(z)
+    return {n: [float(a), float(b), float(d / s)] for n, a, b, d, s in zip(post.names, v0, v1, z - post.z, dirs.sd,
+                                                                            strict=True) if abs(d) > 0.1 * s}
 
 
 JAC_STEP = 0.01  # step of each coordinate (log of a scale, m of an offset) for the identifiability Jacobian
@@ -379,6 +378,19 @@ def report(d: dict[str, Any]) -> str:
                 " ".join(f"{x:.2f}" for x in row) for row in rho)
             lines.append(f"start {np.round(st['start'], 3).tolist()}: cost {st['cost']:.3g}, {st['nfev']} steps, "
                          f"{st['message']}; at a box bound: {', '.join(st['at_bound']) or 'none'}{top}")
+        inertia = f.get("inertia")
+        if inertia:
+            lines.append(f"jointly with the inertias (stage 1b's posterior, {len(inertia['alpha'])} directions, a time "
+                         f"{100 * inertia['time_sigma']:g} % off costs one standard deviation): alpha "
+                         + ", ".join(f"{a:.3f}" for a in inertia["alpha"]) + " standard deviations; whitened singular "
+                         "values " + " ".join(f"{v:.3g}" for v in inertia["whitened_singular_values"][:4]))
+            for j, direction in enumerate(inertia["directions"]):
+                lines.append(f"direction {j + 1} (per standard deviation of each parameter): "
+                             + ", ".join(f"{k} {v:+.2f}" for k, v in direction.items()))
+            lines.append("moved by more than 0.1 sd (stage 1b -> joint, sd): " + "; ".join(
+                f"{k} {a:.4g} -> {b:.4g} ({m:+.2f})" for k, (a, b, m) in inertia["moved"].items()))
+        elif f.get("joint") is False:
+            lines.append("shape only: the inertias held at stage 1b's answer")
         for name, e in f.get("edges", {}).items():
             prof = ", ".join(f"{x:.3f}: {c:.3g}" if c is not None else f"{x:.3f}: -" for x, c in e["profile"])
             lines.append(f"at the edge of the reachable family: {name} ({EDGE_STEP:g} {e['side']} leaves it: "
@@ -386,7 +398,7 @@ def report(d: dict[str, Any]) -> str:
         for sv, v in zip(f["singular_values"], f["directions"], strict=True):
             v = np.array(v) * np.sign(v[int(np.argmax(np.abs(v)))])
             lines.append(f"combination fixed to {sv:.3g}: "
-                         + " ".join(f"{c:+.2f} {k}" for c, k in zip(v, list(f["spread"]), strict=True)))
+                         + " ".join(f"{c:+.2f} {k}" for c, k in zip(v, NAMES, strict=True)))
     lines.append("| plan | lambda | ours t_f | thesis | ratio | role | with rated speeds | cube-root ramp, ratio |")
     for r in d["validation"]["rows"]:
         lam = "" if r["lam"] is None else f"{r['lam']:g}"
@@ -403,9 +415,11 @@ def report(d: dict[str, Any]) -> str:
         rows = [r for r in e["validation"]["rows"] if r["role"] == "fit"]
         ratios = {_target(r): r["t_f_cube_root_ramp"] / r["thesis"] for r in rows}
         far = max(ratios, key=lambda k: abs(ratios[k] - 1))
-        lines.append(f"the same fit with the cube-root ramps ({CUBE_ROOT_FILE.name}: shape "
+        how = "jointly with the inertias" if e["fit"].get("joint") else "the shape alone"
+        lines.append(f"the same fit with the cube-root ramps, {how} ({CUBE_ROOT_FILE.name}: shape "
                      + ", ".join(f"{k} {v:.3f}" for k, v in e["shape"].items())
-                     + f"; cost {min(s['cost'] for s in e['fit']['starts']):.3g} against "
+                     + f"; {sum(s['success'] for s in e['fit']['starts'])} of {len(e['fit']['starts'])} starts "
+                     f"converged; cost {min(s['cost'] for s in e['fit']['starts']):.3g} against "
                      f"{min(s['cost'] for s in d['fit']['starts']):.3g}): worst target {far} at "
                      f"{100 * (ratios[far] - 1):+.1f} %, "
                      f"{sum(abs(v - 1) >= 0.02 for v in ratios.values())} of {len(ratios)} beyond 2 %")
@@ -463,20 +477,23 @@ def main() -> None:
                     f"--ramp cbrt {CUBE_ROOT_FILE})")
     ap.add_argument("--ramp", choices=RAMPS, default=None, help="with --fit: fit with these acceleration ramps instead "
                     "of the robot folder's (cbrt: the experiment that shows what the thesis's linear ramps do)")
+    ap.add_argument("--shape-only", action="store_true", help="with --fit: hold the inertias at stage 1b's answer (the "
+                    "fit before issue 51's joint one: the experiment that shows what the inertias do)")
     args = ap.parse_args()
     robot = Robot.load()
     if args.shape is None:
         args.shape = str(CUBE_ROOT_FILE if args.fit and args.ramp not in (None, robot.defaults.ramp) else SHAPE_FILE)
     try:
+        at = robot
         if args.fit:
-            f = fit(robot, ramp=args.ramp)
+            f, at = fit(robot, ramp=args.ramp, joint=not args.shape_only)
             shape = PathShape(**f["shape"])
         else:
             stored = json.loads(Path(args.shape).read_text()) if Path(args.shape).exists() else None
             shape = load_shape(args.shape)
             f = None if stored is None else stored.get("fit")
         try:
-            d = {"shape": shape_json(shape), "fit": f, "validation": validate(robot, shape)}
+            d = {"shape": shape_json(shape), "fit": f, "validation": validate(at, shape)}
         except PathError as exc:
             raise PathError(f"path shape {shape.as_tuple()} (file {args.shape}): {exc}") from None
     except (ConfigError, PathError, PlanningError) as exc:

@@ -69,7 +69,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     if args.sessions:
         from testbed.identify.sessions import on_identified, render
 
-        study = on_identified(path, result["xml"], args.jobs, log)
+        study = on_identified(path, result["xml"], result["posterior"], args.jobs, log)
         result["sessions"] = study
         result["validation"] = study["validation"]
         text += "\n\n" + render(study)

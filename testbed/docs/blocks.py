@@ -303,6 +303,22 @@ def sim(d: dict) -> str:
     return "\n".join(lines)
 
 
+def _stage1c_lines(c: dict | None) -> list[str]:
+    """Stage 1c's lines of the identify block (:mod:`testbed.identify.travel`), none where it did not run."""
+    if not c:
+        return []
+    moved = "; ".join(f"{k} {a:.4g} -> {b:.4g} ({m:+.2f} sd)" for k, (a, b, m) in c["moved"].items())
+    return [f"Stage 1c (the thesis's travel times on the folder's path, stage 1b's posterior as the prior, "
+            f"`testbed.identify.travel`): status {c['status']} ({c['message']}), {c['nfev']} evaluations, cost "
+            f"{c['cost0']:.4g} -> {c['cost']:.4g}; alpha " + ", ".join(f"{a:.3f}" for a in c["alpha"])
+            + " standard deviations along the directions the times see; travel time / thesis "
+            + " ".join(f"{t:.3f}" for t in c["time_ratio"]) + f" (the twelve targets); speed wall "
+            f"{max(c['speed_wall']):.3g}; stage 1b's data cost {c['stage1b_at_answer']['data_cost']:.4g} at its "
+            f"answer, {c['stage1b_at_moved']['data_cost']:.4g} at the moved parameters; parameters clipped at a "
+            f"bound: {', '.join(c['clipped_at_bound']) or 'none'}.",
+            f"Moved by more than a tenth of stage 1b's standard deviation: {moved}."]
+
+
 def identify(d: dict) -> str:
     """From ``benchmarks/results/identify.json`` (``python -m benchmarks.identify_run``, or ``testbed identify
     --json`` saved there)."""
@@ -333,6 +349,7 @@ def identify(d: dict) -> str:
               f"Stage 1b (physical parameters): status {s1['status']} ({s1['message']}), {s1['nfev']} evaluations, "
               f"cost {s1['cost0']:.4g} -> {s1['cost']:.4g}; the data fix {s1['fixed']} of {s1['of']} parameter "
               "combinations (singular value of the weighted data Jacobian above the prior's weight).",
+              *_stage1c_lines(d.get("stage1c")),
               f"Stage 2 (joint stiffness and model error): {s2['status']}, {s2['iterations']} evaluations over "
               f"{len(s2['starts'])} "
               "starts; per start (converged, evaluations, cost, K in Nm/rad; *held*: within the 90 % cost threshold "

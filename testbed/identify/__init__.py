@@ -6,6 +6,8 @@
    leave rest; each quantity gets a 90 % interval (covariance plus the family's spread).
 2. **The physical model closest to the prior** (:mod:`~testbed.identify.stage1`) that reproduces them:
    link inertials, the payload's turn, rotor inertias, friction, in the prior's physical bounds.
+   Then **the thesis's travel times** (:mod:`~testbed.identify.travel`, stage 1c) on the folder's path move
+   them along the combinations the times see, stage 1b's posterior as the prior.
 3. **The joint stiffnesses and the model error's size** (:mod:`~testbed.identify.stage2`) from the PID
    row's joint entries on the default plant (the Cartesian entries are reported), the spring damping
    from the cited damping ratio, from several starts.

@@ -3,6 +3,7 @@ the prior, with the closed-loop rows reported and every parameter tabled with it
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 import warnings
@@ -16,8 +17,9 @@ import numpy as np
 from testbed import BLAS_THREADS
 from testbed.errors import TestbedWarning
 from testbed.experiment import simulate_on, synthesize_on
+from testbed.identify import travel
 from testbed.identify.gains import gain_table
-from testbed.identify.home import FAMILY, TARGETS, Start, estimate_home, speed_profile, targets_of
+from testbed.identify.home import FAMILY, TARGETS, Z_SIGMA, Start, estimate_home, speed_profile, targets_of
 from testbed.identify.model_io import check_estimates, write_model_xml
 from testbed.identify.params import YAW_NUMERIC, ModelParams, consistency, link_inertia_of
 from testbed.identify.posterior import posterior_json
@@ -147,11 +149,20 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
     from testbed.identify.posterior import rotor_floor
 
     floor = dict(zip([f"theta{i + 1}.J_m" for i in range(robot.n)], rotor_floor(robot).tolist()))
-    s1 = fit_physical(mp, est, speed_profile(plan0, robot0, starts[0]), floor=floor)
+    dtheta = speed_profile(plan0, robot0, starts[0])
+    s1 = fit_physical(mp, est, dtheta, floor=floor)
     v1 = v0.copy()
     v1[mp.positions(s1.names)] = s1.value
-    progress(f"stage 1b done in {s1.wall_s:.1f} s (status {s1.status}); stage 2: joint stiffness and model error "
-             "to the PID row ...")
+    s1b = s1
+    progress(f"stage 1b done in {s1.wall_s:.1f} s (status {s1.status}); stage 1c: the thesis's travel times on the "
+             "folder's path ...")
+    s1c = _travel_update(robot, path, prior, v1, s1, workers, progress)
+    if s1c is not None:
+        v1 = travel.Model(path, prior.path, v1, s1c.posterior).values_at(s1c.z)
+        s1 = dataclasses.replace(s1, value=s1c.posterior.values(s1c.z), z=s1c.z, cov=s1c.posterior.cov,
+                                 interval=s1c.posterior.interval(Z_SIGMA))
+        progress(f"stage 1c done in {s1c.wall_s:.1f} s (status {s1c.status}); stage 2: joint stiffness and model "
+                 "error to the PID row ...")
     kpos = mp.positions([f"spring{i + 1}.K" for i in range(robot.n)])
     m1 = mp.apply(v1)
     I1 = np.diag(link_inertia_of(m1, robot))
@@ -208,9 +219,10 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
                  "weights": est.targets.weights, "starts": [s.label for s in starts],
                  "fits": [{"start": s.label, "status": f.status, "nfev": f.nfev, "cost": f.cost, "fixed": f.fixed,
                            "of": len(f.z)} for s, f in zip(starts, est.fits)]},
-        "stage1": {"status": s1.status, "message": s1.message, "nfev": s1.nfev, "cost": s1.cost, "cost0": s1.cost0,
-                   "data_cost": s1.data_cost, "fixed_combinations": combinations(s1), "fixed": s1.fixed,
-                   "of": len(s1.names), "at_bound": s1.at_bound, "profiles": s1.profiles},
+        "stage1": {"status": s1b.status, "message": s1b.message, "nfev": s1b.nfev, "cost": s1b.cost,
+                   "cost0": s1b.cost0, "data_cost": s1b.data_cost, "fixed_combinations": combinations(s1b),
+                   "fixed": s1b.fixed, "of": len(s1b.names), "at_bound": s1b.at_bound, "profiles": s1b.profiles},
+        "stage1c": _travel_report(s1c, s1b, mp, est, dtheta),
         "stage2": {"status": s2.status, "iterations": s2.iterations, "evaluations": s2.evaluations,
                    "starts": [{"start": r.start, "K": r.K, "delta": r.delta, "ki": r.ki, "converged": r.converged,
                                "iterations": r.iterations, "residual": r.residual, "at_bound": r.at_bound,
@@ -233,11 +245,49 @@ def _identify(model: str | Path | None, prior_file: str | Path | None, progress:
         "damping_ratio": {"value": zeta, "lo": prior.damping_ratio.lo, "hi": prior.damping_ratio.hi,
                                         "per_joint": robot2.damping_ratios()},
         "consistency": consistency(robot2, prior),
-        "timing": {"stage1a_s": t1a, "stage1b_s": s1.wall_s, "stage2_s": s2.wall_s,
+        "timing": {"stage1a_s": t1a, "stage1b_s": s1b.wall_s, "stage1c_s": 0.0 if s1c is None else s1c.wall_s,
+                   "stage2_s": s2.wall_s,
                    "total_s": time.perf_counter() - t_all},
         "xml": xml2,
-        "posterior": posterior_json(path, prior.path, s1, v2, prior.names),
+        "posterior": posterior_json(path, prior.path, s1, v2, prior.names, gains=None if s1c is None else s1b),
     }
+
+
+def _travel_update(robot: Robot, path: Path, prior: Prior, v1: np.ndarray, s1: Stage1Result,
+                   workers: ProcessPoolExecutor, progress: Callable[[str], None]) -> travel.Update | None:
+    """Stage 1c (:mod:`testbed.identify.travel`) on the robot folder's path, or None where the folder has no
+    travel times or its default path is not the thesis's family."""
+    from testbed.path.shape import PathShape, load_shape
+
+    if not comparison_of(robot).travel_times or robot.defaults.path != "thesis":
+        progress("stage 1c: not run (the folder has no travel times, or its default path is not the thesis's)")
+        return None
+    shape = PathShape() if robot.defaults.path_shape is None else load_shape(robot.defaults.path_shape)
+    post = travel.Gaussian(s1.names, s1.z, s1.cov, s1.log, s1.z_lo, s1.z_hi)
+    return travel.fit_alpha(travel.Model(path, prior.path, v1, post), shape, executor=workers, progress=progress)
+
+
+def _travel_report(u: travel.Update | None, s1: Stage1Result, mp: ModelParams, est: Any,
+                   dtheta: np.ndarray) -> dict[str, Any] | None:
+    """Stage 1c's record: the optimizer's report, the move, the times and the speed wall at the answer, the
+    directions, and stage 1b's own objective at the moved parameters against its answer's."""
+    from testbed.identify.stage1 import data_cost
+
+    if u is None:
+        return None
+    n_t = len(travel.targets(mp.robot))
+    data, whole = data_cost(mp, est, dtheta, s1.names, u.z)
+    sd = u.directions.sd
+    return {"status": u.status, "message": u.message, "nfev": u.nfev, "success": u.success, "cost": u.cost,
+            "cost0": u.cost0, "alpha": u.alpha, "time_sigma": travel.TIME_SIGMA,
+            "time_ratio": np.exp(u.residual[:n_t]), "speed_wall": u.residual[n_t:],
+            "whitened_singular_values": u.directions.singular, "directions": u.directions.leading(s1.names),
+            "clipped_at_bound": u.at_bound,
+            "moved": {n: [float(a), float(b), float((zb - za) / sdk)]
+                      for n, a, b, za, zb, sdk in zip(s1.names, s1.value, u.posterior.values(u.z), s1.z, u.z, sd,
+                                                       strict=True) if abs(zb - za) > 0.1 * sdk},
+            "stage1b_at_answer": {"data_cost": s1.data_cost, "cost": s1.cost},
+            "stage1b_at_moved": {"data_cost": data, "cost": whole}}
 
 
 def stiffness_profiles(errors: PIDErrors, K: np.ndarray, rest: np.ndarray, lo: np.ndarray, hi: np.ndarray,

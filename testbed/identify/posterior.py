@@ -34,9 +34,12 @@ def posterior_path(model: Path) -> Path:
     return model.with_name(model.stem + SUFFIX)
 
 
-def posterior_json(model: Path, prior: Path, s1: Any, values: np.ndarray, names: list[str]) -> str:
-    """The posterior file's text of ``model``: stage 1b's fit ``s1`` (a ``Stage1Result``), the identified
-    ``values`` of every prior parameter ``names`` and the prior file (relative to the model's folder)."""
+def posterior_json(model: Path, prior: Path, s1: Any, values: np.ndarray, names: list[str],
+                   gains: Any | None = None) -> str:
+    """The posterior file's text of ``model``: stage 1's fit ``s1`` (a ``Stage1Result``: stage 1b's, or its update
+    by the travel times, stage 1c), the identified ``values`` of every prior parameter ``names`` and the prior
+    file (relative to the model's folder); ``gains``: stage 1b's own fit where ``s1`` is stage 1c's (kept as
+    ``stage1_gains``: the prior the path fit moves the inertias from, :mod:`testbed.identify.travel`)."""
     import os
 
     rel = os.path.relpath(Path(prior).resolve(), Path(model).resolve().parent)
@@ -44,6 +47,9 @@ def posterior_json(model: Path, prior: Path, s1: Any, values: np.ndarray, names:
             "prior": rel, "parameters": list(names), "values": [float(v) for v in values],
             "stage1": {"names": list(s1.names), "z": s1.z.tolist(), "cov": s1.cov.tolist(), "log": s1.log.tolist(),
                        "z_lo": s1.z_lo.tolist(), "z_hi": s1.z_hi.tolist()}}
+    if gains is not None:
+        data["stage1_gains"] = {"names": list(gains.names), "z": gains.z.tolist(), "cov": gains.cov.tolist(),
+                                "log": gains.log.tolist(), "z_lo": gains.z_lo.tolist(), "z_hi": gains.z_hi.tolist()}
     return json.dumps(data, indent=1) + "\n"
 
 

@@ -49,6 +49,16 @@ def human(res: dict[str, Any]) -> str:
     for c in s1["fixed_combinations"][:8]:
         out.append(f"  sigma {c['singular_value']:8.3g}: "
                    + ", ".join(f"{k} {v:+.2f}" for k, v in c["parameters"].items()))
+    c = res.get("stage1c")
+    if c:
+        out.append(f"stage 1c (the thesis's travel times on the folder's path): status {c['status']} ({c['message']}), "
+                   f"{c['nfev']} evaluations, cost {c['cost0']:.4g} -> {c['cost']:.4g}; alpha "
+                   + ", ".join(f"{a:.3f}" for a in c["alpha"]) + " standard deviations; time / thesis "
+                   + " ".join(f"{t:.3f}" for t in c["time_ratio"]) + f"; speed wall {max(c['speed_wall']):.3g}; "
+                   f"stage 1b's data cost {c['stage1b_at_answer']['data_cost']:.4g} -> "
+                   f"{c['stage1b_at_moved']['data_cost']:.4g}")
+        out.append("  moved by more than 0.1 sd: " + "; ".join(f"{k} {a:.4g} -> {b:.4g} ({m:+.2f} sd)"
+                                                              for k, (a, b, m) in c["moved"].items()))
     s2 = res["stage2"]
     near = sum(bool(st["consistent"]) for st in s2["starts"])
     out.append(f"stage 2: {s2['status']}, {s2['iterations']} evaluations over {len(s2['starts'])} starts, {near} "
@@ -76,7 +86,8 @@ def human(res: dict[str, Any]) -> str:
                + (", ".join(p["name"] for p in res["parameters"] if p["at_bound"]) or "none"))
     out.append("physical consistency: " + ("ok" if not res["consistency"] else "; ".join(res["consistency"])))
     tm = res["timing"]
-    out.append(f"time: stage 1a {tm['stage1a_s']:.1f} s, 1b {tm['stage1b_s']:.1f} s, 2 {tm['stage2_s']:.1f} s, "
+    out.append(f"time: stage 1a {tm['stage1a_s']:.1f} s, 1b {tm['stage1b_s']:.1f} s, "
+               f"1c {tm.get('stage1c_s', 0.0):.1f} s, 2 {tm['stage2_s']:.1f} s, "
                f"total {tm['total_s']:.1f} s")
     return "\n".join(out)
 

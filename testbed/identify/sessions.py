@@ -28,6 +28,7 @@ least squares of the runs' finite-difference Jacobian (stage 2's steps) inside a
 
 from __future__ import annotations
 
+import json
 import tempfile
 import time
 from collections.abc import Callable, Sequence
@@ -528,10 +529,12 @@ def render(data: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def on_identified(model: str | Path, xml: str, jobs: int = 2,
+def on_identified(model: str | Path, xml: str, posterior: str, jobs: int = 2,
                   progress: Callable[[str], None] = print) -> dict[str, Any]:
-    """:func:`sessions` on a model just identified (its MJCF text ``xml``), written to a temporary folder with the
-    robot folder's defaults of ``model`` (``testbed identify --sessions``)."""
+    """:func:`sessions` on a model just identified (its MJCF text ``xml`` and its posterior file's text
+    ``posterior``, which H3 and H4 read), written to a temporary folder with the robot folder's defaults of
+    ``model`` (``testbed identify --sessions``); the posterior's prior is named by its absolute path there."""
+    from testbed.identify.posterior import posterior_path
     from testbed.model.robot import Robot
     from testbed.model.robot_defaults import copy_defaults
     from testbed.util import jsonable
@@ -539,5 +542,8 @@ def on_identified(model: str | Path, xml: str, jobs: int = 2,
     with tempfile.TemporaryDirectory(prefix="testbed-identified-") as folder:
         f = Path(folder) / Path(model).name
         f.write_text(xml)
+        post = json.loads(posterior)
+        post["prior"] = str((Path(model).resolve().parent / post["prior"]).resolve())
+        posterior_path(f).write_text(json.dumps(post, indent=1) + "\n")
         copy_defaults(model, folder)
         return jsonable(sessions(Robot.load(f), jobs, progress=progress))

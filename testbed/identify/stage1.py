@@ -14,6 +14,7 @@ which stay at the prior: the base parameters of the home pose in the Gautier-Kha
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -101,6 +102,42 @@ class Stage1Result:
     z_hi: np.ndarray
 
 
+def objective_rows(mp: ModelParams, est: HomeEstimate, dtheta: np.ndarray, names: list[str],
+                   sc: Scaling | None = None) -> Callable[[np.ndarray], np.ndarray]:
+    """Stage 1b's residual rows at a batch of coordinates ``Z`` (B, P) of ``names``: the home quantities' data
+    rows, the prior's rows (one per quarter of its range) and the arm-mass penalty, shape (B, rows); the other
+    parameters at the prior's values."""
+    prior = mp.prior
+    sc = sc if sc is not None else Scaling(prior, names)
+    pos = mp.positions(names)
+    full0 = prior.values()
+    arm = prior.arm_mass
+    tg = est.targets
+
+    def values(z: np.ndarray) -> np.ndarray:
+        v = full0.copy()
+        v[pos] = sc.from_z(z)
+        return v
+
+    def rows(Z: np.ndarray) -> np.ndarray:
+        robots = [mp.robot_of(values(z)) for z in Z]
+        data = residuals(predict([home_of(rb) for rb in robots], dtheta, tg), tg)
+        pen = np.array([[ARM_WEIGHT * (max(0.0, rb.arm_mass - arm.hi) + max(0.0, arm.lo - rb.arm_mass))]
+                        for rb in robots])
+        return np.hstack([data, (Z - sc.z0) / sc.width, pen])
+
+    return rows
+
+
+def data_cost(mp: ModelParams, est: HomeEstimate, dtheta: np.ndarray, names: list[str], z: np.ndarray
+              ) -> tuple[float, float]:
+    """Stage 1b's objective at the coordinates ``z`` of ``names``: (its data part, the whole), each ``0.5 |r|^2``
+    (:class:`Stage1Result`'s ``data_cost`` and ``cost`` at its answer)."""
+    r = objective_rows(mp, est, dtheta, names)(np.asarray(z, float)[None])[0]
+    nq = len(r) - len(names) - 1
+    return 0.5 * float(r[:nq] @ r[:nq]), 0.5 * float(r @ r)
+
+
 def fit_physical(mp: ModelParams, est: HomeEstimate, dtheta: np.ndarray, max_nfev: int = 60,
                  floor: dict[str, float] | None = None) -> Stage1Result:
     """Fit the rigid model's parameters to the printed gains, through the effective home model of the
@@ -116,23 +153,8 @@ def fit_physical(mp: ModelParams, est: HomeEstimate, dtheta: np.ndarray, max_nfe
         sc.lo[k] = max(sc.lo[k], float(np.log(v) if sc.log[k] else v))
         if sc.lo[k] >= sc.hi[k]:
             raise TestbedError(f"stage 1b: the floor {v:g} of {name} is above its prior's upper bound")
-    pos = mp.positions(names)
-    full0 = prior.values()
-    arm = prior.arm_mass
-    tg = est.targets
+    rows = objective_rows(mp, est, dtheta, names, sc)
     step = 1e-6
-
-    def values(z: np.ndarray) -> np.ndarray:
-        v = full0.copy()
-        v[pos] = sc.from_z(z)
-        return v
-
-    def rows(Z: np.ndarray) -> np.ndarray:
-        robots = [mp.robot_of(values(z)) for z in Z]
-        data = residuals(predict([home_of(rb) for rb in robots], dtheta, tg), tg)
-        pen = np.array([[ARM_WEIGHT * (max(0.0, rb.arm_mass - arm.hi) + max(0.0, arm.lo - rb.arm_mass))]
-                        for rb in robots])
-        return np.hstack([data, (Z - sc.z0) / sc.width, pen])
 
     def fun(z: np.ndarray) -> np.ndarray:
         return rows(z[None])[0]

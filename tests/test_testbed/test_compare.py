@@ -29,9 +29,9 @@ def _wrist(r):
     return float(np.mean(r["rms_theta"][3:]))
 
 
-@pytest.mark.xfail(strict=True, reason="measured on the plant identified on issue 51's rated-speed path (K_I a "
-                   "nuisance of stage 2): ATV/PID x, y, z 0.68 / 0.42 / 1.17, PWA/PID 0.77 / 0.60 / 1.27: better on x "
-                   "and y, worse on z (README, the compare block)")
+@pytest.mark.xfail(strict=True, reason="measured on the plant identified jointly with the travel times on issue 51's "
+                   "path (K_I a nuisance of stage 2): ATV/PID x, y, z 0.74 / 0.55 / 1.63, PWA/PID 0.87 / 0.67 / 1.76: "
+                   "better on x and y, worse on z (README, the compare block)")
 def test_mimo_controllers_beat_pid_in_cartesian_space(result):
     """The thesis's main claim on the default plant (identified model, seed 0): ATV and PWA track the TCP
     better than PID on every Cartesian axis (measured 0.52-0.77x). Per joint the answer is mixed (README

@@ -195,10 +195,10 @@ def test_coupling_ablation_finding(ablation_finding):
         assert max(f["arm_full_over_pid"]) > 1.5
 
 
-@pytest.mark.xfail(strict=True, reason="measured on the plant identified on issue 51's rated-speed path: dropping "
-                   "the wrist-to-arm gains removes none of ATV's arm-joint error (-5 %; round 4's plant: 39 %) and "
-                   "leaves joint 2 at 1.86x PID's: the arm joints' error is the model error's (mostly friction), not "
-                   "the coupling's (docs/budget.md, the ablation block)")
+@pytest.mark.xfail(strict=True, reason="measured on the plant identified jointly with the travel times on issue 51's "
+                   "path: dropping the wrist-to-arm gains removes none of ATV's arm-joint error (0 %; round 4's plant: "
+                   "39 %) and leaves joint 2 at 2.22x PID's: the arm joints' error is the model error's (mostly "
+                   "friction), not the coupling's (docs/budget.md, the ablation block)")
 def test_dropping_the_wrist_to_arm_gains_removes_the_arm_joints_error(ablation_finding):
     for f in ablation_finding.values():
         assert f["arm_error_removed_by_blocks"] > 0.2

@@ -155,10 +155,11 @@ def test_default_plants_pid_row_is_within_the_fit_tolerance(robot, default_pid):
     assert np.all((ratio >= 1 / 1.5) & (ratio <= 1.5)), ratio
 
 
-@pytest.mark.xfail(strict=True, reason="measured on the plant identified on issue 51's rated-speed path: th1 0.44 "
-                   "of Table 5.1's PID row, with joint 1's friction factor at the fit's bound (+140 %) and K_I's scale "
-                   "free; the jerk plan now brings tau_1 to its limit at some instants, yet the entry grows in a line "
-                   "with the factor and would need about +620 % (scenarios.pid_row_floor; docs/identification.md)")
+@pytest.mark.xfail(strict=True, reason="measured on the plant identified jointly with the travel times on issue 51's "
+                   "path: th1 0.50 of Table 5.1's PID row, with joint 1's friction factor at the fit's bound (+140 %) "
+                   "and K_I's scale free; the jerk plan brings tau_1 to its limit at some instants, yet the entry "
+                   "grows in a line with the factor and would need about +510 % (scenarios.pid_row_floor; "
+                   "docs/identification.md)")
 def test_joint_1_of_the_pid_row_is_within_the_fit_tolerance(robot, default_pid):
     ratio = _pid_ratio(robot, default_pid)[MISSED]
     assert np.all((ratio >= 1 / 1.5) & (ratio <= 1.5)), ratio

@@ -281,8 +281,11 @@ def test_the_rounding_study_measures_answers_and_interval_ends_in_their_half_wid
 
     one = {"status": "converged", "K": [1e5, 2e5], "interval": [[1e4, 1e6], [1e5, 4e5]], "delta": [0.1, -0.2],
            "delta_interval": [[-0.3, 0.5], [-0.4, 0.0]], "delta_names": ["payload", "links1"], "ki": 0.5,
-           "ki_interval": [0.25, 1.0], "converged": 5, "starts": 5, "held": 1}
+           "ki_interval": [0.25, 1.0], "converged": 5, "starts": 5, "held": 1, "stage1c_alpha": [0.5, 0.1],
+           "stage1c_nfev": 9, "stage1_values": {"link1.mass": 80.0, "q1.coulomb": 2.0, "spring1.K": 1e5}}
     two = copy.deepcopy(one)
+    two["stage1c_alpha"][1] += 3e-4  # stage 1c's move along its second direction
+    two["stage1_values"]["q1.coulomb"] *= 1 + 1e-5
     two["K"][0] = float(np.exp(np.log(1e5) + 0.02 * np.log(100.0) / 2))  # 0.02 of log K's half-width
     two["delta_interval"][1][1] = 0.0 + 0.3 * 0.2  # links1's upper end: 0.3 of its half-width (0.2)
     monkeypatch.setattr(ir, "identify_with", lambda t: copy.deepcopy(one if t == 1 else two))
@@ -294,6 +297,9 @@ def test_the_rounding_study_measures_answers_and_interval_ends_in_their_half_wid
     text = ir.report(res)
     assert "1 held in the intervals" in text
     assert "interval end's move / its 90 % half-width: largest 0.3 (links1)" in text
+    assert res["stage1_largest_relative_move"]["name"] == "q1.coulomb"  # springs are stage 2's, not its inputs
+    assert res["stage1c_alpha_move"] == pytest.approx(3e-4, rel=1e-9)
+    assert "largest relative move of a stage-1 parameter 1e-05 (q1.coulomb)" in text and "0.0003 standard" in text
 
 
 # --- the whole identification on the shipped model (slow) ----------------------------------------------------

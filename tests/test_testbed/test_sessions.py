@@ -136,23 +136,29 @@ def test_the_docs_prose_follows_from_the_committed_sessions() -> None:
     assert all(s["converged"] for e in h.values() for s in e["starts"])
     o0, o1 = ([s["objective"] for s in h[k]["starts"]] for k in ("H0", "H1"))
     assert max(o0) > 1.5 * min(o0) and max(o1) < 1.1 * min(o1)  # H0's two basins, H1's one
-    assert {"spring1.K", "friction3", "friction4"} <= set(h["H1"]["at_bound"])
+    assert {"spring2.K", "friction3", "friction4", "friction5", "K_I.scale"} <= set(h["H1"]["at_bound"])
     x = dict(zip(h["H1"]["names"], h["H1"]["x"]))
-    assert x["session.friction6"] < x["friction6"]
-    assert x["session.friction3"] > x["friction3"] and x["session.friction4"] > x["friction4"]
-    # H3, one plant's cross-joint error: worth its one unknown, not within; it lowers both MIMO rows' wrist entries,
-    # ATV's below the thesis's; H4, the PWA session's own mounting: better than all but H1, not within
+    assert all(x[f"session.friction{j}"] < x[f"friction{j}"] for j in (2, 6))
+    assert all(x[f"session.friction{j}"] > x[f"friction{j}"] for j in (1, 3, 4, 5))
+    # H3, one plant's cross-joint error: worth its one unknown, not within, its turn a small fraction of the prior's
+    # standard deviation and PWA's wrist entries still beyond 1.5x; H4, the PWA session's own mounting: better than
+    # all but H1, not within
     assert not h["H3"]["within"] and not h["H4"]["within"]
     assert h["H3"]["added"] == h["H4"]["added"] == 1 and h["H3"]["bic"] < h["H0"]["bic"] and h["H3"]["p"] < 0.05
-    for c in ("pwa", "atv"):
-        assert all(a < b for a, b in zip(h["H3"]["entries"][c][3:6], h["H0"]["entries"][c][3:6]))
-    assert max(h["H3"]["entries"]["atv"][3:6]) < 1.0
+    from testbed.identify.posterior import load
+    from testbed.model.robot import DEFAULT_MODEL
+
+    s1 = load(DEFAULT_MODEL)["stage1"]
+    k = s1["names"].index("payload.yaw")
+    assert abs(h["H3"]["x"][-1]) < 0.25 * np.sqrt(s1["cov"][k][k])
+    assert min(h["H3"]["entries"]["pwa"][3:6]) > S.WITHIN
     assert sorted(h, key=lambda k: h[k]["bic"])[:2] == ["H1", "H4"]
 
 
 def test_the_docs_rounding_claim_follows_from_the_two_thread_run() -> None:
-    """The same study under two BLAS threads (benchmarks/results/sessions_blas2.json): other answers along the wrist
-    springs' flat directions, the same verdicts, the same predicted ATV rows to rounding."""
+    """The same study under two BLAS threads (benchmarks/results/sessions_blas2.json): on this plant every fit ends
+    where it ends with one thread (every unknown within 1e-3 in its fit coordinate, the misfit to 1e-4), with the
+    same verdicts and the same predicted ATV rows to rounding."""
     from conftest import ROOT
 
     one = json.loads((ROOT / "benchmarks" / "results" / "sessions.json").read_text())
@@ -161,14 +167,9 @@ def test_the_docs_rounding_claim_follows_from_the_two_thread_run() -> None:
     for h in one["hypotheses"]:
         assert two["hypotheses"][h]["within"] == one["hypotheses"][h]["within"]
         np.testing.assert_allclose(two["validation"]["atv"][h], one["validation"]["atv"][h], rtol=1e-8)
-    names = one["hypotheses"]["H1"]["names"]
-    d = np.abs(np.array(two["hypotheses"]["H1"]["x"]) - np.array(one["hypotheses"]["H1"]["x"]))
-    wrist = [names.index(f"spring{i}.K") for i in (4, 5, 6)]
-    assert d[wrist].max() > 0.5  # log K: a factor above 1.6
-    # H3's one unknown: a fifth of a radian with one thread, a few hundredths with two, its misfit then H0's
-    t1, t2 = (abs(r["hypotheses"]["H3"]["x"][-1]) for r in (one, two))
-    assert t1 > 0.15 and t2 < 0.1
-    assert two["hypotheses"]["H3"]["chi2"] > 0.95 * two["hypotheses"]["H0"]["chi2"] > one["hypotheses"]["H3"]["chi2"]
+        d = np.abs(np.array(two["hypotheses"][h]["x"]) - np.array(one["hypotheses"][h]["x"]))
+        assert d.max() < 1e-3, (h, d.max())
+        assert two["hypotheses"][h]["chi2"] == pytest.approx(one["hypotheses"][h]["chi2"], rel=1e-4)
 
 
 def test_h3_adds_the_payload_turn_with_stage_1_s_uncertainty_as_its_prior(setting, tmp_path):
@@ -200,3 +201,34 @@ def test_h3_adds_the_payload_turn_with_stage_1_s_uncertainty_as_its_prior(settin
     (folder / "m16ib.posterior.json").unlink()
     with pytest.raises(ModelError, match="m16ib.posterior.json"):
         S.space(Robot.load(folder / robot.path.name), "H3", prior)
+
+
+def test_identify_sessions_runs_the_study_on_the_identified_model_and_its_posterior(monkeypatch, setting):
+    """``testbed identify --sessions`` hands the study the model identify just made: its MJCF text and its
+    posterior, which H3 and H4 read (stage 1's uncertainty of the payload's turn), in a temporary folder with the
+    robot's defaults; the study's answer comes back as its JSON. The robot there is the identified one (its
+    masses) and the posterior's prior resolves from that folder."""
+    from testbed.identify.posterior import load, posterior_path
+    from testbed.model.overlay import model_text
+
+    robot, prior, _ = setting
+    seen = {}
+
+    def study(r, jobs, progress):
+        sp = S.space(r, "H3", prior)  # refused in one line where the folder has no posterior
+        post = load(r.path)
+        seen.update(sigma=sp.sigma[-1], mass=r.mj_model.body_mass.copy(), prior=post["prior"],
+                    defaults=r.defaults.path_shape is not None)
+        return {"validation": {"atv": {"H0": [1.0] * 9}}}
+
+    monkeypatch.setattr(S, "sessions", study)
+    out = S.on_identified(robot.path, model_text(robot.path), posterior_path(robot.path).read_text(), 1,
+                          lambda m: None)
+    s1 = load(robot.path)["stage1"]
+    i = s1["names"].index("payload.yaw")
+    assert seen["sigma"] == pytest.approx(np.sqrt(s1["cov"][i][i]), rel=1e-12)
+    np.testing.assert_array_equal(seen["mass"], robot.mj_model.body_mass)
+    from pathlib import Path
+
+    assert Path(seen["prior"]).is_file() and seen["defaults"]
+    assert out == {"validation": {"atv": {"H0": [1.0] * 9}}}

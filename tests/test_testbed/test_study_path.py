@@ -39,13 +39,6 @@ def test_the_default_path_is_the_folder_s_fitted_shape(robot):
     assert np.max(np.abs(fitted.h(s) - thesis_path(robot).h(s))) > 0.1  # rad: a different path
 
 
-# Issue 51's finding: with its executed plans held at the rated speeds, no member of the path family meets every
-# travel time (docs/study.md, the path_fit block): the fast plans come out short, this one 2.7 % (strict: a path
-# that meets them turns these into failures, to be made plain tests again)
-TIMES_AT_RATED_SPEEDS = "issue 51: at the rated speeds the path family plans the fast variants 2.7-7.0 % short"
-
-
-@pytest.mark.xfail(strict=True, reason=TIMES_AT_RATED_SPEEDS)
 def test_the_default_study_plans_the_thesis_s_travel_time_without_scaling(study):
     """Table 3.1 / Sec. 3.2: the jerk plan at lambda 0.02 takes 4.238 s; ours within 2 %, run as planned."""
     goal = THESIS.travel_time("jerk", 0.02)
@@ -154,21 +147,6 @@ def test_the_default_study_s_executed_plans_keep_every_joint_at_or_below_its_rat
         assert np.all(rho <= 1.0 + SPEED_SLACK), (lam, rho)
 
 
-TIME_BAND = 0.08  # relative: the finding's band (measured: -7.0 % to +4.3 %; docs/study.md's path_fit block)
-
-
-def test_the_fitted_path_s_travel_times_lie_in_the_finding_s_band_short_where_fast_and_long_where_slow(travel_times):
-    """Issue 51's finding, held: every plan within 8 % of the thesis's t_f, the time-optimal and accel plans short
-    (the torque-limited ones), the jerk plans from lambda = 0.06 on long (the jerk-dominated ones)."""
-    for v, lam, goal, t_f in travel_times:
-        assert abs(t_f / goal - 1) < TIME_BAND, (v, lam, t_f, goal)
-        if lam is None:
-            assert t_f < goal, (v, t_f, goal)
-        elif lam >= 0.06:
-            assert t_f > goal, (v, lam, t_f, goal)
-
-
-@pytest.mark.xfail(strict=True, reason=TIMES_AT_RATED_SPEEDS)
 def test_the_fitted_path_s_plans_take_the_thesis_s_travel_times(travel_times):
     """Issue 38's fit target on the default path and model (the thesis's constraint set, problem, grid and
     ramps, N = 1200): the time-optimal, accel and every Table 3.1 plan within 2 % of the thesis's t_f."""
@@ -178,7 +156,8 @@ def test_the_fitted_path_s_plans_take_the_thesis_s_travel_times(travel_times):
         assert abs(t_f / goal - 1) < 0.02, (v, lam, t_f, goal)
 
 
-# round 6's fitted shape: its executed jerk plan at lambda = 0.02 runs joint 1 at 1.34x its rated speed (issue 51)
+# round 6's fitted shape: its executed jerk plan at lambda = 0.02 ran joint 1 at 1.34x its rated speed on round 6's
+# model (issue 51), 1.27x on the model identified jointly with the travel times
 FAST_SHAPE = {"swing": 1.0994, "reach": 1.5899, "lift": 1.3372, "turn": 1.4327, "ends": 0.0876}
 
 
@@ -204,7 +183,7 @@ def test_a_shape_whose_executed_plan_breaks_the_rated_speeds_is_run_with_a_warni
         st = realize(Experiment(robot=model, duration="planned"))
     rho = speed_ratio(st.plan, st.robot)
     over = [j for j in range(6) if rho[j] > 1.001]
-    assert over and rho[0] > 1.3  # the case is the one it says
+    assert 0 in over  # the case is the one it says: joint 1 over its rated speed (1.27x on today's model)
     msgs = [str(w.message) for w in said if issubclass(w.category, TestbedWarning)]
     assert len(msgs) == 1, msgs
     for j in over:
