@@ -119,8 +119,9 @@ def report(res: dict[str, Any]) -> str:
             f"; stage 1c's alpha {', '.join(f'{v:.6f}' for v in a['stage1c_alpha'])} ({a['stage1c_nfev']} "
             f"evaluations) against {', '.join(f'{v:.6f}' for v in b['stage1c_alpha'])} ({b['stage1c_nfev']}), "
             f"largest move {res['stage1c_alpha_move']:.2g} standard deviations")
+        v1, v2 = (r["stage1_values"][s1["name"]] for r in (a, b))
         lines.append(f"  stage 2's inputs: the largest relative move of a stage-1 parameter {s1['relative']:.2g} "
-                     f"({s1['name']}){alpha}")
+                     f"({s1['name']} {v1:.6g} -> {v2:.6g}){alpha}")
     return "\n".join(lines)
 
 

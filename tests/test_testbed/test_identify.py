@@ -299,7 +299,8 @@ def test_the_rounding_study_measures_answers_and_interval_ends_in_their_half_wid
     assert "interval end's move / its 90 % half-width: largest 0.3 (links1)" in text
     assert res["stage1_largest_relative_move"]["name"] == "q1.coulomb"  # springs are stage 2's, not its inputs
     assert res["stage1c_alpha_move"] == pytest.approx(3e-4, rel=1e-9)
-    assert "largest relative move of a stage-1 parameter 1e-05 (q1.coulomb)" in text and "0.0003 standard" in text
+    assert "largest relative move of a stage-1 parameter 1e-05 (q1.coulomb 2 -> 2.00002)" in text
+    assert "0.0003 standard" in text
 
 
 # --- the whole identification on the shipped model (slow) ----------------------------------------------------
