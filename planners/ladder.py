@@ -30,8 +30,11 @@ from testbed.errors import PlanningError
 if TYPE_CHECKING:
     from planners.grid import Grid
 
-LEVELS = 400  # rungs of the ladder, 0 included
-DECADES = 8.0  # the ladder spans the top rung down to 10**-DECADES of it
+# the ladder spans the top rung down to 10**-DECADES of it, LEVELS rungs (0 included) about 4.7 % apart; measured:
+# a random robot's path (tests/test_planners, case 40, on the model identified with the travel times) whose only
+# motion found by a brute force creeps through b below 1e-8 of the top, missed at 8 decades even with 3200 rungs
+DECADES = 11.0
+LEVELS = 550
 
 
 def ladder(r: SegmentRows) -> np.ndarray:

@@ -219,11 +219,10 @@ def test_planner_properties_on_random_robots(seed):
 
 
 # Cases the planner does not solve, each with its measurement (a one-line solver failure, never "infeasible"):
-# seed 40 (rest cannot be held on a stretch; the time-optimal plan plans about the ladder's motion): the accel plan
-# about the ladder's motion, its repairs ending at Clarabel's NumericalError, the last limits that solved re-solved
-# to eq. (2.21)'s residual 1.6e-8 (EQ_TOL 1e-8) with refinement; the case's own conditioning at N = 150.
-# (Seed 100, listed at the last stop for a NumericalError of the jerk plan, plans on the model shipped now.)
-KNOWN_NUMERICAL = {40}
+# none on the model shipped now. (Seed 40, listed until the model was identified with the travel times for its
+# accel plan's NumericalError, passes every check now, its time-optimal plan about the ladder's motion over eleven
+# decades; seed 100, listed before for a NumericalError of the jerk plan, planned on the model of its time.)
+KNOWN_NUMERICAL: set[int] = set()
 
 
 @pytest.mark.slow

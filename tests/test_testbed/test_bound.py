@@ -134,22 +134,22 @@ def test_bad_input_is_one_line(args: tuple[str, ...], says: str) -> None:
 
 
 def test_the_docs_prose_follows_from_the_committed_bound() -> None:
-    """docs/study.md's "What one plant can produce" reads its claims off benchmarks/results/bound.json: each row
-    alone inside the any-joint class, PWA's joints 5 and 6 and ATV's joint 3 below their own-joint bounds, the
-    joint spectrum's weight on joint 1 high in the band, and the joint factor above 1.5 once the band stops at
-    20 Hz, below it over the whole band."""
+    """docs/study.md's "What one plant can produce" reads its claims off benchmarks/results/bound.json: ATV's row
+    inside the any-joint class, PWA's but joint 4; below their own-joint bounds PWA's joints 1, 4, 5 and 6 and ATV's
+    joint 3; the joint spectrum's weight on joint 4 at the band's top, and the joint factor above 1.5 there and
+    larger with the band held lower."""
     from conftest import ROOT
 
     d = json.loads((ROOT / "benchmarks" / "results" / "bound.json").read_text())
     c = d["controllers"]
-    for name in ("atv", "pwa"):
-        assert not any(c[name]["outside"]["any_joint"])
-    assert [i + 1 for i, o in enumerate(c["pwa"]["outside"]["own_joint"]) if o] == [5, 6]
+    assert not any(c["atv"]["outside"]["any_joint"])
+    assert [i + 1 for i, o in enumerate(c["pwa"]["outside"]["any_joint"]) if o] == [4]
+    assert [i + 1 for i, o in enumerate(c["pwa"]["outside"]["own_joint"]) if o] == [1, 4, 5, 6]
     assert [i + 1 for i, o in enumerate(c["atv"]["outside"]["own_joint"]) if o] == [3]
     top = d["joint"]["spectrum"][0]
-    assert top["joint"] == 1 and top["hz"] > 20 and top["share"] > 0.5
+    assert top["joint"] == 4 and top["hz"] == d["band_hz"][1] and top["share"] > 0.5
     by = {b["hz"]: b["factor"] for b in d["joint"]["by_band"]}
-    assert by[d["band_hz"][1]] < 1.5 < by[20.0]
+    assert 1.5 < by[d["band_hz"][1]] < by[20.0] < by[10.0]
 
 
 def test_a_users_controller_with_a_linear_form_is_bounded(tmp_path) -> None:

@@ -99,15 +99,16 @@ def test_exported_urdf_and_srdf_carry_the_rotor_inertia(tmp_path, st):
 
 
 def test_a_study_planned_with_the_rated_speeds_respects_them():
-    """max |dq| / max_speed <= 1 + 1e-6 on the 1 kHz reference of the default study planned with the rated
-    speeds (``speed_limits=True``: the M-16iB's folder plans without them, as the thesis does), and the plan's own
-    check agrees; the default study without them exceeds them and says so in its speed ratio."""
+    """max |dq| / max_speed <= 1 + 1e-6 on the 1 kHz reference of the accel study planned with the rated speeds
+    (``speed_limits=True``: the M-16iB's folder plans without them, as the thesis does), and the plan's own check
+    agrees; the accel plan without them exceeds them and says so in its speed ratio (the default jerk plan keeps
+    them on the fitted path: test_study_path)."""
     from planners import speed_ratio
     from testbed.defaults import setup
 
-    default = setup()
+    default = setup(variant="accel")
     assert default.robot.defaults.speed_limits is False and np.max(speed_ratio(default.plan, default.robot)) > 1
-    st = setup(speed_limits=True)
+    st = setup(variant="accel", speed_limits=True)
     G = st.robot.G
     vmax = st.robot.drive.max_speed
     ratio = np.abs(st.reference.dtheta_d / G).max(0) / vmax
