@@ -162,12 +162,13 @@ JOINT_STARTS = (((0.5684, 0.7793, 1.0829, 0.9413, 0.3215, 0.4717, -0.091, 0.3486
                 ((0.7187, 0.823, 1.0713, 0.9256, 0.2207, 0.4661, -0.1862, 0.3134), (0.876, 0.265)))
 
 
-def fit(robot: Robot, ramp: str | None = None, jobs: int = 2, joint: bool = True) -> dict[str, Any]:
+def fit(robot: Robot, ramp: str | None = None, jobs: int = 2, joint: bool = True) -> tuple[dict[str, Any], Robot]:
     """Bounded least squares in the fit's coordinates (:func:`coord`) from :data:`STARTS` (scipy's TRF, finite
     differences), ``jobs`` starts side by side; ``ramp``: another ramp than the robot folder's
     (:func:`plan_of`). ``joint``: with the inertias (module doc): stage 1b's posterior (the posterior file's
     ``stage1_gains``) moved along the :data:`~testbed.identify.travel.DIRECTIONS` combinations the times see,
-    found first at the folder's current shape, from :data:`JOINT_STARTS`."""
+    found first at the folder's current shape, from :data:`JOINT_STARTS`. Returns the fit's record and the robot
+    at its answer (the inertias moved; ``robot`` itself for the shape alone)."""
     from concurrent.futures import ProcessPoolExecutor
 
     from testbed.identify.posterior import load as load_posterior
