@@ -48,7 +48,7 @@ from testbed.identify import travel
 from testbed.identify.travel import EXECUTED, FIT_N, SPEED_WEIGHT, plan_of, targets, times_and_speeds, validation
 from testbed.model.robot import Robot
 from testbed.path import thesis_path
-from testbed.path.shape import NAMES, OFFSETS, PathShape, bounds_of, load_shape, shape_json
+from testbed.path.shape import NAMES, OFFSETS, PathShape, bounds_of, folder_shape, load_shape, shape_json
 from testbed.study_defaults import DEFAULT_N, RAMPS
 
 SHAPE_FILE = Path(__file__).resolve().parent.parent / "models" / "m16ib" / "path.json"  # DESIGN: the folder's path.json
@@ -64,12 +64,6 @@ STARTS = ((0.5795, 0.8823, 1.0976, 1.0696, 0.2468, 0.3383, -0.089, 0.3308),
 SAT = 0.98  # within 2 % of a limit counts as saturated
 MAX_NFEV = 12  # steps per start (each plans the twelve targets and the two executed plans, about 4 s, and its
 # finite-difference Jacobian ten times more: up to 9 minutes a start; the shape-only fit took 10 at most)
-
-
-def folder_shape(robot: Robot) -> PathShape:
-    """The robot folder's current path shape (``robot.json``'s ``path_shape``; the typed shape without one)."""
-    shape = robot.defaults.path_shape
-    return PathShape() if shape is None else load_shape(shape)
 
 
 def travel_times(robot: Robot, shape: PathShape, n: int = FIT_N, ramp: str | None = None) -> np.ndarray | None:
@@ -97,14 +91,6 @@ def _box() -> tuple[np.ndarray, np.ndarray]:
     scale = np.array([k not in OFFSETS for k in NAMES])
     log_lo, log_hi = np.log(np.where(scale, lo, 1.0)), np.log(np.where(scale, hi, 1.0))
     return np.where(scale, log_lo, lo), np.where(scale, log_hi, hi)
-
-
-def residual(robot: Robot, c: np.ndarray, log: list[dict[str, Any]], ramp: str | None = None) -> np.ndarray:
-    """Log ratio of the model's twelve travel times to the thesis's at the coordinates ``c``, then the speed wall
-    (:data:`SPEED_WEIGHT`) of each executed plan's joints (:func:`testbed.identify.travel.residuals`)."""
-    r = travel.residuals(robot, shape_of(c), ramp)
-    log.append({"shape": shape_of(c).as_tuple(), "cost": float(0.5 * r @ r)})
-    return r
 
 
 def _one_start(args: tuple[int, tuple[float, ...], tuple[float, ...], str | None, travel.Model,
@@ -177,7 +163,8 @@ def fit(robot: Robot, ramp: str | None = None, jobs: int = 2, joint: bool = True
     model = travel.model_of(robot, load_posterior(Path(robot.path)))
     starts_at = JOINT_STARTS if joint else tuple((x0, ()) for x0 in STARTS)
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        dirs = travel.directions(model, folder_shape(robot), executor=pool, ramp=ramp) if joint else None
+        dirs = travel.directions(model, folder_shape(robot.defaults.path_shape), executor=pool,
+                                 ramp=ramp) if joint else None
         starts = list(pool.map(_one_start, [(i, x0, a0, ramp, model, dirs) for i, (x0, a0) in enumerate(starts_at)]))
     best = min(starts, key=lambda s: s["cost"])
     shape = PathShape(*best["shape"])
@@ -192,7 +179,7 @@ def fit(robot: Robot, ramp: str | None = None, jobs: int = 2, joint: bool = True
     inertia = None if dirs is None else {
         "posterior": "stage1_gains", "time_sigma": travel.TIME_SIGMA, "alpha": best["alpha"],
         "whitened_singular_values": dirs.singular.tolist(), "directions": dirs.leading(model.post.names),
-        "moved": _moved(model, dirs, np.array(best["alpha"]))}
+        "moved": travel.moved(model.post, model.post.z + dirs.D @ np.array(best["alpha"]))}
     return {"shape": shape_json(shape), "starts": starts, "seconds": time.perf_counter() - t0,
             "singular_values": sv.tolist(), "directions": Vt.tolist(),
             "converged_starts": sum(s["success"] for s in starts), "near_best_starts": len(good),
@@ -200,17 +187,6 @@ def fit(robot: Robot, ramp: str | None = None, jobs: int = 2, joint: bool = True
             "jacobian": J.tolist(), "coordinates": {k: "m" if k in OFFSETS else "log" for k in NAMES},
             "speed_weight": SPEED_WEIGHT, "executed": list(EXECUTED), "joint": joint, "inertia": inertia,
             "ramp": ramp or robot.defaults.ramp}, at
-
-
-def _moved(model: travel.Model, dirs: travel.Directions, alpha: np.ndarray) -> dict[str, list[float]]:
-    """The stage-1 parameters the joint answer moves by more than a tenth of their posterior standard deviation:
-    name -> [stage 1b's value, the joint answer's, the move in standard deviations]."""
-    post = model.post
-    dz = dirs.D @ alpha
-    z = np.clip(post.z + dz, post.lo, post.hi)
-    v0, v1 = post.values(post.z), post.values(z)
-    return {n: [float(a), float(b), float(d / s)] for n, a, b, d, s in zip(post.names, v0, v1, z - post.z, dirs.sd,
-                                                                            strict=True) if abs(d) > 0.1 * s}
 
 
 JAC_STEP = 0.01  # step of each coordinate (log of a scale, m of an offset) for the identifiability Jacobian

@@ -257,14 +257,14 @@ def _travel_update(robot: Robot, path: Path, prior: Prior, v1: np.ndarray, s1: S
                    workers: ProcessPoolExecutor, progress: Callable[[str], None]) -> travel.Update | None:
     """Stage 1c (:mod:`testbed.identify.travel`) on the robot folder's path, or None where the folder has no
     travel times or its default path is not the thesis's family."""
-    from testbed.path.shape import PathShape, load_shape
+    from testbed.path.shape import folder_shape
 
     if not comparison_of(robot).travel_times or robot.defaults.path != "thesis":
         progress("stage 1c: not run (the folder has no travel times, or its default path is not the thesis's)")
         return None
-    shape = PathShape() if robot.defaults.path_shape is None else load_shape(robot.defaults.path_shape)
     post = travel.Gaussian(s1.names, s1.z, s1.cov, s1.log, s1.z_lo, s1.z_hi)
-    return travel.fit_alpha(travel.Model(path, prior.path, v1, post), shape, executor=workers, progress=progress)
+    return travel.fit_alpha(travel.Model(path, prior.path, v1, post), folder_shape(robot.defaults.path_shape),
+                            executor=workers, progress=progress)
 
 
 def _travel_report(u: travel.Update | None, s1: Stage1Result, mp: ModelParams, est: Any,
@@ -277,15 +277,13 @@ def _travel_report(u: travel.Update | None, s1: Stage1Result, mp: ModelParams, e
         return None
     n_t = len(travel.targets(mp.robot))
     data, whole = data_cost(mp, est, dtheta, s1.names, u.z)
-    sd = u.directions.sd
+    before = travel.Gaussian(s1.names, s1.z, s1.cov, s1.log, s1.z_lo, s1.z_hi)
     return {"status": u.status, "message": u.message, "nfev": u.nfev, "success": u.success, "cost": u.cost,
             "cost0": u.cost0, "alpha": u.alpha, "time_sigma": travel.TIME_SIGMA,
             "time_ratio": np.exp(u.residual[:n_t]), "speed_wall": u.residual[n_t:],
             "whitened_singular_values": u.directions.singular, "directions": u.directions.leading(s1.names),
             "clipped_at_bound": u.at_bound,
-            "moved": {n: [float(a), float(b), float((zb - za) / sdk)]
-                      for n, a, b, za, zb, sdk in zip(s1.names, s1.value, u.posterior.values(u.z), s1.z, u.z, sd,
-                                                       strict=True) if abs(zb - za) > 0.1 * sdk},
+            "moved": travel.moved(before, u.z),
             "stage1b_at_answer": {"data_cost": s1.data_cost, "cost": s1.cost},
             "stage1b_at_moved": {"data_cost": data, "cost": whole}}
 

@@ -45,12 +45,17 @@ def posterior_json(model: Path, prior: Path, s1: Any, values: np.ndarray, names:
     rel = os.path.relpath(Path(prior).resolve(), Path(model).resolve().parent)
     data = {"description": "stage 1b of testbed identify: the synthesis model's uncertainty (written with the model)",
             "prior": rel, "parameters": list(names), "values": [float(v) for v in values],
-            "stage1": {"names": list(s1.names), "z": s1.z.tolist(), "cov": s1.cov.tolist(), "log": s1.log.tolist(),
-                       "z_lo": s1.z_lo.tolist(), "z_hi": s1.z_hi.tolist()}}
+            "stage1": _entry(s1)}
     if gains is not None:
-        data["stage1_gains"] = {"names": list(gains.names), "z": gains.z.tolist(), "cov": gains.cov.tolist(),
-                                "log": gains.log.tolist(), "z_lo": gains.z_lo.tolist(), "z_hi": gains.z_hi.tolist()}
+        data["stage1_gains"] = _entry(gains)
     return json.dumps(data, indent=1) + "\n"
+
+
+def _entry(s1: Any) -> dict[str, Any]:
+    """A posterior file's stage-1 entry of a ``Stage1Result``: its optimizer coordinates' mean, covariance, log
+    flags and bounds."""
+    return {"names": list(s1.names), "z": s1.z.tolist(), "cov": s1.cov.tolist(), "log": s1.log.tolist(),
+            "z_lo": s1.z_lo.tolist(), "z_hi": s1.z_hi.tolist()}
 
 
 def load(model: Path) -> dict[str, Any]:

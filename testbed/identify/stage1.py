@@ -129,6 +129,14 @@ def objective_rows(mp: ModelParams, est: HomeEstimate, dtheta: np.ndarray, names
     return rows
 
 
+def interval(z: np.ndarray, cov: np.ndarray, lo: np.ndarray, hi: np.ndarray, values: Callable[[np.ndarray], np.ndarray],
+             z_sigma: float = Z_SIGMA) -> np.ndarray:
+    """(P, 2) each parameter's interval in physical units (``values`` of coordinates): the coordinates ``z`` plus
+    and minus ``z_sigma`` standard deviations of ``cov``, inside the bounds ``lo``, ``hi``."""
+    sz = z_sigma * np.sqrt(np.maximum(np.diag(cov), 0.0))
+    return np.column_stack([values(np.maximum(z - sz, lo)), values(np.minimum(z + sz, hi))])
+
+
 def data_cost(mp: ModelParams, est: HomeEstimate, dtheta: np.ndarray, names: list[str], z: np.ndarray
               ) -> tuple[float, float]:
     """Stage 1b's objective at the coordinates ``z`` of ``names``: (its data part, the whole), each ``0.5 |r|^2``
@@ -178,8 +186,6 @@ def fit_physical(mp: ModelParams, est: HomeEstimate, dtheta: np.ndarray, max_nfe
     dof = max(nq - int(np.sum(s > 1.0)), 1)
     s2 = max(2.0 * float(sol.fun[:nq] @ sol.fun[:nq]) / 2.0 / dof, 1.0)  # the data part's residual variance
     cov = s2 * np.linalg.pinv(J.T @ J)
-    sz = Z_SIGMA * np.sqrt(np.maximum(np.diag(cov), 0.0))
-    interval = np.column_stack([sc.from_z(np.maximum(sol.x - sz, lo)), sc.from_z(np.minimum(sol.x + sz, hi))])
     place = sc.position(sol.x)
     at_bound = [n for n, p in zip(names, place) if p < AT_BOUND or p > 1 - AT_BOUND]
     profiles = {}
@@ -192,7 +198,8 @@ def fit_physical(mp: ModelParams, est: HomeEstimate, dtheta: np.ndarray, max_nfe
     rd = sol.fun[:nq]
     return Stage1Result(names, sc.from_z(sol.x), sol.x, int(sol.status), str(sol.message), int(sol.nfev),
                         time.perf_counter() - t0, float(sol.cost), 0.5 * float(r0 @ r0), 0.5 * float(rd @ rd), s,
-                        Vt, int(np.sum(s > 1.0)), interval, at_bound, profiles, cov, sc.log, lo, hi)
+                        Vt, int(np.sum(s > 1.0)), interval(sol.x, cov, lo, hi, sc.from_z), at_bound, profiles, cov,
+                        sc.log, lo, hi)
 
 
 def combinations(res: Stage1Result, top: int = 3) -> list[dict[str, object]]:

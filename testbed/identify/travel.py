@@ -144,11 +144,6 @@ class Gaussian:
         return cls(list(entry["names"]), np.asarray(entry["z"], float), np.asarray(entry["cov"], float),
                    np.asarray(entry["log"], bool), np.asarray(entry["z_lo"], float), np.asarray(entry["z_hi"], float))
 
-    def json(self) -> dict[str, Any]:
-        """The posterior file's entry."""
-        return {"names": self.names, "z": self.z.tolist(), "cov": self.cov.tolist(), "log": self.log.tolist(),
-                "z_lo": self.lo.tolist(), "z_hi": self.hi.tolist()}
-
     def values(self, z: np.ndarray) -> np.ndarray:
         """Physical values (P,) of coordinates ``z``."""
         return np.where(self.log, np.exp(z), z)
@@ -156,9 +151,9 @@ class Gaussian:
     def interval(self, z_sigma: float) -> np.ndarray:
         """(P, 2) each parameter's interval, the mean plus and minus ``z_sigma`` standard deviations inside the
         bounds, in physical units (stage 1b's intervals, :class:`~testbed.identify.stage1.Stage1Result`)."""
-        sz = z_sigma * np.sqrt(np.maximum(np.diag(self.cov), 0.0))
-        return np.column_stack([self.values(np.maximum(self.z - sz, self.lo)),
-                                self.values(np.minimum(self.z + sz, self.hi))])
+        from testbed.identify.stage1 import interval
+
+        return interval(self.z, self.cov, self.lo, self.hi, self.values, z_sigma)
 
     def root(self) -> np.ndarray:
         """A square root ``L`` of the covariance (``L L^T = cov``; the whitening)."""
@@ -296,14 +291,14 @@ def objective(r: np.ndarray, alpha: np.ndarray) -> np.ndarray:
 
 
 def fit_alpha(model: Model, shape: Any, executor: Executor | None = None, ramp: str | None = None,
-              progress: Callable[[str], None] | None = None, dirs: Directions | None = None) -> Update:
+              progress: Callable[[str], None] | None = None) -> Update:
     """Stage 1c: ``alpha`` minimizing :func:`objective` with the path ``shape`` held (bounded TRF from 0, forward
     differences of :data:`ALPHA_STEP` in parallel on ``executor``), and the Gaussian update (module doc)."""
     from scipy.optimize import least_squares
 
     t0 = time.perf_counter()
     post = model.post
-    dirs = dirs if dirs is not None else directions(model, shape, executor=executor, ramp=ramp)
+    dirs = directions(model, shape, executor=executor, ramp=ramp)
     k = dirs.D.shape[1]
     seen: dict[tuple[float, ...], np.ndarray] = {}
 
@@ -339,6 +334,19 @@ def fit_alpha(model: Model, shape: Any, executor: Executor | None = None, ramp: 
     return Update(sol.x, z, Gaussian(post.names, z, 0.5 * (cov + cov.T), post.log, post.lo, post.hi), dirs,
                   int(sol.status), str(sol.message), int(sol.nfev), bool(sol.success), float(sol.cost),
                   0.5 * float(r0 @ r0), np.asarray(sol.fun[:len(r0) - k]), at_bound, time.perf_counter() - t0)
+
+
+MOVED = 0.1  # a parameter counts as moved beyond this many of its posterior standard deviations
+
+
+def moved(post: Gaussian, z: np.ndarray) -> dict[str, list[float]]:
+    """The parameters that coordinates ``z`` move from ``post``'s mean by more than :data:`MOVED` standard
+    deviations: name -> [value at the mean, value at ``z``, the move in standard deviations]."""
+    sd = np.sqrt(np.maximum(np.diag(post.cov), 0.0))
+    z = np.clip(z, post.lo, post.hi)
+    v0, v1 = post.values(post.z), post.values(z)
+    return {n: [float(a), float(b), float(d / s)] for n, a, b, d, s in zip(post.names, v0, v1, z - post.z, sd,
+                                                                            strict=True) if abs(d) > MOVED * s}
 
 
 def model_of(robot: Robot, post: dict[str, Any]) -> Model:

@@ -132,6 +132,12 @@ def load_shape(path: str | Path) -> PathShape:
         raise ConfigError(f"path shape file {p}: {exc}") from None
 
 
+def folder_shape(path_shape: str | Path | None) -> PathShape:
+    """The shape a robot folder names (``robot.json``'s ``path_shape``: :func:`load_shape`), or the typed shape
+    where it names none."""
+    return PathShape() if path_shape is None else load_shape(path_shape)
+
+
 def shape_json(shape: PathShape) -> dict[str, float]:
     """The fields of ``shape``, for a shape file."""
     return asdict(shape)
