@@ -13,7 +13,7 @@ import numpy as np
 
 from testbed.metrics.plots import pyplot, save_png
 
-__all__ = ["emit", "finite", "out_dir", "parser", "run_figure", "save_png"]
+__all__ = ["emit", "finite", "out_dir", "parser", "result_main", "run_figure", "save_png"]
 
 
 def parser(description: str) -> argparse.ArgumentParser:
@@ -37,6 +37,26 @@ def out_dir(path: str) -> Path:
         print(f"error: output folder {p} is not writable", file=sys.stderr)
         raise SystemExit(2)
     return p
+
+
+def result_main(doc: str, result: Path, compute: Any, render: Any, add_args: Any = None) -> None:
+    """The command line of a scenario whose result is committed: ``--json`` (one JSON object) or the text
+    ``render(data)``, and ``--save`` (``result``, written whole or not at all); ``compute(args)`` makes the data,
+    ``add_args(parser)`` adds the script's own options."""
+    from testbed.util import jsonable
+
+    ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    ap.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    ap.add_argument("--save", action="store_true", help=f"write the result to {result}")
+    if add_args is not None:
+        add_args(ap)
+    args = ap.parse_args()
+    data = jsonable(compute(args))
+    if args.save:
+        tmp = result.with_suffix(".json.part")
+        tmp.write_text(json.dumps(data, indent=1) + "\n")
+        tmp.replace(result)
+    print(json.dumps(data) if args.json else render(data))
 
 
 def emit(data: dict, human: str, as_json: bool) -> None:

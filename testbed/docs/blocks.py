@@ -466,6 +466,13 @@ def sessions(d: dict) -> str:
     return fenced("python -m scenarios.table_sessions", render(d))
 
 
+def rotor_catalogue(d: dict) -> str:
+    """The identification with the catalogue's rotor bounds (issue 52 item 4) from its committed result."""
+    from scenarios.rotor_catalogue import render
+
+    return fenced("python -m scenarios.rotor_catalogue", render(d))
+
+
 def scenarios(_: None) -> str:
     """The registered experiments (``testbed run --list``: ``scenarios.registry``, read from the sources), each
     with the docs block that renders its committed result, where one does."""
@@ -519,6 +526,8 @@ BLOCKS: tuple[Block, ...] = (
     _scenario("rounding", "docs/identification.md", "identify_rounding"),
     _file("sessions", "docs/identification.md", sessions, "benchmarks/results/sessions.json",
           "-m", "scenarios.table_sessions", "--save"),
+    _file("rotor_catalogue", "docs/identification.md", rotor_catalogue, "benchmarks/results/rotor_catalogue.json",
+          "-m", "scenarios.rotor_catalogue", "--save"),
     _study("info", "docs/plant.md", info, *CLI, "info", "--json"),
     _study("certify", "docs/certificates.md", certify, "-m", "scenarios.certificates", "--json"),
     _study("hinf", "docs/certificates.md", hinf, "-m", "scenarios.hinf_ensemble", "--json"),

@@ -38,6 +38,14 @@ from typing import Any
 
 import numpy as np
 
+from testbed.identify.profiles import polish
+from testbed.identify.sessions_solver import (
+    ITERATIONS,
+    Space,
+    entries_at,
+    jacobian,
+    solve,
+)
 from testbed.identify.stage2 import (
     FACTOR_STEP,
     FIT_RANGE,
@@ -57,11 +65,8 @@ GAIN_GROUPS = ((0, 1, 2), (3, 4, 5))  # H2's joint groups: the arm, the wrist
 # realized): a scale of our choosing
 GAIN_PRIOR = float(np.log(2.0))
 GAIN_RANGE = (float(np.log(0.2)), float(np.log(5.0)))
-ITERATIONS = 40  # Gauss-Newton steps per start at most
 TRUST = (0.5, 0.3)  # a step's largest change: in log (K, K_I's and the gains' scales), in a factor
 STARTS = 2  # per fit: the identified answer, and the added unknowns at half their prior scale (H0: Delta at 0)
-MIN_RADIUS = 1 / 16  # the trust region's least radius (of TRUST): a start that cannot lower the objective there ends
-FTOL = 1e-2  # a step that lowers the objective by less than this share of it ends a start (converged)
 HYPOTHESES = {
     "H0": "one plant for every row",
     "H1": "the PWA session's own friction factor per joint (Delta's prior)",
@@ -77,26 +82,6 @@ WITHIN = 1.5  # the issue's test of a hypothesis: all 27 entries within this fac
 
 
 @dataclass
-class Space:
-    """A hypothesis's unknowns: stage 2's ``3n + 2``, then its own; their names, the prior's centre and scale, the
-    bounds (in the fit's coordinates) and which controllers' runs each moves."""
-
-    names: list[str]
-    mu: np.ndarray
-    sigma: np.ndarray
-    lo: np.ndarray
-    hi: np.ndarray
-    moves: list[set[str]]
-    steps: np.ndarray
-    trust: np.ndarray
-
-    @property
-    def k(self) -> int:
-        """The unknowns' count."""
-        return len(self.names)
-
-
-@dataclass
 class Fit:
     """One hypothesis fitted from several starts: the answer (least objective) and every start."""
 
@@ -109,6 +94,34 @@ class Fit:
     starts: list[dict[str, Any]] = field(default_factory=list)
     at_bound: list[str] = field(default_factory=list)
     runs: int = 0
+    profiles: list[dict[str, Any]] = field(default_factory=list)  # the answer's unknowns at a bound, profiled
+
+
+# Where each family of unknowns' bounds come from (the springs': the prior file's own source of the parameter)
+SOURCES = {
+    "factor": (f"FIT_RANGE {FIT_RANGE[0]:+.2f}..{FIT_RANGE[1]:+.2f} (testbed.identify.stage2): a range of our choosing "
+               "inside PlantConfig's FACTOR_RANGE, no physical source; the prior's scale is Delta's PRIOR_SCALE"),
+    "K_I.scale": (f"KI_RANGE {np.exp(KI_RANGE[0]):.2f}..{np.exp(KI_RANGE[1]):.0f} x the rule 2 K_P (testbed.identify."
+                  "stage2): ours, the integral corner kept below 8 rad/s, under the PD corners (10-23 rad/s); the "
+                  "thesis prints no K_I"),
+    "gain": (f"GAIN_RANGE {np.exp(GAIN_RANGE[0]):g}..{np.exp(GAIN_RANGE[1]):g} (testbed.identify.sessions): ours; the "
+             "thesis prints the gains, not what was realized"),
+    "turn": (f"TURN_RANGE {TURN_RANGE[0]:g}..{TURN_RANGE[1]:g} rad (testbed.identify.sessions): ours, about 7 of the "
+             "prior's standard deviations"),
+}
+
+
+def source(name: str, prior: Any) -> str:
+    """Where the bounds of the unknown ``name`` come from."""
+    if name.startswith("spring"):
+        return prior[name].source
+    if name == "K_I.scale":
+        return SOURCES["K_I.scale"]
+    if name.startswith("pid.gain_scale"):
+        return SOURCES["gain"]
+    if name.endswith("payload_turn"):
+        return SOURCES["turn"]
+    return SOURCES["factor"]
 
 
 def space(robot: Any, hypothesis: str, prior: Any) -> Space:
@@ -278,113 +291,19 @@ class Runs:
         self.dir.cleanup()
 
 
-def entries_at(runs: Callable, x: np.ndarray, sp: Space, controllers: Sequence[str]) -> dict[str, np.ndarray]:
-    """Log entries per controller at ``x``."""
-    y = runs([(x, sp, c) for c in controllers])
-    return dict(zip(controllers, y))
-
-
-def jacobian(runs: Callable, x: np.ndarray, sp: Space, controllers: Sequence[str],
-             y0: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Per controller, ``d log entries / d x`` (n + 3, k) by forward differences of :attr:`Space.steps` (a step
-    that would leave the bounds goes the other way); a coordinate that does not move a controller's runs has a
-    zero column without a run."""
-    batch, where = [], []
-    for i in range(sp.k):
-        h = sp.steps[i] if x[i] + sp.steps[i] <= sp.hi[i] else -sp.steps[i]
-        xi = x.copy()
-        xi[i] += h
-        for c in controllers:
-            if c in sp.moves[i]:
-                batch.append((xi, sp, c))
-                where.append((c, i, h))
-    y = runs(batch) if batch else np.zeros((0, 0))
-    J = {c: np.zeros((len(y0[c]), sp.k)) for c in controllers}
-    for (c, i, h), yi in zip(where, y):
-        J[c][:, i] = (yi - y0[c]) / h
-    return J
-
-
-def objective_parts(y: dict[str, np.ndarray], target: dict[str, np.ndarray], x: np.ndarray,
-                    sp: Space) -> tuple[np.ndarray, np.ndarray]:
-    """The normalized residuals: the entries' (``log ours - log thesis`` over :data:`SIGMA_ROW`, in ``target``'s
-    rows' order) and the priors' (``(x - mu) / sigma``)."""
-    data = np.concatenate([(y[c] - target[c]) / SIGMA_ROW for c in target])
-    return data, (x - sp.mu) / sp.sigma
-
-
-def solve(runs: Callable, x0: np.ndarray, sp: Space, target: dict[str, np.ndarray], predict: Sequence[str] = (),
-          y0: dict[str, np.ndarray] | None = None, J0: dict[str, np.ndarray] | None = None,
-          progress: Callable[[str], None] = print, label: str = "") -> dict[str, Any]:
-    """One start: Gauss-Newton from ``x0`` on the entries of ``target``'s rows and the priors, at most
-    :data:`ITERATIONS` steps. Each step is the bounded linear least squares of the Jacobian inside the trust region
-    (:data:`TRUST` times a radius that doubles after a step the linear model predicted well and halves after one
-    it did not); the Jacobian is a fresh finite-difference one at the start, updated by Broyden's rank-one rule
-    after each step, and made afresh where a step fails. The start has converged when a step from a fresh
-    Jacobian lowers the objective by less than :data:`FTOL` of it, or cannot lower it. ``predict``: controllers
-    whose entries are computed at the answer without being fitted. ``y0``, ``J0``: the entries and Jacobian at
-    ``x0``, if known."""
-    from scipy.optimize import lsq_linear
-
-    fitted = list(target)
-    ctl = list(dict.fromkeys([*fitted, *predict]))
-    x = np.clip(x0, sp.lo, sp.hi)
-    y = y0 if y0 is not None else entries_at(runs, x, sp, ctl)
-    if any(c not in y for c in ctl):
-        y = {**y, **entries_at(runs, x, sp, [c for c in ctl if c not in y])}
-    d, p = objective_parts(y, target, x, sp)
-    obj = 0.5 * float(d @ d + p @ p)
-    J = J0 if J0 is not None else jacobian(runs, x, sp, fitted, y)
-    fresh, radius, converged, steps, jacobians = True, 1.0, False, 0, 0 if J0 is not None else 1
-    while steps < ITERATIONS:
-        A = np.vstack([np.vstack([J[c] for c in fitted]) / SIGMA_ROW, np.diag(1 / sp.sigma)])
-        b = -np.r_[d, p]
-        dx = lsq_linear(A, b, bounds=(np.maximum(sp.lo - x, -radius * sp.trust),
-                                      np.minimum(sp.hi - x, radius * sp.trust))).x
-        predicted = obj - 0.5 * float(np.sum((A @ dx - b) ** 2))
-        xn = x + dx
-        yn = entries_at(runs, xn, sp, ctl)
-        dn, pn = objective_parts(yn, target, xn, sp)
-        on = 0.5 * float(dn @ dn + pn @ pn)
-        if on >= obj:  # the step failed: a smaller one on a fresh Jacobian, or the end
-            if fresh and radius <= MIN_RADIUS:
-                converged = True
-                break
-            radius = max(radius / 4, MIN_RADIUS)
-            if not fresh:
-                J, fresh = jacobian(runs, x, sp, fitted, y), True
-                jacobians += 1
-            continue
-        quality = (obj - on) / max(predicted, 1e-300)
-        radius = min(radius * 2, 4.0) if quality > 0.75 else radius / 2 if quality < 0.25 else radius
-        for c in fitted:  # Broyden: the Jacobian that maps this step onto the change it made
-            J[c] = J[c] + np.outer(yn[c] - y[c] - J[c] @ dx, dx) / float(dx @ dx)
-        gain = (obj - on) / obj
-        small = gain < FTOL
-        x, y, d, p, obj, steps = xn, yn, dn, pn, on, steps + 1
-        progress(f"  sessions {label}: step {steps}, objective {obj:.3f}")
-        if small:
-            if fresh:
-                converged = True
-                break
-            J, fresh = jacobian(runs, x, sp, fitted, y), True
-            jacobians += 1
-        else:
-            fresh = False
-    return {"x": x, "y": y, "objective": obj, "chi2": float(d @ d), "converged": converged, "steps": steps,
-            "jacobians": jacobians}
-
-
 def fit(runs: Callable, robot: Any, hypothesis: str, rows: Sequence[str], thesis: dict[str, np.ndarray], K0: np.ndarray,
         prior: Any, predict: Sequence[str] = (), base: tuple[dict, dict] | None = None,
-        progress: Callable[[str], None] = print, starts: int = STARTS, nested: np.ndarray | None = None) -> Fit:
+        progress: Callable[[str], None] = print, starts: int = STARTS, nested: np.ndarray | None = None,
+        polish_fit: bool = False) -> Fit:
     """``hypothesis`` fitted to the entries of ``rows`` from ``starts`` starts (:data:`STARTS`); ``base``: the
     entries and the Jacobian at the identified answer (H0's unknowns: H0's first start begins with them).
 
     H0's starts: the identified answer, and the model error at 0 (the prior's centre). A hypothesis with
     unknowns of its own starts from ``nested`` (H0's answer on the same rows: the added unknowns where they change
     nothing, so that it can do no worse than H0), and from there with the added unknowns at half their prior
-    scale; without ``nested``, from the identified answer."""
+    scale; without ``nested``, from the identified answer. ``polish_fit``: the best start's unknowns at a bound are
+    profiled, and a profile's point below the answer starts a free refit that replaces it
+    (:func:`testbed.identify.profiles.polish`); the final answer's profiles come back with the fit."""
     sp = space(robot, hypothesis, prior)
     n = robot.n
     x_id = identified(robot, K0, sp)
@@ -410,12 +329,22 @@ def fit(runs: Callable, robot: Any, hypothesis: str, rows: Sequence[str], thesis
                   f"{hypothesis} on {', '.join(rows)}, start {s + 1}")
         starts.append(r)
     best = min(starts, key=lambda r: r["objective"])
-    at = [nm for nm, v, lo, hi in zip(sp.names, best["x"], sp.lo, sp.hi) if v <= lo + 1e-6 or v >= hi - 1e-6]
+    profiles: list[dict[str, Any]] = []
+    if polish_fit:
+        best, profiles, restarts = polish(runs, sp, best, target, progress, f"{hypothesis} on {', '.join(rows)}")
+        starts += restarts
+        profiles = [{**pr, "source": source(pr["name"], prior)} for pr in profiles]
+    at = at_bound(sp, best["x"])
     entries = {c: np.exp(best["y"][c] - thesis[c]) for c in best["y"] if c in thesis}
     report = [{"objective": r["objective"], "chi2": r["chi2"], "converged": r["converged"], "steps": r["steps"],
-               "jacobians": r["jacobians"], "x": r["x"]} for r in starts]
+               "jacobians": r["jacobians"], "x": r["x"], "origin": r.get("origin", "start")} for r in starts]
     return Fit(hypothesis, tuple(rows), best["x"], entries, best["chi2"], best["objective"], report, at,
-               (runs.count - used) if hasattr(runs, "count") else 0)
+               (runs.count - used) if hasattr(runs, "count") else 0, profiles)
+
+
+def at_bound(sp: Space, x: np.ndarray) -> list[str]:
+    """The unknowns of ``sp`` that ``x`` leaves at one of their bounds."""
+    return [nm for nm, v, lo, hi in zip(sp.names, x, sp.lo, sp.hi) if v <= lo + 1e-6 or v >= hi - 1e-6]
 
 
 def compare_hypotheses(fits: dict[str, Fit], n_entries: int) -> dict[str, dict[str, float]]:
@@ -435,29 +364,37 @@ def compare_hypotheses(fits: dict[str, Fit], n_entries: int) -> dict[str, dict[s
     return out
 
 
+def targets(robot: Any) -> tuple[Any, dict[str, np.ndarray]]:
+    """The robot's comparison table and the log of its :data:`CONTROLLERS`' rows, motor side (n + 3,) each.
+
+    Raises
+    ------
+    ModelError
+        The table lacks one of the rows, or its PWA row shares PID's session (H1 needs another)."""
+    from testbed.errors import ModelError
+    from testbed.model.published import comparison_of
+
+    table = comparison_of(robot).table
+    for c in CONTROLLERS:
+        if c not in table.rows:
+            raise ModelError(f"{table.file}: tables.{table.source} has no row {c!r}; the sessions study fits "
+                             f"{', '.join(CONTROLLERS)}")
+    session = {c: table.session_of(c) for c in CONTROLLERS}
+    if session["pwa"] == session["pid"]:
+        raise ModelError(f"{table.file}: tables.{table.source}.rows.pwa names session {session['pwa']!r}, PID's own: "
+                         "H1 needs the PWA row in another session than PID's")
+    return table, {c: np.log(table.motor_side(c, robot.G)) for c in CONTROLLERS}
+
+
 def sessions(robot: Any, jobs: int = 2, executor: Any = None,
              progress: Callable[[str], None] = print) -> dict[str, Any]:
     """The sessions study on the identified ``robot``: H0, H1 and H2 on all 27 entries, the comparison, and the ATV
     row predicted from each hypothesis's fit on the PID and PWA rows alone (``validation.atv``: ours / thesis per
     entry in the compare table's axis order)."""
     from testbed.identify.prior import load_prior
-    from testbed.model.published import comparison_of
 
     t0 = time.perf_counter()
-    table = comparison_of(robot).table
-    for c in CONTROLLERS:
-        if c not in table.rows:
-            from testbed.errors import ModelError
-
-            raise ModelError(f"{table.file}: tables.{table.source} has no row {c!r}; the sessions study fits "
-                             f"{', '.join(CONTROLLERS)}")
-    session = {c: table.session_of(c) for c in CONTROLLERS}
-    if session["pwa"] == session["pid"]:
-        from testbed.errors import ModelError
-
-        raise ModelError(f"{table.file}: tables.{table.source}.rows.pwa names session {session['pwa']!r}, PID's own: "
-                         "H1 needs the PWA row in another session than PID's")
-    thesis = {c: np.log(table.motor_side(c, robot.G)) for c in CONTROLLERS}
+    table, thesis = targets(robot)
     prior = load_prior(None)
     K0 = robot.mj_model.tendon_stiffness[: robot.n].copy()
     runs = Runs(robot, jobs, executor)
@@ -468,9 +405,10 @@ def sessions(robot: Any, jobs: int = 2, executor: Any = None,
         y_id = entries_at(runs, x_id, sp0, CONTROLLERS)
         J_id = jacobian(runs, x_id, sp0, CONTROLLERS, y_id)
         base = (y_id, J_id)
-        fits = {"H0": fit(runs, robot, "H0", CONTROLLERS, thesis, K0, prior, (), base, progress)}
+        fits = {"H0": fit(runs, robot, "H0", CONTROLLERS, thesis, K0, prior, (), base, progress, polish_fit=True)}
         for h in list(HYPOTHESES)[1:]:
-            fits[h] = fit(runs, robot, h, CONTROLLERS, thesis, K0, prior, (), base, progress, nested=fits["H0"].x)
+            fits[h] = fit(runs, robot, h, CONTROLLERS, thesis, K0, prior, (), base, progress, nested=fits["H0"].x,
+                          polish_fit=True)
         cmp = compare_hypotheses(fits, 3 * (robot.n + 3))
         best = min(cmp, key=lambda h: cmp[h]["bic"])
         # the validation: the same fits on the PID and PWA rows alone (never the ATV row, nor an answer that saw
@@ -481,6 +419,9 @@ def sessions(robot: Any, jobs: int = 2, executor: Any = None,
                               nested=held_out["H0"].x)
     finally:
         runs.close()
+    from testbed.identify.profiles import LOWER, POINTS, ROUNDS
+    from testbed.identify.stage2 import COST_90
+
     names = {h: space(robot, h, prior).names for h in HYPOTHESES}
     return {
         "rows": {c: {"session": table.sessions[c][0], "section": table.sessions[c][1]} for c in CONTROLLERS},
@@ -489,7 +430,7 @@ def sessions(robot: Any, jobs: int = 2, executor: Any = None,
                            "within": bool(all(np.all(np.abs(np.log(v)) <= np.log(WITHIN)) for v in f.entries.values())),
                            "starts": [{**s, "x": s["x"].tolist()} for s in f.starts],
                            "spread": (0.5 * np.ptp([s["x"] for s in f.starts], axis=0)).tolist(),
-                           "at_bound": f.at_bound, "objective": f.objective, **cmp[h]}
+                           "at_bound": f.at_bound, "objective": f.objective, "profiles": f.profiles, **cmp[h]}
                        for h, f in fits.items()},
         "preferred": best,
         "validation": {"atv": {h: f.entries["atv"].tolist() for h, f in held_out.items()},
@@ -498,6 +439,7 @@ def sessions(robot: Any, jobs: int = 2, executor: Any = None,
         "identified": {c: np.exp(y_id[c] - thesis[c]).tolist() for c in CONTROLLERS},
         "runs": runs.count, "wall_s": time.perf_counter() - t0,
         "settings": {"iterations": ITERATIONS, "starts": STARTS, "trust": list(TRUST), "sigma_row": SIGMA_ROW,
+                     "profile_points_sd": list(POINTS), "polish_rounds": ROUNDS, "lower": LOWER, "cost_90": COST_90,
                      "gain_prior": GAIN_PRIOR, "gain_groups": [list(g) for g in GAIN_GROUPS]},
     }
 
@@ -512,10 +454,16 @@ def render(data: dict[str, Any]) -> str:
              "objective, converged | at a bound |", "|---|---|---|---|---|---|---|---|---|---|"]
     for h, e in hs.items():
         p = "" if e["p"] is None else f"{e['p']:.3g}"
-        starts = "; ".join(f"{s['objective']:.2f}, {'yes' if s['converged'] else 'no'}" for s in e["starts"])
+        starts = "; ".join(f"{s['objective']:.2f}, {'yes' if s['converged'] else 'no'}"
+                           + ("" if s.get("origin", "start") == "start" else f" (from {s['origin']})")
+                           for s in e["starts"])
         lines.append(f"| {h}: {e['says']} | {e['unknowns']} | {e['chi2']:.2f} | {e['lr']:.2f} | {p} | {e['aic']:.1f} "
                      f"| {e['bic']:.1f} | {'yes' if e['within'] else 'no'} | {starts} | "
                      f"{', '.join(e['at_bound']) or 'none'} |")
+    if any(e.get("profiles") for e in hs.values()):
+        from testbed.identify.profiles import render as profiles
+
+        lines += ["", profiles(hs, data["settings"]["profile_points_sd"], data["settings"]["cost_90"])]
     lines += ["", "ours / thesis per entry (joints 1-6, x, y, z):"]
     cell = lambda v: " ".join(f"{x:5.2f}" for x in v)  # noqa: E731
     lines.append(f"{'identified (stage 2)':22s}" + " | ".join(f"{c} {cell(v)}" for c, v in data["identified"].items()))

@@ -11,6 +11,7 @@ import pytest
 
 from testbed.errors import ModelError
 from testbed.identify import sessions as S
+from testbed.identify.stage2 import FIT_RANGE
 
 
 @pytest.fixture(scope="module")
@@ -134,12 +135,26 @@ def test_the_docs_prose_follows_from_the_committed_sessions() -> None:
     atv = np.array(d["validation"]["atv"]["H1"])
     assert int(np.sum(np.abs(np.log(atv)) <= np.log(S.WITHIN))) == len(atv) - 1
     assert all(s["converged"] for e in h.values() for s in e["starts"])
-    o0, o1 = ([s["objective"] for s in h[k]["starts"]] for k in ("H0", "H1"))
-    assert max(o0) > 1.5 * min(o0) and max(o1) < 1.1 * min(o1)  # H0's two basins, H1's one
-    assert {"spring2.K", "friction3", "friction4", "friction5", "K_I.scale"} <= set(h["H1"]["at_bound"])
+    # the polish: H0's answer undercut by its profiles three times and H2's once, each refit lower; H1's never; every
+    # unknown left at a bound held by it, and only at the factor range (H3's spring aside)
+    polished = {k: [s["objective"] for s in e["starts"] if s["origin"] != "start"] for k, e in h.items()}
+    assert len(polished["H0"]) == 3 and len(polished["H2"]) == 1 and not polished["H1"]
+    assert all(np.all(np.diff(v) < 0) for v in polished.values())
+    lo, hi = FIT_RANGE
+    for k, e in h.items():
+        assert [p["name"] for p in e["profiles"]] == e["at_bound"]
+        assert all(p["verdict"] == "held by the bound" for p in e["profiles"]), k
+        assert all(p["bound"] in (lo, hi) for p in e["profiles"] if not p["name"].startswith("spring")), k
+        assert [p["name"] for p in e["profiles"] if p["name"].startswith("spring")] == (["spring2.K"] if k == "H3"
+                                                                                       else [])
     x = dict(zip(h["H1"]["names"], h["H1"]["x"]))
-    assert all(x[f"session.friction{j}"] < x[f"friction{j}"] for j in (2, 6))
-    assert all(x[f"session.friction{j}"] > x[f"friction{j}"] for j in (1, 3, 4, 5))
+    assert h["H1"]["at_bound"] == ["friction1", "friction3", "friction4"]
+    assert x["friction1"] == pytest.approx(hi) and all(x[f] == pytest.approx(lo) for f in ("friction3", "friction4"))
+    assert x["links2"] > 0.8 and x["links2"] > 3 * S.PRIOR_SCALE["links"]  # link 2 about twice the model's
+    assert all(x[f"session.friction{j}"] < x[f"friction{j}"] for j in (1, 6))
+    assert all(x[f"session.friction{j}"] > x[f"friction{j}"] for j in (2, 3, 4, 5))
+    # joint 1's PID entry within 1.5x under every hypothesis fitted to the three rows
+    assert all(abs(np.log(e["entries"]["pid"][0])) <= np.log(S.WITHIN) for e in h.values())
     # H3, one plant's cross-joint error: worth its one unknown, not within, its turn a small fraction of the prior's
     # standard deviation and PWA's wrist entries still beyond 1.5x; H4, the PWA session's own mounting: better than
     # all but H1, not within
@@ -150,26 +165,32 @@ def test_the_docs_prose_follows_from_the_committed_sessions() -> None:
 
     s1 = load(DEFAULT_MODEL)["stage1"]
     k = s1["names"].index("payload.yaw")
-    assert abs(h["H3"]["x"][-1]) < 0.25 * np.sqrt(s1["cov"][k][k])
+    assert abs(h["H3"]["x"][-1]) < 0.3 * np.sqrt(s1["cov"][k][k])  # about a quarter
     assert min(h["H3"]["entries"]["pwa"][3:6]) > S.WITHIN
     assert sorted(h, key=lambda k: h[k]["bic"])[:2] == ["H1", "H4"]
 
 
 def test_the_docs_rounding_claim_follows_from_the_two_thread_run() -> None:
-    """The same study under two BLAS threads (benchmarks/results/sessions_blas2.json): on this plant every fit ends
-    where it ends with one thread (every unknown within 1e-3 in its fit coordinate, the misfit to 1e-4), with the
-    same verdicts and the same predicted ATV rows to rounding."""
+    """The same study under two BLAS threads (benchmarks/results/sessions_blas2.json): the same verdicts, BIC order
+    and predicted ATV rows; H0, H3 and H4 end where they end with one thread (every unknown within 2e-3 in its fit
+    coordinate), H1 along its springs' flat directions (objective to 1e-3, entries within 5 %), and H2's refit in
+    another basin (its objective higher, within 5 %)."""
     from conftest import ROOT
 
     one = json.loads((ROOT / "benchmarks" / "results" / "sessions.json").read_text())
     two = json.loads((ROOT / "benchmarks" / "results" / "sessions_blas2.json").read_text())
     assert two["blas_threads"] == 2 and two["preferred"] == one["preferred"] == "H1"
-    for h in one["hypotheses"]:
-        assert two["hypotheses"][h]["within"] == one["hypotheses"][h]["within"]
+    h1, h2 = one["hypotheses"], two["hypotheses"]
+    assert sorted(h1, key=lambda k: h1[k]["bic"]) == sorted(h2, key=lambda k: h2[k]["bic"])
+    for h in h1:
+        assert h2[h]["within"] == h1[h]["within"]
         np.testing.assert_allclose(two["validation"]["atv"][h], one["validation"]["atv"][h], rtol=1e-8)
-        d = np.abs(np.array(two["hypotheses"][h]["x"]) - np.array(one["hypotheses"][h]["x"]))
-        assert d.max() < 1e-3, (h, d.max())
-        assert two["hypotheses"][h]["chi2"] == pytest.approx(one["hypotheses"][h]["chi2"], rel=1e-4)
+        d = np.abs(np.array(h2[h]["x"]) - np.array(h1[h]["x"])).max()
+        if h in ("H0", "H3", "H4"):
+            assert d < 2e-3, (h, d)
+    assert h2["H1"]["objective"] == pytest.approx(h1["H1"]["objective"], rel=1e-3)
+    assert all(np.allclose(h2["H1"]["entries"][c], h1["H1"]["entries"][c], rtol=0.05) for c in S.CONTROLLERS)
+    assert h1["H2"]["objective"] < h2["H2"]["objective"] < 1.05 * h1["H2"]["objective"]
 
 
 def test_h3_adds_the_payload_turn_with_stage_1_s_uncertainty_as_its_prior(setting, tmp_path):
