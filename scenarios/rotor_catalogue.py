@@ -2,7 +2,7 @@
 shipped identification, and how far each identified plant's PID runs are from diverging.
 
 1. **The catalogue's bounds.** Per joint, the lightest rotor of the catalogue's motors whose peak torque reaches the
-   joint's motor torque limit (``rotor_catalogue`` in ``models/m16ib/prior.json``, Yaskawa Sigma-II ratings); the
+   joint's motor torque limit (``models/m16ib/rotor_catalogue.json``, Yaskawa Sigma-II ratings); the
    upper bounds and every other parameter as the prior has them.
 2. **The identification** (``testbed identify``, every stage) from that prior on a copy of the robot folder:
    stage 1's cost, where the rotors land, stage 1c's and stage 2's status and starts, the rows.
@@ -29,6 +29,7 @@ import numpy as np
 RESULTS = Path(__file__).resolve().parent.parent / "benchmarks" / "results"
 RESULT = RESULTS / "rotor_catalogue.json"
 SHIPPED = RESULTS / "identify.json"
+CATALOGUE = Path(__file__).resolve().parent.parent / "models" / "m16ib" / "rotor_catalogue.json"
 STEPS = (-0.05, 0.02, 0.05)  # changes of log K per joint in the margin probe (stage 2's finite-difference step 0.05)
 ROWS = ("row_pid", "row_atv", "row_pwa")
 FINER = (5e-4, 2.5e-4)  # s: the physics steps a diverged probe run is repeated at (the model's: 1 ms, RK4)
@@ -50,10 +51,15 @@ def catalogue_bounds(motors: Sequence[dict[str, float]], u_max: Sequence[float])
     return np.array(out)
 
 
-def catalogue_prior(prior_file: Path, u_max: Sequence[float]) -> dict[str, Any]:
-    """The prior file's data with each rotor's lower bound from its catalogue (:func:`catalogue_bounds`)."""
+def motors(catalogue: Path = CATALOGUE) -> list[dict[str, Any]]:
+    """The catalogue's motors: model, ``peak_Nm`` (instantaneous peak torque, Nm), ``J_m`` (rotor, kg m^2)."""
+    return json.loads(catalogue.read_text())["motors"]
+
+
+def catalogue_prior(prior_file: Path, u_max: Sequence[float], catalogue: Path = CATALOGUE) -> dict[str, Any]:
+    """The prior file's data with each rotor's lower bound from the catalogue (:func:`catalogue_bounds`)."""
     data = json.loads(prior_file.read_text())
-    lo = catalogue_bounds(data["rotor_catalogue"]["motors"], u_max)
+    lo = catalogue_bounds(motors(catalogue), u_max)
     for e in data["parameters"]:
         if e["name"].endswith(".J_m"):
             e["lo"] = float(lo[int(e["name"][len("theta"):-len(".J_m")]) - 1])
@@ -171,8 +177,7 @@ def study(progress: Callable[[str], None] = print) -> dict[str, Any]:
     progress("rotor catalogue: the margin of the shipped plant ...")
     ship = summary(committed)
     ship["margin"] = jsonable(margin(shipped))
-    bounds = dict(zip([f"theta{i + 1}.J_m" for i in range(len(u_max))], catalogue_bounds(
-        data["rotor_catalogue"]["motors"], u_max).tolist()))
+    bounds = dict(zip([f"theta{i + 1}.J_m" for i in range(len(u_max))], catalogue_bounds(motors(), u_max).tolist()))
     return {"catalogue_bounds": bounds, "u_max": u_max.tolist(), "steps": list(STEPS),
             "shipped": ship, "catalogue": cat, "wall_s": time.perf_counter() - t0}
 

@@ -1,6 +1,7 @@
 """The rotor bounds of the catalogue experiment (issue 52 item 4, ``scenarios.rotor_catalogue``): from the servomotor
-catalogue the prior file carries, per joint the lightest rotor among the motors whose peak torque reaches the joint's
-motor torque limit (the MJCF's ctrlrange); only the rotors' lower bounds change."""
+catalogue beside the prior (``models/m16ib/rotor_catalogue.json``), per joint the lightest rotor among the motors
+whose peak torque reaches the joint's motor torque limit (the MJCF's ctrlrange); only the rotors' lower bounds
+change."""
 
 from __future__ import annotations
 
@@ -9,18 +10,18 @@ import json
 import numpy as np
 import pytest
 
-from scenarios.rotor_catalogue import catalogue_bounds, catalogue_prior
+from scenarios.rotor_catalogue import catalogue_bounds, catalogue_prior, motors
 from testbed.identify.prior import DEFAULT_PRIOR
 
 
 def test_each_bound_is_the_lightest_catalogue_rotor_that_reaches_the_joints_torque(robot) -> None:
-    motors = json.loads(DEFAULT_PRIOR.read_text())["rotor_catalogue"]["motors"]
+    cat = motors()
     u_max = robot.mj_model.actuator_ctrlrange[:, 1]
-    lo = catalogue_bounds(motors, u_max)
+    lo = catalogue_bounds(cat, u_max)
     for u, J in zip(u_max, lo):
-        chosen = [m for m in motors if m["J_m"] == J]
+        chosen = [m for m in cat if m["J_m"] == J]
         assert any(m["peak_Nm"] >= u for m in chosen)
-        assert not any(m["J_m"] < J and m["peak_Nm"] >= u for m in motors)
+        assert not any(m["J_m"] < J and m["peak_Nm"] >= u for m in cat)
     # the M-16iB's wrist (1.58 Nm at joints 5-6) takes a 1.91 Nm motor's rotor, a tenth of the prior's 1e-4
     assert lo[4] == lo[5] == pytest.approx(1.06e-5)
     # a joint with a larger torque limit never gets a lighter rotor
