@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from testbed.identify.sessions_solver import Space, entries_at, jacobian, objective_parts, solve
+from testbed.identify.sessions_solver import Space, at_bound, entries_at, jacobian, objective, solve
 from testbed.identify.stage2 import COST_90
 
 POINTS = (0.5, 1.0)  # prior standard deviations inward from the bound at which a profile refits the rest
@@ -57,12 +57,6 @@ class Pinned:
         return self.runs([(self.full(x), self.sp, c) for x, _, c in batch])
 
 
-def objective(y: dict[str, np.ndarray], target: dict[str, np.ndarray], x: np.ndarray, sp: Space) -> tuple[float, float]:
-    """The whole objective (half the squared normalized residuals, data and priors) and the data's chi-square."""
-    d, p = objective_parts(y, target, x, sp)
-    return 0.5 * float(d @ d + p @ p), float(d @ d)
-
-
 def profile(runs: Callable, sp: Space, x: np.ndarray, target: dict[str, np.ndarray], name: str,
             points: Sequence[float] = POINTS, base: tuple[dict, dict] | None = None,
             progress: Callable[[str], None] = print, label: str = "") -> dict[str, Any]:
@@ -92,8 +86,7 @@ def profile(runs: Callable, sp: Space, x: np.ndarray, target: dict[str, np.ndarr
         xf = pin.full(r["x"])
         obj, chi = objective(r["y"], target, xf, sp)
         others = np.delete((xf - x) / sp.sigma, i)
-        at = [nm for nm, xv, lo, hi in zip(sp.names, xf, sp.lo, sp.hi)
-              if nm != name and (xv <= lo + 1e-6 or xv >= hi - 1e-6)]
+        at = [nm for nm in at_bound(sp, xf) if nm != name]
         out.append({"sd": m, "value": v, "objective": obj, "chi2": chi, "d_objective": obj - obj0,
                     "d_chi2": chi - chi0, "converged": r["converged"], "steps": r["steps"],
                     "jacobians": r["jacobians"], "largest_move_sd": float(np.abs(others).max()),
@@ -118,7 +111,7 @@ def polish(runs: Callable, sp: Space, best: dict[str, Any], target: dict[str, np
     restarts: list[dict[str, Any]] = []
     fitted = list(target)
     for k in range(rounds + 1):
-        at = [nm for nm, v, lo, hi in zip(sp.names, best["x"], sp.lo, sp.hi) if v <= lo + 1e-6 or v >= hi - 1e-6]
+        at = at_bound(sp, best["x"])
         if not at:
             return best, [], restarts
         y = {c: best["y"][c] for c in fitted}

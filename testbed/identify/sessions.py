@@ -39,9 +39,11 @@ from typing import Any
 import numpy as np
 
 from testbed.identify.profiles import polish
+from testbed.identify.profiles import render as render_profiles
 from testbed.identify.sessions_solver import (
     ITERATIONS,
     Space,
+    at_bound,
     entries_at,
     jacobian,
     solve,
@@ -342,11 +344,6 @@ def fit(runs: Callable, robot: Any, hypothesis: str, rows: Sequence[str], thesis
                (runs.count - used) if hasattr(runs, "count") else 0, profiles)
 
 
-def at_bound(sp: Space, x: np.ndarray) -> list[str]:
-    """The unknowns of ``sp`` that ``x`` leaves at one of their bounds."""
-    return [nm for nm, v, lo, hi in zip(sp.names, x, sp.lo, sp.hi) if v <= lo + 1e-6 or v >= hi - 1e-6]
-
-
 def compare_hypotheses(fits: dict[str, Fit], n_entries: int) -> dict[str, dict[str, float]]:
     """Against H0: the likelihood-ratio statistic of the data's chi-square and its p-value (chi-square with the
     added unknowns' count), AIC and BIC of the data's chi-square plus the unknowns."""
@@ -461,9 +458,7 @@ def render(data: dict[str, Any]) -> str:
                      f"| {e['bic']:.1f} | {'yes' if e['within'] else 'no'} | {starts} | "
                      f"{', '.join(e['at_bound']) or 'none'} |")
     if any(e.get("profiles") for e in hs.values()):
-        from testbed.identify.profiles import render as profiles
-
-        lines += ["", profiles(hs, data["settings"]["profile_points_sd"], data["settings"]["cost_90"])]
+        lines += ["", render_profiles(hs, data["settings"]["profile_points_sd"], data["settings"]["cost_90"])]
     lines += ["", "ours / thesis per entry (joints 1-6, x, y, z):"]
     cell = lambda v: " ".join(f"{x:5.2f}" for x in v)  # noqa: E731
     lines.append(f"{'identified (stage 2)':22s}" + " | ".join(f"{c} {cell(v)}" for c, v in data["identified"].items()))

@@ -74,6 +74,17 @@ def objective_parts(y: dict[str, np.ndarray], target: dict[str, np.ndarray], x: 
     return data, (x - sp.mu) / sp.sigma
 
 
+def objective(y: dict[str, np.ndarray], target: dict[str, np.ndarray], x: np.ndarray, sp: Space) -> tuple[float, float]:
+    """The whole objective (half the squared normalized residuals, data and priors) and the data's chi-square."""
+    d, p = objective_parts(y, target, x, sp)
+    return 0.5 * float(d @ d + p @ p), float(d @ d)
+
+
+def at_bound(sp: Space, x: np.ndarray) -> list[str]:
+    """The unknowns of ``sp`` that ``x`` leaves at one of their bounds."""
+    return [nm for nm, v, lo, hi in zip(sp.names, x, sp.lo, sp.hi) if v <= lo + 1e-6 or v >= hi - 1e-6]
+
+
 def solve(runs: Callable, x0: np.ndarray, sp: Space, target: dict[str, np.ndarray], predict: Sequence[str] = (),
           y0: dict[str, np.ndarray] | None = None, J0: dict[str, np.ndarray] | None = None,
           progress: Callable[[str], None] = print, label: str = "") -> dict[str, Any]:
