@@ -34,7 +34,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.linalg import expm
 
 SOLVERS = ("CLARABEL", "SCS")  # SCS only when Clarabel fails, and then named in the status
 # tight tolerances: the numpy check must confirm the solver's margin to 1e-6 relative
@@ -114,6 +113,8 @@ def closed_loop_maps(A: np.ndarray, B: np.ndarray, K: np.ndarray, Ts: float) -> 
     for i in range(L):
         M = np.zeros((N + m, N + m))
         M[:N, :N], M[:N, N:] = A[i], B[i]
+        from scipy.linalg import expm  # here, not at import: a cached run never synthesizes
+
         E = expm(M * Ts)
         Phi[i] = E[:N, :N] - E[:N, N:] @ K[i]
     return Phi

@@ -22,7 +22,6 @@ from dataclasses import dataclass
 from typing import Annotated, Any
 
 import numpy as np
-from scipy.linalg import solve_continuous_are
 
 from controllers.base import (
     Controller,
@@ -214,6 +213,8 @@ def lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, label: str) 
         if sv[-1] <= 1e-10 * scale:
             raise ConfigError(f"linearization at {label} is not controllable (mode {lam:.4g})")
     try:
+        from scipy.linalg import solve_continuous_are  # here, not at import: a cached run never synthesizes
+
         P = solve_continuous_are(A, B, Q, R)
     except (np.linalg.LinAlgError, ValueError) as exc:
         raise ConfigError(f"no LQR solution at {label}: {exc}") from None

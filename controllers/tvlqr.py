@@ -20,7 +20,6 @@ from dataclasses import dataclass
 from typing import Annotated, Any
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from controllers.atv import LQConfig
 from controllers.base import (
@@ -80,6 +79,8 @@ def riccati_backward(t: np.ndarray, A: np.ndarray, B: np.ndarray, Q: np.ndarray,
         P = p.reshape(nx, nx)
         AP = Ak.T @ P
         return (AP + AP.T - P @ Sk @ P + Q).ravel()
+
+    from scipy.integrate import solve_ivp  # here, not at import: a cached run never synthesizes
 
     sol = solve_ivp(rhs, (0.0, T - t[0]), P_f.ravel(), t_eval=(T - t)[::-1], rtol=rtol, atol=1e-9 * max(
         1.0, float(np.abs(P_f).max())), method="RK45")

@@ -68,6 +68,16 @@ class Bound:
         below = x < self.hi if self.hi_open else x <= self.hi
         return above and below
 
+    def holds_all(self, a: Any) -> Any:
+        """:meth:`holds` of every entry of the float array ``a``, as a bool array of its shape (numpy's comparisons:
+        the same answer per entry, without a Python call per entry)."""
+        import numpy as np
+
+        with np.errstate(invalid="ignore"):
+            above = a > self.lo if self.lo_open else a >= self.lo
+            below = a < self.hi if self.hi_open else a <= self.hi
+        return np.isfinite(a) & above & below
+
     def admits(self, x: Any) -> bool:
         """Whether ``x`` is a number (an integer where :attr:`integer`; not a bool or a string) inside the bound."""
         if self.integer:
@@ -146,9 +156,9 @@ def require_array(value: Any, what: str, bound: Bound = FINITE, shape: tuple[int
         want = " x ".join("any" if w is None else str(w) for w in shape)
         raise error(f"{what} must have shape ({want}), got {a.shape}")
     flat = a.ravel()
-    bad = [i for i, x in enumerate(flat) if not bound.holds(float(x))]
-    if bad:
-        idx = tuple(int(i) for i in np.unravel_index(bad[0], a.shape)) if a.ndim > 1 else (bad[0],)
+    bad = np.flatnonzero(~bound.holds_all(flat))
+    if bad.size:
+        idx = tuple(int(i) for i in np.unravel_index(bad[0], a.shape)) if a.ndim > 1 else (int(bad[0]),)
         if axes is not None and len(axes) == len(idx):
             where = ", ".join(f"{name} {i + 1}" for name, i in zip(axes, idx))
             x = float(flat[bad[0]])

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from testbed.cache import Cache, code_digest, digest, robot_digest
 from testbed.defaults import Setup, log, path_of, robot_of, setup
 from testbed.experiment.value import Experiment
@@ -60,26 +62,38 @@ def realize(exp: Experiment, cache: Cache | None = None, say: bool = False) -> S
     if hit is not None:
         cache.said["setup"] = "reused"
         log(f"cache: the path, the plan and its reference reused ({cache.folder})")
-        return warn_speeds(Setup(robot, *hit))
+        st = Setup(robot, *hit[:3])
+        return warn_speeds(st, hit[3] if len(hit) > 3 else speed_ratios(st))
     st = made()
-    cache.put("setup", cache.setup_key, (st.path, st.plan, st.reference))
+    rho = speed_ratios(st)  # kept with the set-up: a cached rerun then needs no planner import to warn
+    cache.put("setup", cache.setup_key, (st.path, st.plan, st.reference, rho))
     cache.said["setup"] = "computed"
-    return warn_speeds(st)
+    return warn_speeds(st, rho)
 
 
-def warn_speeds(st: Setup) -> Setup:
+def speed_ratios(st: Setup) -> np.ndarray | None:
+    """Peak speed / rated speed per joint of ``st``'s plan as executed, (n,) (:func:`planners.measures.speed_ratio`);
+    None where the plan was planned with the rated speeds (it keeps them)."""
+    if getattr(st.plan.config, "speed_limits", True):
+        return None
+    from planners.measures import speed_ratio  # here: planners' imports hold scipy.sparse (0.2 s)
+
+    return speed_ratio(st.plan, st.robot)
+
+
+def warn_speeds(st: Setup, rho: np.ndarray | None = None) -> Setup:
     """``st``, after a :class:`~testbed.errors.TestbedWarning` where its plan, planned without the rated speeds
     (the robot folder's ``speed_limits`` false: the thesis's constraint set), runs a joint faster than its rated
     speed as executed (issue 51: a path the real robot could not follow), naming each such joint and its ratio.
-    Not refused: the thesis plans with the torque limits alone."""
+    Not refused: the thesis plans with the torque limits alone. ``rho``: :func:`speed_ratios` of ``st`` where
+    known (None: computed here)."""
     import warnings
 
-    from planners.measures import speed_ratio
     from testbed.errors import TestbedWarning
 
-    if getattr(st.plan.config, "speed_limits", True):
+    rho = speed_ratios(st) if rho is None else rho
+    if rho is None:
         return st
-    rho = speed_ratio(st.plan, st.robot)
     over = [f"joint {j + 1} at {r:.2f}x" for j, r in enumerate(rho) if r > 1.0 + SPEED_SLACK]
     if over:
         warnings.warn(f"the plan, executed in {st.plan.t_f:.3f} s and planned without the rated speeds, runs "

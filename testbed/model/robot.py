@@ -421,8 +421,8 @@ class Robot:
         Undamped generalized eigenproblem ``K v = w^2 M_link(q) v`` with the plant's
         link-side inertia (MuJoCo, no rotor armature) at ``q`` (default home).
         """
-        from scipy.linalg import eigh  # here: scipy.linalg is 0.18 s of every command's import, for this alone
-
-        Ml = self.link_inertia(q)
-        w2 = eigh(np.diag(self.drive.K), Ml, eigvals_only=True)
+        # numpy, not scipy.linalg.eigh: scipy.linalg is 0.2 s of every command's import, for this alone. With
+        # M_link = L L^T (Cholesky), K v = w^2 M v is the symmetric problem (L^-1 K L^-T) u = w^2 u.
+        L_inv = np.linalg.inv(np.linalg.cholesky(self.link_inertia(q)))
+        w2 = np.linalg.eigvalsh(L_inv @ np.diag(self.drive.K) @ L_inv.T)
         return np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi)

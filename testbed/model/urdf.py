@@ -10,7 +10,7 @@ which the rigid model reflects through the gear as ``G**2 J_m``.
 
 from __future__ import annotations
 
-import warnings
+import math
 from typing import TYPE_CHECKING
 from xml.sax.saxutils import quoteattr
 
@@ -21,17 +21,37 @@ if TYPE_CHECKING:
     from testbed.model.drive import DriveData
 
 UNLIMITED = 1e4  # rad: URDF range written for a joint without limits
+GIMBAL_TOL = 1e-7  # rad: a pitch this near +-pi/2 leaves roll and yaw one angle (yaw set to 0)
+
+
+def rpy_of_quat(quat_wxyz: np.ndarray) -> tuple[float, float, float]:
+    """URDF ``rpy`` (fixed axes x, y, z, rad) of a rotation quaternion ``(w, x, y, z)`` (any norm > 0).
+
+    The quaternion method of Bernardes and Viollet (2022, PLoS ONE 17(11): e0276302), written here in floats so
+    that loading a robot imports no scipy (0.3 s): the same operations, in the same order, as
+    ``scipy.spatial.transform.Rotation.from_quat(xyzw).as_euler("xyz")``, which tests hold it to. At gimbal lock
+    (pitch within 1e-7 of +-pi/2) the yaw is set to zero, as there.
+    """
+    w, x, y, z = (float(v) for v in quat_wxyz)
+    n = float(np.linalg.norm([x, y, z, w]))
+    x, y, z, w = x / n, y / n, z / n, w / n
+    a, b, c, d = w - y, x + z, y + w, z - x  # the quaternion permuted for the sequence x, y, z (an even one)
+    tilt = 2.0 * math.atan2(float(np.hypot(c, d)), float(np.hypot(a, b)))  # libm's hypot, as scipy's
+    plus, minus = math.atan2(b, a), math.atan2(d, c)
+    if abs(tilt) <= GIMBAL_TOL:
+        roll, yaw = 2.0 * plus, 0.0
+    elif abs(tilt - math.pi) <= GIMBAL_TOL:
+        roll, yaw = -2.0 * minus, 0.0
+    else:
+        roll, yaw = plus - minus, plus + minus
+    out = [roll, tilt - math.pi / 2, yaw]
+    return tuple(v + 2 * math.pi if v < -math.pi else v - 2 * math.pi if v > math.pi else v  # type: ignore[return-value]
+                 for v in out)
 
 
 def _origin(pos: np.ndarray, quat_wxyz: np.ndarray) -> str:
-    from scipy.spatial.transform import Rotation  # 0.2 s of imports: only where a URDF is written
-
-    rot = Rotation.from_quat([quat_wxyz[1], quat_wxyz[2], quat_wxyz[3], quat_wxyz[0]])
-    with warnings.catch_warnings():  # gimbal lock still yields a valid rpy
-        warnings.simplefilter("ignore", UserWarning)
-        rpy = rot.as_euler("xyz")  # URDF rpy: fixed-axis x, y, z
     xyz = " ".join(repr(float(v)) for v in pos)
-    return f'<origin xyz="{xyz}" rpy="{" ".join(repr(float(v)) for v in rpy)}"/>'
+    return f'<origin xyz="{xyz}" rpy="{" ".join(repr(float(v)) for v in rpy_of_quat(quat_wxyz))}"/>'
 
 
 def _inertial(m: mujoco.MjModel, body: int) -> str:

@@ -13,8 +13,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
-from scipy.interpolate import CubicSpline
-from scipy.spatial.transform import Rotation
 
 from testbed.config import require_array
 from testbed.errors import PathError
@@ -57,6 +55,9 @@ class CartesianPath:
 
     def pose(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Positions (m, 3) and rotations (m, 3, 3) at ``s``, cubic splines through the controls."""
+        from scipy.interpolate import CubicSpline  # here, not at import: the cached comparison never calls it
+        from scipy.spatial.transform import Rotation
+
         s = np.atleast_1d(np.asarray(s, float))
         p = CubicSpline(self.s_ctrl, self.p_ctrl, axis=0)(s)
         e = CubicSpline(self.s_ctrl, self.euler_ctrl, axis=0)(s)

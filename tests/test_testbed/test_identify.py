@@ -423,10 +423,13 @@ def test_every_parameter_at_a_bound_is_listed_with_a_profile(result):
         lo, hi = next(q for q in result["parameters"] if q["name"] == name)["bounds"]
         tol = 1e-9 * max(abs(lo), abs(hi)) + 1e-12
         assert min(xs) <= lo + tol and max(xs) >= hi - tol, (name, xs, lo, hi)
-    # the 1 % rule (in log terms for positive quantities), recomputed here
+    # the 1 % rule, recomputed here: in log terms for the quantities fitted in log scale (every one but the
+    # LINEAR ones, which can be zero or negative: a centre of mass with positive bounds is still linear)
+    from testbed.identify.prior import LINEAR
+
     for p in result["parameters"]:
         lo, hi, v = p["bounds"][0], p["bounds"][1], p["value"]
-        f = np.log if lo > 0 else (lambda x: x)
+        f = (lambda x: x) if p["name"].endswith(LINEAR) else np.log
         place = (f(v) - f(lo)) / (f(hi) - f(lo))
         assert p["at_bound"] == bool(place < 0.01 or place > 0.99), p["name"]
 
