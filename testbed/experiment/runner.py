@@ -191,6 +191,7 @@ def _worker(name: str) -> tuple[RunResult, str, list[tuple[str, str, bytes]]]:
     kept = 0 if cache is None else len(cache.pending)  # the entries the parent kept before the fork are its own
     ctl, run = run_controller(st, name, exp.seed, exp.options_of(name), exp.plant_fields, cache=cache)
     res = RunResult.of(st, ctl, run, name)
+    run.reference = None  # the parent has it (1.7 MB of the 4.5 MB a result pickles to): it puts it back
     if cache is None:
         return res, "", []
     new, cache.pending = cache.pending[kept:], cache.pending[:kept]
@@ -198,11 +199,14 @@ def _worker(name: str) -> tuple[RunResult, str, list[tuple[str, str, bytes]]]:
 
 
 def run_all(st: Setup, exp: Experiment, jobs: int = 1, cache: Cache | None = None,
-            on_result: Callable[[str, RunResult], object] | None = None) -> dict[str, RunResult]:
+            on_result: Callable[[str, RunResult], object] | None = None,
+            on_start: Callable[[], object] | None = None) -> dict[str, RunResult]:
     """Every controller of ``exp`` on the same set-up ``st``, in its order (``cache``: see :func:`synthesize`).
 
     ``on_result(name, result)``: called with each result as it arrives, in that order (with ``jobs > 1`` while the
-    workers run the later ones: the parent's own work, a recording, overlaps theirs)."""
+    workers run the later ones: the parent's own work, a recording, overlaps theirs). ``on_start()``: called once
+    before the first result, with ``jobs > 1`` once the workers have been forked (the parent's own preparation, a
+    recording's imports, then overlaps the first runs instead of delaying the last)."""
     import multiprocessing as mp
 
     names = list(exp.controllers)
@@ -211,15 +215,20 @@ def run_all(st: Setup, exp: Experiment, jobs: int = 1, cache: Cache | None = Non
         log(f"synthesizing and running {', '.join(names)} on {min(jobs, len(names))} processes ...")
         with pool(min(jobs, len(names)), mp_context=mp.get_context("fork"), initializer=_adopt,
                   initargs=((st, exp, cache),)) as ex:
-            for name, (res, said, new) in zip(names, ex.map(_worker, names)):
+            done = ex.map(_worker, names)  # the workers forked here, before the parent imports anything more
+            if on_start is not None:
+                on_start()
+            for name, (res, said, new) in zip(names, done):
                 if cache is not None:
                     cache.said[name] = said
                     cache.pending += new
-                res.run.controller = name
+                res.run.controller, res.run.reference = name, st.reference
                 results[name] = res
                 if on_result is not None:
                     on_result(name, res)
         return results
+    if on_start is not None:
+        on_start()
     for name in names:
         log(f"synthesizing {name} ...")
         ctl, run = run_controller(st, name, exp.seed, exp.options_of(name), exp.plant_fields, progress=True,

@@ -174,18 +174,21 @@ def compare(exp: Experiment, rrd: str | None, spawn: bool = False, jobs: int = 1
     data_rrd = None
     with ExitStack() as keep:
         recording = None
-        if rrd:  # each run is recorded as it arrives, while the workers run the next (rerun imported then)
+        if rrd:  # each run is recorded as it arrives, while the workers run the next; rerun (0.4 s of imports) is
+            # imported once the workers are forked (they need none of it), beside their first runs
+
+            def on_start() -> None:
+                nonlocal recording
+                from testbed.metrics.record import Recording
+
+                recording = keep.enter_context(Recording(st.robot.mj_model, rrd, list(exp.controllers)))
 
             def on_result(name: str, res: RunResult) -> None:
-                nonlocal recording
-                if recording is None:
-                    from testbed.metrics.record import Recording
-
-                    recording = keep.enter_context(Recording(st.robot.mj_model, rrd, list(exp.controllers)))
                 recording.add(res.run, name)
 
         with phase(f"syntheses and runs, {jobs} process(es)"):
-            results: dict[str, RunResult] = run_all(st, exp, jobs, store, on_result=on_result if rrd else None)
+            results: dict[str, RunResult] = run_all(st, exp, jobs, store, on_result=on_result if rrd else None,
+                                                    on_start=on_start if rrd else None)
         if recording is not None:
             with phase("recording"):  # what is left of it: the file flushed and put in place
                 keep.close()
