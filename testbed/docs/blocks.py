@@ -167,6 +167,48 @@ def conclusion(env: dict) -> str:
 
 
 # ---- file blocks (benchmarks and studies that write their own results) --------------------------------------------
+def _median(xs: Any) -> float:
+    import statistics
+
+    return statistics.median(list(xs))
+
+
+def _generator_rows(gens: dict, parts: bool) -> list[str]:
+    """The planner's table per random-path generator (``benchmarks/results/planner.json``'s ``generators``): its
+    ratio to toppra, median and worst; with ``parts``, also the grid-only ratio and the parts of our time."""
+    head = "| generator | paths (toppra failed) | knots | ratio median | worst |"
+    if parts:
+        head += " grid-only median | solve share | 1 kHz checks | repairs |"
+    out = [head, "|" + "---|" * (head.count("|") - 1)]
+    for style, g in gens.items():
+        P = g["paths"]
+        row = (f"| `{style}` | {len(P)} ({len(g.get('toppra_failed', []))}) | "
+               f"{min(r['knots'] for r in P)}-{max(r['knots'] for r in P)} | {g['median_ratio']:.2f}x | "
+               f"{g['max_ratio']:.2f}x |")
+        if parts:
+            row += (f" {g['median_ratio_grid']:.2f}x | {100 * _median(r['solve_s'] / r['ours_s'] for r in P):.0f} % | "
+                    f"{_median(r['servo_checks'] for r in P):g} | {_median(r['repairs'] for r in P):g} |")
+        out.append(row)
+    return out
+
+
+def planner_generators(d: dict) -> str:
+    """The README's planner block: plan() against toppra per random-path generator, median and worst
+    (``python -m benchmarks.planner --generators``; docs/benchmarks.md has the parts of the time)."""
+    gens = d["generators"]
+    meds = [g["median_ratio"] for g in gens.values()]
+    worst = max(gens.items(), key=lambda kv: kv[1]["max_ratio"])
+    lines = [f"The planner against toppra on random paths of every generator of `testbed.path.random` (held-out "
+             f"seeds, up to {max(len(g['paths']) for g in gens.values())} paths each; pure time-optimal, no friction, "
+             "no rated speeds, N = 1200, both on the same physics, ours feasible at 1 kHz; each path the median of "
+             "5 after a warm-up, the ratio ours / toppra measured in one process; `python -m benchmarks.planner "
+             "--generators`):", "", *_generator_rows(gens, parts=False), "",
+             f"Medians {min(meds):.2f}-{max(meds):.2f}x; the worst path {worst[1]['max_ratio']:.2f}x (`{worst[0]}`). "
+             "What makes a path slow, and the parts of the time: [docs/benchmarks.md](docs/benchmarks.md).",
+             "", machine_line(d.get("generators_machine", d["machine"]))]
+    return "\n".join(lines)
+
+
 def planner(d: dict) -> str:
     """The planner table (``python -m benchmarks.planner``): sizes, variants, methods, and the peer toppra."""
     lines = ["| N | variant | method | wall (solver, repairs) | t_f (s) | max \\|u\\|/u_max at 1 kHz | status |",
@@ -198,27 +240,16 @@ def planner(d: dict) -> str:
         lines.append(f"| {r['n']} | {r['toppra_t_f']:.4f} s, {r['toppra_wall_s']:.4f} s | {cells[0]} | {cells[1]} |")
     gens = d.get("generators")
     if gens:
-        import statistics
-
-        med = statistics.median
         lines += ["", "Every generator of `testbed.path.random` (issue 54: `python -m benchmarks.planner "
                   f"--generators`), held-out seeds no test draws, up to {max(len(g['paths']) for g in gens.values())} "
                   "paths each: "
                   "`time-optimal`, no friction, no rated speeds, N = 1200, plan() end to end against toppra's "
                   "constant-acceleration parametrizer on the same physics, each path the median of 5, after a "
                   "warm-up; the parts of our time: the reachability passes (`solve_s`), the 1 kHz torque checks and "
-                  "the repairs they ask for:", "",
-                  "| generator | paths (toppra failed) | knots | ratio median | worst | grid-only median | solve share "
-                  "| 1 kHz checks | repairs |", "|---|---|---|---|---|---|---|---|---|"]
-        for style, g in gens.items():
-            P = g["paths"]
-            lines.append(f"| `{style}` | {len(P)} ({len(g.get('toppra_failed', []))}) | "
-                         f"{min(r['knots'] for r in P)}-{max(r['knots'] for r in P)} | {g['median_ratio']:.2f}x | "
-                         f"{g['max_ratio']:.2f}x | {g['median_ratio_grid']:.2f}x | "
-                         f"{100 * med(r['solve_s'] / r['ours_s'] for r in P):.0f} % | "
-                         f"{med(r['servo_checks'] for r in P):g} | {med(r['repairs'] for r in P):g} |")
+                  "the repairs they ask for:", "", *_generator_rows(gens, parts=True)]
         every = [r for g in gens.values() for r in g["paths"]]
         rounds = sorted({r["servo_checks"] for r in every})
+        med = _median
         by = ", ".join(f"{k} rounds {med(r['ratio'] for r in every if r['servo_checks'] == k):.2f}x "
                        f"({sum(r['servo_checks'] == k for r in every)} paths)" for k in rounds)
         lines.append(f"\nWhat makes a path slow: the rounds of the 1 kHz torque check (each a check of the plan at the "
@@ -539,6 +570,8 @@ BLOCKS: tuple[Block, ...] = (
     _file("campaign", "docs/campaigns.md", campaign, "benchmarks/results/campaign.json",
           "-m", "benchmarks.campaign_throughput"),
     _file("planner", "docs/benchmarks.md", planner, "benchmarks/results/planner.json", "-m", "benchmarks.planner"),
+    _file("planner_generators", "README.md", planner_generators, "benchmarks/results/planner.json",
+          "-m", "benchmarks.planner", "--generators"),
     _file("sim", "docs/benchmarks.md", sim, "benchmarks/results/sim.json", "-m", "benchmarks.sim_speed"),
     _file("phases", "docs/benchmarks.md", phases, "benchmarks/results/compare_phases.json",
           "-m", "benchmarks.compare_phases"),
