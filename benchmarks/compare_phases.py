@@ -63,6 +63,27 @@ def one_run(extra: list[str], env: dict[str, str], cwd: Path | None = None) -> d
     return out
 
 
+STARTUP_COMMANDS = {"testbed --help": ["--help"],
+                    "a refused bad input (plan --grid-points -5)": ["plan", "--grid-points", "-5"]}
+STARTUP_REPEATS = 5
+
+
+def startup(trees: dict[str, Path | None]) -> dict[str, dict[str, float]]:
+    """Issue 54's start-up item: the wall time of ``testbed --help`` and of a bad input the CLI refuses (exit 2),
+    each in fresh processes, median of :data:`STARTUP_REPEATS`, per tree (runs alternating), s."""
+    walls: dict[str, dict[str, list[float]]] = {label: {k: [] for k in STARTUP_COMMANDS} for label in trees}
+    for _ in range(STARTUP_REPEATS):
+        for label, cwd in trees.items():
+            for what, argv in STARTUP_COMMANDS.items():
+                t0 = time.perf_counter()
+                r = subprocess.run([sys.executable, "-m", "testbed.cli", *argv], cwd=cwd, capture_output=True,
+                                   check=False)
+                walls[label][what].append(time.perf_counter() - t0)
+                if r.returncode != (0 if argv == ["--help"] else 2):
+                    raise SystemExit(f"testbed {' '.join(argv)}: exit {r.returncode}: {r.stderr[-500:]!r}")
+    return {label: {k: statistics.median(v) for k, v in w.items()} for label, w in walls.items()}
+
+
 def measure(trees: dict[str, Path | None] | None = None) -> dict[str, dict[str, Any]]:
     """Every mode's runs and the median of each phase, per tree (label: its folder, None for this one). The trees'
     runs alternate, so that each repetition of every tree meets the same machine; each tree's first run (filling its
@@ -101,7 +122,8 @@ def main() -> None:
     args = ap.parse_args()
     if not args.before:
         modes = measure()["now"]
-        print(save("compare_phases", {"repeats": REPEATS, "command": "testbed compare --json", "modes": modes}))
+        print(save("compare_phases", {"repeats": REPEATS, "command": "testbed compare --json", "modes": modes,
+                                      "startup": startup({"now": None})["now"]}))
         return
     with tempfile.TemporaryDirectory() as d:
         tree = Path(d) / "before"
@@ -109,10 +131,12 @@ def main() -> None:
                        check=True)
         try:
             both = measure({args.before: tree, "now": None})
+            starts = startup({args.before: tree, "now": None})
         finally:
             subprocess.run(["git", "-C", str(REPO_ROOT), "worktree", "remove", "--force", str(tree)], check=False)
-    data = {"repeats": REPEATS, "command": "testbed compare --json", "modes": both["now"],
-            "before": {"label": args.before, "modes": both[args.before], "machine": machine(), "same_run": True}}
+    data = {"repeats": REPEATS, "command": "testbed compare --json", "modes": both["now"], "startup": starts["now"],
+            "before": {"label": args.before, "modes": both[args.before], "machine": machine(), "same_run": True,
+                       "startup": starts[args.before]}}
     print(save("compare_phases", data))
 
 

@@ -474,7 +474,13 @@ def phases(d: dict) -> str:
         lines.append(f"| {k.strip()} | " + " | ".join(f"{m['median_s'].get(k, 0.0):.3f}" for m in cols.values())
                      + " |")
     lines.append("| **wall time** | " + " | ".join(f"**{m['median_s']['wall']:.2f}**" for m in cols.values()) + " |")
-    out = "\n".join(lines) + "\n\n" + machine_line(d["machine"])
+    out = "\n".join(lines)
+    if "startup" in d:  # issue 54's start-up item, measured beside the phases
+        ups = ({before["label"]: before["startup"]} if before and "startup" in before else {}) | {"now": d["startup"]}
+        out += ("\n\nStart-up, fresh processes, median of 5 (s): " + "; ".join(
+            f"{what}: " + ", ".join(f"{v[what]:.2f} ({label})" for label, v in ups.items()) for what in d["startup"])
+            + ".")
+    out += "\n\n" + machine_line(d["machine"])
     if before and before.get("same_run"):
         out += (f"\n\nThe {before['label']} columns: that commit's tree measured in the same run, its runs "
                 "alternating with the working tree's.")

@@ -102,12 +102,13 @@ def profile(runs: Callable, sp: Space, x: np.ndarray, target: dict[str, np.ndarr
 
 
 def polish(runs: Callable, sp: Space, best: dict[str, Any], target: dict[str, np.ndarray],
-           progress: Callable[[str], None] = print, label: str = "",
-           rounds: int = ROUNDS) -> tuple[dict[str, Any], list[dict[str, Any]], list[dict[str, Any]]]:
+           progress: Callable[[str], None] = print, label: str = "", rounds: int = ROUNDS,
+           predict: Sequence[str] = ()) -> tuple[dict[str, Any], list[dict[str, Any]], list[dict[str, Any]]]:
     """A fit's answer ``best`` (:func:`testbed.identify.sessions_solver.solve`'s) checked by the profiles of its
     unknowns at a bound: where a profile's point lies more than :data:`LOWER` below it, a refit with every unknown
     free from the lowest such point replaces it and is profiled again, at most ``rounds`` times. Returns the answer,
-    its profiles and the refits (each a start, with its ``origin``)."""
+    its profiles and the refits (each a start, with its ``origin``). ``predict``: the controllers the fit predicts
+    without fitting them (the validation's ATV row), computed at each refit's answer as at the starts'."""
     restarts: list[dict[str, Any]] = []
     fitted = list(target)
     for k in range(rounds + 1):
@@ -123,7 +124,7 @@ def polish(runs: Callable, sp: Space, best: dict[str, Any], target: dict[str, np
             return best, prof, restarts
         progress(f"  sessions {label}: {name} at {q['sd']:g} sd lies {-q['d_objective']:.2f} below the answer; "
                  "a free refit from there")
-        r = solve(runs, np.asarray(q["x"]), sp, target, (), None, None, progress, f"{label}, free from {name}")
+        r = solve(runs, np.asarray(q["x"]), sp, target, predict, None, None, progress, f"{label}, free from {name}")
         r["origin"] = f"the profile of {name} at {q['sd']:g} sd"
         restarts.append(r)
         if r["objective"] < best["objective"]:

@@ -333,7 +333,8 @@ def fit(runs: Callable, robot: Any, hypothesis: str, rows: Sequence[str], thesis
     best = min(starts, key=lambda r: r["objective"])
     profiles: list[dict[str, Any]] = []
     if polish_fit:
-        best, profiles, restarts = polish(runs, sp, best, target, progress, f"{hypothesis} on {', '.join(rows)}")
+        best, profiles, restarts = polish(runs, sp, best, target, progress, f"{hypothesis} on {', '.join(rows)}",
+                                          predict=predict)
         starts += restarts
         profiles = [{**pr, "source": source(pr["name"], prior)} for pr in profiles]
     at = at_bound(sp, best["x"])
@@ -410,10 +411,13 @@ def sessions(robot: Any, jobs: int = 2, executor: Any = None,
         best = min(cmp, key=lambda h: cmp[h]["bic"])
         # the validation: the same fits on the PID and PWA rows alone (never the ATV row, nor an answer that saw
         # it), the ATV row computed at each answer
-        held_out = {"H0": fit(runs, robot, "H0", ("pid", "pwa"), thesis, K0, prior, ("atv",), base, progress)}
+        # it), the ATV row computed at each answer; polished as the fits on all 27 entries are, so that the row is
+        # predicted from a minimum of the data it had, not from a start stopped beside a lower basin
+        held_out = {"H0": fit(runs, robot, "H0", ("pid", "pwa"), thesis, K0, prior, ("atv",), base, progress,
+                              polish_fit=True)}
         for h in list(HYPOTHESES)[1:]:
             held_out[h] = fit(runs, robot, h, ("pid", "pwa"), thesis, K0, prior, ("atv",), base, progress,
-                              nested=held_out["H0"].x)
+                              nested=held_out["H0"].x, polish_fit=True)
     finally:
         runs.close()
     from testbed.identify.profiles import LOWER, POINTS, ROUNDS
@@ -422,23 +426,38 @@ def sessions(robot: Any, jobs: int = 2, executor: Any = None,
     names = {h: space(robot, h, prior).names for h in HYPOTHESES}
     return {
         "rows": {c: {"session": table.sessions[c][0], "section": table.sessions[c][1]} for c in CONTROLLERS},
-        "hypotheses": {h: {"says": HYPOTHESES[h], "names": names[h], "x": f.x.tolist(),
+        "hypotheses": {h: {"says": HYPOTHESES[h], "names": names[h], **status(f),
                            "entries": {c: v.tolist() for c, v in f.entries.items()},
                            "within": bool(all(np.all(np.abs(np.log(v)) <= np.log(WITHIN)) for v in f.entries.values())),
-                           "starts": [{**s, "x": s["x"].tolist()} for s in f.starts],
-                           "spread": (0.5 * np.ptp([s["x"] for s in f.starts], axis=0)).tolist(),
-                           "at_bound": f.at_bound, "objective": f.objective, "profiles": f.profiles, **cmp[h]}
+                           **cmp[h]}
                        for h, f in fits.items()},
         "preferred": best,
         "validation": {"atv": {h: f.entries["atv"].tolist() for h, f in held_out.items()},
                        "fit_on": ["pid", "pwa"], "preferred": best,
-                       "fitted": {h: {c: f.entries[c].tolist() for c in ("pid", "pwa")} for h, f in held_out.items()}},
+                       "fitted": {h: {c: f.entries[c].tolist() for c in ("pid", "pwa")} for h, f in held_out.items()},
+                       "fits": {h: status(f) for h, f in held_out.items()}},
         "identified": {c: np.exp(y_id[c] - thesis[c]).tolist() for c in CONTROLLERS},
         "runs": runs.count, "wall_s": time.perf_counter() - t0,
         "settings": {"iterations": ITERATIONS, "starts": STARTS, "trust": list(TRUST), "sigma_row": SIGMA_ROW,
                      "profile_points_sd": list(POINTS), "polish_rounds": ROUNDS, "lower": LOWER, "cost_90": COST_90,
-                     "gain_prior": GAIN_PRIOR, "gain_groups": [list(g) for g in GAIN_GROUPS]},
+                     "gain_prior": GAIN_PRIOR, "gain_groups": [list(g) for g in GAIN_GROUPS],
+                     "validation_polished": True},
     }
+
+
+def status(f: Fit) -> dict[str, Any]:
+    """A fit's answer with its status, as the study's JSON holds it: the unknowns, every start (and refit from a
+    profile) with its objective and convergence, the starts' spread (half the range per unknown), the unknowns at a
+    bound with their profiles, the objective and the data's chi-square."""
+    return {"x": f.x.tolist(), "starts": [{**s, "x": s["x"].tolist()} for s in f.starts],
+            "spread": (0.5 * np.ptp([s["x"] for s in f.starts], axis=0)).tolist(), "at_bound": f.at_bound,
+            "objective": f.objective, "chi2": f.chi2, "profiles": f.profiles}
+
+
+def _starts(starts: list[dict[str, Any]]) -> str:
+    """A fit's starts, in the table's cell: objective and convergence of each, where a refit came from."""
+    return "; ".join(f"{s['objective']:.2f}, {'yes' if s['converged'] else 'no'}"
+                     + ("" if s.get("origin", "start") == "start" else f" (from {s['origin']})") for s in starts)
 
 
 def render(data: dict[str, Any]) -> str:
@@ -451,9 +470,7 @@ def render(data: dict[str, Any]) -> str:
              "objective, converged | at a bound |", "|---|---|---|---|---|---|---|---|---|---|"]
     for h, e in hs.items():
         p = "" if e["p"] is None else f"{e['p']:.3g}"
-        starts = "; ".join(f"{s['objective']:.2f}, {'yes' if s['converged'] else 'no'}"
-                           + ("" if s.get("origin", "start") == "start" else f" (from {s['origin']})")
-                           for s in e["starts"])
+        starts = _starts(e["starts"])
         lines.append(f"| {h}: {e['says']} | {e['unknowns']} | {e['chi2']:.2f} | {e['lr']:.2f} | {p} | {e['aic']:.1f} "
                      f"| {e['bic']:.1f} | {'yes' if e['within'] else 'no'} | {starts} | "
                      f"{', '.join(e['at_bound']) or 'none'} |")
@@ -468,6 +485,15 @@ def render(data: dict[str, Any]) -> str:
     lines += ["", f"ATV predicted, never fitted (fits on {' and '.join(v['fit_on'])} alone), ours / thesis:"]
     for h, row in v["atv"].items():
         lines.append(f"{h:22s}atv {cell(row)}")
+    if "fits" in v:  # the validation fits' own status (studies before the polish of the validation carry none)
+        n_fit = sum(len(r) for r in v["fitted"]["H0"].values())
+        lines += ["", f"The validation fits ({n_fit} entries of {' and '.join(v['fit_on'])}; polished as the fits on "
+                  "all 27):", "| hypothesis | chi2 | starts: objective, converged | at a bound |", "|---|---|---|---|"]
+        for h, e in v["fits"].items():
+            lines.append(f"| {h} | {e['chi2']:.2f} | {_starts(e['starts'])} | {', '.join(e['at_bound']) or 'none'} |")
+        if any(e["profiles"] for e in v["fits"].values()):
+            lines += ["", "The validation fits' p" + render_profiles(v["fits"], data["settings"]["profile_points_sd"],
+                                                                      data["settings"]["cost_90"])[1:]]
     lines.append(f"preferred by BIC: {data['preferred']}; {data['runs']} runs in {data['wall_s']:.0f} s")
     return "\n".join(lines)
 

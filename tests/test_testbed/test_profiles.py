@@ -115,6 +115,24 @@ def test_an_answer_that_is_not_a_minimum_is_named_and_polished_to_the_bounded_op
     assert min(q["d_objective"] for q in prof[0]["points"]) > 0
 
 
+def test_a_polished_fit_still_predicts_the_row_it_was_not_fitted_to() -> None:
+    """A fit on PID's entries alone that predicts PWA's (the validation's shape): when the polish replaces the answer
+    by a refit, the refit's answer carries the predicted row too, at its own unknowns."""
+    from testbed.identify.sessions import entries_at
+
+    lin, sp, _, x, _, _ = case(11, pull=2.0)
+    target = {"pid": lin.A["pid"] @ x + lin.b["pid"]}
+    stopped = x.copy()
+    stopped[1:] += sp.sigma[1:]
+    stopped[0] = sp.lo[0]
+    y = entries_at(lin, stopped, sp, ["pid", "pwa"])
+    start = {"x": stopped, "y": y, "objective": P.objective({"pid": y["pid"]}, target, stopped, sp)[0]}
+    got, _, restarts = P.polish(lin, sp, start, target, progress=lambda _: None, predict=("pwa",))
+    assert len(restarts) >= 1 and got["objective"] < start["objective"]
+    assert "pwa" in got["y"] and "pwa" not in target
+    np.testing.assert_allclose(got["y"]["pwa"], lin.A["pwa"] @ got["x"] + lin.b["pwa"], rtol=1e-12, atol=1e-12)
+
+
 def test_an_unknown_inside_its_bounds_is_refused_by_name() -> None:
     lin, sp, target, x, *_ = case(3, pull=2.0)
     with pytest.raises(ValueError, match="u1 = .* is at neither of its bounds"):
@@ -122,13 +140,18 @@ def test_an_unknown_inside_its_bounds_is_refused_by_name() -> None:
 
 
 def test_every_committed_at_bound_unknown_has_its_profile_and_source() -> None:
-    """The committed sessions study lists a profile with its source for every unknown its fits on all 27 entries
-    leave at a bound, each refit converged, and each verdict follows from the profile's numbers."""
+    """The committed sessions study lists a profile with its source for every unknown its fits leave at a bound (on
+    all 27 entries, and the validation's on the PID and PWA rows), each start and refit converged, and each verdict
+    follows from the profile's numbers."""
     from scenarios.table_sessions import RESULT
 
     study = json.loads(RESULT.read_text())
     cost_90, lower = study["settings"]["cost_90"], study["settings"]["lower"]
-    for h, e in study["hypotheses"].items():
+    fits = [(h, e) for h, e in study["hypotheses"].items()]
+    fits += [(f"{h} (validation)", e) for h, e in study["validation"]["fits"].items()]  # polished as well
+    assert study["settings"]["validation_polished"]
+    for h, e in fits:
+        assert all(s["converged"] for s in e["starts"]), h
         assert [p["name"] for p in e["profiles"]] == e["at_bound"], h
         for p in e["profiles"]:
             assert p["source"] and all(q["converged"] for q in p["points"])
