@@ -108,13 +108,13 @@ class Certificate:
 def closed_loop_maps(A: np.ndarray, B: np.ndarray, K: np.ndarray, Ts: float) -> np.ndarray:
     """``Phi_i = Ad_i - Bd_i K_i`` (L, 2n, 2n) from continuous ``A`` (L, 2n, 2n), ``B`` (L, 2n, n) and the
     applied gains ``K`` (L, n, 2n) (``u = K e``: the error's feedback), ZOH at ``Ts`` s."""
+    from scipy.linalg import expm  # here, not at import: a cached run never synthesizes
+
     L, N, m = B.shape
     Phi = np.empty((L, N, N))
     for i in range(L):
         M = np.zeros((N + m, N + m))
         M[:N, :N], M[:N, N:] = A[i], B[i]
-        from scipy.linalg import expm  # here, not at import: a cached run never synthesizes
-
         E = expm(M * Ts)
         Phi[i] = E[:N, :N] - E[:N, N:] @ K[i]
     return Phi

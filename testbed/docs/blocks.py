@@ -249,7 +249,7 @@ def planner(d: dict) -> str:
                   "the repairs they ask for:", "", *_generator_rows(gens, parts=True)]
         every = [r for g in gens.values() for r in g["paths"]]
         rounds = sorted({r["servo_checks"] for r in every})
-        med = _median
+        med = _median  # the paragraph's many medians
         by = ", ".join(f"{k} rounds {med(r['ratio'] for r in every if r['servo_checks'] == k):.2f}x "
                        f"({sum(r['servo_checks'] == k for r in every)} paths)" for k in rounds)
         lines.append(f"\nWhat makes a path slow: the rounds of the 1 kHz torque check (each a check of the plan at the "

@@ -62,8 +62,8 @@ def realize(exp: Experiment, cache: Cache | None = None, say: bool = False) -> S
     if hit is not None:
         cache.said["setup"] = "reused"
         log(f"cache: the path, the plan and its reference reused ({cache.folder})")
-        st = Setup(robot, *hit[:3])
-        return warn_speeds(st, hit[3] if len(hit) > 3 else speed_ratios(st))
+        path, plan, reference, rho = hit  # (the key holds the code's digest: every entry read has this layout)
+        return warn_speeds(Setup(robot, path, plan, reference), rho)
     st = made()
     rho = speed_ratios(st)  # kept with the set-up: a cached rerun then needs no planner import to warn
     cache.put("setup", cache.setup_key, (st.path, st.plan, st.reference, rho))

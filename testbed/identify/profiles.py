@@ -132,10 +132,11 @@ def polish(runs: Callable, sp: Space, best: dict[str, Any], target: dict[str, np
     return best, prof, restarts
 
 
-def render(hypotheses: dict[str, dict[str, Any]], points: Sequence[float], cost_90: float = COST_90) -> str:
+def render(hypotheses: dict[str, dict[str, Any]], points: Sequence[float], cost_90: float = COST_90,
+           title: str = "Profiles of the unknowns at a bound") -> str:
     """A table of each hypothesis's unknowns at a bound (``hypotheses[h]["profiles"]``): its bound, the objective's
-    rise at each point inward and the verdict; then the bounds' sources."""
-    lines = [f"Profiles of the unknowns at a bound: each pinned {', '.join(f'{p:g}' for p in points)} prior sd "
+    rise at each point inward and the verdict; then the bounds' sources. ``title``: whose profiles they are."""
+    lines = [f"{title}: each pinned {', '.join(f'{p:g}' for p in points)} prior sd "
              "inward, the rest refitted; the objective's rise over the answer's (held by the bound where the rise at "
              f"{points[-1]:g} sd exceeds {cost_90:.2f}, chi2(1)'s 90 % over 2)",
              "| hypothesis | unknown | bound | " + " | ".join(f"rise at {p:g} sd (data chi2)" for p in points)

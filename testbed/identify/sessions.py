@@ -492,8 +492,8 @@ def render(data: dict[str, Any]) -> str:
         for h, e in v["fits"].items():
             lines.append(f"| {h} | {e['chi2']:.2f} | {_starts(e['starts'])} | {', '.join(e['at_bound']) or 'none'} |")
         if any(e["profiles"] for e in v["fits"].values()):
-            lines += ["", "The validation fits' p" + render_profiles(v["fits"], data["settings"]["profile_points_sd"],
-                                                                      data["settings"]["cost_90"])[1:]]
+            lines += ["", render_profiles(v["fits"], data["settings"]["profile_points_sd"], data["settings"]["cost_90"],
+                                          "The validation fits' profiles of the unknowns at a bound")]
     lines.append(f"preferred by BIC: {data['preferred']}; {data['runs']} runs in {data['wall_s']:.0f} s")
     return "\n".join(lines)
 
